@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.22)
+project(posecast VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(POSECAST_BUILD_TESTS "Build the test suite" ON)
+option(POSECAST_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(POSECAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(POSECAST_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(PosecastModule)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+
+# the shipped data: the source tree's data/ while building, the install tree's once installed
+set(POSECAST_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(POSECAST_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/posecast)
+
+add_subdirectory(core)
+add_subdirectory(bodies)
+add_subdirectory(renderer)
+add_subdirectory(estimators)
+add_subdirectory(scenarios)
+add_subdirectory(plugin)
+
+if(POSECAST_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+if(POSECAST_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/posecast)

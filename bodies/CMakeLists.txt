@@ -1,0 +1,3 @@
+find_package(assimp 5.2 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+posecast_module(bodies DEPS posecast::core PRIVATE_DEPS assimp::assimp yaml-cpp)

@@ -1,0 +1,1 @@
+posecast_module(estimators DEPS posecast::core)

@@ -1,0 +1,6 @@
+find_package(CLI11 REQUIRED)
+posecast_module(plugin DEPS posecast::scenarios)
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(posecast ${cli_sources})
+target_link_libraries(posecast PRIVATE posecast::plugin CLI11::CLI11)
+install(TARGETS posecast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,28 @@
+// Registration of the CLI's subcommand families.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+
+#include "posecast/core/status.h"
+
+namespace posecast::cli {
+
+/// Collects the action of the subcommand the user chose; Run() executes it and turns a failed
+/// Status into one line on stderr and exit code 1.
+class CommandRegistry {
+ public:
+  /// Binds an action to a subcommand; it runs when that subcommand was parsed.
+  void Bind(CLI::App* command, std::function<Status()> action);
+  int Run() const;
+
+ private:
+  std::vector<std::pair<CLI::App*, std::function<Status()>>> actions_;
+};
+
+void AddBodyCommands(CLI::App& app, CommandRegistry& registry);
+void AddMocapCommands(CLI::App& app, CommandRegistry& registry);
+
+}  // namespace posecast::cli

@@ -1,0 +1,8 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_subdirectory(core)
+add_subdirectory(bodies)
+add_subdirectory(renderer)
+add_subdirectory(estimators)
+add_subdirectory(scenarios)
+add_subdirectory(plugin)

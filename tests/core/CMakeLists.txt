@@ -1,0 +1,3 @@
+posecast_test(core status LIBS posecast::core)
+posecast_test(core rng LIBS posecast::core)
+posecast_test(core camera LIBS posecast::core)

@@ -1,0 +1,71 @@
+#include "posecast/core/rng.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "posecast/core/parallel.h"
+
+namespace posecast {
+namespace {
+
+TEST(RngTest, SameSeedSameSequenceOtherSeedOther) {
+  Rng a(42), b(42), c(43);
+  int same_as_c = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const uint64_t x = a.NextU64();
+    EXPECT_EQ(x, b.NextU64());
+    same_as_c += x == c.NextU64();
+  }
+  EXPECT_EQ(same_as_c, 0);
+}
+
+TEST(RngTest, StreamsDiffer) {
+  EXPECT_NE(Rng::Stream(1, 0, 0).NextU64(), Rng::Stream(1, 1, 0).NextU64());
+  EXPECT_NE(Rng::Stream(1, 0, 1).NextU64(), Rng::Stream(1, 1, 0).NextU64());
+  EXPECT_EQ(Rng::Stream(1, 5, 7).NextU64(), Rng::Stream(1, 5, 7).NextU64());
+}
+
+TEST(RngTest, UniformAndNormalMoments) {
+  Rng rng(7);
+  const int n = 200000;
+  double su = 0, sn = 0, sn2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = rng.Uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    su += u;
+    const double z = rng.Normal(1.5, 0.2);
+    sn += z;
+    sn2 += z * z;
+  }
+  EXPECT_NEAR(su / n, 0.5, 0.005);
+  const double mean = sn / n;
+  EXPECT_NEAR(mean, 1.5, 0.003);
+  EXPECT_NEAR(std::sqrt(sn2 / n - mean * mean), 0.2, 0.003);
+}
+
+TEST(RngTest, UniformIntCoversRangeEvenly) {
+  Rng rng(3);
+  std::vector<int> counts(6, 0);
+  for (int i = 0; i < 60000; ++i) ++counts[rng.UniformInt(6)];
+  for (int c : counts) EXPECT_NEAR(c, 10000, 400);
+}
+
+TEST(ParallelForTest, CoversEveryIndexOnce) {
+  std::vector<int> hits(1001, 0);
+  ParallelFor(hits.size(), [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) ++hits[i];
+  }, 2, 10);
+  for (int h : hits) EXPECT_EQ(h, 1);
+}
+
+TEST(ParallelForTest, RethrowsWorkerExceptions) {
+  EXPECT_THROW(ParallelFor(100, [](size_t b, size_t) {
+    if (b > 0) throw std::runtime_error("boom");
+  }, 2), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace posecast
