@@ -1,0 +1,82 @@
+// BVH motion capture: hierarchy, channels and motion, parsed with errors that name file and line.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "posecast/core/status.h"
+
+namespace posecast {
+
+/// One channel of a BVH joint.
+enum class BvhChannel { kXposition, kYposition, kZposition, kXrotation, kYrotation, kZrotation };
+
+/// A joint of the BVH hierarchy (End Sites are not joints: they are stored on their parent).
+struct BvhJoint {
+  std::string name;
+  int parent = -1;                       ///< -1 for the root; parent < own index
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< file units, parent frame
+  std::vector<BvhChannel> channels;      ///< in file order
+  int first_channel = 0;                 ///< column of channels[0] in a motion row
+  bool has_end_site = false;
+  Eigen::Vector3d end_site = Eigen::Vector3d::Zero();  ///< End Site offset, file units
+  int line = 0;                          ///< line of the JOINT/ROOT keyword
+};
+
+/// Local transforms of every joint at one instant, in file units and the file's axes.
+/// rotation[j] is the product of the joint's rotation channels in file order (BVH's
+/// convention: a channel listed first is applied outermost); translation[j] is offset plus
+/// any position channels.
+struct BvhPose {
+  std::vector<Eigen::Quaterniond> rotation;
+  std::vector<Eigen::Vector3d> translation;
+};
+
+/// A parsed BVH clip.
+struct BvhClip {
+  std::string source;            ///< file name used in messages
+  std::vector<BvhJoint> joints;  ///< parents first
+  int channel_count = 0;
+  double frame_time_s = 0;       ///< seconds per frame, > 0
+  Eigen::MatrixXd motion;        ///< frames x channel_count, degrees and file units
+  /// True when frame 0 is an added reference pose (the cgspeed conversions' T-pose) rather than
+  /// part of the capture. first_frame() skips it.
+  bool has_reference_frame = false;
+
+  int frame_count() const { return static_cast<int>(motion.rows()); }
+  /// First frame of the capture proper: 1 when has_reference_frame, else 0.
+  int first_frame() const { return has_reference_frame ? 1 : 0; }
+  double rate_hz() const { return 1.0 / frame_time_s; }
+  /// Duration of the capture proper in seconds, (frames - first_frame - 1) * frame_time.
+  double duration_s() const;
+  /// Index of the joint with this exact name, or -1.
+  int JointIndex(const std::string& name) const;
+
+  /// Local transforms at a stored frame.
+  BvhPose FramePose(int frame) const;
+  /// Local transforms at time t seconds after first_frame(), clamped to the capture: slerp of
+  /// rotations and linear interpolation of translations between neighbouring frames.
+  BvhPose SamplePose(double t_s) const;
+  /// The zero pose: every rotation identity, translations the offsets (the hierarchy's own
+  /// reference pose, which posecast's retargeting uses as the source rest pose).
+  BvhPose ZeroPose() const;
+  /// Global (file-frame) transforms of every joint for a pose.
+  std::vector<Eigen::Isometry3d> GlobalTransforms(const BvhPose& pose) const;
+};
+
+/// Options for parsing.
+struct BvhParseOptions {
+  /// How frame 0 is treated: detect an added reference pose, always skip it, or never.
+  enum class ReferenceFrame { kDetect, kSkip, kKeep } reference_frame = ReferenceFrame::kDetect;
+};
+
+/// Parses BVH text; `source` names it in messages ("walk.bvh:812: ...").
+StatusOr<BvhClip> ParseBvh(const std::string& text, const std::string& source,
+                           const BvhParseOptions& options = {});
+/// Reads and parses a BVH file.
+StatusOr<BvhClip> LoadBvh(const std::string& path, const BvhParseOptions& options = {});
+
+}  // namespace posecast
