@@ -1,1 +1,2 @@
 # tests of posecast::bodies
+posecast_test(bodies bvh LIBS posecast::bodies)

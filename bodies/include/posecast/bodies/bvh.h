@@ -28,8 +28,16 @@ struct BvhJoint {
 
 /// Local transforms of every joint at one instant, in file units and the file's axes.
 /// rotation[j] is the product of the joint's rotation channels in file order (BVH's
-/// convention: a channel listed first is applied outermost); translation[j] is offset plus
-/// any position channels.
+/// convention: a channel listed first is applied outermost), R = R_c1 * R_c2 * R_c3 with
+/// angles in degrees; translation[j] is offset plus any position channels, per axis.
+///
+/// On the translation convention: Assimp's and Blender's importers take a position channel
+/// as the whole local translation (the OFFSET is ignored once a joint is animated). That and
+/// "offset + channels" agree whenever an animated joint's OFFSET is zero, which holds for
+/// the cgspeed conversions and for the iClone clips rooted at RL_BoneRoot. The iClone clips
+/// rooted at CC_Base_Hip have a hip OFFSET of 105 cm above the floor and Yposition values of
+/// a few centimetres, so replacing would sink the pelvis into the floor: posecast follows the
+/// data and adds (the zero pose then is all channels zero).
 struct BvhPose {
   std::vector<Eigen::Quaterniond> rotation;
   std::vector<Eigen::Vector3d> translation;
@@ -66,6 +74,32 @@ struct BvhClip {
   /// Global (file-frame) transforms of every joint for a pose.
   std::vector<Eigen::Isometry3d> GlobalTransforms(const BvhPose& pose) const;
 };
+
+/// The figures behind reference-frame detection (BvhParseOptions::kDetect). Rotation changes
+/// are the mean over joints with rotation channels of the geodesic angle between a joint's
+/// local rotations in two consecutive frames, in degrees.
+struct ReferenceFrameEvidence {
+  double first_change_deg = 0;   ///< change from frame 0 to frame 1
+  double median_change_deg = 0;  ///< median change over frames i -> i + 1, i >= 1
+  double max_change_deg = 0;     ///< largest change over frames i -> i + 1, i >= 1
+  double first_round_share = 0;  ///< share of frame 0's rotation values that are whole degrees
+  double max_round_share = 0;    ///< the largest such share over frames 1 and later
+
+  static constexpr double kMinJumpDeg = 1.0;
+  static constexpr double kJumpOverMedian = 5.0;
+  static constexpr double kRoundMargin = 0.1;
+
+  /// True when frame 0 looks like an added reference pose: the step from it into frame 1 is
+  /// above kMinJumpDeg and kJumpOverMedian times the median step, and its share of
+  /// whole-degree rotation values exceeds every later frame's by kRoundMargin. On the shipped
+  /// clips the cgspeed MotionBuilder and Daz T-poses give jumps of 43x and 14x the median and
+  /// round shares 0.76 and 0.20 above the rest; no 3ds Max or iClone clip exceeds 1.1x or 0.
+  bool IsReferenceFrame() const;
+};
+
+/// Measures the evidence for an added reference pose at frame 0; clips with fewer than three
+/// frames or no rotation channels give all zeros (not a reference frame).
+ReferenceFrameEvidence MeasureReferenceFrame(const BvhClip& clip);
 
 /// Options for parsing.
 struct BvhParseOptions {

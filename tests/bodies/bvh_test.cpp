@@ -1,0 +1,357 @@
+#include "posecast/bodies/bvh.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdint>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace posecast {
+namespace {
+
+constexpr double kEps = 1e-9;
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string MocapPath(const std::string& relative) {
+  return std::string(POSECAST_TEST_DATA_DIR) + "/mocap/" + relative;
+}
+
+// the line number N of a message "source:N: ...", or -1
+int MessageLine(const Status& s, const std::string& source) {
+  const std::string& m = s.message();
+  if (m.compare(0, source.size() + 1, source + ":") != 0) return -1;
+  size_t end = 0;
+  const std::string rest = m.substr(source.size() + 1);
+  const int line = std::stoi(rest, &end);
+  if (end == 0 || rest.compare(end, 2, ": ") != 0) return -1;
+  return line;
+}
+
+// a parse that must fail at `line` with a message containing `expected`
+void ExpectErrorAt(const std::string& text, int line, const std::string& expected) {
+  const StatusOr<BvhClip> clip = ParseBvh(text, "bad.bvh");
+  ASSERT_FALSE(clip.ok()) << "parsed although malformed:\n" << text;
+  EXPECT_EQ(clip.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(MessageLine(clip.status(), "bad.bvh"), line) << clip.status().message();
+  EXPECT_NE(clip.status().message().find(expected), std::string::npos)
+      << clip.status().message();
+}
+
+// a root at the origin with a child 10 units up Y; the root turns 90 degrees about Z
+constexpr char kChain[] = R"(HIERARCHY
+ROOT Hips
+{
+  OFFSET 0 0 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+  JOINT Chest
+  {
+    OFFSET 0 10 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    End Site
+    {
+      OFFSET 0 5 0
+    }
+  }
+}
+MOTION
+Frames: 2
+Frame Time: .0083333
+1 2 3 90 0 0 0 0 0
+1 2 3 0 0 0 0 0 0
+)";
+
+TEST(BvhParse, ChainHierarchyAndMotion) {
+  const StatusOr<BvhClip> clip = ParseBvh(kChain, "chain.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  ASSERT_EQ(clip->joints.size(), 2u);
+  EXPECT_EQ(clip->joints[0].name, "Hips");
+  EXPECT_EQ(clip->joints[0].parent, -1);
+  EXPECT_EQ(clip->joints[0].line, 2);
+  EXPECT_EQ(clip->joints[1].name, "Chest");
+  EXPECT_EQ(clip->joints[1].parent, 0);
+  EXPECT_EQ(clip->joints[1].first_channel, 6);
+  EXPECT_EQ(clip->joints[1].line, 6);
+  EXPECT_FALSE(clip->joints[0].has_end_site);
+  EXPECT_TRUE(clip->joints[1].has_end_site);
+  EXPECT_TRUE(clip->joints[1].end_site.isApprox(Eigen::Vector3d(0, 5, 0)));
+  EXPECT_EQ(clip->channel_count, 9);
+  EXPECT_EQ(clip->frame_count(), 2);
+  EXPECT_DOUBLE_EQ(clip->frame_time_s, 0.0083333);
+  EXPECT_EQ(clip->JointIndex("Chest"), 1);
+  EXPECT_EQ(clip->JointIndex("chest"), -1);
+  EXPECT_FALSE(clip->has_reference_frame);
+}
+
+TEST(BvhPose, NinetyDegreesAboutZMovesTheChildToMinusX) {
+  const StatusOr<BvhClip> clip = ParseBvh(kChain, "chain.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  const std::vector<Eigen::Isometry3d> g = clip->GlobalTransforms(clip->FramePose(0));
+  // root at (1, 2, 3); Rz(90) takes the child offset (0, 10, 0) to (-10, 0, 0)
+  EXPECT_TRUE(g[0].translation().isApprox(Eigen::Vector3d(1, 2, 3), kEps));
+  EXPECT_NEAR((g[1].translation() - Eigen::Vector3d(-9, 2, 3)).norm(), 0, kEps);
+  // the end site, 5 further along the child's Y
+  EXPECT_NEAR((g[1] * clip->joints[1].end_site - Eigen::Vector3d(-14, 2, 3)).norm(), 0, kEps);
+  // frame 1 is unrotated
+  const std::vector<Eigen::Isometry3d> g1 = clip->GlobalTransforms(clip->FramePose(1));
+  EXPECT_NEAR((g1[1].translation() - Eigen::Vector3d(1, 12, 3)).norm(), 0, kEps);
+}
+
+// one joint with three rotation channels in the given order and the given angles
+std::string OneJoint(const std::string& order, const std::string& values) {
+  return "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 " + order +
+         "\n JOINT B\n {\n  OFFSET 1 0 0\n  CHANNELS 1 Xrotation\n }\n}\nMOTION\nFrames: 1\n"
+         "Frame Time: 0.01\n" + values + " 0\n";
+}
+
+TEST(BvhPose, ChannelOrderIsTheRotationOrder) {
+  // values 90 30 0: ZXY gives Rz(90) * Rx(30), XYZ gives Rx(90) * Ry(30)
+  const double c = std::sqrt(3.0) / 2, s = 0.5;
+  const StatusOr<BvhClip> a = ParseBvh(OneJoint("Zrotation Xrotation Yrotation", "90 30 0"),
+                                       "a.bvh");
+  const StatusOr<BvhClip> b = ParseBvh(OneJoint("Xrotation Yrotation Zrotation", "90 30 0"),
+                                       "b.bvh");
+  ASSERT_TRUE(a.ok() && b.ok());
+  Eigen::Matrix3d rz90_rx30;  // columns: images of x, y, z
+  rz90_rx30 << 0, -c, s,      //
+      1, 0, 0,                //
+      0, s, c;
+  Eigen::Matrix3d rx90_ry30;
+  rx90_ry30 << c, 0, s,  //
+      s, 0, -c,          //
+      0, 1, 0;
+  EXPECT_TRUE(a->FramePose(0).rotation[0].toRotationMatrix().isApprox(rz90_rx30, 1e-12))
+      << a->FramePose(0).rotation[0].toRotationMatrix();
+  EXPECT_TRUE(b->FramePose(0).rotation[0].toRotationMatrix().isApprox(rx90_ry30, 1e-12))
+      << b->FramePose(0).rotation[0].toRotationMatrix();
+  // the child at offset (1, 0, 0) ends where the first column says
+  EXPECT_NEAR((a->GlobalTransforms(a->FramePose(0))[1].translation() -
+               Eigen::Vector3d(0, 1, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((b->GlobalTransforms(b->FramePose(0))[1].translation() -
+               Eigen::Vector3d(c, s, 0)).norm(), 0, 1e-12);
+}
+
+TEST(BvhPose, PositionChannelOnANonRootJointMovesIt) {
+  const std::string text = R"(HIERARCHY
+ROOT Root
+{
+	OFFSET 0 0 0
+	CHANNELS 1 Yrotation
+	JOINT Slider
+	{
+		OFFSET 2 0 0
+		CHANNELS 4 Zrotation Zposition Xposition Yrotation
+	}
+}
+MOTION
+Frames: 1
+Frame Time: 0.5
+0 0 4 0.5 0
+)";
+  const StatusOr<BvhClip> clip = ParseBvh(text, "slider.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  EXPECT_EQ(clip->joints[1].channels[1], BvhChannel::kZposition);
+  const BvhPose pose = clip->FramePose(0);
+  // offset + channels: (2 + 0.5, 0, 0 + 4)
+  EXPECT_TRUE(pose.translation[1].isApprox(Eigen::Vector3d(2.5, 0, 4), kEps));
+  EXPECT_TRUE(clip->GlobalTransforms(pose)[1].translation().isApprox(
+      Eigen::Vector3d(2.5, 0, 4), kEps));
+  // the zero pose puts it back at its offset
+  EXPECT_TRUE(clip->GlobalTransforms(clip->ZeroPose())[1].translation().isApprox(
+      Eigen::Vector3d(2, 0, 0), kEps));
+}
+
+TEST(BvhParse, CrlfTabsWrappedRowsAndSpacedLabels) {
+  // CRLF endings, tabs, a motion row wrapped over three lines, "Frames :" with a space
+  const std::string text =
+      "HIERARCHY\r\nROOT\tHips\r\n{\r\n\tOFFSET\t0 0 0\r\n\tCHANNELS 3 Xrotation Yrotation "
+      "Zrotation\r\n\tEnd Site\r\n\t{\r\n\t\tOFFSET 0 1 0\r\n\t}\r\n}\r\nMOTION\r\n"
+      "Frames :\t2\r\nFrame Time:\t.5\r\n1\r\n2 3 4\r\n5\r\n\r\n6\r\n";
+  const StatusOr<BvhClip> clip = ParseBvh(text, "crlf.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  EXPECT_EQ(clip->frame_count(), 2);
+  EXPECT_DOUBLE_EQ(clip->frame_time_s, 0.5);
+  Eigen::MatrixXd expected(2, 3);
+  expected << 1, 2, 3, 4, 5, 6;
+  EXPECT_EQ(clip->motion, expected);
+}
+
+TEST(BvhPose, SamplePoseInterpolatesAndClamps) {
+  const std::string text = R"(HIERARCHY
+ROOT R
+{
+  OFFSET 0 0 0
+  CHANNELS 4 Xposition Yposition Zposition Zrotation
+}
+MOTION
+Frames: 3
+Frame Time: 0.5
+0 0 0 0
+2 0 0 90
+2 4 0 170
+)";
+  BvhParseOptions keep;
+  keep.reference_frame = BvhParseOptions::ReferenceFrame::kKeep;
+  const StatusOr<BvhClip> clip = ParseBvh(text, "sample.bvh", keep);
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  EXPECT_DOUBLE_EQ(clip->duration_s(), 1.0);
+  const auto angle_z = [](const Eigen::Quaterniond& q) {
+    return std::atan2(q.toRotationMatrix()(1, 0), q.toRotationMatrix()(0, 0)) * 180 / M_PI;
+  };
+  const BvhPose quarter = clip->SamplePose(0.125);
+  EXPECT_TRUE(quarter.translation[0].isApprox(Eigen::Vector3d(0.5, 0, 0), kEps));
+  EXPECT_NEAR(angle_z(quarter.rotation[0]), 22.5, 1e-9);
+  const BvhPose mid = clip->SamplePose(0.75);
+  EXPECT_TRUE(mid.translation[0].isApprox(Eigen::Vector3d(2, 2, 0), kEps));
+  EXPECT_NEAR(angle_z(mid.rotation[0]), 130, 1e-9);
+  // clamped at both ends
+  EXPECT_TRUE(clip->SamplePose(-3).translation[0].isApprox(Eigen::Vector3d(0, 0, 0), kEps));
+  EXPECT_TRUE(clip->SamplePose(1e9).translation[0].isApprox(Eigen::Vector3d(2, 4, 0), kEps));
+  EXPECT_NEAR(angle_z(clip->SamplePose(7).rotation[0]), 170, 1e-9);
+
+  // skipping frame 0 shifts time zero to frame 1
+  BvhParseOptions skip;
+  skip.reference_frame = BvhParseOptions::ReferenceFrame::kSkip;
+  const StatusOr<BvhClip> skipped = ParseBvh(text, "sample.bvh", skip);
+  ASSERT_TRUE(skipped.ok());
+  EXPECT_EQ(skipped->first_frame(), 1);
+  EXPECT_DOUBLE_EQ(skipped->duration_s(), 0.5);
+  EXPECT_TRUE(skipped->SamplePose(0).translation[0].isApprox(Eigen::Vector3d(2, 0, 0), kEps));
+  EXPECT_TRUE(skipped->SamplePose(0.25).translation[0].isApprox(Eigen::Vector3d(2, 2, 0), kEps));
+}
+
+TEST(BvhPose, SlerpTakesTheShortWayAcross180) {
+  const std::string text = R"(HIERARCHY
+ROOT R
+{
+  OFFSET 0 0 0
+  CHANNELS 1 Zrotation
+}
+MOTION
+Frames: 2
+Frame Time: 1
+170
+-170
+)";
+  BvhParseOptions keep;
+  keep.reference_frame = BvhParseOptions::ReferenceFrame::kKeep;
+  const StatusOr<BvhClip> clip = ParseBvh(text, "wrap.bvh", keep);
+  ASSERT_TRUE(clip.ok());
+  // halfway from 170 to -170 the short way is 180, not 0
+  const Eigen::Matrix3d r = clip->SamplePose(0.5).rotation[0].toRotationMatrix();
+  EXPECT_NEAR(r(0, 0), -1, 1e-9);
+}
+
+
+// every clip posecast ships, with its frame count, frame time and whether frame 0 is the
+// cgspeed conversions' added T-pose (MotionBuilder and Daz releases add it; the 3ds Max
+// release and the iClone clips start with the capture)
+struct ShippedClip {
+  const char* path;
+  int frames;
+  double frame_time_s;
+  bool reference_frame;
+};
+
+constexpr ShippedClip kShippedClips[] = {
+    {"cmu-motionbuilder/01_01.bvh", 2752, 0.0083333, true},
+    {"cmu-daz/01_01.bvh", 2752, 0.00833333, true},
+    {"cmu-3dsmax/131_01.bvh", 994, 0.0083333, false},
+    {"cmu-3dsmax/131_02.bvh", 1247, 0.0083333, false},
+    {"cmu-3dsmax/131_03.bvh", 1102, 0.0083333, false},
+    {"cmu-iclone/001_08.bvh", 1305, 0.016667, false},
+    {"cmu-iclone/002_01.bvh", 171, 0.016667, false},
+    {"cmu-iclone/002_03.bvh", 86, 0.016667, false},
+    {"cmu-iclone/002_04.bvh", 241, 0.016667, false},
+    {"cmu-iclone/002_06.bvh", 1118, 0.016667, false},
+    {"cmu-iclone/006_10.bvh", 557, 0.016667, false},
+    {"cmu-iclone/007_01.bvh", 157, 0.016667, false},
+};
+
+class ShippedClipTest : public ::testing::TestWithParam<ShippedClip> {};
+
+TEST_P(ShippedClipTest, ParsesWithHeaderFramesAndDetectsTheReferenceFrame) {
+  const ShippedClip& expected = GetParam();
+  const StatusOr<BvhClip> clip = LoadBvh(MocapPath(expected.path));
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  EXPECT_EQ(clip->frame_count(), expected.frames);
+  EXPECT_DOUBLE_EQ(clip->frame_time_s, expected.frame_time_s);
+  EXPECT_EQ(clip->motion.cols(), clip->channel_count);
+  EXPECT_TRUE(clip->motion.allFinite());
+  const ReferenceFrameEvidence e = MeasureReferenceFrame(*clip);
+  std::printf("%-28s jump %7.2f median %6.2f max %7.2f round0 %.2f round_max %.2f\n",
+              expected.path, e.first_change_deg, e.median_change_deg, e.max_change_deg,
+              e.first_round_share, e.max_round_share);
+  EXPECT_EQ(clip->has_reference_frame, expected.reference_frame);
+  EXPECT_EQ(clip->first_frame(), expected.reference_frame ? 1 : 0);
+  // the joints are parents first, every joint has 3 or 6 channels, the columns tile the row
+  int column = 0;
+  for (size_t j = 0; j < clip->joints.size(); ++j) {
+    EXPECT_LT(clip->joints[j].parent, static_cast<int>(j));
+    EXPECT_EQ(clip->joints[j].first_channel, column);
+    column += static_cast<int>(clip->joints[j].channels.size());
+  }
+  EXPECT_EQ(column, clip->channel_count);
+}
+
+// the lowest any joint or end site gets over a clip (every 5th frame), in file units along Y;
+// iClone's RL_BoneRoot is a floor-level helper, not part of the body, and is left out
+double LowestBodyPointY(const BvhClip& clip) {
+  double lowest = 1e300;
+  for (int f = 0; f < clip.frame_count(); f += 5) {
+    const std::vector<Eigen::Isometry3d> g = clip.GlobalTransforms(clip.FramePose(f));
+    for (size_t j = 0; j < g.size(); ++j) {
+      if (clip.joints[j].name == "RL_BoneRoot") continue;
+      lowest = std::min(lowest, g[j].translation().y());
+      if (clip.joints[j].has_end_site) {
+        lowest = std::min(lowest, (g[j] * clip.joints[j].end_site).y());
+      }
+    }
+  }
+  return lowest;
+}
+
+TEST(BvhConvention, OffsetPlusChannelsPutsTheIcloneToesOnTheFloor) {
+  // 002_06 animates CC_Base_Hip, whose OFFSET is 105 cm up Y, with Yposition values of a few
+  // centimetres. 002_01 is the same character under an RL_BoneRoot whose OFFSET is zero, where
+  // adding and replacing agree. Adding puts 002_06's toes as low as 002_01's (a few cm above
+  // the floor); replacing the offset would sink them about a metre below it.
+  const StatusOr<BvhClip> hip_rooted = LoadBvh(MocapPath("cmu-iclone/002_06.bvh"));
+  const StatusOr<BvhClip> bone_rooted = LoadBvh(MocapPath("cmu-iclone/002_01.bvh"));
+  ASSERT_TRUE(hip_rooted.ok()) << hip_rooted.status().ToString();
+  ASSERT_TRUE(bone_rooted.ok()) << bone_rooted.status().ToString();
+  ASSERT_EQ(hip_rooted->joints[0].name, "CC_Base_Hip");
+  ASSERT_GT(hip_rooted->joints[0].offset.y(), 100);
+  ASSERT_TRUE(bone_rooted->joints[0].offset.isZero());
+  const double hip_floor = LowestBodyPointY(*hip_rooted);
+  const double bone_floor = LowestBodyPointY(*bone_rooted);
+  EXPECT_GT(bone_floor, 0);
+  EXPECT_LT(bone_floor, 15);
+  EXPECT_NEAR(hip_floor, bone_floor, 5);
+  const std::vector<Eigen::Isometry3d> g =
+      hip_rooted->GlobalTransforms(hip_rooted->FramePose(0));
+  EXPECT_GT(g[0].translation().y(), 95);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllShipped, ShippedClipTest, ::testing::ValuesIn(kShippedClips),
+                         [](const ::testing::TestParamInfo<ShippedClip>& info) {
+                           std::string name = info.param.path;
+                           for (char& c : name) {
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           }
+                           return name;
+                         });
+
+}  // namespace
+}  // namespace posecast
