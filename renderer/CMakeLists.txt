@@ -1,3 +1,6 @@
 find_package(embree 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-posecast_module(renderer DEPS posecast::core PRIVATE_DEPS embree PkgConfig::OSMESA)
+posecast_module(renderer DEPS posecast::core PRIVATE_DEPS embree PkgConfig::OSMESA yaml-cpp)
+find_package(PNG REQUIRED)
+target_link_libraries(posecast_renderer PRIVATE PNG::PNG)

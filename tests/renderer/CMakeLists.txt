@@ -1,1 +1,2 @@
 # tests of posecast::renderer
+posecast_test(renderer embree_renderer LIBS posecast::renderer)

@@ -64,9 +64,20 @@ class DepthRenderer {
   /// place (refit); another topology rebuilds. vertex_part gives each hit's body part.
   virtual Status SetBody(const TriangleMesh& body) = 0;
 
-  /// Renders the ideal geometry seen by `camera`.
+  /// Renders the ideal geometry seen by `camera`: one ray through each pixel centre.
   virtual StatusOr<GeometryFrame> Render(const Camera& camera, const RenderOptions& options = {}) = 0;
+
+  /// Renders options.subsamples^2 stratified sub-pixel samples per pixel. Returns S*S frames of
+  /// the camera's size; frame s = sy * S + sx samples every pixel (u, v) at
+  /// (u + SubsampleOffset(sx, S), v + SubsampleOffset(sy, S)). The default implementation calls
+  /// Render() once per sample with a shifted principal point; backends may trace them in one
+  /// pass.
+  virtual StatusOr<std::vector<GeometryFrame>> RenderSubsamples(const Camera& camera,
+                                                                const RenderOptions& options);
 };
+
+/// Offset in pixels of stratum i of n along one axis: (i + 0.5) / n - 0.5, in (-0.5, 0.5).
+inline double SubsampleOffset(int i, int n) { return (i + 0.5) / n - 0.5; }
 
 /// Creates a renderer for a backend; fails with a clear message when the backend cannot start
 /// (no OSMesa context, no Embree device).

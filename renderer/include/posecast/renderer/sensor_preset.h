@@ -1,0 +1,114 @@
+// Depth-sensor presets: intrinsics, frame rate, range limits, modulation and noise parameters
+// of a real time-of-flight (or structured-light) camera, loaded from data/presets/<name>.yaml.
+//
+// A preset file is a YAML map. Top-level keys describe the camera; the `noise:` map holds the
+// ToFNoiseParameters. Every key can be overridden afterwards with "key=value" strings, using the
+// same dotted names ("fov_x_deg=50", "noise.sigma_ref_m=0.006", "noise.wiggling=false").
+// SensorPresetKeys() lists every key with its unit, range and meaning.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "posecast/core/camera.h"
+#include "posecast/core/status.h"
+
+namespace posecast {
+
+/// Speed of light in vacuum, m/s.
+inline constexpr double kSpeedOfLight = 299792458.0;
+
+/// Parameters of the time-of-flight noise model (posecast/renderer/tof_noise.h). Each effect has
+/// a switch; amplitudes are relative, 1.0 being the return of the reference target
+/// (reflectivity `reference_reflectivity`, at `reference_range_m`, normal incidence, central
+/// pixel), for which the axial noise is `sigma_ref_m`.
+struct ToFNoiseParameters {
+  // amplitude model: A = (rho / rho_ref) * cos(incidence) * (r_ref / r)^2 * cos^4(off-axis)
+  double reference_range_m = 2.0;       ///< where sigma_ref_m is specified, metres
+  double reference_reflectivity = 0.99; ///< reflectivity of the data sheet's target
+  double reflectivity_body = 0.5;       ///< skin and clothing near 850 nm (assumed)
+  double reflectivity_occluder = 0.7;   ///< furniture, walls (assumed)
+  bool vignetting = true;               ///< the cos^4 fall-off away from the optical axis
+
+  // axial noise: sigma = sigma_ref * (A_ref / A), A_ref = 1
+  bool axial = true;
+  double sigma_ref_m = 0.004;  ///< 1-sigma range noise of the reference target, metres
+
+  /// Sums the sub-pixel returns as phasors (mixed / flying pixels); off takes the centre-most
+  /// sub-pixel sample alone.
+  bool mixed_pixels = true;
+
+  // dropout: a pixel is invalid when its (noisy) amplitude is below the threshold
+  bool dropout = true;
+  double dropout_amplitude = 0.03;  ///< relative amplitude threshold
+  double amplitude_sigma = 0.01;    ///< 1-sigma noise of the measured amplitude, relative
+
+  bool phase_wrapping = true;  ///< report range modulo the unambiguous range
+  bool range_limits = true;    ///< invalidate readings outside [min_range_m, max_range_m]
+  bool quantisation = true;    ///< round depth z to depth_step_m
+
+  // systematic "wiggling": e = a * sin(2 pi r / (R_amb / 4) + phase)
+  bool wiggling = true;
+  double wiggling_amplitude_m = 0.003;
+  double wiggling_phase_rad = 0.0;
+
+  // sparse outliers: a valid pixel is replaced by a uniform range in [min, max] with this
+  // probability (the isolated pixels removed by the seed's Sec. 2.2.1 outlier removal)
+  bool outliers = true;
+  double outlier_probability = 2e-4;
+
+  /// Sub-pixel samples per axis the model wants from the renderer for mixed pixels.
+  int subsamples = 3;
+};
+
+/// A depth camera: what LoadSensorPreset returns.
+struct SensorPreset {
+  std::string name;               ///< e.g. "sr4000"
+  CameraIntrinsics intrinsics;    ///< pixels, Eq. (2.8)
+  double frame_rate_hz = 30.0;    ///< frames per second
+  double integration_time_s = 0.0;  ///< exposure per frame (motion blur); 0 = 1 / frame rate
+  double min_range_m = 0.0;       ///< closest valid radial range, metres
+  double max_range_m = 10.0;      ///< farthest valid radial range, metres
+  double modulation_frequency_hz = 30e6;  ///< of the phasor model (mixed pixels, wiggling)
+  /// Range at which the phase wraps; 0 = c / (2 f) of modulation_frequency_hz.
+  double unambiguous_range_m = 0.0;
+  double depth_step_m = 0.001;    ///< quantisation step of reported depth z, metres
+  ToFNoiseParameters noise;
+
+  /// The wrap distance in metres: unambiguous_range_m or c / (2 f).
+  double UnambiguousRange() const;
+  /// The exposure per frame in seconds.
+  double IntegrationTime() const;
+};
+
+/// One settable key of a preset: dotted name, unit and meaning, valid range.
+struct SensorPresetKey {
+  std::string key;          ///< e.g. "noise.sigma_ref_m"
+  std::string expected;     ///< e.g. "a number in [0, 1] metres"
+  std::string description;  ///< one sentence
+};
+
+/// Every key a preset file or an override may set, in the order a file is applied.
+std::vector<SensorPresetKey> SensorPresetKeys();
+
+/// Loads a preset by name ("sr4000" -> DataPath("presets/sr4000.yaml")) or by a path to a YAML
+/// file (anything containing '/' or ending in ".yaml"). Errors name the file, line and column.
+StatusOr<SensorPreset> LoadSensorPreset(const std::string& name_or_path);
+
+/// Parses preset YAML text; `source` names it in error messages ("sr4000.yaml:12:3: ...").
+StatusOr<SensorPreset> ParseSensorPreset(const std::string& yaml_text, const std::string& source);
+
+/// Sets one key (a SensorPresetKeys() name) from its text value; unknown keys and values out of
+/// range are errors naming the key and the expected range. Setting fov_x_deg / fov_y_deg
+/// recomputes fx / fy from the current width / height.
+Status ApplySensorOverride(const std::string& key, const std::string& value,
+                           SensorPreset* preset);
+
+/// Applies "key=value" strings in order.
+Status ApplySensorOverrides(const std::vector<std::string>& key_equals_value,
+                            SensorPreset* preset);
+
+/// Checks cross-field consistency (min < max range, valid intrinsics); the message names keys.
+Status ValidateSensorPreset(const SensorPreset& preset);
+
+}  // namespace posecast

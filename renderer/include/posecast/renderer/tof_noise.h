@@ -1,0 +1,79 @@
+// The time-of-flight sensor model: ideal geometry (GeometryFrame) in, a sensor's DepthFrame out.
+//
+// Per pixel, for each sub-pixel sample s (and each motion-blur sub-frame) that hit a surface:
+//   A_s = (rho_kind / rho_ref) * cos(incidence) * (r_ref / r_s)^2 * cos^4(theta_s)
+// where theta_s is the ray's angle to the optical axis (vignetting). The returns are summed as
+// phasors, Z = (1/N) sum_s A_s exp(i 4 pi f r_s / c) over all N samples (misses add nothing), so
+// the measured amplitude is A = |Z| and the range is the phase of Z: a pixel straddling a depth
+// edge reads a range between the two surfaces (a mixed or "flying" pixel), not a blur. Then, in
+// order, each switchable in ToFNoiseParameters:
+//   wiggling      r += a sin(2 pi r / (R_amb / 4) + phase)  (odd harmonics of 4-tap sampling)
+//   axial noise   r += N(0, sigma),  sigma = sigma_ref * (A_ref / A), A_ref = 1
+//   dropout       invalid when A + N(0, amplitude_sigma) < dropout_amplitude
+//   outliers      with probability p, r = U(min_range, max_range)
+//   wrapping      r = r mod R_amb
+//   range limits  invalid when r is outside [min_range_m, max_range_m]
+//   quantisation  z = round(z / depth_step_m) * depth_step_m
+// and z = r * dir_z / |dir| for the pixel-centre ray (Eq. 2.9's camera, dir_z = 1).
+//
+// Randomness: pixel rows are processed in blocks of kToFRowBlock rows, block b drawing from
+// Rng::Stream(seed, frame_index, b), so a frame does not depend on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "posecast/core/status.h"
+#include "posecast/renderer/depth_frame.h"
+#include "posecast/renderer/renderer.h"
+#include "posecast/renderer/sensor_preset.h"
+
+namespace posecast {
+
+/// Rows per random-number stream of the ToF model.
+inline constexpr int kToFRowBlock = 8;
+
+/// Turns ideal per-pixel geometry into sensor readings for one SensorPreset.
+class ToFSensorModel {
+ public:
+  /// Checks the preset (ValidateSensorPreset) and keeps a copy.
+  static StatusOr<ToFSensorModel> Create(const SensorPreset& preset);
+
+  const SensorPreset& preset() const { return preset_; }
+
+  /// The ideal relative amplitude of one return: `kind` selects the reflectivity, `range_m`
+  /// the radial distance, `incidence_cos` the cosine between ray and normal, and
+  /// `axis_cos` = dir_z / |dir| the cosine of the ray's angle to the optical axis. 0 for
+  /// HitKind::kNothing.
+  double ReturnAmplitude(HitKind kind, double range_m, double incidence_cos,
+                         double axis_cos) const;
+  /// Axial 1-sigma range noise in metres for an amplitude: sigma_ref / A (A_ref = 1).
+  double AxialSigma(double amplitude) const;
+  /// The systematic wiggling error in metres at a range.
+  double WigglingError(double range_m) const;
+
+  /// One exposure without motion blur. `subsamples` are the S*S frames of
+  /// DepthRenderer::RenderSubsamples (or a single Render() frame), rendered with the preset's
+  /// intrinsics. The same (seed, frame_index) give the same bytes.
+  StatusOr<DepthFrame> Apply(const std::vector<GeometryFrame>& subsamples, uint64_t seed,
+                             uint64_t frame_index, int threads = 0) const;
+
+  /// One exposure with motion blur: subframes[k] holds the S*S subsample frames of the scene at
+  /// time SubframeTimes(K)[k] inside the integration time; all their phasors are averaged.
+  StatusOr<DepthFrame> ApplySubframes(const std::vector<std::vector<GeometryFrame>>& subframes,
+                                      uint64_t seed, uint64_t frame_index, int threads = 0) const;
+
+  /// The K instants, in seconds after the frame's start, at which a caller renders sub-frames:
+  /// the centres of K equal slices of preset().IntegrationTime().
+  std::vector<double> SubframeTimes(int count) const;
+
+ private:
+  explicit ToFSensorModel(const SensorPreset& preset) : preset_(preset) {}
+  SensorPreset preset_;
+};
+
+/// The ideal DepthFrame of one GeometryFrame: depth, range and labels copied, every hit valid,
+/// amplitude 1 where hit. Used when noise is off altogether.
+DepthFrame IdealDepthFrame(const GeometryFrame& geometry);
+
+}  // namespace posecast
