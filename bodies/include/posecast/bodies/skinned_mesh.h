@@ -46,6 +46,10 @@ struct SkinnedMesh {
   /// mesh authored in its rest pose, G(rest) * inverse_bind is the normalisation into the
   /// world frame (root_parent without the file's own ancestors), the same for every joint.
   std::vector<Eigen::Affine3d> inverse_bind;
+  /// World-from-bind-space at bind time: the normalisation (Z up, metres, floor) applied to
+  /// bind_vertices. Equals G_j(rest) * inverse_bind[j] for every joint when the file's rest
+  /// pose (node transforms) is its bind pose.
+  Eigen::Affine3d bind_to_world = Eigen::Affine3d::Identity();
   std::vector<AnimationClip> animations;
 
   int vertex_count() const { return static_cast<int>(bind_vertices.cols()); }
