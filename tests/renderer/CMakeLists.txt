@@ -1,2 +1,3 @@
 # tests of posecast::renderer
 posecast_test(renderer embree_renderer LIBS posecast::renderer)
+posecast_test(renderer osmesa_renderer LIBS posecast::renderer)
