@@ -62,8 +62,8 @@ class Lexer {
   void SkipSpace() {
     while (pos_ < text_.size() && IsSpace(text_[pos_])) {
       // "\n", "\r\n" and a lone "\r" each end one line
-      if (text_[pos_] == '\n' || (text_[pos_] == '\r' &&
-                                  (pos_ + 1 >= text_.size() || text_[pos_ + 1] != '\n'))) {
+      if (text_[pos_] == '\n' ||
+          (text_[pos_] == '\r' && (pos_ + 1 >= text_.size() || text_[pos_ + 1] != '\n'))) {
         ++line_;
       }
       ++pos_;
@@ -137,8 +137,7 @@ bool ParseChannel(std::string_view t, BvhChannel* out) {
 }
 
 bool IsRotation(BvhChannel c) {
-  return c == BvhChannel::kXrotation || c == BvhChannel::kYrotation ||
-         c == BvhChannel::kZrotation;
+  return c == BvhChannel::kXrotation || c == BvhChannel::kYrotation || c == BvhChannel::kZrotation;
 }
 
 // 0, 1, 2 for the X, Y, Z channels of either kind
@@ -187,9 +186,8 @@ class Parser {
 
   Status ReadOffset(const std::string& owner, Eigen::Vector3d* offset) {
     for (int k = 0; k < 3; ++k) {
-      POSECAST_RETURN_IF_ERROR(
-          ReadNumber(std::string("the ") + "XYZ"[k] + " component of the OFFSET of " + owner,
-                     &(*offset)[k]));
+      POSECAST_RETURN_IF_ERROR(ReadNumber(
+          std::string("the ") + "XYZ"[k] + " component of the OFFSET of " + owner, &(*offset)[k]));
     }
     return Status::Ok();
   }
@@ -197,16 +195,15 @@ class Parser {
   Status ExpectWord(std::string_view word, const std::string& context) {
     const Token t = lex_.Next();
     if (!EqualsNoCase(t.text, word)) {
-      return Error(t.line, "expected '" + std::string(word) + "' " + context + ", found " +
-                               Quote(t));
+      return Error(t.line,
+                   "expected '" + std::string(word) + "' " + context + ", found " + Quote(t));
     }
     return Status::Ok();
   }
 
   // "ROOT name {" or "JOINT name {": the name is the rest of the keyword's line
   Status OpenJointBlock(const Token& keyword, int parent, BvhClip* clip,
-                        std::vector<OpenJoint>* open,
-                        std::unordered_map<std::string, int>* names) {
+                        std::vector<OpenJoint>* open, std::unordered_map<std::string, int>* names) {
     if (static_cast<int>(clip->joints.size()) >= kMaxJoints) {
       return Error(keyword.line,
                    "expected at most " + std::to_string(kMaxJoints) + " joints in the hierarchy");
@@ -242,8 +239,8 @@ class Parser {
     int64_t count = 0;
     if (!ParseInteger(count_token.text, &count) || count < 1 || count > 6) {
       return Error(count_token.line,
-                   "expected a channel count from 1 to 6 after CHANNELS of joint '" +
-                       joint->name + "', found " + Quote(count_token));
+                   "expected a channel count from 1 to 6 after CHANNELS of joint '" + joint->name +
+                       "', found " + Quote(count_token));
     }
     for (int64_t k = 0; k < count; ++k) {
       const Token t = lex_.Peek();
@@ -251,16 +248,16 @@ class Parser {
       if (!ParseChannel(t.text, &channel)) {
         return Error(keyword.line, "expected " + std::to_string(count) +
                                        " channel names (Xposition ... Zrotation) after "
-                                       "'CHANNELS " + std::to_string(count) + "' of joint '" +
-                                       joint->name + "', found " + std::to_string(k) +
-                                       " and then " + Quote(t) + " on line " +
-                                       std::to_string(t.line));
+                                       "'CHANNELS " +
+                                       std::to_string(count) + "' of joint '" + joint->name +
+                                       "', found " + std::to_string(k) + " and then " + Quote(t) +
+                                       " on line " + std::to_string(t.line));
       }
       lex_.Next();
       if (std::find(joint->channels.begin(), joint->channels.end(), channel) !=
           joint->channels.end()) {
-        return Error(t.line, "expected each channel once in joint '" + joint->name +
-                                 "', found " + Quote(t) + " twice");
+        return Error(t.line, "expected each channel once in joint '" + joint->name + "', found " +
+                                 Quote(t) + " twice");
       }
       joint->channels.push_back(channel);
     }
@@ -273,9 +270,10 @@ class Parser {
       return Error(keyword.line, "expected at most one End Site in joint '" + joint->name + "'");
     }
     POSECAST_RETURN_IF_ERROR(ExpectWord("{", "after 'End Site'"));
-    POSECAST_RETURN_IF_ERROR(ExpectWord("OFFSET", "in the End Site of joint '" + joint->name + "'"));
-    POSECAST_RETURN_IF_ERROR(ReadOffset("the End Site of joint '" + joint->name + "'",
-                                        &joint->end_site));
+    POSECAST_RETURN_IF_ERROR(
+        ExpectWord("OFFSET", "in the End Site of joint '" + joint->name + "'"));
+    POSECAST_RETURN_IF_ERROR(
+        ReadOffset("the End Site of joint '" + joint->name + "'", &joint->end_site));
     POSECAST_RETURN_IF_ERROR(
         ExpectWord("}", "closing the End Site of joint '" + joint->name + "'"));
     joint->has_end_site = true;
@@ -287,9 +285,9 @@ class Parser {
                        std::unordered_map<std::string, int>* names) {
     OpenJoint& top = open->back();
     BvhJoint& joint = clip->joints[top.index];
-    if (t.end()) {
+    if (t.end() || EqualsNoCase(t.text, "MOTION")) {
       return Error(t.line, "expected '}' closing joint " + JointLabel(*clip, top.index) +
-                               ", found end of file");
+                               ", found " + Quote(t));
     }
     if (EqualsNoCase(t.text, "OFFSET")) {
       if (top.has_offset) {
@@ -349,8 +347,8 @@ class Parser {
       t = lex_.Next();
     }
     if (!EqualsNoCase(t.text, "MOTION")) {
-      return Error(t.line, "expected 'MOTION' or another 'ROOT' after the hierarchy, found " +
-                               Quote(t));
+      return Error(t.line,
+                   "expected 'MOTION' or another 'ROOT' after the hierarchy, found " + Quote(t));
     }
     // motion columns follow the joints in file order
     for (BvhJoint& joint : clip->joints) {
@@ -390,9 +388,8 @@ class Parser {
     frames_line_ = count_token.line;
     int64_t frames = 0;
     if (!ParseInteger(count_token.text, &frames)) {
-      return Error(count_token.line,
-                   "expected a whole number of frames after 'Frames:', found " +
-                       Quote(count_token));
+      return Error(count_token.line, "expected a whole number of frames after 'Frames:', found " +
+                                         Quote(count_token));
     }
     if (frames < 1) {
       return Error(count_token.line, "expected at least one frame, found " + Quote(count_token));
@@ -404,18 +401,17 @@ class Parser {
       return Error(time_token.line,
                    "expected a positive frame time in seconds, found " + Quote(time_token));
     }
-    // every value takes at least one character and a separator: refuse a frame count the
-    // remaining text cannot hold before allocating for it
+    if (frames > kMaxFrames) {
+      return Error(count_token.line, "expected at most " + std::to_string(kMaxFrames) +
+                                         " frames, found " + Quote(count_token));
+    }
+    // every value takes at least one character and a separator: a frame count the rest of
+    // the text cannot hold is not allocated for, it runs into the truncation error below
     const int64_t channels = clip->channel_count;
     const int64_t room = (static_cast<int64_t>(lex_.remaining()) + 1) / 2;
-    if (frames > kMaxFrames || frames > room / channels) {
-      return Error(count_token.line,
-                   "expected " + std::to_string(frames) + " frames of " +
-                       std::to_string(channels) + " values, but the rest of the file holds at "
-                       "most " + std::to_string(room) + " values");
-    }
+    const bool fits = frames <= room / channels;
     clip->frame_time_s = frame_time;
-    clip->motion.resize(frames, channels);
+    if (fits) clip->motion.resize(frames, channels);
     int last_line = time_token.line;
     for (int64_t f = 0; f < frames; ++f) {
       for (int64_t c = 0; c < channels; ++c) {
@@ -423,21 +419,26 @@ class Parser {
         double v = 0;
         const NumberKind kind = ParseNumber(t.text, &v);
         if (kind == NumberKind::kFinite) {
-          clip->motion(f, c) = v;
+          if (fits) clip->motion(f, c) = v;
           last_line = t.line;
           continue;
         }
         const std::string where = "value " + std::to_string(c + 1) + " of " +
-                                  std::to_string(channels) + " in frame " +
-                                  std::to_string(f + 1) + " of " + std::to_string(frames);
+                                  std::to_string(channels) + " in frame " + std::to_string(f + 1) +
+                                  " of " + std::to_string(frames);
         if (t.end()) {
-          return Error(last_line, "expected " + where + ", found end of file (the motion "
-                                  "block is truncated)");
+          return Error(last_line, "expected " + where +
+                                      ", found end of file (the motion "
+                                      "block is truncated)");
         }
         return Error(t.line, std::string(kind == NumberKind::kNotFinite ? "expected a finite "
                                                                         : "expected a ") +
                                  "number as " + where + ", found " + Quote(t));
       }
+    }
+    if (!fits) {
+      return Error(count_token.line, "expected " + std::to_string(frames * channels) +
+                                         " motion values, more than the file can hold");
     }
     const Token extra = lex_.Next();
     if (!extra.end()) {
@@ -518,8 +519,8 @@ ReferenceFrameEvidence MeasureReferenceFrame(const BvhClip& clip) {
 bool ReferenceFrameEvidence::IsReferenceFrame() const {
   // a jump into the capture far above the typical step (not above every later step: a
   // capture may hold an Euler flip or a glitch as large as the jump)
-  const bool jump = first_change_deg > kMinJumpDeg &&
-                    first_change_deg > kJumpOverMedian * median_change_deg;
+  const bool jump =
+      first_change_deg > kMinJumpDeg && first_change_deg > kJumpOverMedian * median_change_deg;
   // a hand-made pose: clearly more whole-degree values than any frame of the capture
   const bool round = first_round_share >= max_round_share + kRoundMargin;
   return jump && round;
@@ -551,8 +552,8 @@ BvhPose BvhClip::FramePose(int frame) const {
       const int axis = Axis(joint.channels[k]);
       if (IsRotation(joint.channels[k])) {
         // R = R_c1 * R_c2 * R_c3: the first channel listed is the outermost rotation
-        rotation = rotation * Eigen::Quaterniond(Eigen::AngleAxisd(
-                                  v * M_PI / 180.0, Eigen::Vector3d::Unit(axis)));
+        rotation = rotation * Eigen::Quaterniond(
+                                  Eigen::AngleAxisd(v * M_PI / 180.0, Eigen::Vector3d::Unit(axis)));
       } else {
         translation[axis] += v;
       }
@@ -590,8 +591,7 @@ BvhPose BvhClip::ZeroPose() const {
 }
 
 std::vector<Eigen::Isometry3d> BvhClip::GlobalTransforms(const BvhPose& pose) const {
-  POSECAST_CHECK(pose.rotation.size() == joints.size() &&
-                 pose.translation.size() == joints.size());
+  POSECAST_CHECK(pose.rotation.size() == joints.size() && pose.translation.size() == joints.size());
   std::vector<Eigen::Isometry3d> global(joints.size());
   for (size_t j = 0; j < joints.size(); ++j) {
     Eigen::Isometry3d local = Eigen::Isometry3d::Identity();

@@ -1,9 +1,10 @@
 #include "posecast/bodies/bvh.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -45,8 +46,7 @@ void ExpectErrorAt(const std::string& text, int line, const std::string& expecte
   ASSERT_FALSE(clip.ok()) << "parsed although malformed:\n" << text;
   EXPECT_EQ(clip.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(MessageLine(clip.status(), "bad.bvh"), line) << clip.status().message();
-  EXPECT_NE(clip.status().message().find(expected), std::string::npos)
-      << clip.status().message();
+  EXPECT_NE(clip.status().message().find(expected), std::string::npos) << clip.status().message();
 }
 
 // a root at the origin with a child 10 units up Y; the root turns 90 degrees about Z
@@ -112,16 +112,17 @@ TEST(BvhPose, NinetyDegreesAboutZMovesTheChildToMinusX) {
 std::string OneJoint(const std::string& order, const std::string& values) {
   return "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 " + order +
          "\n JOINT B\n {\n  OFFSET 1 0 0\n  CHANNELS 1 Xrotation\n }\n}\nMOTION\nFrames: 1\n"
-         "Frame Time: 0.01\n" + values + " 0\n";
+         "Frame Time: 0.01\n" +
+         values + " 0\n";
 }
 
 TEST(BvhPose, ChannelOrderIsTheRotationOrder) {
   // values 90 30 0: ZXY gives Rz(90) * Rx(30), XYZ gives Rx(90) * Ry(30)
   const double c = std::sqrt(3.0) / 2, s = 0.5;
-  const StatusOr<BvhClip> a = ParseBvh(OneJoint("Zrotation Xrotation Yrotation", "90 30 0"),
-                                       "a.bvh");
-  const StatusOr<BvhClip> b = ParseBvh(OneJoint("Xrotation Yrotation Zrotation", "90 30 0"),
-                                       "b.bvh");
+  const StatusOr<BvhClip> a =
+      ParseBvh(OneJoint("Zrotation Xrotation Yrotation", "90 30 0"), "a.bvh");
+  const StatusOr<BvhClip> b =
+      ParseBvh(OneJoint("Xrotation Yrotation Zrotation", "90 30 0"), "b.bvh");
   ASSERT_TRUE(a.ok() && b.ok());
   Eigen::Matrix3d rz90_rx30;  // columns: images of x, y, z
   rz90_rx30 << 0, -c, s,      //
@@ -136,10 +137,12 @@ TEST(BvhPose, ChannelOrderIsTheRotationOrder) {
   EXPECT_TRUE(b->FramePose(0).rotation[0].toRotationMatrix().isApprox(rx90_ry30, 1e-12))
       << b->FramePose(0).rotation[0].toRotationMatrix();
   // the child at offset (1, 0, 0) ends where the first column says
-  EXPECT_NEAR((a->GlobalTransforms(a->FramePose(0))[1].translation() -
-               Eigen::Vector3d(0, 1, 0)).norm(), 0, 1e-12);
-  EXPECT_NEAR((b->GlobalTransforms(b->FramePose(0))[1].translation() -
-               Eigen::Vector3d(c, s, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(
+      (a->GlobalTransforms(a->FramePose(0))[1].translation() - Eigen::Vector3d(0, 1, 0)).norm(), 0,
+      1e-12);
+  EXPECT_NEAR(
+      (b->GlobalTransforms(b->FramePose(0))[1].translation() - Eigen::Vector3d(c, s, 0)).norm(), 0,
+      1e-12);
 }
 
 TEST(BvhPose, PositionChannelOnANonRootJointMovesIt) {
@@ -165,8 +168,8 @@ Frame Time: 0.5
   const BvhPose pose = clip->FramePose(0);
   // offset + channels: (2 + 0.5, 0, 0 + 4)
   EXPECT_TRUE(pose.translation[1].isApprox(Eigen::Vector3d(2.5, 0, 4), kEps));
-  EXPECT_TRUE(clip->GlobalTransforms(pose)[1].translation().isApprox(
-      Eigen::Vector3d(2.5, 0, 4), kEps));
+  EXPECT_TRUE(
+      clip->GlobalTransforms(pose)[1].translation().isApprox(Eigen::Vector3d(2.5, 0, 4), kEps));
   // the zero pose puts it back at its offset
   EXPECT_TRUE(clip->GlobalTransforms(clip->ZeroPose())[1].translation().isApprox(
       Eigen::Vector3d(2, 0, 0), kEps));
@@ -253,6 +256,289 @@ Frame Time: 1
   EXPECT_NEAR(r(0, 0), -1, 1e-9);
 }
 
+// kChain with one piece of text replaced (the piece must be there)
+std::string ChainWith(const std::string& from, const std::string& to) {
+  std::string text = kChain;
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// kChain's lines: 2 ROOT, 5 root CHANNELS, 6 JOINT Chest, 9 its CHANNELS, 10 End Site,
+// 15 the root's '}', 16 MOTION, 17 Frames, 18 Frame Time, 19 and 20 the two frames
+TEST(BvhMalformed, ChainIsValid) { ASSERT_TRUE(ParseBvh(kChain, "bad.bvh").ok()); }
+
+TEST(BvhMalformed, EmptyFile) {
+  ExpectErrorAt("", 1, "expected 'HIERARCHY'");
+  ExpectErrorAt("\n\n  \n", 4, "expected 'HIERARCHY'");
+}
+
+TEST(BvhMalformed, MissingHierarchy) {
+  ExpectErrorAt(ChainWith("HIERARCHY\n", "\n"), 2, "expected 'HIERARCHY'");
+}
+
+TEST(BvhMalformed, MissingRoot) {
+  ExpectErrorAt(ChainWith("ROOT Hips", "Hips"), 2, "expected 'ROOT'");
+}
+
+TEST(BvhMalformed, MissingMotion) {
+  ExpectErrorAt(ChainWith("MOTION\n", "\n"), 17, "expected 'MOTION'");
+  const std::string text = kChain;
+  ExpectErrorAt(text.substr(0, text.find("MOTION")), 16, "expected 'MOTION'");
+}
+
+TEST(BvhMalformed, MissingJointName) {
+  ExpectErrorAt(ChainWith("JOINT Chest", "JOINT"), 6, "expected a joint name");
+}
+
+TEST(BvhMalformed, TruncatedMotionBlock) {
+  // the second frame stops after 4 of its 9 values
+  ExpectErrorAt(ChainWith("1 2 3 0 0 0 0 0 0\n", "1 2 3 0\n"), 20,
+                "value 5 of 9 in frame 2 of 2, found end of file");
+  // Frames says 3, only 2 are there
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames: 3"), 20, "in frame 3 of 3");
+}
+
+TEST(BvhMalformed, ExtraNumbersAfterTheMotionBlock) {
+  ExpectErrorAt(std::string(kChain) + "\n7 8\n", 22, "expected the end of the file");
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames: 1"), 20, "expected the end of the file");
+}
+
+TEST(BvhMalformed, WrongChannelCount) {
+  // fewer names than the count: reported at the CHANNELS line
+  ExpectErrorAt(
+      ChainWith("CHANNELS 3 Zrotation Xrotation Yrotation", "CHANNELS 3 Zrotation Xrotation"), 9,
+      "expected 3 channel names");
+  // more names than the count: reported at the first extra one
+  ExpectErrorAt(ChainWith("CHANNELS 3 Zrotation Xrotation Yrotation",
+                          "CHANNELS 2 Zrotation Xrotation\n    Yrotation"),
+                10, "expected 2 channel names as CHANNELS of joint 'Chest' says");
+  // a name that is no channel
+  ExpectErrorAt(ChainWith("CHANNELS 3 Zrotation Xrotation Yrotation",
+                          "CHANNELS 3 Zrotation Xrotation Wrotation"),
+                9, "found 2 and then 'Wrotation'");
+  // counts outside 1..6
+  ExpectErrorAt(ChainWith("CHANNELS 3", "CHANNELS 7"), 9, "a channel count from 1 to 6");
+  ExpectErrorAt(ChainWith("CHANNELS 3", "CHANNELS 0"), 9, "a channel count from 1 to 6");
+  ExpectErrorAt(ChainWith("CHANNELS 3", "CHANNELS -3"), 9, "a channel count from 1 to 6");
+  ExpectErrorAt(ChainWith("CHANNELS 3", "CHANNELS three"), 9, "a channel count from 1 to 6");
+  // a channel twice
+  ExpectErrorAt(ChainWith("CHANNELS 3 Zrotation Xrotation Yrotation",
+                          "CHANNELS 3 Zrotation Xrotation Zrotation"),
+                9, "each channel once");
+}
+
+TEST(BvhMalformed, NonNumbers) {
+  ExpectErrorAt(ChainWith("1 2 3 0 0 0", "1 2 x3 0 0 0"), 20, "expected a number as value 3");
+  ExpectErrorAt(ChainWith("1 2 3 0 0 0", "1 2 3.0.1 0 0 0"), 20, "found '3.0.1'");
+  ExpectErrorAt(ChainWith("1 2 3 0 0 0", "1 2 3 0 0 --0"), 20, "found '--0'");
+  ExpectErrorAt(ChainWith("OFFSET 0 10 0", "OFFSET 0 ten 0"), 8, "OFFSET of joint 'Chest'");
+  ExpectErrorAt(ChainWith("OFFSET 0 10 0", "OFFSET 0 10"), 9, "Z component of the OFFSET");
+}
+
+TEST(BvhMalformed, NanAndInfinity) {
+  ExpectErrorAt(ChainWith("1 2 3 0 0 0", "1 2 3 nan 0 0"), 20, "expected a finite number");
+  ExpectErrorAt(ChainWith("1 2 3 0 0 0", "1 2 3 -inf 0 0"), 20, "expected a finite number");
+  ExpectErrorAt(ChainWith("1 2 3 0 0 0", "1 2 3 1e999 0 0"), 20, "expected a finite number");
+  ExpectErrorAt(ChainWith("OFFSET 0 5 0", "OFFSET 0 5 NaN"), 12, "expected a finite number");
+}
+
+TEST(BvhMalformed, FramesLine) {
+  ExpectErrorAt(ChainWith("Frames: 2\n", ""), 17, "expected 'Frames:'");
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames: 0"), 17, "expected at least one frame");
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames: -4"), 17, "expected at least one frame");
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames: 2.5"), 17, "a whole number of frames");
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames:"), 18, "a whole number of frames");
+}
+
+TEST(BvhMalformed, AbsurdFrameCountIsRefusedBeforeAllocating) {
+  // 10^12 frames of 9 values would be 72 TB
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames: 1000000000000"), 17,
+                "expected at most 10000000 frames");
+  // a million frames would fit the cap but not the text: reported as the truncation it is
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames: 1000000"), 20,
+                "value 1 of 9 in frame 3 of 1000000, found end of file");
+  ExpectErrorAt(ChainWith("Frames: 2", "Frames: 99999999999999999999999"), 17,
+                "a whole number of frames");
+}
+
+TEST(BvhMalformed, FrameTime) {
+  ExpectErrorAt(ChainWith("Frame Time: .0083333\n", ""), 18, "expected 'Frame Time:'");
+  ExpectErrorAt(ChainWith("Frame Time: .0083333", "Frame Time: 0"), 18, "a positive frame time");
+  ExpectErrorAt(ChainWith("Frame Time: .0083333", "Frame Time: -0.01"), 18,
+                "a positive frame time");
+  ExpectErrorAt(ChainWith("Frame Time: .0083333", "Frame Time: inf"), 18, "a positive frame time");
+}
+
+TEST(BvhMalformed, DuplicateJointNames) {
+  // a second joint named like the root: the only way to spell a cycle in BVH's nesting
+  ExpectErrorAt(ChainWith("JOINT Chest", "JOINT Hips"), 6,
+                "'Hips' is already the name of the joint at line 2");
+}
+
+TEST(BvhMalformed, UnbalancedBraces) {
+  // the root's '}' missing: the file ends inside it
+  ExpectErrorAt(ChainWith("  }\n}\nMOTION", "  }\nMOTION"), 15,
+                "expected '}' closing joint 'Hips' (line 2), found 'MOTION'");
+  // nothing closed at all
+  const std::string text = kChain;
+  ExpectErrorAt(text.substr(0, text.find("  JOINT Chest")), 6,
+                "expected '}' closing joint 'Hips' (line 2), found end of file");
+  // one '}' too many
+  ExpectErrorAt(ChainWith("}\nMOTION", "}\n}\nMOTION"), 16, "expected 'MOTION' or another");
+  // a missing '{'
+  ExpectErrorAt(ChainWith("  JOINT Chest\n  {", "  JOINT Chest\n"), 8, "expected '{'");
+  ExpectErrorAt(ChainWith("    End Site\n    {", "    End Site\n"), 12, "expected '{'");
+}
+
+TEST(BvhMalformed, MissingOffsetAndStrayWords) {
+  ExpectErrorAt(ChainWith("    OFFSET 0 10 0\n", ""), 13, "expected an OFFSET in joint 'Chest'");
+  ExpectErrorAt(ChainWith("    OFFSET 0 10 0\n", "    OFFSET 0 10 0\n    OFFSET 0 1 0\n"), 9,
+                "expected one OFFSET");
+  ExpectErrorAt(ChainWith("    End Site", "    End Sight"), 10, "expected 'Site'");
+  ExpectErrorAt(ChainWith("    End Site", "    Edn Site"), 10,
+                "expected OFFSET, CHANNELS, JOINT, End Site or '}'");
+}
+
+TEST(BvhMalformed, NoChannelsAtAll) {
+  const std::string text =
+      "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n}\nMOTION\nFrames: 1\nFrame Time: 1\n";
+  ExpectErrorAt(text, 6, "at least one channel");
+}
+
+TEST(BvhMalformed, TooManyJoints) {
+  std::string text = "HIERARCHY\nROOT R\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n";
+  for (int j = 0; j < 10000; ++j) text += "JOINT J" + std::to_string(j) + " { OFFSET 0 0 0 }\n";
+  text += "}\nMOTION\nFrames: 1\nFrame Time: 1\n0\n";
+  // joint 10001 (J9999) is on line 5 + 10000
+  ExpectErrorAt(text, 10005, "expected at most 10000 joints");
+}
+
+TEST(BvhMalformed, SkipNeedsASecondFrame) {
+  BvhParseOptions skip;
+  skip.reference_frame = BvhParseOptions::ReferenceFrame::kSkip;
+  const StatusOr<BvhClip> clip = ParseBvh(
+      ChainWith("Frames: 2", "Frames: 1").substr(0, std::string(kChain).find("1 2 3 0 0 0")),
+      "bad.bvh", skip);
+  ASSERT_FALSE(clip.ok());
+  EXPECT_EQ(MessageLine(clip.status(), "bad.bvh"), 17) << clip.status().message();
+}
+
+TEST(BvhLoad, FileErrorsNameTheFile) {
+  const std::string path = std::string(POSECAST_TESTDATA_DIR) + "/bvh_truncated.bvh";
+  const StatusOr<BvhClip> clip = LoadBvh(path);
+  ASSERT_FALSE(clip.ok());
+  EXPECT_EQ(MessageLine(clip.status(), path), 15) << clip.status().message();
+  const StatusOr<BvhClip> missing = LoadBvh(path + ".nonexistent");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+}
+
+TEST(BvhParse, MultipleRootsNamesWithSpacesAndBracesOnTheNameLine) {
+  const std::string text = R"(HIERARCHY
+ROOT Left Hand {
+  OFFSET 1 0 0
+  CHANNELS 1 Zrotation
+}
+ROOT Prop
+{
+  OFFSET 0 0 2
+  CHANNELS 3 Xposition Yposition Zposition
+  End Site { OFFSET 0 0 1 }
+}
+MOTION
+Frames: 1
+Frame Time: 0.04
+90 5 0 0
+)";
+  const StatusOr<BvhClip> clip = ParseBvh(text, "two.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  ASSERT_EQ(clip->joints.size(), 2u);
+  EXPECT_EQ(clip->joints[0].name, "Left Hand");
+  EXPECT_EQ(clip->joints[1].parent, -1);
+  EXPECT_EQ(clip->joints[1].first_channel, 1);
+  const std::vector<Eigen::Isometry3d> g = clip->GlobalTransforms(clip->FramePose(0));
+  EXPECT_TRUE(g[1].translation().isApprox(Eigen::Vector3d(5, 0, 2), kEps));
+}
+
+// every outcome of parsing damaged text is a clip with consistent sizes or an error that
+// starts "<source>:<line>: " with a line inside the text
+bool ExpectCleanOutcome(const std::string& text, const std::string& source) {
+  const StatusOr<BvhClip> clip = ParseBvh(text, source);
+  if (clip.ok()) {
+    EXPECT_GE(clip->frame_count(), 1);
+    EXPECT_EQ(clip->motion.cols(), clip->channel_count);
+    EXPECT_TRUE(clip->motion.allFinite());
+    EXPECT_GT(clip->frame_time_s, 0);
+    if (clip->frame_count() > clip->first_frame()) {
+      const BvhPose pose = clip->SamplePose(0.5 * clip->duration_s());
+      EXPECT_EQ(clip->GlobalTransforms(pose).size(), clip->joints.size());
+    }
+    return true;
+  }
+  const int lines = static_cast<int>(std::count(text.begin(), text.end(), '\n')) + 1;
+  const int line = MessageLine(clip.status(), source);
+  EXPECT_GE(line, 1) << clip.status().message();
+  EXPECT_LE(line, lines + 1) << clip.status().message();
+  return false;
+}
+
+// the hierarchy of a shipped clip and its first `frames` frames, with Frames: fixed up
+std::string ShortClip(const std::string& text, int frames) {
+  const size_t frames_at = text.find("Frames:");
+  const size_t time_at = text.find("Frame Time:");
+  size_t end = text.find('\n', time_at) + 1;
+  for (int f = 0; f < frames; ++f) end = text.find('\n', end) + 1;
+  return text.substr(0, frames_at) + "Frames: " + std::to_string(frames) + "\n" +
+         text.substr(time_at, end - time_at);
+}
+
+TEST(BvhRobustness, TruncatedAndMutatedClipsNeverCrash) {
+  const std::string full = ReadText(MocapPath("cmu-3dsmax/131_01.bvh"));
+  ASSERT_GT(full.size(), 100000u);
+  const std::string small = ShortClip(full, 12);
+  ASSERT_TRUE(ParseBvh(small, "small.bvh").ok());
+
+  // the real clip cut at 40 places, and the short one at every 13th byte
+  int cut_ok = 0;
+  for (size_t k = 1; k <= 40; ++k) {
+    const std::string cut = full.substr(0, full.size() * k / 41);
+    ExpectCleanOutcome(cut, "cut.bvh");
+  }
+  for (size_t n = 0; n < small.size(); n += 13) {
+    cut_ok += ExpectCleanOutcome(small.substr(0, n), "cut.bvh");
+  }
+  // only a cut inside the trailing line break can still parse
+  EXPECT_LE(cut_ok, 1);
+
+  // seeded random damage: 1 to 4 bytes replaced by bytes BVH cares about or by any byte
+  std::mt19937 rng(20240611);
+  static const char kAlphabet[] = "0123456789.-+eE{}: \t\r\nnaifINF\0\xff#JOINTEndSite";
+  const std::string alphabet(kAlphabet, sizeof(kAlphabet) - 1);
+  int failures = 0;
+  const int kMutations = 3000;
+  for (int m = 0; m < kMutations; ++m) {
+    std::string text = small;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % text.size();
+      const unsigned r = rng() % 3;
+      if (r == 0) {
+        text[at] = alphabet[rng() % alphabet.size()];
+      } else if (r == 1) {
+        text[at] = static_cast<char>(rng() % 256);
+      } else {
+        text.erase(at, 1 + rng() % 8);
+        if (text.empty()) text = "x";
+      }
+    }
+    failures += !ExpectCleanOutcome(text, "mutated.bvh");
+  }
+  // most damage is caught; some (a digit changed in a value) leaves a valid file
+  EXPECT_GT(failures, kMutations / 4);
+  EXPECT_LT(failures, kMutations);
+}
 
 // every clip posecast ships, with its frame count, frame time and whether frame 0 is the
 // cgspeed conversions' added T-pose (MotionBuilder and Daz releases add it; the 3ds Max
@@ -290,9 +576,9 @@ TEST_P(ShippedClipTest, ParsesWithHeaderFramesAndDetectsTheReferenceFrame) {
   EXPECT_EQ(clip->motion.cols(), clip->channel_count);
   EXPECT_TRUE(clip->motion.allFinite());
   const ReferenceFrameEvidence e = MeasureReferenceFrame(*clip);
-  std::printf("%-28s jump %7.2f median %6.2f max %7.2f round0 %.2f round_max %.2f\n",
-              expected.path, e.first_change_deg, e.median_change_deg, e.max_change_deg,
-              e.first_round_share, e.max_round_share);
+  std::printf("%-28s jump %7.2f median %6.2f max %7.2f round0 %.2f round_max %.2f\n", expected.path,
+              e.first_change_deg, e.median_change_deg, e.max_change_deg, e.first_round_share,
+              e.max_round_share);
   EXPECT_EQ(clip->has_reference_frame, expected.reference_frame);
   EXPECT_EQ(clip->first_frame(), expected.reference_frame ? 1 : 0);
   // the joints are parents first, every joint has 3 or 6 channels, the columns tile the row
@@ -339,8 +625,7 @@ TEST(BvhConvention, OffsetPlusChannelsPutsTheIcloneToesOnTheFloor) {
   EXPECT_GT(bone_floor, 0);
   EXPECT_LT(bone_floor, 15);
   EXPECT_NEAR(hip_floor, bone_floor, 5);
-  const std::vector<Eigen::Isometry3d> g =
-      hip_rooted->GlobalTransforms(hip_rooted->FramePose(0));
+  const std::vector<Eigen::Isometry3d> g = hip_rooted->GlobalTransforms(hip_rooted->FramePose(0));
   EXPECT_GT(g[0].translation().y(), 95);
 }
 
