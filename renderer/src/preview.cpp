@@ -82,6 +82,13 @@ struct DrawList {
   }
 };
 
+// depth to turbo: near = 0.95 (red), far = 0.1 (blue), keeping clear of turbo's near-black
+// ends so that black only ever means "no depth"
+Rgb DepthColour(double z, double near_m, double far_m) {
+  const double s = std::clamp((z - near_m) / (far_m - near_m), 0.0, 1.0);
+  return TurboColour(0.95 - 0.85 * s);
+}
+
 }  // namespace
 
 Rgb TurboColour(double t) {
@@ -128,7 +135,7 @@ StatusOr<RgbImage> DepthPreview(int width, int height, const std::vector<float>&
   RgbImage image(width, height);
   for (size_t i = 0; i < depth_m.size(); ++i) {
     if (!ValidDepth(depth_m[i])) continue;
-    const Rgb c = TurboColour(1.0 - (depth_m[i] - near_m) / (far_m - near_m));
+    const Rgb c = DepthColour(depth_m[i], near_m, far_m);
     std::copy(c.begin(), c.end(), image.rgb.begin() + 3 * i);
   }
   return ScaleNearest(image, scale);
@@ -189,7 +196,7 @@ StatusOr<RgbImage> PointCloudView(int width, int height, const std::vector<float
           sensor.pose.CameraToWorld(sensor.intrinsics.Unproject(u, v) * static_cast<double>(z));
       xy_min = xy_min.cwiseMin(world.head<2>());
       xy_max = xy_max.cwiseMax(world.head<2>());
-      points.Add(eye.WorldToCamera(world), TurboColour(1.0 - (z - lo) / (hi - lo)));
+      points.Add(eye.WorldToCamera(world), DepthColour(z, lo, hi));
     }
   }
   for (const auto& [a, b] : kSkeletonBones) {

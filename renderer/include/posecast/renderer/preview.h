@@ -65,7 +65,8 @@ inline constexpr Rgb kFloorGridColour = {90, 90, 90};
 /// pixels, 0 elsewhere.
 std::vector<uint8_t> PreviewLabels(const GeometryFrame& frame);
 
-/// Coloured depth: turbo over [near_m, far_m] with near red and far blue, black where depth is
+/// Coloured depth: turbo over [near_m, far_m] with near red and far blue (turbo 0.95 .. 0.1, so
+/// no valid depth is near-black), black where depth is
 /// 0 or not finite. Fails when the array size is not width * height, the range is empty or
 /// scale is not in [1, 16].
 StatusOr<RgbImage> DepthPreview(int width, int height, const std::vector<float>& depth_m,
