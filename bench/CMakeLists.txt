@@ -1,1 +1,3 @@
 # benchmarks: each prints medians and a ratio against a baseline measured in the same run
+add_executable(posecast_bench_skinning skinning_bench.cpp)
+target_link_libraries(posecast_bench_skinning PRIVATE posecast::bodies)

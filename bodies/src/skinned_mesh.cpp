@@ -408,17 +408,20 @@ StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOpt
     return rest.cols() ? rest.row(2).maxCoeff() - *min_z : 0.0;
   };
   double min_z = 0;
+  auto plausible = [](double h) { return h >= 1.2 && h <= 2.2; };
   if (!(unit > 0)) {
     if (ext == ".fbx" && unit_from_file) {
       unit = unit_scale_factor * 0.01;  // FBX's UnitScaleFactor is centimetres per unit
     } else if (unit_from_file) {
       unit = 1.0;  // glTF is metres; Assimp scales COLLADA to metres
-    } else {
-      // no unit in the file: take the unit that gives a plausible human height
-      unit = 1.0;
-      for (double candidate : {1.0, 0.01, 0.001, 0.0254, 0.1}) {
-        const double h = rest_extent_z(candidate, &min_z);
-        if (h >= 1.2 && h <= 2.2) {
+    }
+    // no unit in the file, or an FBX/COLLADA unit that makes no human of it (exporters often
+    // write metres under a centimetre UnitScaleFactor): take a unit giving a human height
+    if (!gltf && !(unit > 0 && plausible(rest_extent_z(unit, &min_z)))) {
+      const double file_unit = unit > 0 ? unit : 1.0;
+      unit = file_unit;
+      for (double candidate : {1.0, 0.01, 0.001, 0.0254, 0.1, 100.0}) {
+        if (plausible(rest_extent_z(candidate, &min_z))) {
           unit = candidate;
           break;
         }

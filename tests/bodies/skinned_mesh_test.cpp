@@ -4,6 +4,9 @@
 #include <fstream>
 #include <string>
 
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
 #include <gtest/gtest.h>
 
 #include "posecast/bodies/skinning.h"
@@ -189,6 +192,92 @@ TEST(LoadSkinnedMeshTest, UnskinnedMeshIsRejected) {
   EXPECT_NE(mesh.status().message().find(path), std::string::npos);
   EXPECT_NE(mesh.status().message().find("skinned mesh"), std::string::npos)
       << mesh.status().message();
+}
+
+// Re-exports a shipped glTF body through Assimp's own exporters, optionally editing the scene
+// first, so the COLLADA and FBX paths are exercised on known bodies.
+std::string Reexport(const std::string& body, const char* format, const std::string& name,
+                     void (*edit)(aiScene*) = nullptr) {
+  Assimp::Importer importer;
+  if (importer.ReadFile(Body(body), 0) == nullptr) return "";
+  std::unique_ptr<aiScene> scene(importer.GetOrphanedScene());
+  if (edit) edit(scene.get());
+  const std::string path = ::testing::TempDir() + "/" + name;
+  Assimp::Exporter exporter;
+  if (exporter.Export(scene.get(), format, path) != AI_SUCCESS) return "";
+  return path;
+}
+
+// re-exported files may order vertices differently: compare every 7th point to its nearest
+double SampledSetDistance(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
+  double worst = 0;
+  for (int i = 0; i < a.cols(); i += 7)
+    worst = std::max(worst, (b.colwise() - a.col(i)).colwise().squaredNorm().minCoeff());
+  for (int i = 0; i < b.cols(); i += 7)
+    worst = std::max(worst, (a.colwise() - b.col(i)).colwise().squaredNorm().minCoeff());
+  return std::sqrt(worst);
+}
+
+double Height(const SkinnedMesh& mesh) {
+  const Eigen::Matrix3Xd rest = SkinReference(mesh, mesh.skeleton.RestPose());
+  return rest.row(2).maxCoeff() - rest.row(2).minCoeff();
+}
+
+TEST(LoadSkinnedMeshTest, ColladaAndFbxCopiesMatchTheGlb) {
+  const auto glb = LoadSkinnedMesh(Body("quaternius-human-male.glb"));
+  ASSERT_TRUE(glb.ok()) << glb.status().ToString();
+  // Assimp 5.2 cannot read back its own binary FBX, so the FBX copy is ASCII; it is written
+  // in metres under a centimetre UnitScaleFactor, which the human-height fallback resolves
+  for (const auto& [format, name] : {std::pair<const char*, const char*>{"collada", "male.dae"},
+                                     {"fbxa", "male.fbx"}}) {
+    const std::string path = Reexport("quaternius-human-male.glb", format, name);
+    ASSERT_FALSE(path.empty()) << format;
+    const auto mesh = LoadSkinnedMesh(path);
+    ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
+    EXPECT_EQ(mesh->vertex_count(), glb->vertex_count()) << name;
+    EXPECT_EQ(mesh->skeleton.joint_count(), glb->skeleton.joint_count()) << name;
+    EXPECT_NEAR(Height(*mesh), Height(*glb), 1e-3) << name;
+    const Eigen::Matrix3Xd a = SkinReference(*mesh, mesh->skeleton.RestPose());
+    const Eigen::Matrix3Xd b = SkinReference(*glb, glb->skeleton.RestPose());
+    EXPECT_LT(SampledSetDistance(a, b), 1e-4) << name;
+  }
+}
+
+// the second primitive's bind space moved by A: vertices by A^-1, offsets by * A
+const aiMatrix4x4 kA = aiMatrix4x4(aiVector3D(1, 1, 1), aiQuaternion(aiVector3D(0, 1, 0), 0.7f),
+                                   aiVector3D(0.3f, -0.2f, 0.1f));
+void MoveSecondBindSpace(aiScene* scene) {
+  aiMesh* mesh = scene->mMeshes[1];
+  const aiMatrix4x4 a_inv = aiMatrix4x4(kA).Inverse();
+  for (unsigned v = 0; v < mesh->mNumVertices; ++v) mesh->mVertices[v] = a_inv * mesh->mVertices[v];
+  for (unsigned b = 0; b < mesh->mNumBones; ++b)
+    mesh->mBones[b]->mOffsetMatrix = mesh->mBones[b]->mOffsetMatrix * kA;
+}
+void BreakOneOffset(aiScene* scene) {
+  MoveSecondBindSpace(scene);
+  scene->mMeshes[1]->mBones[3]->mOffsetMatrix = scene->mMeshes[1]->mBones[3]->mOffsetMatrix * kA;
+}
+
+TEST(LoadSkinnedMeshTest, PrimitivesWithShiftedBindSpacesAreMerged) {
+  const auto glb = LoadSkinnedMesh(Body("quaternius-human-female.glb"));
+  ASSERT_TRUE(glb.ok()) << glb.status().ToString();
+  const std::string path =
+      Reexport("quaternius-human-female.glb", "collada", "female_shifted.dae", &MoveSecondBindSpace);
+  ASSERT_FALSE(path.empty());
+  const auto mesh = LoadSkinnedMesh(path);
+  ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
+  ASSERT_EQ(mesh->vertex_count(), glb->vertex_count());
+  const Eigen::Matrix3Xd a = SkinReference(*mesh, mesh->skeleton.RestPose());
+  const Eigen::Matrix3Xd b = SkinReference(*glb, glb->skeleton.RestPose());
+  EXPECT_LT(SampledSetDistance(a, b), 1e-4);
+
+  const std::string broken =
+      Reexport("quaternius-human-female.glb", "collada", "female_broken.dae", &BreakOneOffset);
+  ASSERT_FALSE(broken.empty());
+  const auto bad = LoadSkinnedMesh(broken);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), StatusCode::kUnsupported);
+  EXPECT_NE(bad.status().message().find(broken), std::string::npos);
 }
 
 // an animation of one joint with two keys, built by hand
