@@ -1,1 +1,8 @@
 # tests of posecast::scenarios
+find_package(GTest REQUIRED)
+include(GoogleTest)
+find_package(PNG REQUIRED)
+
+posecast_test(scenarios scenario LIBS posecast::scenarios)
+posecast_test(scenarios trajectory LIBS posecast::scenarios)
+posecast_test(scenarios atomic_file LIBS posecast::scenarios)

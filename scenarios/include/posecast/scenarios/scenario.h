@@ -1,0 +1,209 @@
+// A scenario: which bodies perform which motion-capture clips, seen by which sensors, with
+// which noise, occluders and outputs. Scenarios are YAML files; ParseScenario() checks every
+// key and reports the first problem as "<file>:<line>:<column>: '<key>' <what was expected>"
+// (1-based line and column).
+//
+// Schema, version 1. Units are in the key names (_m metres, _s seconds, _deg degrees). World
+// frame: right-handed, Z up, metres, floor at z = 0 (posecast/core/camera.h).
+//
+//   key                         type            default     meaning
+//   schema_version              int             required    must be 1
+//   name                        string          required    [A-Za-z0-9_.-]+, names the dataset
+//   seed                        uint64          0           the run's one random seed
+//   fps                         number          preset      frames per second, (0, 1000];
+//                                                           absent = the sensor preset's rate
+//   frames                      int             all         cap on frames per sequence, >= 1
+//   bodies                      list            required    non-empty
+//     - name                    string          required    unique
+//       file                    path            required    .glb/.gltf/.fbx rigged mesh
+//   clips                       list            required    non-empty
+//     - file                    path            required    .bvh motion capture
+//       action                  string          required    action label, e.g. walk
+//       body                    string          all bodies  a body's name
+//       start_s                 number          0           first second used, >= 0
+//       end_s                   number          clip end    last second used, > start_s
+//   sensors                     list            required    non-empty
+//     - name                    string          required    unique
+//       preset                  string          required    sensor preset, e.g. sr4000
+//       overrides               map             none        preset key -> scalar, passed
+//                                                           through to the renderer
+//       pose                    map             (one of pose / trajectory is required)
+//         position              [x, y, z]       required    camera centre, m
+//         look_at               [x, y, z]       required    point on the optical axis, m
+//       trajectory              map
+//         type                  string          required    fixed | waypoints | orbit
+//         (fixed)      position, look_at        as pose
+//         (waypoints)  waypoints: list of {time_s, position, look_at | orientation
+//                      [w, x, y, z] (camera-to-world quaternion)}, times increasing; linear
+//                      centre, slerp orientation, clamped outside [first, last]
+//         (orbit)      centre [x, y, z] required (looked at), radius_m > 0 required,
+//                      height_m (camera z, default centre z), speed_deg_s (default 0),
+//                      start_deg (default -90: on the -Y side), direction ccw | cw (ccw)
+//   noise                       map             all on      ToF effects:
+//     enabled                   bool            true        master switch
+//     axial | mixed_pixels | dropouts | phase_wrapping | range_limits | quantisation |
+//     wiggling | motion_blur | outliers:  bool, number, or a map of name -> bool/number
+//                                                           (kept as "effect.name")
+//   occluders                   list            none        non-empty when present
+//     - type                    string          required    box | plane | mesh
+//       name                    string          "" (unique when given)
+//       position                [x, y, z]       required    centre (box, plane); origin (mesh)
+//       size_m   box: [x, y, z] > 0 required; plane: [width, height] > 0 required
+//       normal   plane: [x, y, z] non-zero, default [0, -1, 0]
+//       yaw_deg  box, mesh: rotation about world Z, default 0
+//       file     mesh: path required;  scale  mesh: > 0, default 1
+//   random_occluders            map             none        boxes placed per sequence
+//     count                     int             required    [1, 100]
+//     target_fraction           number          0.3         body pixels to hide, (0, 1]
+//     seed_offset               uint64          0           added to seed for their RNG
+//     size_range_m              [min, max]      [0.2, 0.6]  box edge, 0 < min <= max
+//   outputs                     map
+//     depth_png labels_png joints_csv camera_json meta_json itop_h5: bool, default true
+//     cloud_pcd previews: bool, default false
+//
+// Paths: absolute, or relative to the scenario file's folder, then to the shipped data folder
+// (posecast/core/data_paths.h DataPath()); the file must exist. Unknown keys, duplicate keys
+// and names, wrong types, out-of-range values, missing required keys and empty lists are
+// errors.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "posecast/core/status.h"
+#include "posecast/scenarios/trajectory.h"
+
+namespace posecast {
+
+/// A scalar as written in the scenario, with where it was written (1-based).
+struct ScenarioValue {
+  std::string value;  ///< the scalar's text, e.g. "0.02", "true", "sr4000"
+  int line = 0;
+  int column = 0;
+};
+
+/// A rigged body mesh.
+struct ScenarioBody {
+  std::string name;
+  std::string file;  ///< resolved path of the mesh
+  int line = 0;
+};
+
+/// One motion-capture clip with its action label.
+struct ScenarioClip {
+  std::string file;             ///< resolved path of the .bvh
+  std::string action;           ///< label, e.g. "walk"
+  std::string body;             ///< a ScenarioBody name, or empty for every body
+  double start_s = 0;           ///< first second of the clip used
+  std::optional<double> end_s;  ///< last second used; absent = the clip's end
+  int line = 0;
+};
+
+/// One sensor: a preset, its overrides, and where it is over time.
+struct ScenarioSensor {
+  std::string name;
+  std::string preset;                              ///< e.g. "sr4000"
+  std::map<std::string, ScenarioValue> overrides;  ///< preset key -> value, unchecked here
+  SensorTrajectory trajectory;
+  int line = 0;
+};
+
+/// The ToF noise switches, as written; the renderer interprets the values.
+struct ScenarioNoise {
+  bool enabled = true;  ///< master switch
+  /// effect (or "effect.parameter") -> value; an absent effect keeps the preset's default.
+  std::map<std::string, ScenarioValue> effects;
+};
+
+/// The ToF effects a noise map may name (besides "enabled").
+const std::vector<std::string>& ScenarioNoiseEffects();
+
+enum class OccluderType { kBox, kPlane, kMesh };
+
+/// A static occluder. Which fields apply depends on type (see the schema above).
+struct ScenarioOccluder {
+  OccluderType type = OccluderType::kBox;
+  std::string name;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< world metres
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();    ///< box x, y, z; plane width, height, 0
+  Eigen::Vector3d normal = Eigen::Vector3d(0, -1, 0);  ///< plane, unit length
+  double yaw_deg = 0;                                  ///< box, mesh
+  std::string file;                                    ///< mesh, resolved path
+  double scale = 1;                                    ///< mesh
+  int line = 0;
+};
+
+/// Randomly placed box occluders between each sensor and the body.
+struct ScenarioRandomOccluders {
+  int count = 0;
+  double target_fraction = 0.3;  ///< fraction of the body's pixels to hide
+  uint64_t seed_offset = 0;
+  double size_min_m = 0.2, size_max_m = 0.6;
+  int line = 0;
+};
+
+/// Which files a run writes.
+struct ScenarioOutputs {
+  bool depth_png = true;
+  bool labels_png = true;
+  bool joints_csv = true;
+  bool camera_json = true;
+  bool meta_json = true;
+  bool cloud_pcd = false;
+  bool itop_h5 = true;
+  bool previews = false;
+};
+
+/// A parsed, checked scenario. Plain data.
+struct Scenario {
+  int schema_version = 1;
+  std::string name;
+  uint64_t seed = 0;
+  std::optional<double> fps;      ///< absent = the sensor preset's rate
+  std::optional<int64_t> frames;  ///< cap on frames per sequence
+  std::vector<ScenarioBody> bodies;
+  std::vector<ScenarioClip> clips;
+  std::vector<ScenarioSensor> sensors;
+  ScenarioNoise noise;
+  std::vector<ScenarioOccluder> occluders;
+  std::optional<ScenarioRandomOccluders> random_occluders;
+  ScenarioOutputs outputs;
+
+  std::string source;     ///< the name used in messages (usually the file path)
+  std::string text_hash;  ///< ScenarioTextHash of the YAML text
+};
+
+/// How ParseScenario resolves relative paths.
+struct ScenarioParseOptions {
+  /// Folder tried first for relative paths; empty = the shipped data folder only.
+  std::string base_dir;
+  /// When false, paths are resolved but not required to exist (for tooling and tests).
+  bool check_files_exist = true;
+};
+
+/// Parses scenario YAML. `source` names the text in messages, and its folder (or "." when it
+/// has none) is the base for relative paths.
+StatusOr<Scenario> ParseScenario(const std::string& yaml_text, const std::string& source);
+/// As above with explicit path options.
+StatusOr<Scenario> ParseScenario(const std::string& yaml_text, const std::string& source,
+                                 const ScenarioParseOptions& options);
+
+/// Reads and parses a scenario file.
+StatusOr<Scenario> LoadScenario(const std::string& path);
+
+/// The scenario posecast ships (scenarios/default.yaml, embedded at build time).
+const char* DefaultScenarioYaml();
+/// DefaultScenarioYaml() parsed, with paths resolved against the shipped data folder.
+StatusOr<Scenario> DefaultScenario();
+
+/// A stable 64-bit FNV-1a hash of a scenario's text, as 16 lowercase hex digits. Datasets
+/// record it so that a resumed run can tell whether the scenario changed.
+std::string ScenarioTextHash(std::string_view text);
+
+}  // namespace posecast

@@ -1,0 +1,316 @@
+#include "posecast/scenarios/scenario.h"
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace posecast {
+namespace {
+
+// a small valid scenario; tests replace pieces of it
+const char* kMinimal = R"(schema_version: 1
+name: tiny
+seed: 7
+bodies:
+  - name: male
+    file: bodies/quaternius-human-male.glb
+clips:
+  - file: mocap/cmu-3dsmax/131_01.bvh
+    action: walk
+sensors:
+  - name: front
+    preset: sr4000
+    pose: {position: [0, -2.5, 1], look_at: [0, 0, 1]}
+)";
+
+StatusOr<Scenario> Parse(const std::string& text) { return ParseScenario(text, "test.yaml"); }
+
+std::string ErrorOf(const std::string& text) {
+  auto s = Parse(text);
+  EXPECT_FALSE(s.ok()) << "parsed although it should not:\n" << text;
+  return s.ok() ? std::string() : s.status().message();
+}
+
+TEST(ScenarioTest, ParsesMinimalWithDefaults) {
+  auto s = Parse(kMinimal);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->name, "tiny");
+  EXPECT_EQ(s->seed, 7u);
+  EXPECT_FALSE(s->fps.has_value());
+  EXPECT_FALSE(s->frames.has_value());
+  ASSERT_EQ(s->bodies.size(), 1u);
+  EXPECT_EQ(s->bodies[0].line, 5);
+  EXPECT_TRUE(std::filesystem::is_regular_file(s->bodies[0].file)) << s->bodies[0].file;
+  ASSERT_EQ(s->clips.size(), 1u);
+  EXPECT_EQ(s->clips[0].action, "walk");
+  EXPECT_EQ(s->clips[0].body, "");
+  EXPECT_EQ(s->clips[0].start_s, 0);
+  EXPECT_FALSE(s->clips[0].end_s.has_value());
+  ASSERT_EQ(s->sensors.size(), 1u);
+  EXPECT_EQ(s->sensors[0].preset, "sr4000");
+  EXPECT_EQ(s->sensors[0].trajectory.type(), SensorTrajectory::Type::kFixed);
+  EXPECT_NEAR((s->sensors[0].trajectory.PoseAt(0).centre - Eigen::Vector3d(0, -2.5, 1)).norm(), 0,
+              1e-12);
+  EXPECT_TRUE(s->noise.enabled);
+  EXPECT_TRUE(s->noise.effects.empty());
+  EXPECT_TRUE(s->outputs.depth_png && s->outputs.itop_h5 && s->outputs.joints_csv);
+  EXPECT_FALSE(s->outputs.cloud_pcd || s->outputs.previews);
+  EXPECT_EQ(s->text_hash, ScenarioTextHash(kMinimal));
+  EXPECT_EQ(s->text_hash.size(), 16u);
+}
+
+TEST(ScenarioTest, ParsesEverySection) {
+  const std::string text = std::string(kMinimal) + R"(fps: 25
+frames: 40
+noise:
+  enabled: false
+  axial: {sigma_scale: 1.5, enabled: true}
+  dropouts: 0.01
+  wiggling: false
+occluders:
+  - {type: box, name: crate, position: [0, -1, 0.4], size_m: [0.5, 0.4, 0.8], yaw_deg: 30}
+  - {type: plane, position: [0.3, -1.2, 1], size_m: [1, 2], normal: [0, -2, 0]}
+  - {type: mesh, file: bodies/cesium-man.glb, scale: 0.5}
+random_occluders: {count: 3, target_fraction: 0.4, seed_offset: 9, size_range_m: [0.1, 0.3]}
+outputs: {cloud_pcd: true, itop_h5: false}
+)";
+  auto s = Parse(text);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(*s->fps, 25);
+  EXPECT_EQ(*s->frames, 40);
+  EXPECT_FALSE(s->noise.enabled);
+  ASSERT_EQ(s->noise.effects.count("axial.sigma_scale"), 1u);
+  EXPECT_EQ(s->noise.effects.at("axial.sigma_scale").value, "1.5");
+  EXPECT_EQ(s->noise.effects.at("dropouts").value, "0.01");
+  EXPECT_EQ(s->noise.effects.at("dropouts").line, 19);
+  EXPECT_EQ(s->noise.effects.at("dropouts").column, 3);
+  EXPECT_EQ(s->noise.effects.at("wiggling").value, "false");
+  ASSERT_EQ(s->occluders.size(), 3u);
+  EXPECT_EQ(s->occluders[0].type, OccluderType::kBox);
+  EXPECT_EQ(s->occluders[0].name, "crate");
+  EXPECT_DOUBLE_EQ(s->occluders[0].size_m.z(), 0.8);
+  EXPECT_DOUBLE_EQ(s->occluders[0].yaw_deg, 30);
+  EXPECT_EQ(s->occluders[1].type, OccluderType::kPlane);
+  EXPECT_NEAR((s->occluders[1].normal - Eigen::Vector3d(0, -1, 0)).norm(), 0, 1e-12);
+  EXPECT_EQ(s->occluders[2].type, OccluderType::kMesh);
+  EXPECT_DOUBLE_EQ(s->occluders[2].scale, 0.5);
+  ASSERT_TRUE(s->random_occluders.has_value());
+  EXPECT_EQ(s->random_occluders->count, 3);
+  EXPECT_EQ(s->random_occluders->seed_offset, 9u);
+  EXPECT_DOUBLE_EQ(s->random_occluders->size_max_m, 0.3);
+  EXPECT_TRUE(s->outputs.cloud_pcd);
+  EXPECT_FALSE(s->outputs.itop_h5);
+  EXPECT_TRUE(s->outputs.depth_png);
+}
+
+TEST(ScenarioTest, ParsesTrajectoriesAndOverrides) {
+  const std::string text = R"(schema_version: 1
+name: moving
+bodies: [{name: a, file: bodies/quaternius-human-female.glb}]
+clips: [{file: mocap/cmu-iclone/002_01.bvh, action: walk, body: a, start_s: 1, end_s: 2.5}]
+sensors:
+  - name: orbiting
+    preset: sr4000
+    overrides: {integration_time_us: 2000, modulation_mhz: 30, mode: fast}
+    trajectory: {type: orbit, centre: [0, 0, 1], radius_m: 2, speed_deg_s: 45, direction: cw}
+  - name: path
+    preset: kinect2
+    trajectory:
+      type: waypoints
+      waypoints:
+        - {time_s: 0, position: [0, -3, 1], look_at: [0, 0, 1]}
+        - {time_s: 2, position: [3, 0, 1], orientation: [1, 0, 0, 0]}
+  - name: still
+    preset: sr4000
+    trajectory: {type: fixed, position: [1, 1, 1], look_at: [0, 0, 1]}
+)";
+  auto s = Parse(text);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->clips[0].body, "a");
+  EXPECT_DOUBLE_EQ(*s->clips[0].end_s, 2.5);
+  const ScenarioSensor& orbit = s->sensors[0];
+  EXPECT_EQ(orbit.overrides.at("integration_time_us").value, "2000");
+  EXPECT_EQ(orbit.overrides.at("mode").value, "fast");
+  EXPECT_EQ(orbit.overrides.at("modulation_mhz").line, 8);
+  EXPECT_EQ(orbit.trajectory.type(), SensorTrajectory::Type::kOrbit);
+  EXPECT_EQ(orbit.trajectory.orbit_direction(), SensorTrajectory::Direction::kClockwise);
+  EXPECT_DOUBLE_EQ(orbit.trajectory.orbit_height_m(), 1.0);  // default: the centre's height
+  // default start -90 degrees: on the -Y side of the centre at t = 0
+  EXPECT_NEAR((orbit.trajectory.PoseAt(0).centre - Eigen::Vector3d(0, -2, 1)).norm(), 0, 1e-12);
+  EXPECT_EQ(s->sensors[1].trajectory.type(), SensorTrajectory::Type::kWaypoints);
+  EXPECT_EQ(s->sensors[1].trajectory.waypoints().size(), 2u);
+  EXPECT_EQ(s->sensors[2].trajectory.type(), SensorTrajectory::Type::kFixed);
+}
+
+TEST(ScenarioTest, DefaultScenarioParses) {
+  const std::string yaml = DefaultScenarioYaml();
+  EXPECT_NE(yaml.find("schema_version: 1"), std::string::npos);
+  auto s = DefaultScenario();
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->bodies.size(), 2u);
+  EXPECT_EQ(s->clips.size(), 11u);
+  ASSERT_EQ(s->sensors.size(), 1u);
+  EXPECT_EQ(s->sensors[0].preset, "sr4000");
+  const CameraPose pose = s->sensors[0].trajectory.PoseAt(0);
+  EXPECT_NEAR(pose.centre.z(), 1.0, 1e-9);
+  EXPECT_NEAR(Eigen::Vector2d(pose.centre.x(), pose.centre.y()).norm(), 2.5, 1e-9);
+  EXPECT_TRUE(s->noise.enabled);
+  EXPECT_EQ(s->noise.effects.size(), ScenarioNoiseEffects().size());
+  int walks = 0;
+  for (const auto& c : s->clips) walks += c.action == "walk";
+  EXPECT_EQ(walks, 4);
+  EXPECT_EQ(s->clips[4].action, "climb-sit");
+}
+
+TEST(ScenarioTest, LoadScenarioResolvesAgainstItsFolder) {
+  const auto dir = std::filesystem::temp_directory_path() / "posecast_scenario_test";
+  std::filesystem::create_directories(dir);
+  { std::ofstream(dir / "my.bvh") << "HIERARCHY\n"; }
+  std::string text = kMinimal;
+  text.replace(text.find("mocap/cmu-3dsmax/131_01.bvh"), 27, "my.bvh");
+  { std::ofstream(dir / "s.yaml") << text; }
+  auto s = LoadScenario((dir / "s.yaml").string());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(std::filesystem::path(s->clips[0].file), dir / "my.bvh");
+  EXPECT_FALSE(LoadScenario((dir / "absent.yaml").string()).ok());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ScenarioErrorTest, UnknownKeyNamesLineAndColumn) {
+  const std::string text = std::string(kMinimal) + "colour: red\n";
+  EXPECT_EQ(ErrorOf(text).rfind("test.yaml:14:1: 'colour' is not a known key", 0), 0u)
+      << ErrorOf(text);
+  // nested: an unknown key in a sensor's pose at line 13, column 36
+  std::string nested = kMinimal;
+  nested.replace(nested.find("look_at"), 7, "lookat");
+  EXPECT_EQ(
+      ErrorOf(nested).rfind("test.yaml:13:36: 'sensors[0].pose.lookat' is not a known key", 0), 0u)
+      << ErrorOf(nested);
+}
+
+TEST(ScenarioErrorTest, WrongTypes) {
+  std::string t = kMinimal;
+  t.replace(t.find("seed: 7"), 7, "seed: seven");
+  EXPECT_NE(ErrorOf(t).find("test.yaml:3:7: 'seed' must be an integer"), std::string::npos)
+      << ErrorOf(t);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "fps: [25]\n").find("'fps' must be a number"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "outputs: {depth_png: 1}\n")
+                .find("'outputs.depth_png' must be true or false"),
+            std::string::npos);
+  std::string pos = kMinimal;
+  pos.replace(pos.find("[0, -2.5, 1]"), 12, "[0, -2.5]");
+  EXPECT_NE(ErrorOf(pos).find("'sensors[0].pose.position' must be a list of 3 numbers"),
+            std::string::npos)
+      << ErrorOf(pos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "noise: {axial: strong}\n")
+                .find("'noise.axial' must be true, false or a number"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "bodies: 3\n").find("appears more than once"),
+            std::string::npos);
+}
+
+TEST(ScenarioErrorTest, OutOfRangeValues) {
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "fps: 0\n").find("test.yaml:14:6: 'fps' must be in (0"),
+            std::string::npos)
+      << ErrorOf(std::string(kMinimal) + "fps: 0\n");
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "frames: -3\n").find("'frames' must be in [1"),
+            std::string::npos);
+  std::string clip = kMinimal;
+  clip.replace(clip.find("action: walk"), 12, "action: walk\n    start_s: 2\n    end_s: 1");
+  EXPECT_NE(ErrorOf(clip).find("'clips[0].end_s' must be in (2"), std::string::npos)
+      << ErrorOf(clip);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) +
+                    "occluders: [{type: box, position: [0, 0, 0], size_m: [1, 0, 1]}]\n")
+                .find("'occluders[0].size_m[1]' must be a positive number"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "random_occluders: {count: 2, target_fraction: 1.5}\n")
+                .find("'random_occluders.target_fraction' must be in (0, 1]"),
+            std::string::npos);
+}
+
+TEST(ScenarioErrorTest, BadSchemaVersion) {
+  std::string t = kMinimal;
+  t.replace(0, 17, "schema_version: 2");
+  EXPECT_EQ(ErrorOf(t).rfind("test.yaml:1:17: 'schema_version' is 2", 0), 0u) << ErrorOf(t);
+  EXPECT_NE(ErrorOf(std::string(kMinimal).substr(18)).find("'schema_version' is required"),
+            std::string::npos);
+}
+
+TEST(ScenarioErrorTest, MissingAndEmptyBodies) {
+  std::string none = kMinimal;
+  const size_t b = none.find("bodies:"), c = none.find("clips:");
+  none.erase(b, c - b);
+  EXPECT_NE(ErrorOf(none).find("'bodies' is required"), std::string::npos) << ErrorOf(none);
+  std::string empty = none;
+  empty.insert(b, "bodies: []\n");
+  EXPECT_NE(ErrorOf(empty).find("'bodies' must not be an empty list"), std::string::npos)
+      << ErrorOf(empty);
+  std::string no_file = kMinimal;
+  no_file.replace(no_file.find("    file: bodies/quaternius-human-male.glb\n"), 43, "");
+  EXPECT_NE(ErrorOf(no_file).find("'bodies[0].file' is required"), std::string::npos)
+      << ErrorOf(no_file);
+}
+
+TEST(ScenarioErrorTest, DuplicateNamesAndReferences) {
+  std::string dup = kMinimal;
+  dup.replace(dup.find("clips:"), 6,
+              "  - name: male\n    file: bodies/quaternius-human-female.glb\nclips:");
+  EXPECT_NE(ErrorOf(dup).find("test.yaml:7:11: 'bodies[1].name' 'male' is already the name"),
+            std::string::npos)
+      << ErrorOf(dup);
+  std::string ref = kMinimal;
+  ref.replace(ref.find("action: walk"), 12, "action: walk\n    body: nobody");
+  EXPECT_NE(ErrorOf(ref).find("'clips[0].body' names no body"), std::string::npos);
+  const std::string two_sensors = std::string(kMinimal) +
+                                  "  - {name: front, preset: sr4000, pose: {position: [1, 0, 1], "
+                                  "look_at: [0, 0, 1]}}\n";
+  EXPECT_NE(ErrorOf(two_sensors).find("already the name of another sensor"), std::string::npos);
+}
+
+TEST(ScenarioErrorTest, SensorPlacement) {
+  std::string both = kMinimal;
+  both += "    trajectory: {type: orbit, centre: [0, 0, 1], radius_m: 2}\n";
+  EXPECT_NE(ErrorOf(both).find("needs exactly one of 'pose' and 'trajectory'"), std::string::npos)
+      << ErrorOf(both);
+  std::string same = kMinimal;
+  same.replace(same.find("look_at: [0, 0, 1]"), 18, "look_at: [0, -2.5, 1]");
+  EXPECT_NE(ErrorOf(same).find("must differ from 'position'"), std::string::npos) << ErrorOf(same);
+  std::string type = kMinimal;
+  type.replace(type.find("pose: {position: [0, -2.5, 1], look_at: [0, 0, 1]}"), 50,
+               "trajectory: {type: spiral}");
+  EXPECT_NE(ErrorOf(type).find("'sensors[0].trajectory.type' must be fixed, waypoints or orbit"),
+            std::string::npos)
+      << ErrorOf(type);
+  std::string order = kMinimal;
+  order.replace(order.find("pose: {position: [0, -2.5, 1], look_at: [0, 0, 1]}"), 50,
+                "trajectory: {type: waypoints, waypoints: [{time_s: 1, position: [0, -2, 1], "
+                "look_at: [0, 0, 1]}, {time_s: 1, position: [1, -2, 1], look_at: [0, 0, 1]}]}");
+  EXPECT_NE(ErrorOf(order).find("waypoints[1].time_s' must be greater"), std::string::npos)
+      << ErrorOf(order);
+}
+
+TEST(ScenarioErrorTest, MissingFilesAndSyntax) {
+  std::string missing = kMinimal;
+  missing.replace(missing.find("131_01.bvh"), 10, "999_99.bvh");
+  EXPECT_NE(ErrorOf(missing).find("test.yaml:8:11: 'clips[0].file' names a file that does not "
+                                  "exist"),
+            std::string::npos)
+      << ErrorOf(missing);
+  const std::string syntax = ErrorOf("schema_version: 1\nname: [unclosed\n");
+  EXPECT_EQ(syntax.rfind("test.yaml:", 0), 0u);
+  EXPECT_NE(syntax.find("YAML syntax error"), std::string::npos) << syntax;
+  EXPECT_NE(ErrorOf("- a\n- b\n").find("must be a YAML map"), std::string::npos);
+  EXPECT_NE(ErrorOf("").find("must be a YAML map"), std::string::npos);
+}
+
+TEST(ScenarioTest, TextHashIsStableAndSensitive) {
+  EXPECT_EQ(ScenarioTextHash(""), "cbf29ce484222325");   // the FNV-1a 64 offset basis
+  EXPECT_EQ(ScenarioTextHash("a"), "af63dc4c8601ec8c");  // published FNV-1a test vector
+  EXPECT_NE(ScenarioTextHash("seed: 1"), ScenarioTextHash("seed: 2"));
+}
+
+}  // namespace
+}  // namespace posecast
