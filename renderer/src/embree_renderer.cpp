@@ -18,11 +18,11 @@
 namespace posecast {
 namespace {
 
-// Body updates. Measured on the 2-core development machine with a 14,336-triangle body mesh
-// whose vertices move every frame (median of 50 updates incl. rtcCommitScene, Embree 3.13.5):
-//   refit (RTC_BUILD_QUALITY_REFIT, rtcUpdateGeometryBuffer):        BODY_REFIT_MS
-//   rebuild (RTC_BUILD_QUALITY_LOW, rtcUpdateGeometryBuffer):        BODY_REBUILD_MS
-// and tracing a 640x576 frame afterwards differed by BODY_TRACE_DIFF. Refit is kept.
+// Body updates: the vertex buffer is shared and updated in place (rtcUpdateGeometryBuffer),
+// then either refitted (RTC_BUILD_QUALITY_REFIT) or rebuilt (RTC_BUILD_QUALITY_LOW). Measured by
+// posecast_bench_render (body-like mesh of 25,984 triangles swaying every frame, floor and wall
+// static, median update + rtcCommitScene, Embree 3.13.5, 2-core machine under other load):
+// refit 0.81-0.87 ms, rebuild 1.67-2.06 ms, i.e. rebuild/refit 2.0-2.4. Refit is kept.
 constexpr RTCBuildQuality kBodyBuildQuality = RTC_BUILD_QUALITY_REFIT;
 
 constexpr int kTile = 8;                 // tile edge, pixels

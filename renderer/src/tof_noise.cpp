@@ -32,7 +32,10 @@ double ToFSensorModel::ReturnAmplitude(HitKind kind, double range_m, double inci
   if (!(range_m > 0)) return 0.0;
   const double q = p.reference_range_m / range_m;
   double a = rho / p.reference_reflectivity * std::max(0.0, incidence_cos) * q * q;
-  if (p.vignetting) a *= std::pow(std::clamp(axis_cos, 0.0, 1.0), 4);
+  if (p.vignetting) {
+    const double c2 = std::clamp(axis_cos, 0.0, 1.0) * std::clamp(axis_cos, 0.0, 1.0);
+    a *= c2 * c2;
+  }
   return a;
 }
 
@@ -56,27 +59,35 @@ std::vector<double> ToFSensorModel::SubframeTimes(int count) const {
 StatusOr<DepthFrame> ToFSensorModel::Apply(const std::vector<GeometryFrame>& subsamples,
                                            uint64_t seed, uint64_t frame_index,
                                            int threads) const {
-  return ApplySubframes({subsamples}, seed, frame_index, threads);
+  return ApplyImpl({&subsamples}, seed, frame_index, threads);
 }
 
 StatusOr<DepthFrame> ToFSensorModel::ApplySubframes(
     const std::vector<std::vector<GeometryFrame>>& subframes, uint64_t seed, uint64_t frame_index,
     int threads) const {
+  std::vector<const std::vector<GeometryFrame>*> pointers;
+  for (const auto& sub : subframes) pointers.push_back(&sub);
+  return ApplyImpl(pointers, seed, frame_index, threads);
+}
+
+StatusOr<DepthFrame> ToFSensorModel::ApplyImpl(
+    const std::vector<const std::vector<GeometryFrame>*>& subframes, uint64_t seed,
+    uint64_t frame_index, int threads) const {
   const CameraIntrinsics& k = preset_.intrinsics;
   const ToFNoiseParameters& p = preset_.noise;
   if (subframes.empty()) return InvalidArgumentError("ToF model: no sub-frames given");
-  const size_t per_subframe = subframes[0].size();
+  const size_t per_subframe = subframes[0]->size();
   const int s = static_cast<int>(std::lround(std::sqrt(static_cast<double>(per_subframe))));
   if (per_subframe == 0 || static_cast<size_t>(s) * s != per_subframe)
     return InvalidArgumentError("ToF model: expected S*S subsample frames per sub-frame, got " +
                                 std::to_string(per_subframe));
   const size_t n = static_cast<size_t>(k.width) * k.height;
   for (size_t f = 0; f < subframes.size(); ++f) {
-    if (subframes[f].size() != per_subframe)
+    if (subframes[f]->size() != per_subframe)
       return InvalidArgumentError("ToF model: sub-frame " + std::to_string(f) + " has " +
-                                  std::to_string(subframes[f].size()) +
+                                  std::to_string(subframes[f]->size()) +
                                   " subsample frames, expected " + std::to_string(per_subframe));
-    for (const GeometryFrame& g : subframes[f]) {
+    for (const GeometryFrame& g : *subframes[f]) {
       if (g.width != k.width || g.height != k.height || g.range_m.size() != n ||
           g.depth_m.size() != n || g.hit_kind.size() != n || g.incidence_cos.size() != n ||
           g.body_part.size() != n)
@@ -89,7 +100,8 @@ StatusOr<DepthFrame> ToFSensorModel::ApplySubframes(
 
   // with mixed pixels off, only the centre-most subsample of each sub-frame counts
   std::vector<const GeometryFrame*> samples;
-  for (const auto& sub : subframes) {
+  for (const std::vector<GeometryFrame>* sub_ptr : subframes) {
+    const std::vector<GeometryFrame>& sub = *sub_ptr;
     if (p.mixed_pixels) {
       for (const GeometryFrame& g : sub) samples.push_back(&g);
     } else {
@@ -105,29 +117,29 @@ StatusOr<DepthFrame> ToFSensorModel::ApplySubframes(
   const int blocks = (k.height + kToFRowBlock - 1) / kToFRowBlock;
   auto process_block = [&](int block) {
     Rng rng = Rng::Stream(seed, frame_index, static_cast<uint64_t>(block));
+    std::vector<double> amp(samples.size());
     const int y1 = std::min(k.height, (block + 1) * kToFRowBlock);
     for (int y = block * kToFRowBlock; y < y1; ++y) {
       for (int x = 0; x < k.width; ++x) {
         const size_t i = static_cast<size_t>(y) * k.width + x;
         // amplitude-weighted mean range as the phase reference keeps the sum unwrapped
         double a_sum = 0, ar_sum = 0;
-        for (const GeometryFrame* g : samples) {
+        for (size_t j = 0; j < samples.size(); ++j) {
+          const GeometryFrame* g = samples[j];
           const HitKind kind = static_cast<HitKind>(g->hit_kind[i]);
+          amp[j] = 0;
           if (kind == HitKind::kNothing) continue;
           const double r = g->range_m[i];
-          const double a = ReturnAmplitude(kind, r, g->incidence_cos[i], g->depth_m[i] / r);
-          a_sum += a;
-          ar_sum += a * r;
+          amp[j] = ReturnAmplitude(kind, r, g->incidence_cos[i], g->depth_m[i] / r);
+          a_sum += amp[j];
+          ar_sum += amp[j] * r;
         }
         if (!(a_sum > 0)) continue;
         const double r_ref = ar_sum / a_sum;
         std::complex<double> z(0, 0);
-        for (const GeometryFrame* g : samples) {
-          const HitKind kind = static_cast<HitKind>(g->hit_kind[i]);
-          if (kind == HitKind::kNothing) continue;
-          const double r = g->range_m[i];
-          const double a = ReturnAmplitude(kind, r, g->incidence_cos[i], g->depth_m[i] / r);
-          z += a * std::polar(1.0, wave * (r - r_ref));
+        for (size_t j = 0; j < samples.size(); ++j) {
+          if (amp[j] == 0) continue;
+          z += amp[j] * std::polar(1.0, wave * (samples[j]->range_m[i] - r_ref));
         }
         z *= inv_count;
         const double amplitude = std::abs(z);

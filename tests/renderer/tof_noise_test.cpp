@@ -46,7 +46,9 @@ std::vector<GeometryFrame> Render(const SensorPreset& p, const std::vector<Trian
   auto r = CreateRenderer(RendererBackend::kEmbree);
   EXPECT_TRUE(r.ok());
   EXPECT_TRUE((*r)->SetOccluders(occ).ok());
-  if (body) EXPECT_TRUE((*r)->SetBody(*body).ok());
+  if (body) {
+    EXPECT_TRUE((*r)->SetBody(*body).ok());
+  }
   RenderOptions opt;
   opt.subsamples = subsamples;
   auto frames = (*r)->RenderSubsamples(CameraOf(p), opt);

@@ -69,6 +69,8 @@ class ToFSensorModel {
 
  private:
   explicit ToFSensorModel(const SensorPreset& preset) : preset_(preset) {}
+  StatusOr<DepthFrame> ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes,
+                                 uint64_t seed, uint64_t frame_index, int threads) const;
   SensorPreset preset_;
 };
 
