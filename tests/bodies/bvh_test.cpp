@@ -188,6 +188,15 @@ TEST(BvhParse, CrlfTabsWrappedRowsAndSpacedLabels) {
   Eigen::MatrixXd expected(2, 3);
   expected << 1, 2, 3, 4, 5, 6;
   EXPECT_EQ(clip->motion, expected);
+
+  // old Mac CR-only endings count lines too: the bad value is on line 16
+  std::string cr_only = text;
+  cr_only.erase(std::remove(cr_only.begin(), cr_only.end(), '\n'), cr_only.end());
+  ASSERT_TRUE(ParseBvh(cr_only, "cr.bvh").ok());
+  const size_t five = cr_only.rfind("5\r");
+  const StatusOr<BvhClip> bad = ParseBvh(cr_only.replace(five, 1, "x"), "cr.bvh");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(MessageLine(bad.status(), "cr.bvh"), 16) << bad.status().message();
 }
 
 TEST(BvhPose, SamplePoseInterpolatesAndClamps) {

@@ -63,7 +63,8 @@ struct BvhClip {
   /// Index of the joint with this exact name, or -1.
   int JointIndex(const std::string& name) const;
 
-  /// Local transforms at a stored frame.
+  /// Local transforms at a stored frame; 0 <= frame < frame_count() is a checked
+  /// precondition.
   BvhPose FramePose(int frame) const;
   /// Local transforms at time t seconds after first_frame(), clamped to the capture: slerp of
   /// rotations and linear interpolation of translations between neighbouring frames.
@@ -71,7 +72,9 @@ struct BvhClip {
   /// The zero pose: every rotation identity, translations the offsets (the hierarchy's own
   /// reference pose, which posecast's retargeting uses as the source rest pose).
   BvhPose ZeroPose() const;
-  /// Global (file-frame) transforms of every joint for a pose.
+  /// Global (file-frame, file-unit) transforms of every joint for a pose:
+  /// G_j = G_parent * T(translation[j]) * R(rotation[j]), G_root = T * R of the root. A joint's
+  /// End Site is at G_j * end_site. The pose must have one entry per joint (checked).
   std::vector<Eigen::Isometry3d> GlobalTransforms(const BvhPose& pose) const;
 };
 
@@ -108,9 +111,20 @@ struct BvhParseOptions {
 };
 
 /// Parses BVH text; `source` names it in messages ("walk.bvh:812: ...").
+///
+/// Accepts any channel order, position channels on any joint, several ROOT blocks, joint
+/// names with spaces, LF, CRLF or CR line endings, tabs, "Frames:"/"Frames :" and motion rows
+/// wrapped over any number of lines (the motion is read as a stream of exactly
+/// frames * channel_count numbers). Every malformed input gives kInvalidArgument with a
+/// message "<source>:<line>: expected ...": truncated motion, numbers left over after it,
+/// channel counts outside 1..6 or not matched by channel names, non-numbers, NaN or infinity,
+/// a missing or non-positive Frames or Frame Time, duplicate joint names, unbalanced braces,
+/// a missing HIERARCHY, ROOT or MOTION, an empty file. At most 10000 joints and 10^7 frames;
+/// a frame count the remaining text cannot hold is never allocated for.
 StatusOr<BvhClip> ParseBvh(const std::string& text, const std::string& source,
                            const BvhParseOptions& options = {});
-/// Reads and parses a BVH file.
+/// Reads and parses a BVH file (at most 1 GiB); messages name the path as given. A file that
+/// cannot be opened gives kNotFound.
 StatusOr<BvhClip> LoadBvh(const std::string& path, const BvhParseOptions& options = {});
 
 }  // namespace posecast
