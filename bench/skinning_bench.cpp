@@ -39,7 +39,8 @@ std::vector<posecast::SkeletonPose> MakePoses(const posecast::Skeleton& s, int f
   for (int f = 0; f < frames; ++f) {
     posecast::SkeletonPose p = s.RestPose();
     for (int j = 0; j < s.joint_count(); ++j)
-      p.rotation[j] = p.rotation[j] * Eigen::AngleAxisd(0.4 * std::sin(0.05 * f + phase[j]), axis[j]);
+      p.rotation[j] =
+          p.rotation[j] * Eigen::AngleAxisd(0.4 * std::sin(0.05 * f + phase[j]), axis[j]);
     poses.push_back(std::move(p));
   }
   return poses;
@@ -79,10 +80,14 @@ int main(int argc, char** argv) {
   const double m1 = Median(t1), m2 = Median(t2), mref = Median(tref);
   std::printf("body %s: %d vertices, %d joints, %d frames\n", path.c_str(), mesh->vertex_count(),
               mesh->skeleton.joint_count(), frames);
-  std::printf("median per frame: LinearBlendSkinner 1 thread %.1f us, 2 threads %.1f us, "
-              "SkinReference %.1f us\n", m1, m2, mref);
-  std::printf("ratios: reference / 1 thread %.2f, reference / 2 threads %.2f, "
-              "1 thread / 2 threads %.2f\n", mref / m1, mref / m2, m1 / m2);
+  std::printf(
+      "median per frame: LinearBlendSkinner 1 thread %.1f us, 2 threads %.1f us, "
+      "SkinReference %.1f us\n",
+      m1, m2, mref);
+  std::printf(
+      "ratios: reference / 1 thread %.2f, reference / 2 threads %.2f, "
+      "1 thread / 2 threads %.2f\n",
+      mref / m1, mref / m2, m1 / m2);
   std::printf("max |skinner - reference| %.2g m (checksum %.3f)\n", worst, checksum);
   return 0;
 }

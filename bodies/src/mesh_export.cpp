@@ -7,9 +7,9 @@
 
 #include <unistd.h>
 
-#include <assimp/Exporter.hpp>
 #include <assimp/material.h>
 #include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
 
 namespace posecast {
 namespace {
@@ -17,7 +17,8 @@ namespace {
 bool EndsWith(const std::string& s, const std::string& suffix) {
   if (s.size() < suffix.size()) return false;
   for (size_t i = 0; i < suffix.size(); ++i) {
-    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])));
+    const char c = static_cast<char>(
+        std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])));
     if (c != suffix[i]) return false;
   }
   return true;
@@ -30,9 +31,9 @@ std::unique_ptr<aiScene> MakeScene(const TriangleMesh& mesh, bool y_up) {
   scene->mRootNode->mNumMeshes = 1;
   scene->mRootNode->mMeshes = new unsigned[1]{0};
   scene->mNumMaterials = 1;
-  scene->mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene->mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene->mNumMeshes = 1;
-  scene->mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene->mMeshes = new aiMesh* [1] { new aiMesh() };
   aiMesh* m = scene->mMeshes[0];
   m->mName = "body";
   m->mMaterialIndex = 0;
@@ -79,8 +80,8 @@ Status ExportMesh(const TriangleMesh& mesh, const std::string& path) {
   const std::unique_ptr<aiScene> scene = MakeScene(mesh, y_up);
   // a unique temporary in the same folder so the rename is atomic
   static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid()) + "_" +
-                          std::to_string(counter.fetch_add(1));
+  const std::string tmp =
+      path + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(counter.fetch_add(1));
   Assimp::Exporter exporter;
   if (exporter.Export(scene.get(), format, tmp) != AI_SUCCESS) {
     std::error_code ec;

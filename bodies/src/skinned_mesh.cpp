@@ -9,10 +9,10 @@
 #include <memory>
 #include <utility>
 
-#include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include "posecast/bodies/skinning.h"
 #include "posecast/core/math.h"
@@ -57,8 +57,8 @@ Eigen::Affine3d SceneGlobal(const aiNode* node) {
 }
 
 bool ApproxEqual(const Eigen::Affine3d& a, const Eigen::Affine3d& b) {
-  const double scale = std::max(1.0, std::max(a.matrix().cwiseAbs().maxCoeff(),
-                                              b.matrix().cwiseAbs().maxCoeff()));
+  const double scale =
+      std::max(1.0, std::max(a.matrix().cwiseAbs().maxCoeff(), b.matrix().cwiseAbs().maxCoeff()));
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() <= 1e-4 * scale;
 }
 
@@ -69,7 +69,9 @@ bool MetadataNumber(const aiScene* scene, const char* key, double* value) {
     const aiMetadataEntry& e = scene->mMetaData->mValues[i];
     switch (e.mType) {
       case AI_INT32: *value = *static_cast<const int32_t*>(e.mData); return true;
-      case AI_UINT64: *value = static_cast<double>(*static_cast<const uint64_t*>(e.mData)); return true;
+      case AI_UINT64:
+        *value = static_cast<double>(*static_cast<const uint64_t*>(e.mData));
+        return true;
       case AI_FLOAT: *value = *static_cast<const float*>(e.mData); return true;
       case AI_DOUBLE: *value = *static_cast<const double*>(e.mData); return true;
       default: return false;
@@ -104,7 +106,7 @@ Eigen::Matrix3d FileToZUp(const aiScene* scene) {
 }
 
 struct Joints {
-  std::vector<const aiNode*> nodes;        // parents first
+  std::vector<const aiNode*> nodes;  // parents first
   std::map<const aiNode*, int> index;
 };
 
@@ -229,8 +231,7 @@ SkeletonPose AnimationClip::Sample(const Skeleton& skeleton, double t_s) const {
 
 StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOptions& options) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    return NotFoundError(path + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(path + ": no such file");
   Assimp::Importer importer;
   importer.SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, 4);
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
@@ -324,7 +325,8 @@ StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOpt
   const Eigen::Affine3d scene_from_bind =
       SceneGlobal(joints.nodes[first_bone]) * out.inverse_bind[first_bone];
   for (int j = 0; j < n_joints; ++j)
-    if (!has_offset[j]) out.inverse_bind[j] = SceneGlobal(joints.nodes[j]).inverse() * scene_from_bind;
+    if (!has_offset[j])
+      out.inverse_bind[j] = SceneGlobal(joints.nodes[j]).inverse() * scene_from_bind;
 
   // merged vertices, triangles and four normalised weights per vertex
   size_t n_vertices = 0, n_triangles = 0;
@@ -333,8 +335,7 @@ StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOpt
     for (unsigned f = 0; f < scene->mMeshes[m]->mNumFaces; ++f)
       n_triangles += scene->mMeshes[m]->mFaces[f].mNumIndices == 3;
   }
-  if (n_vertices > 0xFFFFFFFFu)
-    return UnsupportedError(path + ": more than 2^32 vertices");
+  if (n_vertices > 0xFFFFFFFFu) return UnsupportedError(path + ": more than 2^32 vertices");
   out.bind_vertices.resize(3, static_cast<Eigen::Index>(n_vertices));
   out.triangles.resize(3, static_cast<Eigen::Index>(n_triangles));
   out.joint_indices.setZero(4, static_cast<Eigen::Index>(n_vertices));
@@ -375,7 +376,8 @@ StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOpt
     }
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       auto& list = w[v];
-      std::sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      std::sort(list.begin(), list.end(),
+                [](const auto& x, const auto& y) { return x.first > y.first; });
       if (list.size() > 4) list.resize(4);
       double sum = 0;
       for (const auto& p : list) sum += p.first;

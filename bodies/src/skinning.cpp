@@ -35,9 +35,9 @@ void LinearBlendSkinner::Skin(const SkeletonPose& pose, TriangleMesh* out, int t
   out->vertices.resize(3, n);
   const bool same_triangles =
       out->triangles.cols() == triangles_.cols() &&
-      (triangles_.cols() == 0 || (out->triangles.col(0) == triangles_.col(0) &&
-                                  out->triangles.col(triangles_.cols() - 1) ==
-                                      triangles_.col(triangles_.cols() - 1)));
+      (triangles_.cols() == 0 ||
+       (out->triangles.col(0) == triangles_.col(0) &&
+        out->triangles.col(triangles_.cols() - 1) == triangles_.col(triangles_.cols() - 1)));
   if (!same_triangles) out->triangles = triangles_;
 
   const Eigen::Matrix<float, 3, 4>* s = skin.data();

@@ -5,11 +5,11 @@
 #include <string>
 #include <vector>
 
-#include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
+#include <assimp/Importer.hpp>
 
 #include "posecast/bodies/skinned_mesh.h"
 #include "posecast/bodies/skinning.h"
@@ -62,7 +62,8 @@ class AssimpReference {
     if (t <= keys[0].mTime) return keys[0].mValue;
     for (unsigned k = 1; k < n; ++k) {
       if (t > keys[k].mTime) continue;
-      const float u = static_cast<float>((t - keys[k - 1].mTime) / (keys[k].mTime - keys[k - 1].mTime));
+      const float u =
+          static_cast<float>((t - keys[k - 1].mTime) / (keys[k].mTime - keys[k - 1].mTime));
       return keys[k - 1].mValue + u * (keys[k].mValue - keys[k - 1].mValue);
     }
     return keys[n - 1].mValue;
@@ -71,7 +72,8 @@ class AssimpReference {
     if (t <= keys[0].mTime) return keys[0].mValue;
     for (unsigned k = 1; k < n; ++k) {
       if (t > keys[k].mTime) continue;
-      const float u = static_cast<float>((t - keys[k - 1].mTime) / (keys[k].mTime - keys[k - 1].mTime));
+      const float u =
+          static_cast<float>((t - keys[k - 1].mTime) / (keys[k].mTime - keys[k - 1].mTime));
       aiQuaternion q;
       aiQuaternion::Interpolate(q, keys[k - 1].mValue, keys[k].mValue, u);
       return q.Normalize();
@@ -122,7 +124,8 @@ TEST(CesiumAnimationTest, PosecastSkinningMatchesAssimpsDataAtAndBetweenKeys) {
   const aiNodeAnim* ch0 = anim->mChannels[0];
   ASSERT_GT(ch0->mNumRotationKeys, 40u);
   std::vector<double> ticks;
-  for (unsigned k : {0u, 1u, 17u, ch0->mNumRotationKeys - 1}) ticks.push_back(ch0->mRotationKeys[k].mTime);
+  for (unsigned k : {0u, 1u, 17u, ch0->mNumRotationKeys - 1})
+    ticks.push_back(ch0->mRotationKeys[k].mTime);
   for (unsigned k : {3u, 24u, 40u})  // between keys, at 0.5 and 0.3 of the gap
     for (double u : {0.5, 0.3})
       ticks.push_back((1 - u) * ch0->mRotationKeys[k].mTime + u * ch0->mRotationKeys[k + 1].mTime);
@@ -141,8 +144,8 @@ TEST(CesiumAnimationTest, PosecastSkinningMatchesAssimpsDataAtAndBetweenKeys) {
     }
     EXPECT_LT(worst, 1e-4) << "at " << tick / tps << " s";
     if (first.vertex_count() == 0) first = posed;
-    max_motion = std::max(max_motion,
-                          static_cast<double>((posed.vertices - first.vertices).cwiseAbs().maxCoeff()));
+    max_motion = std::max(
+        max_motion, static_cast<double>((posed.vertices - first.vertices).cwiseAbs().maxCoeff()));
   }
   // the walk moves limbs by tens of centimetres: a frozen pose would fail above
   EXPECT_GT(max_motion, 0.1);

@@ -3,10 +3,10 @@
 #include <filesystem>
 #include <string>
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
+#include <assimp/Importer.hpp>
 
 namespace posecast {
 namespace {
@@ -56,9 +56,11 @@ Eigen::Matrix3Xf ReadBack(const std::string& path, int* triangles) {
 double SetDistance(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) {
   double worst = 0;
   for (int i = 0; i < a.cols(); ++i)
-    worst = std::max(worst, static_cast<double>((b.colwise() - a.col(i)).colwise().norm().minCoeff()));
+    worst =
+        std::max(worst, static_cast<double>((b.colwise() - a.col(i)).colwise().norm().minCoeff()));
   for (int i = 0; i < b.cols(); ++i)
-    worst = std::max(worst, static_cast<double>((a.colwise() - b.col(i)).colwise().norm().minCoeff()));
+    worst =
+        std::max(worst, static_cast<double>((a.colwise() - b.col(i)).colwise().norm().minCoeff()));
   return worst;
 }
 

@@ -1,13 +1,15 @@
 #include "posecast/bodies/skinned_mesh.h"
 
+#include <cctype>
 #include <cmath>
+#include <memory>
 #include <fstream>
 #include <string>
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 
 #include "posecast/bodies/skinning.h"
 
@@ -228,8 +230,8 @@ TEST(LoadSkinnedMeshTest, ColladaAndFbxCopiesMatchTheGlb) {
   ASSERT_TRUE(glb.ok()) << glb.status().ToString();
   // Assimp 5.2 cannot read back its own binary FBX, so the FBX copy is ASCII; it is written
   // in metres under a centimetre UnitScaleFactor, which the human-height fallback resolves
-  for (const auto& [format, name] : {std::pair<const char*, const char*>{"collada", "male.dae"},
-                                     {"fbxa", "male.fbx"}}) {
+  for (const auto& [format, name] :
+       {std::pair<const char*, const char*>{"collada", "male.dae"}, {"fbxa", "male.fbx"}}) {
     const std::string path = Reexport("quaternius-human-male.glb", format, name);
     ASSERT_FALSE(path.empty()) << format;
     const auto mesh = LoadSkinnedMesh(path);
@@ -261,8 +263,8 @@ void BreakOneOffset(aiScene* scene) {
 TEST(LoadSkinnedMeshTest, PrimitivesWithShiftedBindSpacesAreMerged) {
   const auto glb = LoadSkinnedMesh(Body("quaternius-human-female.glb"));
   ASSERT_TRUE(glb.ok()) << glb.status().ToString();
-  const std::string path =
-      Reexport("quaternius-human-female.glb", "collada", "female_shifted.dae", &MoveSecondBindSpace);
+  const std::string path = Reexport("quaternius-human-female.glb", "collada", "female_shifted.dae",
+                                    &MoveSecondBindSpace);
   ASSERT_FALSE(path.empty());
   const auto mesh = LoadSkinnedMesh(path);
   ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
