@@ -2,14 +2,14 @@
 
 #include <cctype>
 #include <cmath>
-#include <memory>
 #include <fstream>
+#include <memory>
 #include <string>
 
-#include <assimp/scene.h>
-#include <gtest/gtest.h>
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
+#include <assimp/scene.h>
+#include <gtest/gtest.h>
 
 #include "posecast/bodies/skinning.h"
 
