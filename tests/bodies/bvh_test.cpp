@@ -549,6 +549,80 @@ TEST(BvhRobustness, TruncatedAndMutatedClipsNeverCrash) {
   EXPECT_LT(failures, kMutations);
 }
 
+// a 3-joint clip: frame 0 given, then 60 frames of smooth non-round motion
+std::string SmoothClip(const std::string& frame0) {
+  std::string text = R"(HIERARCHY
+ROOT A
+{
+  OFFSET 0 0 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+  JOINT B
+  {
+    OFFSET 0 1 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    JOINT C
+    {
+      OFFSET 0 1 0
+      CHANNELS 3 Zrotation Xrotation Yrotation
+    }
+  }
+}
+MOTION
+Frames: 61
+Frame Time: 0.01
+)";
+  text += frame0 + "\n";
+  char value[32];
+  for (int f = 1; f <= 60; ++f) {
+    for (int c = 0; c < 12; ++c) {
+      std::snprintf(value, sizeof(value), "%.4f ", 30 * std::sin(0.05 * f + c) + 0.1234);
+      text += value;
+    }
+    text += "\n";
+  }
+  return text;
+}
+
+TEST(BvhReferenceFrame, DetectsARoundOutlyingFrameZeroOnly) {
+  // frame 0 all zero: far from the motion and round
+  const StatusOr<BvhClip> tpose = ParseBvh(SmoothClip("0 0 0 0 0 0 0 0 0 0 0 0"), "t.bvh");
+  ASSERT_TRUE(tpose.ok()) << tpose.status().ToString();
+  EXPECT_TRUE(tpose->has_reference_frame);
+  EXPECT_EQ(tpose->first_frame(), 1);
+  EXPECT_NEAR(tpose->duration_s(), 0.59, 1e-12);
+
+  // frame 0 continuing the motion (the formula at f = 0)
+  std::string smooth0;
+  char value[32];
+  for (int c = 0; c < 12; ++c) {
+    std::snprintf(value, sizeof(value), "%.4f ", 30 * std::sin(c) + 0.1234);
+    smooth0 += value;
+  }
+  const StatusOr<BvhClip> capture = ParseBvh(SmoothClip(smooth0), "c.bvh");
+  ASSERT_TRUE(capture.ok()) << capture.status().ToString();
+  EXPECT_FALSE(capture->has_reference_frame);
+
+  // far away but not round: a glitch, not an added pose
+  const StatusOr<BvhClip> glitch = ParseBvh(
+      SmoothClip("0.3 0.2 0.1 80.5 -70.25 60.125 55.5 44.75 -33.1 22.3 11.7 -66.6"), "g.bvh");
+  ASSERT_TRUE(glitch.ok());
+  EXPECT_FALSE(glitch->has_reference_frame);
+
+  // round but part of the motion: integer-valued frame 0 right next to frame 1
+  std::string near0;
+  for (int c = 0; c < 12; ++c) {
+    near0 += std::to_string(static_cast<int>(std::round(30 * std::sin(0.05 + c)))) + " ";
+  }
+  const StatusOr<BvhClip> rounded = ParseBvh(SmoothClip(near0), "r.bvh");
+  ASSERT_TRUE(rounded.ok());
+  EXPECT_FALSE(rounded->has_reference_frame);
+
+  // kKeep never skips
+  BvhParseOptions keep;
+  keep.reference_frame = BvhParseOptions::ReferenceFrame::kKeep;
+  EXPECT_FALSE(ParseBvh(SmoothClip("0 0 0 0 0 0 0 0 0 0 0 0"), "t.bvh", keep)->has_reference_frame);
+}
+
 // every clip posecast ships, with its frame count, frame time and whether frame 0 is the
 // cgspeed conversions' added T-pose (MotionBuilder and Daz releases add it; the 3ds Max
 // release and the iClone clips start with the capture)
