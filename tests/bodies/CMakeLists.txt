@@ -1,5 +1,6 @@
 # tests of posecast::bodies
 posecast_test(bodies bvh LIBS posecast::bodies)
+posecast_test(bodies retarget LIBS posecast::bodies)
 find_package(assimp 5.2 REQUIRED)
 posecast_test(bodies skeleton LIBS posecast::bodies)
 posecast_test(bodies skinned_mesh LIBS posecast::bodies assimp::assimp)

@@ -117,7 +117,7 @@ class [[nodiscard]] StatusOr {
 
 /// `POSECAST_ASSIGN_OR_RETURN(auto x, Foo());` binds the value or returns the failure.
 #define POSECAST_ASSIGN_OR_RETURN(lhs, expr) \
-  POSECAST_ASSIGN_OR_RETURN_IMPL_(POSECAST_CONCAT_(posecast_statusor_, __LINE__), lhs, expr)
+  POSECAST_ASSIGN_OR_RETURN_IMPL_(POSECAST_CONCAT_(posecast_statusor_, __COUNTER__), lhs, expr)
 #define POSECAST_ASSIGN_OR_RETURN_IMPL_(tmp, lhs, expr) \
   auto tmp = (expr);                                    \
   if (!tmp.ok()) return tmp.status();                   \
