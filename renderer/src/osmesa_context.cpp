@@ -168,3 +168,12 @@ std::array<double, 16> ReversedZProjection(const CameraIntrinsics& k, double nea
 
 }  // namespace osmesa
 }  // namespace posecast
+
+#if defined(__SANITIZE_ADDRESS__)
+// OSMesa (Mesa 22) never frees a few hundred bytes of its per-context and per-process state,
+// even for a context that is destroyed properly; LeakSanitizer would fail every sanitizer run
+// that draws. Only allocations made inside OSMesa and the LLVM it uses are exempted.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libOSMesa.so\nleak:libLLVM\nleak:libgallium\n";
+}
+#endif
