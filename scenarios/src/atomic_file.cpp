@@ -13,7 +13,7 @@ std::string AtomicTempPath(const std::string& path) {
 }
 
 AtomicFile::AtomicFile(std::string path)
-    : path_(std::move(path)), temp_path_(AtomicTempPath(path_)) {}
+    : path_(std::move(path)), temp_path_(path_.empty() ? std::string() : AtomicTempPath(path_)) {}
 
 AtomicFile::AtomicFile(AtomicFile&& other) noexcept
     : path_(std::move(other.path_)),
@@ -86,7 +86,7 @@ void AtomicFile::Discard() {
   committed_ = true;
 }
 
-Status WriteFileAtomically(const std::string& path, std::string_view contents) {
+Status AtomicFile::WriteAll(const std::string& path, std::string_view contents) {
   AtomicFile file(path);
   POSECAST_RETURN_IF_ERROR(file.Open());
   POSECAST_RETURN_IF_ERROR(file.Write(contents));

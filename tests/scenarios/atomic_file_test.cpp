@@ -99,10 +99,10 @@ TEST_F(AtomicFileTest, ExternalWriterThenCommit) {
 
 TEST_F(AtomicFileTest, FailuresAreStatuses) {
   const fs::path missing = dir_ / "no" / "such" / "folder" / "e.txt";
-  EXPECT_EQ(WriteFileAtomically(missing.string(), "x").code(), StatusCode::kIoError);
+  EXPECT_EQ(AtomicFile::WriteAll(missing.string(), "x").code(), StatusCode::kIoError);
   AtomicFile f((dir_ / "f.txt").string());
   EXPECT_FALSE(f.Write("before open").ok());
-  ASSERT_TRUE(WriteFileAtomically((dir_ / "g.txt").string(), "abc").ok());
+  ASSERT_TRUE(AtomicFile::WriteAll((dir_ / "g.txt").string(), "abc").ok());
   EXPECT_EQ(Slurp(dir_ / "g.txt"), "abc");
   EXPECT_EQ(FileCount(), 1u);
 }

@@ -49,6 +49,9 @@ class AtomicFile {
   void Discard();
   bool committed() const { return committed_; }
 
+  /// Replaces `path` with `contents` atomically (Open, Write, Commit).
+  static Status WriteAll(const std::string& path, std::string_view contents);
+
  private:
   std::string path_;
   std::string temp_path_;
@@ -56,9 +59,6 @@ class AtomicFile {
   bool write_failed_ = false;
   bool committed_ = false;
 };
-
-/// Replaces `path` with `contents` atomically.
-Status WriteFileAtomically(const std::string& path, std::string_view contents);
 
 /// The temporary name AtomicFile uses for `path`: "<path>.tmp-<pid>".
 std::string AtomicTempPath(const std::string& path);
