@@ -331,11 +331,14 @@ int main(int argc, char** argv) {
       RenderOptions opt;
       opt.threads = threads;
       // noise off: one centre ray per pixel, body updated every frame
+      GeometryFrame geometry;
+      std::vector<GeometryFrame> subsamples;
+      DepthFrame depth;
       const double ideal = MedianSeconds(reps, [&] {
         Sway(body, 0.1 * ++frame, &moved);
         (void)(*renderer)->SetBody(moved);
-        auto g = (*renderer)->Render(cam, opt);
-        DepthFrame d = IdealDepthFrame(*g);
+        (void)(*renderer)->RenderInto(cam, opt, &geometry);
+        depth = IdealDepthFrame(geometry);
       });
       // noise on: S x S subsamples and the full ToF model
       RenderOptions sub = opt;
@@ -343,8 +346,8 @@ int main(int argc, char** argv) {
       const double tof = MedianSeconds(reps, [&] {
         Sway(body, 0.1 * ++frame, &moved);
         (void)(*renderer)->SetBody(moved);
-        auto g = (*renderer)->RenderSubsamples(cam, sub);
-        auto d = model->Apply(*g, 1, frame, threads);
+        (void)(*renderer)->RenderSubsamplesInto(cam, sub, &subsamples);
+        (void)model->ApplyInto(subsamples, 1, frame, &depth, threads);
       });
       if (threads == 1) ideal_fps_1 = 1 / ideal;
       std::printf("%-18s %3d %10.2f %10.2f %11.1f %11.1f %11.2f %9s\n", name, threads,

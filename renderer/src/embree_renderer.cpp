@@ -53,19 +53,18 @@ struct SamplePass {
   GeometryFrame* frame = nullptr;
 };
 
-GeometryFrame EmptyFrame(int width, int height) {
-  GeometryFrame f;
-  f.width = width;
-  f.height = height;
-  const size_t n = f.pixel_count();
-  f.range_m.assign(n, 0.f);
-  f.depth_m.assign(n, 0.f);
-  f.hit_kind.assign(n, 0);
-  f.occluder_id.assign(n, 0);
-  f.body_part.assign(n, 0);
-  f.normal_camera.assign(3 * n, 0.f);
-  f.incidence_cos.assign(n, 0.f);
-  return f;
+// sizes a frame and clears it to "no hit", reusing its buffers when already allocated
+void ResetFrame(int width, int height, GeometryFrame* f) {
+  f->width = width;
+  f->height = height;
+  const size_t n = f->pixel_count();
+  f->range_m.assign(n, 0.f);
+  f->depth_m.assign(n, 0.f);
+  f->hit_kind.assign(n, 0);
+  f->occluder_id.assign(n, 0);
+  f->body_part.assign(n, 0);
+  f->normal_camera.assign(3 * n, 0.f);
+  f->incidence_cos.assign(n, 0.f);
 }
 
 Status CheckMesh(const TriangleMesh& mesh, const std::string& what) {
@@ -170,29 +169,43 @@ class EmbreeRenderer final : public DepthRenderer {
   }
 
   StatusOr<GeometryFrame> Render(const Camera& camera, const RenderOptions& options) override {
-    POSECAST_RETURN_IF_ERROR(camera.intrinsics.Validate());
-    GeometryFrame frame = EmptyFrame(camera.intrinsics.width, camera.intrinsics.height);
-    std::vector<SamplePass> passes = {{0.0, 0.0, &frame}};
-    POSECAST_RETURN_IF_ERROR(Trace(camera, passes, options.threads));
+    GeometryFrame frame;
+    POSECAST_RETURN_IF_ERROR(RenderInto(camera, options, &frame));
     return frame;
+  }
+
+  Status RenderInto(const Camera& camera, const RenderOptions& options,
+                    GeometryFrame* frame) override {
+    POSECAST_CHECK(frame != nullptr);
+    POSECAST_RETURN_IF_ERROR(camera.intrinsics.Validate());
+    ResetFrame(camera.intrinsics.width, camera.intrinsics.height, frame);
+    std::vector<SamplePass> passes = {{0.0, 0.0, frame}};
+    return Trace(camera, passes, options.threads);
   }
 
   StatusOr<std::vector<GeometryFrame>> RenderSubsamples(const Camera& camera,
                                                         const RenderOptions& options) override {
+    std::vector<GeometryFrame> frames;
+    POSECAST_RETURN_IF_ERROR(RenderSubsamplesInto(camera, options, &frames));
+    return frames;
+  }
+
+  Status RenderSubsamplesInto(const Camera& camera, const RenderOptions& options,
+                              std::vector<GeometryFrame>* frames) override {
+    POSECAST_CHECK(frames != nullptr);
     POSECAST_RETURN_IF_ERROR(camera.intrinsics.Validate());
     const int n = options.subsamples;
     if (n < 1 || n > 16)
       return InvalidArgumentError("'subsamples' must be in [1, 16], got " + std::to_string(n));
-    std::vector<GeometryFrame> frames(static_cast<size_t>(n) * n);
+    frames->resize(static_cast<size_t>(n) * n);
     std::vector<SamplePass> passes;
     for (int sy = 0; sy < n; ++sy)
       for (int sx = 0; sx < n; ++sx) {
-        GeometryFrame& f = frames[sy * n + sx];
-        f = EmptyFrame(camera.intrinsics.width, camera.intrinsics.height);
+        GeometryFrame& f = (*frames)[sy * n + sx];
+        ResetFrame(camera.intrinsics.width, camera.intrinsics.height, &f);
         passes.push_back({SubsampleOffset(sx, n), SubsampleOffset(sy, n), &f});
       }
-    POSECAST_RETURN_IF_ERROR(Trace(camera, passes, options.threads));
-    return frames;
+    return Trace(camera, passes, options.threads);
   }
 
  private:

@@ -60,4 +60,18 @@ StatusOr<std::vector<GeometryFrame>> DepthRenderer::RenderSubsamples(
   return frames;
 }
 
+Status DepthRenderer::RenderInto(const Camera& camera, const RenderOptions& options,
+                                 GeometryFrame* frame) {
+  POSECAST_CHECK(frame != nullptr);
+  POSECAST_ASSIGN_OR_RETURN(*frame, Render(camera, options));
+  return Status::Ok();
+}
+
+Status DepthRenderer::RenderSubsamplesInto(const Camera& camera, const RenderOptions& options,
+                                           std::vector<GeometryFrame>* frames) {
+  POSECAST_CHECK(frames != nullptr);
+  POSECAST_ASSIGN_OR_RETURN(*frames, RenderSubsamples(camera, options));
+  return Status::Ok();
+}
+
 }  // namespace posecast

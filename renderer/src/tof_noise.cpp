@@ -59,7 +59,15 @@ std::vector<double> ToFSensorModel::SubframeTimes(int count) const {
 StatusOr<DepthFrame> ToFSensorModel::Apply(const std::vector<GeometryFrame>& subsamples,
                                            uint64_t seed, uint64_t frame_index,
                                            int threads) const {
-  return ApplyImpl({&subsamples}, seed, frame_index, threads);
+  DepthFrame out;
+  POSECAST_RETURN_IF_ERROR(ApplyImpl({&subsamples}, seed, frame_index, threads, &out));
+  return out;
+}
+
+Status ToFSensorModel::ApplyInto(const std::vector<GeometryFrame>& subsamples, uint64_t seed,
+                                 uint64_t frame_index, DepthFrame* out, int threads) const {
+  POSECAST_CHECK(out != nullptr);
+  return ApplyImpl({&subsamples}, seed, frame_index, threads, out);
 }
 
 StatusOr<DepthFrame> ToFSensorModel::ApplySubframes(
@@ -67,12 +75,14 @@ StatusOr<DepthFrame> ToFSensorModel::ApplySubframes(
     int threads) const {
   std::vector<const std::vector<GeometryFrame>*> pointers;
   for (const auto& sub : subframes) pointers.push_back(&sub);
-  return ApplyImpl(pointers, seed, frame_index, threads);
+  DepthFrame out;
+  POSECAST_RETURN_IF_ERROR(ApplyImpl(pointers, seed, frame_index, threads, &out));
+  return out;
 }
 
-StatusOr<DepthFrame> ToFSensorModel::ApplyImpl(
-    const std::vector<const std::vector<GeometryFrame>*>& subframes, uint64_t seed,
-    uint64_t frame_index, int threads) const {
+Status ToFSensorModel::ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes,
+                                 uint64_t seed, uint64_t frame_index, int threads,
+                                 DepthFrame* out_frame) const {
   const CameraIntrinsics& k = preset_.intrinsics;
   const ToFNoiseParameters& p = preset_.noise;
   if (subframes.empty()) return InvalidArgumentError("ToF model: no sub-frames given");
@@ -112,7 +122,7 @@ StatusOr<DepthFrame> ToFSensorModel::ApplyImpl(
   const double r_amb = preset_.UnambiguousRange();
   const double inv_count = 1.0 / samples.size();
 
-  DepthFrame out;
+  DepthFrame& out = *out_frame;
   out.Resize(k.width, k.height);
   const int blocks = (k.height + kToFRowBlock - 1) / kToFRowBlock;
   auto process_block = [&](int block) {
@@ -193,7 +203,7 @@ StatusOr<DepthFrame> ToFSensorModel::ApplyImpl(
         for (size_t b = b0; b < b1; ++b) process_block(static_cast<int>(b));
       },
       threads, 1);
-  return out;
+  return Status::Ok();
 }
 
 DepthFrame IdealDepthFrame(const GeometryFrame& g) {

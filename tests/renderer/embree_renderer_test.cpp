@@ -250,6 +250,28 @@ TEST(EmbreeRenderer, ThreadCountDoesNotChangeBytes) {
   EXPECT_EQ(a->hit_kind, b->hit_kind);
 }
 
+TEST(EmbreeRenderer, IntoVariantsReuseBuffersAndMatch) {
+  auto renderer = NewRenderer();
+  const Camera cam = TestCamera(40, 30);
+  GeometryFrame reused;
+  std::vector<GeometryFrame> reused_sub;
+  RenderOptions opt;
+  opt.subsamples = 2;
+  // a near scene first, then a far one: stale hits from the first must not survive
+  for (double z : {1.0, 3.0}) {
+    ASSERT_TRUE(renderer->SetBody(IcoSphere(cam.pose, {0, 0, z}, 0.3, 3)).ok());
+    ASSERT_TRUE(renderer->RenderInto(cam, opt, &reused).ok());
+    ASSERT_TRUE(renderer->RenderSubsamplesInto(cam, opt, &reused_sub).ok());
+  }
+  auto fresh = renderer->Render(cam, opt);
+  auto fresh_sub = renderer->RenderSubsamples(cam, opt);
+  ASSERT_TRUE(fresh.ok() && fresh_sub.ok());
+  EXPECT_EQ(reused.depth_m, fresh->depth_m);
+  EXPECT_EQ(reused.hit_kind, fresh->hit_kind);
+  ASSERT_EQ(reused_sub.size(), 4u);
+  for (size_t s = 0; s < 4; ++s) EXPECT_EQ(reused_sub[s].range_m, (*fresh_sub)[s].range_m);
+}
+
 TEST(EmbreeRenderer, BadInputIsAStatus) {
   auto renderer = NewRenderer();
   TriangleMesh bad;

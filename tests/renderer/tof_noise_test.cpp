@@ -294,6 +294,11 @@ TEST(ToFNoise, SeedsAndThreadsDecideTheBytes) {
   auto again = m.Apply(g, 42, 3, 2);
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(a->depth_m, again->depth_m);
+  DepthFrame reused = *c;  // buffers full of another frame's values
+  ASSERT_TRUE(m.ApplyInto(g, 42, 3, &reused, 2).ok());
+  EXPECT_EQ(a->depth_m, reused.depth_m);
+  EXPECT_EQ(a->valid, reused.valid);
+  EXPECT_EQ(a->amplitude, reused.amplitude);
 }
 
 TEST(ToFNoise, MismatchedGeometryIsAStatus) {

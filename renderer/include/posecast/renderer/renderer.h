@@ -74,6 +74,15 @@ class DepthRenderer {
   /// pass.
   virtual StatusOr<std::vector<GeometryFrame>> RenderSubsamples(const Camera& camera,
                                                                 const RenderOptions& options);
+
+  /// Render() into a caller-owned frame whose buffers are reused when already of the right
+  /// size (a frame loop then allocates nothing). The default implementation calls Render().
+  virtual Status RenderInto(const Camera& camera, const RenderOptions& options,
+                            GeometryFrame* frame);
+  /// RenderSubsamples() into caller-owned frames, reusing their buffers; default calls
+  /// RenderSubsamples().
+  virtual Status RenderSubsamplesInto(const Camera& camera, const RenderOptions& options,
+                                      std::vector<GeometryFrame>* frames);
 };
 
 /// Offset in pixels of stratum i of n along one axis: (i + 0.5) / n - 0.5, in (-0.5, 0.5).

@@ -58,6 +58,10 @@ class ToFSensorModel {
   StatusOr<DepthFrame> Apply(const std::vector<GeometryFrame>& subsamples, uint64_t seed,
                              uint64_t frame_index, int threads = 0) const;
 
+  /// Apply() into a caller-owned frame whose buffers are reused (no allocation per frame).
+  Status ApplyInto(const std::vector<GeometryFrame>& subsamples, uint64_t seed,
+                   uint64_t frame_index, DepthFrame* out, int threads = 0) const;
+
   /// One exposure with motion blur: subframes[k] holds the S*S subsample frames of the scene at
   /// time SubframeTimes(K)[k] inside the integration time; all their phasors are averaged.
   StatusOr<DepthFrame> ApplySubframes(const std::vector<std::vector<GeometryFrame>>& subframes,
@@ -69,8 +73,8 @@ class ToFSensorModel {
 
  private:
   explicit ToFSensorModel(const SensorPreset& preset) : preset_(preset) {}
-  StatusOr<DepthFrame> ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes,
-                                 uint64_t seed, uint64_t frame_index, int threads) const;
+  Status ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes,
+                   uint64_t seed, uint64_t frame_index, int threads, DepthFrame* out) const;
   SensorPreset preset_;
 };
 
