@@ -70,10 +70,14 @@ class Parser {
     return Status::Ok();
   }
 
-  // a non-empty list
-  Status RequireList(const YAML::Node& n, const std::string& key) const {
+  // a non-empty list; an optional one may be omitted instead
+  Status RequireList(const YAML::Node& n, const std::string& key, bool optional = false) const {
     if (!n.IsSequence()) return Error(n, key, std::string("must be a list, got ") + TypeName(n));
-    if (n.size() == 0) return Error(n, key, "must not be an empty list (omit the key for none)");
+    if (n.size() == 0) {
+      return Error(n, key,
+                   optional ? "must not be an empty list (omit the key for none)"
+                            : "must list at least one entry, got an empty list");
+    }
     return Status::Ok();
   }
 
@@ -554,7 +558,7 @@ Status Parser::ParseNoise(const YAML::Node& n, Scenario* s) const {
 }
 
 Status Parser::ParseOccluders(const YAML::Node& list, Scenario* s) const {
-  POSECAST_RETURN_IF_ERROR(RequireList(list, "occluders"));
+  POSECAST_RETURN_IF_ERROR(RequireList(list, "occluders", true));
   std::set<std::string> names;
   const double inf = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < list.size(); ++i) {

@@ -246,7 +246,7 @@ TEST(ScenarioErrorTest, MissingAndEmptyBodies) {
   EXPECT_NE(ErrorOf(none).find("'bodies' is required"), std::string::npos) << ErrorOf(none);
   std::string empty = none;
   empty.insert(b, "bodies: []\n");
-  EXPECT_NE(ErrorOf(empty).find("'bodies' must not be an empty list"), std::string::npos)
+  EXPECT_NE(ErrorOf(empty).find("'bodies' must list at least one entry"), std::string::npos)
       << ErrorOf(empty);
   std::string no_file = kMinimal;
   no_file.replace(no_file.find("    file: bodies/quaternius-human-male.glb\n"), 43, "");
