@@ -719,6 +719,33 @@ StatusOr<Scenario> DefaultScenario() {
   return ParseScenario(DefaultScenarioYaml(), "default.yaml", ScenarioParseOptions{});
 }
 
+StatusOr<SensorPreset> ResolveSensorPreset(const Scenario& scenario, const ScenarioSensor& sensor) {
+  auto preset = LoadSensorPreset(sensor.preset);
+  if (!preset.ok()) {
+    return Status(preset.status().code(), scenario.source + ":" + std::to_string(sensor.line) +
+                                              ": sensor '" + sensor.name +
+                                              "': " + preset.status().message());
+  }
+  for (const auto& [key, v] : sensor.overrides) {
+    const Status s = ApplySensorOverride(key, v.value, &*preset);
+    if (!s.ok()) {
+      return InvalidArgumentError(scenario.source + ":" + std::to_string(v.line) + ":" +
+                                  std::to_string(v.column) + ": '" + key + "' of sensor '" +
+                                  sensor.name + "': " + s.message());
+    }
+  }
+  const Status valid = ValidateSensorPreset(*preset);
+  if (!valid.ok()) {
+    return InvalidArgumentError(scenario.source + ":" + std::to_string(sensor.line) + ": sensor '" +
+                                sensor.name + "' after overrides: " + valid.message());
+  }
+  return preset;
+}
+
+double ScenarioFps(const Scenario& scenario, const SensorPreset& preset) {
+  return scenario.fps ? *scenario.fps : preset.frame_rate_hz;
+}
+
 std::string ScenarioTextHash(std::string_view text) {
   uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a 64 offset basis
   for (unsigned char c : text) {

@@ -306,6 +306,38 @@ TEST(ScenarioErrorTest, MissingFilesAndSyntax) {
   EXPECT_NE(ErrorOf("").find("must be a YAML map"), std::string::npos);
 }
 
+TEST(ScenarioTest, ResolvesPresetOverridesAndFps) {
+  auto s = Parse(kMinimal);
+  ASSERT_TRUE(s.ok());
+  auto preset = ResolveSensorPreset(*s, s->sensors[0]);
+  ASSERT_TRUE(preset.ok()) << preset.status().ToString();
+  // no fps in the scenario: the preset's rate
+  EXPECT_DOUBLE_EQ(ScenarioFps(*s, *preset), preset->frame_rate_hz);
+  s->fps = 12.5;
+  EXPECT_DOUBLE_EQ(ScenarioFps(*s, *preset), 12.5);
+
+  std::string over = kMinimal;
+  over += "    overrides: {frame_rate_hz: 15}\n";
+  auto o = Parse(over);
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  auto p = ResolveSensorPreset(*o, o->sensors[0]);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_DOUBLE_EQ(p->frame_rate_hz, 15);
+  EXPECT_DOUBLE_EQ(ScenarioFps(*o, *p), 15);
+
+  // an unknown override key is reported at its line and column in the scenario
+  std::string bad = kMinimal;
+  bad += "    overrides: {no_such_key: 1}\n";
+  auto b = Parse(bad);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  auto q = ResolveSensorPreset(*b, b->sensors[0]);
+  ASSERT_FALSE(q.ok());
+  EXPECT_EQ(q.status().message().rfind("test.yaml:14:17: 'no_such_key' of sensor 'front'", 0), 0u)
+      << q.status().message();
+  b->sensors[0].preset = "no-such-sensor";
+  EXPECT_FALSE(ResolveSensorPreset(*b, b->sensors[0]).ok());
+}
+
 TEST(ScenarioTest, TextHashIsStableAndSensitive) {
   EXPECT_EQ(ScenarioTextHash(""), "cbf29ce484222325");   // the FNV-1a 64 offset basis
   EXPECT_EQ(ScenarioTextHash("a"), "af63dc4c8601ec8c");  // published FNV-1a test vector

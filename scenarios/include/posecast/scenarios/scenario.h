@@ -77,6 +77,7 @@
 #include <Eigen/Core>
 
 #include "posecast/core/status.h"
+#include "posecast/renderer/sensor_preset.h"
 #include "posecast/scenarios/trajectory.h"
 
 namespace posecast {
@@ -201,6 +202,13 @@ StatusOr<Scenario> LoadScenario(const std::string& path);
 const char* DefaultScenarioYaml();
 /// DefaultScenarioYaml() parsed, with paths resolved against the shipped data folder.
 StatusOr<Scenario> DefaultScenario();
+
+/// The sensor's preset (LoadSensorPreset) with its scenario overrides applied and checked; an
+/// override error names the scenario file, the override's line and column, and its key.
+StatusOr<SensorPreset> ResolveSensorPreset(const Scenario& scenario, const ScenarioSensor& sensor);
+
+/// Frames per second of a sequence: the scenario's `fps` when given, else the preset's rate.
+double ScenarioFps(const Scenario& scenario, const SensorPreset& preset);
 
 /// A stable 64-bit FNV-1a hash of a scenario's text, as 16 lowercase hex digits. Datasets
 /// record it so that a resumed run can tell whether the scenario changed.
