@@ -2,8 +2,29 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+
+#include "posecast/core/data_paths.h"
 
 namespace posecast::cli {
+
+std::string ResolveInput(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) return path;
+  if (std::filesystem::path(path).is_relative()) {
+    const std::string shipped = DataPath(path);
+    if (std::filesystem::exists(shipped, ec)) return shipped;
+  }
+  return path;
+}
+
+// "posecast body pose": the chain of parsed subcommand names
+static std::string CommandPath(const CLI::App* command) {
+  std::string path = command->get_name();
+  for (const CLI::App* p = command->get_parent(); p && p->get_parent(); p = p->get_parent())
+    path = p->get_name() + " " + path;
+  return "posecast " + path;
+}
 
 void CommandRegistry::Bind(CLI::App* command, std::function<Status()> action) {
   actions_.emplace_back(command, std::move(action));
@@ -19,8 +40,7 @@ int CommandRegistry::Run() const {
       status = InternalError(e.what());
     }
     if (!status.ok()) {
-      std::fprintf(stderr, "posecast %s: %s\n", command->get_name().c_str(),
-                   status.message().c_str());
+      std::fprintf(stderr, "%s: %s\n", CommandPath(command).c_str(), status.message().c_str());
       return 1;
     }
     return 0;

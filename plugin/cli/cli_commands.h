@@ -22,6 +22,11 @@ class CommandRegistry {
   std::vector<std::pair<CLI::App*, std::function<Status()>>> actions_;
 };
 
+/// A path as the user gave it when it exists, else the same relative path inside the shipped
+/// data (so `--body bodies/cesium-man.glb` works from anywhere), else the path as given so
+/// that errors name what the user typed.
+std::string ResolveInput(const std::string& path);
+
 void AddBodyCommands(CLI::App& app, CommandRegistry& registry);
 void AddMocapCommands(CLI::App& app, CommandRegistry& registry);
 
