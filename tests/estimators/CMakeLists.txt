@@ -1,1 +1,4 @@
 # tests of posecast::estimators
+posecast_test(estimators knn LIBS posecast::estimators)
+posecast_test(estimators kmeans LIBS posecast::estimators)
+posecast_test(estimators svm LIBS posecast::estimators)
