@@ -1,0 +1,72 @@
+// Trained pose models on disk: one versioned, checksummed binary file per model.
+//
+// Layout (all integers little-endian, floats IEEE-754 little-endian):
+//
+//   offset  size  field
+//   0       12    magic "POSECASTMDL\0"
+//   12      4     u32 format version (kModelFileVersion)
+//   16      8     u64 payload size in bytes
+//   24      4     u32 CRC-32 (IEEE 802.3, as zlib's crc32) of the payload
+//   28      4     u32 reserved, 0
+//   32      ...   payload:
+//                 str  feature name          (u32 length, then bytes; e.g. "vish")
+//                 str  feature parameters    (u32 length, then bytes; the extractor's own string)
+//                 u8   model kind            (1 = k-NN, 2 = SVM)
+//                 u32  k                     (k-NN's k; 0 for SVM)
+//                 u32  D, feature dimension
+//                 u32  joints per pose       (15)
+//                 u64  N                     (training frames for k-NN, prototypes for SVM)
+//       k-NN:     N x D f32 features (row by row), N x 15 x 3 f64 poses (world metres)
+//       SVM:      N x 15 x 3 f64 prototypes (world metres), D f64 scaling offsets, D f64 scales,
+//                 u64 length + bytes of libsvm's svm_save_model text
+//
+// Files are written under a temporary name and renamed into place. Loading checks the size,
+// magic, version, payload size and checksum before parsing, and parsing checks every length, so
+// a damaged file gives an error naming the file and what was wrong, never a crash.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "posecast/core/status.h"
+#include "posecast/estimators/knn.h"
+#include "posecast/estimators/svm.h"
+
+namespace posecast {
+
+inline constexpr char kModelFileMagic[12] = {'P', 'O', 'S', 'E', 'C', 'A',
+                                             'S', 'T', 'M', 'D', 'L', '\0'};
+inline constexpr uint32_t kModelFileVersion = 1;
+inline constexpr size_t kModelFileHeaderBytes = 32;
+
+enum class ModelKind : uint8_t { kKnn = 1, kSvm = 2 };
+
+/// A trained model with the feature it was trained on.
+struct PoseModel {
+  std::string feature_name;    ///< e.g. "vish", "vfh", "agex"
+  std::string feature_params;  ///< the feature extractor's parameter string
+  ModelKind kind = ModelKind::kKnn;
+  KnnPoseEstimator knn;  ///< used when kind == kKnn
+  SvmPoseEstimator svm;  ///< used when kind == kSvm
+
+  int dimension() const { return kind == ModelKind::kKnn ? knn.dimension() : svm.dimension(); }
+  /// Poses for each query row (M x D) with whichever estimator the model holds.
+  StatusOr<std::vector<Pose15>> Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
+                                         int threads = 0) const;
+};
+
+/// CRC-32 (IEEE 802.3 polynomial, reflected, as zlib's crc32) of `size` bytes.
+uint32_t Crc32(const void* data, size_t size);
+
+/// The file's bytes for a model. Fails when the model is untrained.
+StatusOr<std::string> SerializeModel(const PoseModel& model);
+/// Parses a model from file bytes; `name` (the file's path) prefixes every error.
+StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name);
+
+/// Writes the model to `path` atomically.
+Status SaveModel(const std::string& path, const PoseModel& model);
+/// Reads a model written by SaveModel.
+StatusOr<PoseModel> LoadModel(const std::string& path);
+
+}  // namespace posecast
