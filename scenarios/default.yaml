@@ -1,5 +1,6 @@
 # posecast's default scenario: both shipped bodies perform every shipped clip, seen by one
-# SR4000 2.5 m in front of the person at 1 m height, with every ToF effect on.
+# SR4000 3 m in front of the person at 1 m height that keeps its station as the person moves,
+# with every ToF effect on.
 # The schema is documented in scenarios/README.md.
 schema_version: 1
 name: posecast-default
@@ -28,10 +29,13 @@ clips:
 sensors:
   - name: front
     preset: sr4000
-    # 2.5 m in front of the person (who stands at the origin), lens 1.0 m above the floor,
-    # aimed at the body centre
+    # 3 m in front of the person, lens 1.0 m above the floor, aimed at the body centre. The
+    # SR4000's 34.6 degree vertical field of view needs 3 m to see a 1.8 m person from head to
+    # feet (at 2.5 m it sees 1.56 m). The clips' people face -Y and walk that way, so the
+    # sensor follows them: its pose is relative to the ground point under their hips.
+    follow: true
     pose:
-      position: [0.0, -2.5, 1.0]
+      position: [0.0, -3.0, 1.0]
       look_at: [0.0, 0.0, 0.95]
 
 noise:

@@ -29,6 +29,7 @@ std::string ResolveInput(const std::string& path);
 
 void AddBodyCommands(CLI::App& app, CommandRegistry& registry);
 void AddMocapCommands(CLI::App& app, CommandRegistry& registry);
+void AddGenerateCommands(CLI::App& app, CommandRegistry& registry);
 /// `posecast score`: pose-prediction metrics against generated ground truth.
 void AddScoreCommands(CLI::App& app, CommandRegistry& registry);
 

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   posecast::cli::CommandRegistry registry;
   posecast::cli::AddBodyCommands(app, registry);
   posecast::cli::AddMocapCommands(app, registry);
+  posecast::cli::AddGenerateCommands(app, registry);
   posecast::cli::AddScoreCommands(app, registry);
   try {
     app.parse(argc, argv);

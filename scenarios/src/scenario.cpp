@@ -476,7 +476,7 @@ Status Parser::ParseSensors(const YAML::Node& list, Scenario* s) const {
     const std::string path = "sensors[" + std::to_string(i) + "]";
     POSECAST_RETURN_IF_ERROR(RequireMap(n, path));
     POSECAST_RETURN_IF_ERROR(
-        CheckKeys(n, path, {"name", "preset", "overrides", "pose", "trajectory"}));
+        CheckKeys(n, path, {"name", "preset", "overrides", "pose", "trajectory", "follow"}));
     ScenarioSensor sensor;
     sensor.line = n.Mark().line + 1;
     POSECAST_ASSIGN_OR_RETURN(YAML::Node name, Required(n, path, "name"));
@@ -501,6 +501,9 @@ Status Parser::ParseSensors(const YAML::Node& list, Scenario* s) const {
           return Error(it->first, full, "appears more than once");
         }
       }
+    }
+    if (n["follow"]) {
+      POSECAST_ASSIGN_OR_RETURN(sensor.follow, Bool(n["follow"], path + ".follow"));
     }
     const bool has_pose = n["pose"].IsDefined(), has_traj = n["trajectory"].IsDefined();
     if (has_pose == has_traj) {

@@ -39,6 +39,9 @@
 //         (orbit)      centre [x, y, z] required (looked at), radius_m > 0 required,
 //                      height_m (camera z, default centre z), speed_deg_s (default 0),
 //                      start_deg (default -90: on the -Y side), direction ccw | cw (ccw)
+//       follow                  bool            false       pose/trajectory relative to the
+//                                                           ground point under the person's
+//                                                           hips (moves with the person)
 //   noise                       map             all on      ToF effects:
 //     enabled                   bool            true        master switch
 //     axial | mixed_pixels | dropouts | phase_wrapping | range_limits | quantisation |
@@ -112,6 +115,9 @@ struct ScenarioSensor {
   std::string preset;                              ///< e.g. "sr4000"
   std::map<std::string, ScenarioValue> overrides;  ///< preset key -> value, unchecked here
   SensorTrajectory trajectory;
+  /// When true, the pose or trajectory is relative to the person: it moves with the ground
+  /// point under the person's hip joints (a robot that keeps its station around the person).
+  bool follow = false;
   int line = 0;
 };
 

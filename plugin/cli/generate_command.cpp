@@ -1,0 +1,98 @@
+// `posecast generate [SCENARIO] --out DIR`: render a scenario into datasets.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "cli_commands.h"
+#include "posecast/scenarios/generator.h"
+#include "posecast/scenarios/scenario.h"
+#include "posecast/scenarios/simulation.h"
+
+namespace posecast::cli {
+namespace {
+
+struct GenerateArgs {
+  std::string scenario;
+  std::string out;
+  int frames = 0;
+  std::optional<uint64_t> seed;
+  bool force = false;
+  int previews = 0;
+};
+
+std::string Clock(double seconds) {
+  const int s = static_cast<int>(seconds + 0.5);
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", s / 3600, s / 60 % 60);
+  else std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
+  return buf;
+}
+
+Status Run(const GenerateArgs& a) {
+  StatusOr<Scenario> scenario = a.scenario.empty() ? DefaultScenario() : LoadScenario(ResolveInput(a.scenario));
+  if (!scenario.ok()) return scenario.status();
+  SimulationOptions so;
+  so.seed = a.seed;
+  POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> sim, Simulation::Create(*scenario, so));
+  GenerateOptions go;
+  go.out_dir = a.out;
+  if (a.frames > 0) go.frames = a.frames;
+  go.force = a.force;
+  go.preview_every = a.previews;
+  const bool tty = ::isatty(STDERR_FILENO);
+  const auto start = std::chrono::steady_clock::now();
+  int64_t first_done = -1;
+  go.progress = [&](int64_t done, int64_t total) {
+    if (!tty) return;
+    if (first_done < 0) first_done = done - 1;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = elapsed > 0 ? (done - first_done) / elapsed : 0;
+    const int width = 30;
+    const int filled = total ? static_cast<int>(width * done / total) : width;
+    std::fprintf(stderr, "\r[%.*s%.*s] %lld/%lld frames  %.1f frames/s  ETA %s   ", filled,
+                 "##############################", width - filled,
+                 "..............................", static_cast<long long>(done),
+                 static_cast<long long>(total), rate,
+                 rate > 0 ? Clock((total - done) / rate).c_str() : "--");
+    std::fflush(stderr);
+  };
+  POSECAST_ASSIGN_OR_RETURN(GenerateReport report, Generate(*sim, go));
+  if (tty) std::fprintf(stderr, "\n");
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("generated %d sequences into %s: %lld frames written, %lld already complete, "
+              "%lld previews, mean occluded fraction %.3f, %.1f s\n",
+              report.sequences, a.out.c_str(), static_cast<long long>(report.frames_written),
+              static_cast<long long>(report.frames_resumed), static_cast<long long>(report.previews),
+              report.mean_occluded_fraction, elapsed);
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddGenerateCommands(CLI::App& app, CommandRegistry& registry) {
+  CLI::App* gen = app.add_subcommand(
+      "generate", "Render a scenario's sequences into depth, label, joint and ITOP files");
+  static GenerateArgs args;
+  static uint64_t seed = 0;
+  gen->add_option("SCENARIO", args.scenario,
+                  "Scenario YAML (default: the embedded default scenario)");
+  gen->add_option("--out", args.out, "Output folder")->required();
+  gen->add_option("--frames", args.frames, "At most this many frames per sequence (0 = all)")
+      ->check(CLI::Range(0, 10000000));
+  CLI::Option* seed_opt = gen->add_option("--seed", seed, "Seed of the run (default: the scenario's)");
+  gen->add_flag("--force", args.force, "Overwrite sequences generated from another scenario");
+  gen->add_option("--previews", args.previews,
+                  "Write a preview montage every N frames (0 = as the scenario says)")
+      ->check(CLI::Range(0, 1000000));
+  registry.Bind(gen, [seed_opt] {
+    if (seed_opt->count()) args.seed = seed;
+    return Run(args);
+  });
+}
+
+}  // namespace posecast::cli

@@ -1,0 +1,101 @@
+// A running scenario: bodies posed frame by frame from their clips, seen by the scenario's
+// sensors through the Embree renderer and the ToF sensor model, with exact ground truth.
+//
+// A scenario expands into sequences: every clip on every body it names (all bodies when it
+// names none), seen by every sensor. Sequence s, frame f is a pure function of the scenario
+// and its seed: rendering it twice, in any order, on any number of threads, gives the same
+// bytes. This is what `posecast generate`, the plug-in and the estimators' experiments share.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "posecast/bodies/body.h"
+#include "posecast/core/camera.h"
+#include "posecast/core/joints.h"
+#include "posecast/core/status.h"
+#include "posecast/core/triangle_mesh.h"
+#include "posecast/renderer/depth_frame.h"
+#include "posecast/renderer/renderer.h"
+#include "posecast/renderer/sensor_preset.h"
+#include "posecast/scenarios/scenario.h"
+
+namespace posecast {
+
+/// One sequence of a scenario: a clip on a body seen by a sensor.
+struct SequenceSpec {
+  std::string name;     ///< "<body>_<clip file stem>_<sensor>", unique in the scenario
+  int body = 0;         ///< index into Scenario::bodies
+  int clip = 0;         ///< index into Scenario::clips
+  int sensor = 0;       ///< index into Scenario::sensors
+  std::string action;   ///< the clip's action label
+  double fps = 0;       ///< frames per second of the sequence
+  int frame_count = 0;  ///< after the scenario's `frames` cap
+};
+
+/// Everything one simulated frame produces.
+struct SimulatedFrame {
+  int sequence = 0, frame = 0;
+  double time_s = 0;           ///< seconds since the sequence's first frame
+  Camera camera;               ///< the sensor's intrinsics and pose at time_s
+  DepthFrame depth;            ///< what the sensor reports: noisy z, range, validity, labels
+  GeometryFrame ideal;         ///< the noise-free geometry of the frame (pixel centres)
+  JointPositions15 joints_world;               ///< ground truth, world metres
+  std::array<Eigen::Vector3d, kJointCount> joints_camera;  ///< camera frame, metres
+  std::array<Eigen::Vector2d, kJointCount> joints_pixel;   ///< (u, v); NaN behind the camera
+  /// A joint is visible when it projects into the image onto a body pixel of the ideal frame
+  /// whose surface lies at most kVisibleSurfaceDepthM in front of the joint (no occluder and no
+  /// other body part in between).
+  std::array<bool, kJointCount> joint_visible{};
+  /// Fraction of the body's pixels (rendered without occluders) that occluders hide.
+  double occluded_fraction = 0;
+};
+
+/// How far in front of a joint the visible surface may lie: the largest body radius.
+inline constexpr double kVisibleSurfaceDepthM = 0.15;
+
+/// Options of a simulation.
+struct SimulationOptions {
+  int threads = 0;                                   ///< 0 = DefaultThreadCount()
+  std::optional<uint64_t> seed;                      ///< overrides the scenario's seed
+  RendererBackend backend = RendererBackend::kEmbree;
+};
+
+/// A scenario ready to render.
+class Simulation {
+ public:
+  /// Loads bodies, clips (retargeted at the sequence rate), presets and occluders. Errors name
+  /// the scenario file and the key or file at fault.
+  static StatusOr<std::unique_ptr<Simulation>> Create(const Scenario& scenario,
+                                                      const SimulationOptions& options = {});
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  const Scenario& scenario() const;
+  uint64_t seed() const;
+  const std::vector<SequenceSpec>& sequences() const;
+  /// The sensor preset (with the scenario's overrides and noise switches) of a sequence.
+  const SensorPreset& preset(int sequence) const;
+  /// The static occluders of a sequence (the scenario's, plus generated ones), world frame.
+  const std::vector<TriangleMesh>& occluders(int sequence) const;
+
+  /// Renders frame `frame` of sequence `sequence` with the sensor on its trajectory.
+  StatusOr<SimulatedFrame> RenderFrame(int sequence, int frame);
+  /// Renders sequence `sequence` at any time (clamped to the clip) with the sensor at `pose`
+  /// (nullptr = on its trajectory). `noise_index` selects the noise stream (use the frame index).
+  StatusOr<SimulatedFrame> RenderAt(int sequence, double time_s, const CameraPose* pose,
+                                    int noise_index);
+  /// The posed body mesh (world metres, with body parts) of a sequence at a time.
+  StatusOr<TriangleMesh> PosedBody(int sequence, double time_s) const;
+
+ private:
+  struct Impl;
+  explicit Simulation(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace posecast

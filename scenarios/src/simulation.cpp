@@ -1,0 +1,466 @@
+#include "posecast/scenarios/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "posecast/bodies/retarget.h"
+#include "posecast/bodies/skinning.h"
+#include "posecast/bodies/static_mesh.h"
+#include "posecast/core/math.h"
+#include "posecast/core/parallel.h"
+#include "posecast/core/rng.h"
+#include "posecast/renderer/tof_noise.h"
+#include "posecast/scenarios/occluders.h"
+
+namespace posecast {
+namespace {
+
+// scenario noise effect -> the preset switch it sets, and the parameter a bare number sets
+struct EffectKeys {
+  const char* effect;
+  const char* switch_key;   // nullptr: handled by the simulation (motion blur)
+  const char* number_key;
+};
+constexpr EffectKeys kEffects[] = {
+    {"axial", "noise.axial", "noise.sigma_ref_m"},
+    {"mixed_pixels", "noise.mixed_pixels", "noise.subsamples"},
+    {"dropouts", "noise.dropout", "noise.dropout_amplitude"},
+    {"phase_wrapping", "noise.phase_wrapping", nullptr},
+    {"range_limits", "noise.range_limits", nullptr},
+    {"quantisation", "noise.quantisation", "depth_step_m"},
+    {"wiggling", "noise.wiggling", "noise.wiggling_amplitude_m"},
+    {"outliers", "noise.outliers", "noise.outlier_probability"},
+    {"motion_blur", nullptr, nullptr},
+};
+
+bool IsFalse(const std::string& v) { return v == "false" || v == "False" || v == "FALSE"; }
+bool IsTrue(const std::string& v) { return v == "true" || v == "True" || v == "TRUE"; }
+
+// what the scenario's noise block does to a preset; also the number of motion-blur sub-frames
+Status ApplyNoise(const Scenario& scenario, SensorPreset* preset, int* subframes, bool* enabled) {
+  *enabled = scenario.noise.enabled;
+  *subframes = 1;
+  for (const auto& [key, v] : scenario.noise.effects) {
+    const std::string effect = key.substr(0, key.find('.'));
+    const bool is_param = key.find('.') != std::string::npos;
+    const EffectKeys* e = nullptr;
+    for (const EffectKeys& k : kEffects)
+      if (effect == k.effect) e = &k;
+    auto fail = [&](const Status& s) {
+      return InvalidArgumentError(scenario.source + ":" + std::to_string(v.line) + ":" +
+                                  std::to_string(v.column) + ": 'noise." + key + "': " + s.message());
+    };
+    if (!e) return fail(InvalidArgumentError("unknown noise effect"));
+    if (effect == "motion_blur") {
+      if (IsFalse(v.value)) {
+        *subframes = 1;
+      } else if (IsTrue(v.value)) {
+        *subframes = std::max(*subframes, 3);
+      } else if (!is_param || key == "motion_blur.subframes") {
+        char* end = nullptr;
+        const long n = std::strtol(v.value.c_str(), &end, 10);
+        if (*end || n < 1 || n > 16)
+          return fail(InvalidArgumentError("sub-frames must be an integer in [1, 16], got '" +
+                                           v.value + "'"));
+        *subframes = static_cast<int>(n);
+      } else {
+        return fail(InvalidArgumentError("motion_blur takes true, false or subframes"));
+      }
+      continue;
+    }
+    Status s;
+    if (is_param) {
+      s = ApplySensorOverride("noise." + key.substr(key.find('.') + 1), v.value, preset);
+      if (!s.ok()) s = ApplySensorOverride(key.substr(key.find('.') + 1), v.value, preset);
+    } else if (IsTrue(v.value) || IsFalse(v.value)) {
+      s = ApplySensorOverride(e->switch_key, IsTrue(v.value) ? "true" : "false", preset);
+    } else if (e->number_key) {
+      s = ApplySensorOverride(e->switch_key, "true", preset);
+      if (s.ok()) s = ApplySensorOverride(e->number_key, v.value, preset);
+    } else {
+      s = InvalidArgumentError("expected true or false, got '" + v.value + "'");
+    }
+    if (!s.ok()) return fail(s);
+  }
+  return Status::Ok();
+}
+
+std::string Stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+SkeletonPose Interpolate(const SkeletonPose& a, const SkeletonPose& b, double t) {
+  SkeletonPose out = a;
+  for (size_t j = 0; j < a.rotation.size(); ++j) {
+    out.rotation[j] = SlerpShortest(a.rotation[j], b.rotation[j], t);
+    out.translation[j] = (1 - t) * a.translation[j] + t * b.translation[j];
+  }
+  return out;
+}
+
+size_t CountBody(const GeometryFrame& g) {
+  return static_cast<size_t>(
+      std::count(g.hit_kind.begin(), g.hit_kind.end(), static_cast<uint8_t>(HitKind::kBody)));
+}
+
+}  // namespace
+
+struct Simulation::Impl {
+  Scenario scenario;
+  SimulationOptions options;
+  uint64_t seed = 0;
+  std::vector<Body> bodies;
+  std::vector<std::unique_ptr<LinearBlendSkinner>> skinners;
+  std::vector<SensorPreset> presets;          // per sensor
+  std::vector<ToFSensorModel> models;         // per sensor
+  std::vector<int> subframes;                 // per sensor
+  bool noise = true;
+  std::map<std::pair<int, int>, RetargetedClip> clips;  // (body, clip) at the sequence rate
+  std::vector<SequenceSpec> sequences;
+  std::vector<const RetargetedClip*> sequence_clip;
+  std::vector<std::vector<TriangleMesh>> occluders;  // per sequence
+  std::unique_ptr<DepthRenderer> renderer;     // body and occluders
+  std::unique_ptr<DepthRenderer> body_only;    // body alone, for the occluded fraction
+  int loaded_sequence = -1;                     // whose occluders the renderer holds
+
+  Status Load();
+  // the sensor pose of a sequence at time t: the trajectory, moved with the person when the
+  // sensor follows (the ground point under the hip-joint midpoint)
+  CameraPose SensorPose(int sequence, double t) const;
+  Status MakeOccluders(int sequence);
+  Status UseSequence(int sequence);
+  void PoseAt(int sequence, double t, SkeletonPose* pose, JointPositions15* joints) const;
+  Status RenderGeometry(int sequence, double t, const CameraPose& pose, int subsamples,
+                        std::vector<GeometryFrame>* out);
+};
+
+Status Simulation::Impl::Load() {
+  for (const ScenarioBody& b : scenario.bodies) {
+    auto body = LoadBody(b.file);
+    if (!body.ok())
+      return body.status().WithContext(scenario.source + ":" + std::to_string(b.line) +
+                                       ": body '" + b.name + "'");
+    bodies.push_back(std::move(body).value());
+    skinners.push_back(std::make_unique<LinearBlendSkinner>(bodies.back().mesh));
+  }
+  for (const ScenarioSensor& s : scenario.sensors) {
+    POSECAST_ASSIGN_OR_RETURN(SensorPreset preset, ResolveSensorPreset(scenario, s));
+    int k = 1;
+    POSECAST_RETURN_IF_ERROR(ApplyNoise(scenario, &preset, &k, &noise));
+    POSECAST_RETURN_IF_ERROR(ValidateSensorPreset(preset).WithContext(
+        scenario.source + ":" + std::to_string(s.line) + ": sensor '" + s.name + "'"));
+    POSECAST_ASSIGN_OR_RETURN(ToFSensorModel model, ToFSensorModel::Create(preset));
+    presets.push_back(preset);
+    models.push_back(std::move(model));
+    subframes.push_back(noise ? k : 1);
+  }
+  // sequences: every clip on each body it names, seen by every sensor
+  for (size_t c = 0; c < scenario.clips.size(); ++c) {
+    const ScenarioClip& clip = scenario.clips[c];
+    for (size_t b = 0; b < bodies.size(); ++b) {
+      if (!clip.body.empty() && clip.body != scenario.bodies[b].name) continue;
+      for (size_t s = 0; s < scenario.sensors.size(); ++s) {
+        SequenceSpec spec;
+        spec.body = static_cast<int>(b);
+        spec.clip = static_cast<int>(c);
+        spec.sensor = static_cast<int>(s);
+        spec.action = clip.action;
+        spec.fps = ScenarioFps(scenario, presets[s]);
+        spec.name = scenario.bodies[b].name + "_" + Stem(clip.file) + "_" + scenario.sensors[s].name;
+        // the fps is part of the key: sensors of different rates retarget separately
+        const auto key = std::make_pair(static_cast<int>(b), static_cast<int>(c) * 64 + static_cast<int>(s));
+        RetargetOptions ro;
+        ro.fps = spec.fps;
+        ro.start_s = clip.start_s;
+        ro.end_s = clip.end_s ? *clip.end_s : -1;
+        auto rc = RetargetFile(bodies[b], clip.file, ro);
+        if (!rc.ok())
+          return rc.status().WithContext(scenario.source + ":" + std::to_string(clip.line) + ": clip");
+        auto [it, inserted] = clips.emplace(key, std::move(rc).value());
+        spec.frame_count = it->second.frame_count();
+        if (scenario.frames) spec.frame_count = static_cast<int>(std::min<int64_t>(spec.frame_count, *scenario.frames));
+        sequences.push_back(spec);
+        sequence_clip.push_back(&it->second);
+      }
+    }
+  }
+  for (size_t i = 0; i < sequences.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (sequences[i].name == sequences[j].name)
+        return InvalidArgumentError(scenario.source + ": two sequences are both named '" +
+                                    sequences[i].name + "' (clips with the same file name on one body)");
+  POSECAST_ASSIGN_OR_RETURN(renderer, CreateRenderer(options.backend));
+  POSECAST_ASSIGN_OR_RETURN(body_only, CreateRenderer(options.backend));
+  occluders.resize(sequences.size());
+  for (size_t s = 0; s < sequences.size(); ++s) POSECAST_RETURN_IF_ERROR(MakeOccluders(static_cast<int>(s)));
+  return Status::Ok();
+}
+
+void Simulation::Impl::PoseAt(int sequence, double t, SkeletonPose* pose,
+                              JointPositions15* joints) const {
+  const RetargetedClip& clip = *sequence_clip[sequence];
+  const double x = std::clamp(t * clip.fps, 0.0, static_cast<double>(clip.frame_count() - 1));
+  const int i = static_cast<int>(std::floor(x));
+  const double a = x - i;
+  if (a < 1e-9 || i + 1 >= clip.frame_count()) {
+    *pose = clip.poses[i];
+    if (joints) *joints = clip.joints[i];
+    return;
+  }
+  *pose = Interpolate(clip.poses[i], clip.poses[i + 1], a);
+  if (joints) *joints = bodies[sequences[sequence].body].GroundTruth(*pose);
+}
+
+CameraPose Simulation::Impl::SensorPose(int sequence, double t) const {
+  const SequenceSpec& spec = sequences[sequence];
+  const ScenarioSensor& sensor = scenario.sensors[spec.sensor];
+  CameraPose pose = sensor.trajectory.PoseAt(t);
+  if (!sensor.follow) return pose;
+  SkeletonPose body_pose;
+  JointPositions15 joints;
+  PoseAt(sequence, t, &body_pose, &joints);
+  Eigen::Vector3d ground =
+      0.5 * (joints[static_cast<int>(Joint::kLeftHip)] + joints[static_cast<int>(Joint::kRightHip)]);
+  ground.z() = 0;
+  pose.centre += ground;
+  return pose;
+}
+
+Status Simulation::Impl::MakeOccluders(int sequence) {
+  std::vector<TriangleMesh>& out = occluders[sequence];
+  for (const ScenarioOccluder& o : scenario.occluders) {
+    switch (o.type) {
+      case OccluderType::kBox: out.push_back(MakeBoxMesh(o.position, o.size_m, o.yaw_deg)); break;
+      case OccluderType::kPlane:
+        out.push_back(MakeRectangleMesh(o.position, o.size_m.x(), o.size_m.y(), o.normal));
+        break;
+      case OccluderType::kMesh: {
+        auto mesh = LoadTriangleMesh(o.file);
+        if (!mesh.ok())
+          return mesh.status().WithContext(scenario.source + ":" + std::to_string(o.line));
+        const Eigen::Matrix3f r = Eigen::AngleAxisf(static_cast<float>(o.yaw_deg * M_PI / 180),
+                                                    Eigen::Vector3f::UnitZ()).toRotationMatrix();
+        for (Eigen::Index v = 0; v < mesh->vertices.cols(); ++v)
+          mesh->vertices.col(v) = r * (mesh->vertices.col(v) * static_cast<float>(o.scale)) +
+                                  o.position.cast<float>();
+        out.push_back(std::move(mesh).value());
+        break;
+      }
+    }
+  }
+  if (!scenario.random_occluders) return Status::Ok();
+  const ScenarioRandomOccluders& r = *scenario.random_occluders;
+  // placed against the sensor's view of frame 0
+  const SequenceSpec& spec = sequences[sequence];
+  const CameraPose pose = SensorPose(sequence, 0.0);
+  SkeletonPose body_pose;
+  JointPositions15 joints;
+  PoseAt(sequence, 0.0, &body_pose, &joints);
+  TriangleMesh body;
+  skinners[spec.body]->Skin(body_pose, &body, options.threads);
+  body.vertex_part = bodies[spec.body].vertex_part;
+  POSECAST_RETURN_IF_ERROR(renderer->SetBody(body));
+  POSECAST_RETURN_IF_ERROR(body_only->SetBody(body));
+  POSECAST_RETURN_IF_ERROR(body_only->SetOccluders({}));
+  const Camera camera{presets[spec.sensor].intrinsics, pose};
+  RenderOptions ro;
+  ro.threads = options.threads;
+  POSECAST_ASSIGN_OR_RETURN(GeometryFrame alone, body_only->Render(camera, ro));
+  const size_t visible_alone = CountBody(alone);
+  const std::vector<TriangleMesh> fixed = out;
+  OcclusionMeter meter = [&](const std::vector<TriangleMesh>& extra) -> StatusOr<double> {
+    std::vector<TriangleMesh> all = fixed;
+    all.insert(all.end(), extra.begin(), extra.end());
+    POSECAST_RETURN_IF_ERROR(renderer->SetOccluders(all));
+    POSECAST_ASSIGN_OR_RETURN(GeometryFrame g, renderer->Render(camera, ro));
+    return visible_alone ? 1.0 - static_cast<double>(CountBody(g)) / visible_alone : 0.0;
+  };
+  RandomOccluderOptions go;
+  go.max_count = r.count;
+  go.target_fraction = r.target_fraction;
+  go.size_min_m = r.size_min_m;
+  go.size_max_m = r.size_max_m;
+  Rng rng = Rng::Stream(seed + r.seed_offset, static_cast<uint64_t>(sequence), 0x0CC1);
+  double reached = 0;
+  auto boxes = GenerateRandomOccluders(pose, joints[static_cast<int>(Joint::kHipCentre)], go, meter,
+                                       rng, &reached);
+  if (!boxes.ok())
+    return boxes.status().WithContext(scenario.source + ":" + std::to_string(r.line) +
+                                      ": random_occluders of sequence '" + spec.name + "'");
+  out.insert(out.end(), boxes->begin(), boxes->end());
+  loaded_sequence = -1;  // the renderer holds a candidate set now
+  return Status::Ok();
+}
+
+Status Simulation::Impl::UseSequence(int sequence) {
+  if (loaded_sequence == sequence) return Status::Ok();
+  POSECAST_RETURN_IF_ERROR(renderer->SetOccluders(occluders[sequence]));
+  POSECAST_RETURN_IF_ERROR(body_only->SetOccluders({}));
+  loaded_sequence = sequence;
+  return Status::Ok();
+}
+
+Status Simulation::Impl::RenderGeometry(int sequence, double t, const CameraPose& pose,
+                                        int subsamples, std::vector<GeometryFrame>* out) {
+  const SequenceSpec& spec = sequences[sequence];
+  SkeletonPose body_pose;
+  PoseAt(sequence, t, &body_pose, nullptr);
+  TriangleMesh body;
+  skinners[spec.body]->Skin(body_pose, &body, options.threads);
+  body.vertex_part = bodies[spec.body].vertex_part;
+  POSECAST_RETURN_IF_ERROR(renderer->SetBody(body));
+  RenderOptions ro;
+  ro.threads = options.threads;
+  ro.subsamples = subsamples;
+  const Camera camera{presets[spec.sensor].intrinsics, pose};
+  if (subsamples == 1) {
+    out->resize(1);
+    return renderer->RenderInto(camera, ro, &(*out)[0]);
+  }
+  return renderer->RenderSubsamplesInto(camera, ro, out);
+}
+
+Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Simulation::~Simulation() = default;
+
+StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const Scenario& scenario,
+                                                         const SimulationOptions& options) {
+  auto impl = std::make_unique<Impl>();
+  impl->scenario = scenario;
+  impl->options = options;
+  impl->seed = options.seed ? *options.seed : scenario.seed;
+  POSECAST_RETURN_IF_ERROR(impl->Load());
+  return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
+}
+
+const Scenario& Simulation::scenario() const { return impl_->scenario; }
+uint64_t Simulation::seed() const { return impl_->seed; }
+const std::vector<SequenceSpec>& Simulation::sequences() const { return impl_->sequences; }
+const SensorPreset& Simulation::preset(int sequence) const {
+  return impl_->presets[impl_->sequences.at(sequence).sensor];
+}
+const std::vector<TriangleMesh>& Simulation::occluders(int sequence) const {
+  return impl_->occluders.at(sequence);
+}
+
+StatusOr<TriangleMesh> Simulation::PosedBody(int sequence, double time_s) const {
+  if (sequence < 0 || sequence >= static_cast<int>(impl_->sequences.size()))
+    return InvalidArgumentError("'sequence' must be in [0, " +
+                                std::to_string(impl_->sequences.size()) + "), got " +
+                                std::to_string(sequence));
+  SkeletonPose pose;
+  impl_->PoseAt(sequence, time_s, &pose, nullptr);
+  const SequenceSpec& spec = impl_->sequences[sequence];
+  TriangleMesh body;
+  impl_->skinners[spec.body]->Skin(pose, &body, impl_->options.threads);
+  body.vertex_part = impl_->bodies[spec.body].vertex_part;
+  return body;
+}
+
+StatusOr<SimulatedFrame> Simulation::RenderFrame(int sequence, int frame) {
+  if (sequence < 0 || sequence >= static_cast<int>(impl_->sequences.size()))
+    return InvalidArgumentError("'sequence' must be in [0, " +
+                                std::to_string(impl_->sequences.size()) + "), got " +
+                                std::to_string(sequence));
+  const SequenceSpec& spec = impl_->sequences[sequence];
+  if (frame < 0 || frame >= spec.frame_count)
+    return InvalidArgumentError("'frame' of sequence '" + spec.name + "' must be in [0, " +
+                                std::to_string(spec.frame_count) + "), got " + std::to_string(frame));
+  return RenderAt(sequence, frame / spec.fps, nullptr, frame);
+}
+
+StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const CameraPose* pose,
+                                              int noise_index) {
+  Impl& m = *impl_;
+  if (sequence < 0 || sequence >= static_cast<int>(m.sequences.size()))
+    return InvalidArgumentError("'sequence' must be in [0, " + std::to_string(m.sequences.size()) +
+                                "), got " + std::to_string(sequence));
+  if (!std::isfinite(time_s) || time_s < 0)
+    return InvalidArgumentError("'time_s' must be a finite time >= 0, got " + std::to_string(time_s));
+  if (noise_index < 0) return InvalidArgumentError("'noise_index' must be >= 0");
+  const SequenceSpec& spec = m.sequences[sequence];
+  const SensorPreset& preset = m.presets[spec.sensor];
+  POSECAST_RETURN_IF_ERROR(m.UseSequence(sequence));
+
+  SimulatedFrame out;
+  out.sequence = sequence;
+  out.frame = noise_index;
+  out.time_s = time_s;
+  out.camera.intrinsics = preset.intrinsics;
+  out.camera.pose = pose ? *pose : m.SensorPose(sequence, time_s);
+
+  // the noise stream of this sequence: independent of other sequences and of scheduling
+  const uint64_t noise_seed = Rng::Stream(m.seed, static_cast<uint64_t>(sequence) + 1, 0x70F).NextU64();
+  const ToFSensorModel& model = m.models[spec.sensor];
+  const int subsamples = m.noise && preset.noise.mixed_pixels ? std::max(1, preset.noise.subsamples) : 1;
+  const int k = m.subframes[spec.sensor];
+  std::vector<GeometryFrame> samples;
+  if (!m.noise) {
+    POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &samples));
+    out.ideal = std::move(samples[0]);
+    out.depth = IdealDepthFrame(out.ideal);
+  } else if (k == 1) {
+    POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, subsamples, &samples));
+    POSECAST_RETURN_IF_ERROR(model.ApplyInto(samples, noise_seed, static_cast<uint64_t>(noise_index),
+                                             &out.depth, m.options.threads));
+    if (subsamples % 2 == 1) {
+      // the middle stratum is the pixel centre (tested by the renderer)
+      out.ideal = std::move(samples[samples.size() / 2]);
+    } else {
+      POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &samples));
+      out.ideal = std::move(samples[0]);
+    }
+  } else {
+    // motion blur: the scene (body and, on a trajectory, the sensor) at K instants inside the
+    // integration time, mixed in phase by the sensor model
+    std::vector<std::vector<GeometryFrame>> sub(k);
+    const std::vector<double> offsets = model.SubframeTimes(k);
+    for (int i = 0; i < k; ++i) {
+      const double t = time_s + offsets[i];
+      const CameraPose p = pose ? *pose : m.SensorPose(sequence, t);
+      POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, t, p, subsamples, &sub[i]));
+    }
+    POSECAST_ASSIGN_OR_RETURN(out.depth, model.ApplySubframes(sub, noise_seed,
+                                                              static_cast<uint64_t>(noise_index),
+                                                              m.options.threads));
+    POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &samples));
+    out.ideal = std::move(samples[0]);
+  }
+
+  // ground truth at the frame's instant
+  SkeletonPose body_pose;
+  m.PoseAt(sequence, time_s, &body_pose, &out.joints_world);
+  const CameraIntrinsics& K = preset.intrinsics;
+  for (int j = 0; j < kJointCount; ++j) {
+    const Eigen::Vector3d pc = out.camera.pose.WorldToCamera(out.joints_world[j]);
+    out.joints_camera[j] = pc;
+    out.joint_visible[j] = false;
+    if (pc.z() <= 0) {
+      out.joints_pixel[j] = Eigen::Vector2d::Constant(std::nan(""));
+      continue;
+    }
+    out.joints_pixel[j] = K.Project(pc);
+    const int u = static_cast<int>(std::lround(out.joints_pixel[j].x()));
+    const int v = static_cast<int>(std::lround(out.joints_pixel[j].y()));
+    if (u < 0 || v < 0 || u >= K.width || v >= K.height) continue;
+    const size_t i = static_cast<size_t>(v) * K.width + u;
+    out.joint_visible[j] = out.ideal.hit_kind[i] == static_cast<uint8_t>(HitKind::kBody) &&
+                           pc.z() - out.ideal.depth_m[i] <= kVisibleSurfaceDepthM;
+  }
+
+  // occluded fraction: body pixels with occluders against the body alone
+  if (!m.occluders[sequence].empty()) {
+    TriangleMesh body;
+    m.skinners[spec.body]->Skin(body_pose, &body, m.options.threads);
+    body.vertex_part = m.bodies[spec.body].vertex_part;
+    POSECAST_RETURN_IF_ERROR(m.body_only->SetBody(body));
+    RenderOptions ro;
+    ro.threads = m.options.threads;
+    POSECAST_ASSIGN_OR_RETURN(GeometryFrame alone, m.body_only->Render(out.camera, ro));
+    const size_t n_alone = CountBody(alone);
+    out.occluded_fraction = n_alone ? 1.0 - static_cast<double>(CountBody(out.ideal)) / n_alone : 0.0;
+  }
+  return out;
+}
+
+}  // namespace posecast
