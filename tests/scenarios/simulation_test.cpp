@@ -1,0 +1,254 @@
+#include "posecast/scenarios/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "posecast/scenarios/generator.h"
+
+namespace posecast {
+namespace {
+
+namespace fs = std::filesystem;
+
+// a walk on the male body seen by an SR4000 3 m away; `extra` is appended to the YAML
+std::string WalkYaml(const std::string& extra, bool noise = true) {
+  return std::string(R"(schema_version: 1
+name: test-walk
+seed: 7
+frames: 6
+bodies:
+  - {name: male, file: bodies/quaternius-human-male.glb}
+clips:
+  - {file: mocap/cmu-3dsmax/131_01.bvh, action: walk}
+sensors:
+  - name: cam
+    preset: sr4000
+    follow: true
+    pose: {position: [0.0, -3.0, 1.0], look_at: [0.0, 0.0, 0.95]}
+noise:
+  enabled: )") + (noise ? "true" : "false") + "\n" + extra;
+}
+
+std::unique_ptr<Simulation> Make(const std::string& yaml, std::optional<uint64_t> seed = {}) {
+  auto scenario = ParseScenario(yaml, "test.yaml");
+  EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
+  if (!scenario.ok()) return nullptr;
+  SimulationOptions o;
+  o.seed = seed;
+  auto sim = Simulation::Create(*scenario, o);
+  EXPECT_TRUE(sim.ok()) << sim.status().ToString();
+  return sim.ok() ? std::move(sim).value() : nullptr;
+}
+
+TEST(SimulationTest, NoiseFreeFramesMatchTheGeometryAndTheGroundTruth) {
+  auto sim = Make(WalkYaml("", /*noise=*/false));
+  ASSERT_TRUE(sim);
+  ASSERT_EQ(sim->sequences().size(), 1u);
+  EXPECT_EQ(sim->sequences()[0].name, "male_131_01_cam");
+  EXPECT_EQ(sim->sequences()[0].frame_count, 6);
+  EXPECT_DOUBLE_EQ(sim->sequences()[0].fps, 25.0);
+  auto f = sim->RenderFrame(0, 3);
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_EQ(f->depth.width, 176);
+  EXPECT_EQ(f->depth.height, 144);
+  EXPECT_NEAR(f->time_s, 3 / 25.0, 1e-12);
+  size_t body = 0;
+  for (size_t i = 0; i < f->depth.pixel_count(); ++i) {
+    EXPECT_EQ(f->depth.depth_m[i], f->ideal.depth_m[i]);
+    body += f->ideal.hit_kind[i] == static_cast<uint8_t>(HitKind::kBody);
+  }
+  // a 1.8 m person 3 m away fills a good part of a 176 x 144 image
+  EXPECT_GT(body, 2500u);
+  // the follow sensor keeps the hips in front of it: the hip centre projects near the middle
+  const Eigen::Vector2d hip = f->joints_pixel[static_cast<int>(Joint::kHipCentre)];
+  EXPECT_NEAR(hip.x(), 87.5, 12);
+  EXPECT_NEAR(hip.y(), 71.5, 20);
+  // visible joints sit a little behind the surface they project onto
+  int visible = 0;
+  for (int j = 0; j < kJointCount; ++j) {
+    const Eigen::Vector2d uv = f->joints_pixel[j];
+    if (!f->joint_visible[j]) continue;
+    ++visible;
+    const size_t i = static_cast<size_t>(std::lround(uv.y())) * 176 + std::lround(uv.x());
+    const double gap = f->joints_camera[j].z() - f->ideal.depth_m[i];
+    EXPECT_GE(gap, -0.02) << JointName(static_cast<Joint>(j));
+    EXPECT_LE(gap, kVisibleSurfaceDepthM);
+    // camera and world coordinates agree
+    EXPECT_LT((f->camera.pose.CameraToWorld(f->joints_camera[j]) - f->joints_world[j]).norm(), 1e-9);
+  }
+  EXPECT_GE(visible, 10);  // a person facing the sensor shows most joints
+}
+
+TEST(SimulationTest, SameSeedSameBytesInAnyOrderOtherSeedOtherNoise) {
+  auto a = Make(WalkYaml(""));
+  auto b = Make(WalkYaml(""));
+  auto c = Make(WalkYaml(""), uint64_t{8});
+  ASSERT_TRUE(a && b && c);
+  auto a2 = a->RenderFrame(0, 2);
+  auto a4 = a->RenderFrame(0, 4);
+  auto b4 = b->RenderFrame(0, 4);  // another instance, another order
+  auto b2 = b->RenderFrame(0, 2);
+  auto c2 = c->RenderFrame(0, 2);
+  ASSERT_TRUE(a2.ok() && a4.ok() && b4.ok() && b2.ok() && c2.ok());
+  EXPECT_EQ(a2->depth.depth_m, b2->depth.depth_m);
+  EXPECT_EQ(a4->depth.depth_m, b4->depth.depth_m);
+  EXPECT_EQ(a2->depth.valid, b2->depth.valid);
+  EXPECT_NE(a2->depth.depth_m, c2->depth.depth_m);
+  EXPECT_EQ(a2->ideal.depth_m, c2->ideal.depth_m);  // the geometry does not depend on the seed
+  // the noise is there: valid depths differ from the ideal ones
+  int differ = 0;
+  for (size_t i = 0; i < a2->depth.pixel_count(); ++i)
+    differ += a2->depth.valid[i] && a2->ideal.depth_m[i] > 0 &&
+              std::abs(a2->depth.depth_m[i] - a2->ideal.depth_m[i]) > 5e-4f;
+  EXPECT_GT(differ, 500);
+}
+
+TEST(SimulationTest, AnOccluderHidesTheBodyAndTheFractionIsMeasured) {
+  // a wall panel 1.5 m in front of the person, covering the legs
+  auto sim = Make(WalkYaml(R"(occluders:
+  - {type: box, position: [0.0, -1.5, 0.4], size_m: [0.1, 1.2, 0.8]}
+)", false));
+  ASSERT_TRUE(sim);
+  auto f = sim->RenderFrame(0, 0);
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  size_t occluder = 0;
+  for (uint8_t k : f->ideal.hit_kind) occluder += k == static_cast<uint8_t>(HitKind::kOccluder);
+  EXPECT_GT(occluder, 500u);
+  // the same body rendered alone: every body pixel the frame lost is an occluder pixel, and the
+  // fraction is the share of body pixels lost. The box top (0.8 m at 1.5 m) seen from 1 m
+  // height 3 m away cuts the person at 0.6 m: the shins and feet, about an eighth of the body
+  auto body = sim->PosedBody(0, 0.0);
+  ASSERT_TRUE(body.ok());
+  auto alone = CreateRenderer(RendererBackend::kEmbree);
+  ASSERT_TRUE(alone.ok());
+  ASSERT_TRUE((*alone)->SetBody(*body).ok());
+  auto g = (*alone)->Render(f->camera);
+  ASSERT_TRUE(g.ok());
+  size_t before = 0, lost = 0;
+  for (size_t i = 0; i < g->pixel_count(); ++i) {
+    if (g->hit_kind[i] != static_cast<uint8_t>(HitKind::kBody)) continue;
+    ++before;
+    if (f->ideal.hit_kind[i] != static_cast<uint8_t>(HitKind::kBody)) {
+      ++lost;
+      EXPECT_EQ(f->ideal.hit_kind[i], static_cast<uint8_t>(HitKind::kOccluder));
+      EXPECT_LT(f->ideal.depth_m[i], g->depth_m[i]);
+    }
+  }
+  EXPECT_NEAR(f->occluded_fraction, static_cast<double>(lost) / before, 1e-12);
+  EXPECT_GT(f->occluded_fraction, 0.08);
+  EXPECT_LT(f->occluded_fraction, 0.25);
+  // no body pixel above the cut is lost
+  for (int v = 0; v < 40; ++v)
+    for (int u = 0; u < 176; ++u) {
+      const size_t i = static_cast<size_t>(v) * 176 + u;
+      if (g->hit_kind[i] == static_cast<uint8_t>(HitKind::kBody))
+        EXPECT_EQ(f->ideal.hit_kind[i], static_cast<uint8_t>(HitKind::kBody));
+    }
+  // ankles and knees are behind the panel, the head is not
+  EXPECT_FALSE(f->joint_visible[static_cast<int>(Joint::kLeftAnkle)]);
+  EXPECT_FALSE(f->joint_visible[static_cast<int>(Joint::kRightKnee)]);
+  EXPECT_TRUE(f->joint_visible[static_cast<int>(Joint::kHead)]);
+}
+
+TEST(SimulationTest, RandomOccludersApproachTheTargetFraction) {
+  auto sim = Make(WalkYaml(R"(random_occluders: {count: 3, target_fraction: 0.4, size_range_m: [0.3, 0.6]}
+)", false));
+  ASSERT_TRUE(sim);
+  EXPECT_GE(sim->occluders(0).size(), 1u);
+  EXPECT_LE(sim->occluders(0).size(), 3u);
+  auto f = sim->RenderFrame(0, 0);
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_GT(f->occluded_fraction, 0.2);
+  EXPECT_LT(f->occluded_fraction, 0.7);
+}
+
+TEST(SimulationTest, BadRequestsAreErrors) {
+  auto sim = Make(WalkYaml("", false));
+  ASSERT_TRUE(sim);
+  EXPECT_FALSE(sim->RenderFrame(1, 0).ok());
+  EXPECT_FALSE(sim->RenderFrame(0, 6).ok());
+  EXPECT_FALSE(sim->RenderFrame(0, -1).ok());
+  EXPECT_FALSE(sim->RenderAt(0, std::nan(""), nullptr, 0).ok());
+  // an unknown noise parameter names the scenario line
+  auto scenario = ParseScenario(WalkYaml("  axial: {no_such_parameter: 3}\n"), "bad.yaml");
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  auto bad = Simulation::Create(*scenario);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("bad.yaml:"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("no_such_parameter"), std::string::npos);
+}
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(GeneratorTest, WritesDatasetsResumesAndRepeatsBytes) {
+  const fs::path dir = fs::temp_directory_path() / ("posecast_gen_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  auto sim = Make(WalkYaml(R"(outputs: {previews: true}
+)"));
+  ASSERT_TRUE(sim);
+  GenerateOptions o;
+  o.out_dir = (dir / "a").string();
+  o.frames = 4;
+  o.preview_every = 2;
+  auto r = Generate(*sim, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->frames_written, 4);
+  EXPECT_EQ(r->previews, 2);
+  const fs::path seq = dir / "a" / "male_131_01_cam";
+  for (const char* f : {"depth/000000.png", "depth/000003.png", "labels/000003.png", "joints.csv",
+                        "camera.json", "meta.json", "previews/000002.png"})
+    EXPECT_TRUE(fs::exists(seq / f)) << f;
+  EXPECT_TRUE(fs::exists(dir / "a" / "itop" / "test-walk_depth_map.h5"));
+  EXPECT_TRUE(fs::exists(dir / "a" / "itop" / "test-walk_labels.h5"));
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+
+  // a second run into the same folder finds everything done and changes no byte
+  const std::string depth3 = ReadAll(seq / "depth/000003.png");
+  auto again = Generate(*sim, o);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(again->frames_written, 0);
+  EXPECT_EQ(again->frames_resumed, 4);
+  EXPECT_EQ(ReadAll(seq / "depth/000003.png"), depth3);
+
+  // a fresh simulation with the same seed writes the same bytes elsewhere; another seed differs
+  auto same = Make(WalkYaml(R"(outputs: {previews: true}
+)"));
+  o.out_dir = (dir / "b").string();
+  ASSERT_TRUE(Generate(*same, o).ok());
+  EXPECT_EQ(ReadAll(dir / "b" / "male_131_01_cam" / "depth/000003.png"), depth3);
+  EXPECT_EQ(ReadAll(dir / "b" / "itop" / "test-walk_depth_map.h5").size(),
+            ReadAll(dir / "a" / "itop" / "test-walk_depth_map.h5").size());
+  auto other = Make(WalkYaml(R"(outputs: {previews: true}
+)"), uint64_t{99});
+  o.out_dir = (dir / "c").string();
+  ASSERT_TRUE(Generate(*other, o).ok());
+  EXPECT_NE(ReadAll(dir / "c" / "male_131_01_cam" / "depth/000003.png"), depth3);
+
+  // the ITOP pair opens with h5py (Debian's python3-h5py) with the documented shapes
+  const std::string py = "/usr/bin/python3";
+  if (std::system((py + " -c 'import h5py' 2>/dev/null").c_str()) == 0) {
+    const std::string check = py + " -c \"import h5py,sys; d=h5py.File(sys.argv[1]); l=h5py.File(sys.argv[2]); "
+        "assert d['data'].shape==(4,144,176) and d['data'].dtype=='float32'; "
+        "assert l['real_world_coordinates'].shape==(4,15,3); assert l['image_coordinates'].shape==(4,15,2); "
+        "assert l['visible_joints'].shape==(4,15); assert l['segmentation'].shape==(4,144,176); "
+        "assert len(l['is_valid'])==4 and len(d['id'])==4\" " +
+        (dir / "a" / "itop" / "test-walk_depth_map.h5").string() + " " +
+        (dir / "a" / "itop" / "test-walk_labels.h5").string();
+    EXPECT_EQ(std::system(check.c_str()), 0);
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace posecast
