@@ -6,3 +6,7 @@ add_executable(posecast_bench_render render_bench.cpp)
 target_link_libraries(posecast_bench_render PRIVATE posecast::renderer embree)
 add_executable(posecast_bench_knn knn_bench.cpp)
 target_link_libraries(posecast_bench_knn PRIVATE posecast::estimators)
+add_executable(posecast_bench_features features_bench.cpp)
+target_link_libraries(posecast_bench_features PRIVATE posecast::estimators)
+# the synthetic depth frames of the feature tests
+target_include_directories(posecast_bench_features PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/estimators)

@@ -11,3 +11,13 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 target_include_directories(posecast_estimators PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(posecast_estimators PRIVATE ${HDF5_C_DEFINITIONS} ${HDF5_DEFINITIONS})
 target_link_libraries(posecast_estimators PRIVATE ${HDF5_C_LIBRARIES})
+
+# PCL for normals, VFH, k-d trees and the statistical outlier filter, privately: PCL headers
+# appear only in src/preprocessing.cpp and src/vfh.cpp. Never add -march=native / -mavx2 to
+# this target: Debian's PCL is built for 16-byte alignment and mixed alignments crash in free().
+find_package(PCL 1.13 REQUIRED COMPONENTS common features search kdtree io filters)
+target_include_directories(posecast_estimators SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(posecast_estimators PRIVATE ${PCL_DEFINITIONS})
+# only the components used, not io's VTK / OpenNI closure
+target_link_libraries(posecast_estimators PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_FEATURES_LIBRARIES}
+  ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_FILTERS_LIBRARIES})

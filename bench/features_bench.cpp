@@ -1,0 +1,180 @@
+// Feature extraction cost per frame on a synthetic 176 x 144 SR4000-like frame of a person-like
+// stick figure 2.5 m from the sensor, with a floor, a back wall, 4 mm depth noise and scattered
+// flying pixels. Every stage is timed against a baseline measured in the same run:
+//   pre-processing (PCL outlier filter)     vs the brute-force O(N^2) filter
+//   VFH histogram (given normals)           vs the normal estimation it needs
+//   shape feature                           vs the normal estimation
+//   whole VISH                              vs the sum of its parts timed one by one
+// and prints the normal-neighbourhood sizes that chose NormalParams' default.
+//
+//   posecast_bench_features [frames]
+//
+// Prints medians per frame and ratios. No pass/fail.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <vector>
+
+#include "posecast/core/rng.h"
+#include "posecast/estimators/agex.h"
+#include "posecast/estimators/feature.h"
+#include "posecast/estimators/hierarchy.h"
+#include "posecast/estimators/preprocessing.h"
+#include "posecast/estimators/shape_feature.h"
+#include "posecast/estimators/vfh.h"
+#include "posecast/estimators/vish.h"
+#include "synthetic_depth.h"
+
+namespace {
+
+using namespace posecast;
+using Clock = std::chrono::steady_clock;
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// median milliseconds of fn over `reps` runs, after one warm-up run
+double TimeMs(int reps, const std::function<void()>& fn) {
+  fn();
+  std::vector<double> t;
+  for (int r = 0; r < reps; ++r) {
+    const auto a = Clock::now();
+    fn();
+    t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+  }
+  return Median(t);
+}
+
+DepthInput Frame() {
+  testing::SyntheticScene s = testing::StickFigure(testing::StickPose::kLeftArmSide);
+  s.floor = true;
+  s.wall_y = 1.5;
+  DepthInput in = testing::RenderSynthetic(s, testing::Sr4000Camera(), 0.004, 7);
+  Rng rng(11);  // flying pixels between the figure and the wall
+  for (int i = 0; i < 150; ++i) {
+    in.depth_m[rng.UniformInt(in.depth_m.size())] = static_cast<float>(rng.Uniform(2.0, 3.9));
+  }
+  return in;
+}
+
+void NeighbourCounts(const PointCloud& c) {
+  const int n = c.size();
+  std::printf("normal neighbourhoods on the pre-processed cloud (%d points, incl. the point):\n",
+              n);
+  for (float r : {0.01f, 0.02f, 0.03f, 0.05f}) {
+    long total = 0;
+    int few = 0;
+    std::vector<int> counts(n, 0);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) counts[i] += (c.points.col(i) - c.points.col(j)).norm() <= r;
+      total += counts[i];
+      few += counts[i] < 3;
+    }
+    std::sort(counts.begin(), counts.end());
+    std::printf(
+        "  radius %.2f m: mean %.1f, median %d, 5%% quantile %d, %.1f%% with < 3 (no normal)\n", r,
+        double(total) / n, counts[n / 2], counts[n / 20], 100.0 * few / n);
+  }
+  std::vector<float> d16(n);
+  std::vector<float> d(n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) d[j] = (c.points.col(i) - c.points.col(j)).norm();
+    std::nth_element(d.begin(), d.begin() + 15, d.end());
+    d16[i] = d[15];
+  }
+  std::sort(d16.begin(), d16.end());
+  std::printf(
+      "  k = 16: radius of the 16-point neighbourhood median %.3f m, 95%% quantile %.3f m\n",
+      d16[n / 2], d16[n * 95 / 100]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
+  const DepthInput in = Frame();
+  auto raw = DepthToPointCloud(in);
+  if (!raw.ok()) {
+    std::fprintf(stderr, "%s\n", raw.status().ToString().c_str());
+    return 1;
+  }
+  PreprocessParams pre;
+  pre.region = WorldBox{Eigen::Vector3f(-1.5f, -1.f, 0.01f), Eigen::Vector3f(1.5f, 1.2f, 2.5f)};
+  const PointCloud cropped = CropToRegion(*raw, *pre.region);
+  const PointCloud cloud = *RemoveOutliers(cropped, pre.outliers);
+  const Camera& cam = in.camera;
+  const Eigen::Vector3f vp = cam.pose.centre.cast<float>();
+  std::printf("frame %d x %d: %d valid pixels, %d in the region, %d after outlier removal\n",
+              in.width, in.height, raw->size(), cropped.size(), cloud.size());
+  NeighbourCounts(cloud);
+
+  const VishParams vish;
+  std::printf("\nmedian ms per frame over %d runs (1 thread):\n", reps);
+  const double t_cloud = TimeMs(reps, [&] { (void)DepthToPointCloud(in); });
+  const double t_pre = TimeMs(reps, [&] {
+    (void)RemoveOutliers(CropToRegion(*DepthToPointCloud(in), *pre.region), pre.outliers);
+  });
+  const double t_brute = TimeMs(std::max(1, reps / 4), [&] {
+    (void)RemoveOutliersBruteForce(CropToRegion(*DepthToPointCloud(in), *pre.region), pre.outliers);
+  });
+  std::printf("  depth -> point cloud              %8.3f\n", t_cloud);
+  std::printf("  pre-processing (PCL filter)       %8.3f   brute force %8.3f   ratio %.3f\n", t_pre,
+              t_brute, t_pre / t_brute);
+
+  const Eigen::Matrix3Xf normals = *EstimateNormals(cloud.points, vp, vish.vfh.normals);
+  const double t_normals =
+      TimeMs(reps, [&] { (void)EstimateNormals(cloud.points, vp, vish.vfh.normals); });
+  NormalParams r3;
+  r3.k = 0;
+  r3.radius_m = 0.03f;
+  const double t_normals_r = TimeMs(reps, [&] { (void)EstimateNormals(cloud.points, vp, r3); });
+  const double t_hist =
+      TimeMs(reps, [&] { (void)ComputeVfhWithNormals(cloud.points, normals, vp, vish.vfh); });
+  const double t_shape = TimeMs(reps, [&] { (void)ComputeShapeFeature(cloud.points, cam, 8); });
+  std::printf("  normals, k = 16 (whole cloud)     %8.3f   radius 0.03 m %6.3f   ratio %.3f\n",
+              t_normals, t_normals_r, t_normals / t_normals_r);
+  std::printf("  VFH histogram given normals       %8.3f   vs normals    %6.3f   ratio %.3f\n",
+              t_hist, t_normals, t_hist / t_normals);
+  std::printf("  shape feature (whole cloud)       %8.3f   vs normals    %6.3f   ratio %.3f\n",
+              t_shape, t_normals, t_shape / t_normals);
+
+  // VISH against the sum of its parts, each part timed alone
+  const Hierarchy tree = *BuildHierarchy(cloud, cam.pose, vish.hierarchy);
+  double parts = TimeMs(reps, [&] { (void)BuildHierarchy(cloud, cam.pose, vish.hierarchy); });
+  double parts_normals = 0, parts_hist = 0, parts_shape = 0;
+  for (const HierarchyNode& node : tree.nodes) {
+    Eigen::Matrix3Xf pts(3, node.points.size());
+    for (size_t j = 0; j < node.points.size(); ++j) pts.col(j) = cloud.points.col(node.points[j]);
+    const Eigen::Matrix3Xf nn = *EstimateNormals(pts, vp, vish.vfh.normals);
+    parts_normals += TimeMs(reps, [&] { (void)EstimateNormals(pts, vp, vish.vfh.normals); });
+    parts_hist += TimeMs(reps, [&] { (void)ComputeVfhWithNormals(pts, nn, vp, vish.vfh); });
+    parts_shape += TimeMs(reps, [&] { (void)ComputeShapeFeature(pts, cam, 8); });
+  }
+  parts += parts_normals + parts_hist + parts_shape;
+  const double t_vish = TimeMs(reps, [&] { (void)ComputeVish(cloud, cam, vish); });
+  std::printf("  VISH (7 nodes, given P_H)         %8.3f   sum of parts  %6.3f   ratio %.3f\n",
+              t_vish, parts, t_vish / parts);
+  std::printf("    parts: normals %.3f, VFH histograms %.3f, shape %.3f, hierarchy %.3f\n",
+              parts_normals, parts_hist, parts_shape,
+              parts - parts_normals - parts_hist - parts_shape);
+
+  const double t_gvfh = TimeMs(reps, [&] { (void)ComputeVfh(cloud.points, vp, vish.vfh); });
+  const double t_agex = TimeMs(reps, [&] { (void)ComputeAgex(cloud, AgexParams{}); });
+  std::printf("  global VFH (given P_H)            %8.3f   vs VISH       %6.3f   ratio %.3f\n",
+              t_gvfh, t_vish, t_gvfh / t_vish);
+  std::printf("  AGEX, K = 5 (given P_H)           %8.3f   vs VISH       %6.3f   ratio %.3f\n",
+              t_agex, t_vish, t_agex / t_vish);
+  const std::string region = "region=-1.5,-1,0.01,1.5,1.2,2.5";
+  for (const char* name : {"VISH", "VFH", "AGEX"}) {
+    auto e = MakeFeatureExtractor(name, region);
+    const double t = TimeMs(reps, [&] { (void)(*e)->Extract(in); });
+    std::printf("  Extract(%s) end to end          %8.3f   vs pre-proc.  %6.3f   ratio %.3f\n",
+                name, t, t_pre, t / t_pre);
+  }
+  return 0;
+}

@@ -1,0 +1,83 @@
+// One front door for the depth-frame features (VISH, the global VFH, AGEX): models, caches and
+// the evaluate command treat them alike through FeatureExtractor.
+//
+// A feature is named by a spec string, "NAME" or "NAME:key=value;key=value;...", e.g.
+// "VISH:splits=3x2;shape_w=8". Keys (defaults in brackets):
+//   every feature (pre-processing, Sec. 2.2.1):
+//     region        world box "xmin,ymin,zmin,xmax,ymax,zmax" in metres, or "none"   [none]
+//     outlier_k     neighbours of Eq. (2.3)-(2.4); 0 = no outlier removal            [50]
+//     outlier_sigma threshold in standard deviations                                  [1]
+//     outlier_rule  "upper" (PCL's rule) or "two_sided" (see OutlierRule)             [upper]
+//   VISH: splits (HierarchyParams, "3x2", "3x2/2x2", "6") [3x2]; normals ("k16", "r0.03")
+//         [k16]; shape_w [8]; vfh_f4 (0/1, fill VFH's distance component) [1]
+//   VFH:  normals [k16]; vfh_f4 [1]
+//   AGEX: extrema [5]; edge_m [0.1]
+// spec() gives every key in a fixed order with values that parse back to the same numbers, so
+// it can go into a cache key or a model file and recreate the extractor.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "posecast/core/camera.h"
+#include "posecast/core/status.h"
+#include "posecast/estimators/agex.h"
+#include "posecast/estimators/point_cloud.h"
+#include "posecast/estimators/preprocessing.h"
+#include "posecast/estimators/vfh.h"
+#include "posecast/estimators/vish.h"
+
+namespace posecast {
+
+/// A fixed-length feature of one depth frame.
+class FeatureExtractor {
+ public:
+  virtual ~FeatureExtractor() = default;
+
+  /// "VISH", "VFH" or "AGEX".
+  virtual std::string name() const = 0;
+  /// Length of every vector Extract returns.
+  virtual int dimension() const = 0;
+  /// The canonical spec (see the file comment); MakeFeatureExtractor(spec()) is equivalent.
+  virtual std::string spec() const = 0;
+
+  /// The pre-processing this extractor applies before its feature.
+  const PreprocessParams& preprocess() const { return preprocess_; }
+
+  /// Depth frame -> world point cloud -> pre-processing (Sec. 2.2.1) -> feature.
+  StatusOr<Eigen::VectorXf> Extract(const DepthInput& input) const;
+  /// The feature of an already pre-processed world-frame cloud seen by `camera`.
+  virtual StatusOr<Eigen::VectorXf> ExtractFromCloud(const PointCloud& cloud,
+                                                     const Camera& camera) const = 0;
+
+ protected:
+  explicit FeatureExtractor(PreprocessParams preprocess) : preprocess_(std::move(preprocess)) {}
+  /// The spec keys of the pre-processing, "region=...;outlier_k=...;...".
+  std::string PreprocessSpec() const;
+
+ private:
+  PreprocessParams preprocess_;
+};
+
+/// The names MakeFeatureExtractor knows: {"VISH", "VFH", "AGEX"}.
+std::vector<std::string> FeatureExtractorNames();
+
+/// An extractor from a spec "NAME" or "NAME:key=value;..." (names case-insensitive). Unknown
+/// names, unknown keys and bad values are errors naming the key and what was expected.
+StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const std::string& spec);
+
+/// The same with the name and the "key=value;..." parameters apart.
+StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const std::string& name,
+                                                                 const std::string& params);
+
+/// Typed constructors; fail on invalid parameters.
+StatusOr<std::unique_ptr<FeatureExtractor>> MakeVishExtractor(const PreprocessParams& pre,
+                                                              const VishParams& params);
+StatusOr<std::unique_ptr<FeatureExtractor>> MakeVfhExtractor(const PreprocessParams& pre,
+                                                             const VfhParams& params);
+StatusOr<std::unique_ptr<FeatureExtractor>> MakeAgexExtractor(const PreprocessParams& pre,
+                                                              const AgexParams& params);
+
+}  // namespace posecast

@@ -1,0 +1,61 @@
+// Depth frames in, point clouds out: the inputs every posecast feature extractor takes.
+//
+// Frames (posecast/core/camera.h): the world frame is right-handed, Z up, metres; the camera
+// frame has x right, y down, z forward. Depth images are row-major, i = row * width + col, row 0
+// at the top, pixel (u, v) = (col, row) with (0, 0) the centre of the upper-left pixel.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "posecast/core/camera.h"
+#include "posecast/core/status.h"
+
+namespace posecast {
+
+/// One depth frame as plain arrays plus the camera that took it. This is what the estimators
+/// take instead of a renderer type; a renderer DepthFrame maps onto it field by field.
+struct DepthInput {
+  int width = 0;   ///< image columns; must equal camera.intrinsics.width
+  int height = 0;  ///< image rows; must equal camera.intrinsics.height
+  /// Camera-frame z of each pixel's reading in metres, 0 (or non-finite) = invalid;
+  /// width * height values, i = row * width + col.
+  std::vector<float> depth_m;
+  /// Optional per-pixel labels (e.g. the BodyPart of the return, 0 = none); empty or
+  /// width * height values. Carried into the point cloud, not used by the features.
+  std::vector<uint8_t> labels;
+  /// Intrinsics K and pose R, C of Eq. (2.8)-(2.9).
+  Camera camera;
+
+  /// Checks sizes against each other and the camera; the message names the field.
+  Status Validate() const;
+};
+
+/// A set of 3D points, one per valid depth pixel, in the WORLD frame (metres, Z up).
+/// Column i of `points` came from depth pixel `pixel_index[i]` of a width x height image
+/// (-1 when the point did not come from an image); `labels` is empty or holds one label per
+/// point. Filters keep the three arrays in step.
+struct PointCloud {
+  Eigen::Matrix3Xf points;           ///< 3 x N, world frame, metres
+  std::vector<int32_t> pixel_index;  ///< N source pixels, row * width + col, or -1
+  std::vector<uint8_t> labels;       ///< empty or N labels
+  int width = 0, height = 0;         ///< size of the image the pixel indices refer to
+
+  int size() const { return static_cast<int>(points.cols()); }
+  bool empty() const { return points.cols() == 0; }
+};
+
+/// Back-projects every valid pixel through K^-1 (Eq. 2.8) to the camera frame, X_c =
+/// depth * (K^-1 (u, v, 1)), and then to the world frame, X = R^T X_c + C (Eq. 2.9).
+/// Points keep the image's row-major order. Fails (naming the field) on inconsistent sizes.
+StatusOr<PointCloud> DepthToPointCloud(const DepthInput& input);
+
+/// The points with the given column indices, in the given order, with their pixel indices and
+/// labels. Indices must lie in [0, cloud.size()) (checked precondition).
+PointCloud SelectPoints(const PointCloud& cloud, const std::vector<int>& indices);
+
+/// Mean of the points (Eq. 2.7), world frame; zero for an empty cloud.
+Eigen::Vector3f Centroid(const Eigen::Ref<const Eigen::Matrix3Xf>& points);
+
+}  // namespace posecast

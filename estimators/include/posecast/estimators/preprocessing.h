@@ -1,0 +1,88 @@
+// 3D-point-cloud pre-processing of the dissertation's Sec. 2.2.1: region-based thresholding
+// (Eq. 2.2) and pseudo-residual outlier removal (Eq. 2.3-2.4).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "posecast/core/status.h"
+#include "posecast/estimators/point_cloud.h"
+
+namespace posecast {
+
+/// An axis-aligned box in the world frame, metres; min <= max componentwise. Bounds are
+/// inclusive.
+struct WorldBox {
+  Eigen::Vector3f min = Eigen::Vector3f::Constant(-1e30f);
+  Eigen::Vector3f max = Eigen::Vector3f::Constant(1e30f);
+
+  bool Contains(const Eigen::Vector3f& p) const {
+    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+  }
+};
+
+/// Region-based thresholding, Eq. (2.2): P_A = P intersect R, R the caller's world box.
+/// Keeps the order of the surviving points.
+PointCloud CropToRegion(const PointCloud& cloud, const WorldBox& region);
+
+/// Which side of the distribution of mean neighbour distances counts as an outlier.
+enum class OutlierRule {
+  /// Remove points whose mean distance exceeds mean + stddev_mult * sigma. This is what PCL's
+  /// StatisticalOutlierRemoval does, and the only sensible reading of "outlier" for points that
+  /// lie far from their neighbours; the default.
+  kUpperTail,
+  /// Remove points with |mean distance - mean| > stddev_mult * sigma: the literal wording of the
+  /// seed's Sec. 2.3 ("deviations from the mean ... larger than one standard deviation"), which
+  /// also drops the ~16% of points in the densest patches. Kept for comparison.
+  kTwoSided,
+};
+
+/// Parameters of the pseudo-residual outlier removal (Sec. 2.2.1 and the set-up of Sec. 2.3:
+/// 50 closest points, F normal, one standard deviation).
+struct OutlierRemovalParams {
+  int mean_k = 50;           ///< neighbours per point, not counting the point itself
+  double stddev_mult = 1.0;  ///< threshold on |Z| of Eq. (2.4), in standard deviations
+  OutlierRule rule = OutlierRule::kUpperTail;
+
+  /// Checks mean_k >= 1 and stddev_mult finite and >= 0; the message names the key.
+  Status Validate() const;
+};
+
+/// The D of Eq. (2.3) for every point: the mean Euclidean distance (metres) to its mean_k
+/// nearest other points, by brute force, O(N^2). Clouds with at most mean_k points use all
+/// other points. A reference for tests and the benchmark.
+std::vector<double> MeanNeighbourDistancesBruteForce(const PointCloud& cloud, int mean_k);
+
+/// Pseudo-residual outlier removal, Eq. (2.3)-(2.4). With F(.) a normal distribution fitted to
+/// the mean neighbour distances D (sample mean, sample standard deviation with N - 1),
+/// Z = Phi^-1(F(D)) = (D - mean) / sigma, and a point is an outlier when Z > stddev_mult
+/// (kUpperTail) or |Z| > stddev_mult (kTwoSided).
+///
+/// kUpperTail with these definitions is exactly PCL's StatisticalOutlierRemoval (setMeanK =
+/// mean_k, setStddevMulThresh = stddev_mult: it also skips the query point, averages the
+/// Euclidean distances of the k nearest others, uses the N - 1 standard deviation and removes
+/// d > mean + mult * sigma), so that rule runs through PCL's kd-tree; kTwoSided runs the same
+/// k-d tree search and thresholds here. Clouds with fewer than mean_k + 2 points are returned
+/// unchanged (there is no distribution to fit). Keeps the order of the surviving points.
+StatusOr<PointCloud> RemoveOutliers(const PointCloud& cloud, const OutlierRemovalParams& params);
+
+/// The same filter computed from MeanNeighbourDistancesBruteForce; O(N^2). For tests and the
+/// benchmark.
+StatusOr<PointCloud> RemoveOutliersBruteForce(const PointCloud& cloud,
+                                              const OutlierRemovalParams& params);
+
+/// The whole pre-processing step of Sec. 2.2.1: an optional world region, then optional outlier
+/// removal.
+struct PreprocessParams {
+  std::optional<WorldBox> region;  ///< Eq. (2.2); none = keep every point
+  bool remove_outliers = true;     ///< Eq. (2.3)-(2.4)
+  OutlierRemovalParams outliers;
+
+  Status Validate() const;
+};
+
+/// CropToRegion then RemoveOutliers, as configured: P -> P_A -> P_H.
+StatusOr<PointCloud> Preprocess(const PointCloud& cloud, const PreprocessParams& params);
+
+}  // namespace posecast

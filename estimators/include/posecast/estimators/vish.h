@@ -1,0 +1,37 @@
+// The viewpoint and shape feature histogram (VISH) of the dissertation's Sec. 2.2, Eq. (2.11):
+// a VFH and a shape feature for every node of the hierarchy, concatenated in breadth-first
+// node order.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "posecast/core/camera.h"
+#include "posecast/core/status.h"
+#include "posecast/estimators/hierarchy.h"
+#include "posecast/estimators/point_cloud.h"
+#include "posecast/estimators/vfh.h"
+
+namespace posecast {
+
+/// Parameters of VISH; the defaults are the seed's Sec. 2.3 set-up (h = 1, n_1 = 6 as 3 x 2,
+/// w = 8) except for the normal neighbourhood (see NormalParams).
+struct VishParams {
+  HierarchyParams hierarchy;
+  VfhParams vfh;
+  int shape_w = 8;  ///< w of Eq. (2.10)
+
+  /// Values per node: 308 + (2w + 1)^2.
+  int NodeDimension() const;
+  /// |W| x NodeDimension(); 7 x (308 + 289) = 4179 by default.
+  int Dimension() const;
+  Status Validate() const;
+};
+
+/// F = (f(W_1), ..., f(W_|W|)) of Eq. (2.11) for a pre-processed cloud P_H (world frame) seen
+/// by `camera`. f(W_i) is the node's 308-bin VFH (normals estimated on the node's own points,
+/// viewpoint = camera centre) followed by its (2w + 1)^2 shape feature; a node with no points
+/// gives zeros for both (Sec. 4.4.1), one with fewer than 3 normals a zero VFH.
+StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& camera,
+                                      const VishParams& params);
+
+}  // namespace posecast

@@ -1,0 +1,44 @@
+#include "posecast/estimators/vish.h"
+
+#include "posecast/estimators/shape_feature.h"
+
+namespace posecast {
+
+int VishParams::NodeDimension() const { return kVfhBins + ShapeFeatureLength(shape_w); }
+
+int VishParams::Dimension() const { return hierarchy.NodeCount() * NodeDimension(); }
+
+Status VishParams::Validate() const {
+  POSECAST_RETURN_IF_ERROR(hierarchy.Validate());
+  POSECAST_RETURN_IF_ERROR(vfh.normals.Validate());
+  if (shape_w < 0 || shape_w > 1000) {
+    return InvalidArgumentError("vish: 'shape_w' must be in [0, 1000], got " +
+                                std::to_string(shape_w));
+  }
+  return Status::Ok();
+}
+
+StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& camera,
+                                      const VishParams& params) {
+  POSECAST_RETURN_IF_ERROR(params.Validate());
+  POSECAST_ASSIGN_OR_RETURN(Hierarchy tree, BuildHierarchy(cloud, camera.pose, params.hierarchy));
+  const int node_dim = params.NodeDimension();
+  Eigen::VectorXf f =
+      Eigen::VectorXf::Zero(static_cast<Eigen::Index>(tree.nodes.size()) * node_dim);
+  const Eigen::Vector3f viewpoint = camera.pose.centre.cast<float>();
+  Eigen::Matrix3Xf points;
+  for (size_t n = 0; n < tree.nodes.size(); ++n) {
+    const std::vector<int>& idx = tree.nodes[n].points;
+    if (idx.empty()) continue;  // Sec. 4.4.1: an empty node's features are zeros
+    points.resize(3, static_cast<Eigen::Index>(idx.size()));
+    for (size_t j = 0; j < idx.size(); ++j) points.col(j) = cloud.points.col(idx[j]);
+    POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf vfh, ComputeVfh(points, viewpoint, params.vfh));
+    POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf shape,
+                              ComputeShapeFeature(points, camera, params.shape_w));
+    f.segment(n * node_dim, kVfhBins) = vfh;
+    f.segment(n * node_dim + kVfhBins, shape.size()) = shape;
+  }
+  return f;
+}
+
+}  // namespace posecast
