@@ -252,3 +252,37 @@ TEST(GeneratorTest, WritesDatasetsResumesAndRepeatsBytes) {
 
 }  // namespace
 }  // namespace posecast
+
+namespace posecast {
+namespace {
+
+TEST(ShippedScenariosTest, DefaultAndExamplesLoadAndRender) {
+  std::vector<std::pair<std::string, StatusOr<Scenario>>> all;
+  all.emplace_back("default", DefaultScenario());
+  // the shipped data folder's sibling: the source tree's scenarios/examples
+  for (const auto& e : fs::directory_iterator(fs::path(POSECAST_TEST_DATA_DIR).parent_path() /
+                                              "scenarios" / "examples"))
+    if (e.path().extension() == ".yaml") all.emplace_back(e.path().string(), LoadScenario(e.path().string()));
+  ASSERT_GE(all.size(), 2u);
+  for (auto& [name, scenario] : all) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+    auto sim = Simulation::Create(*scenario);
+    ASSERT_TRUE(sim.ok()) << sim.status().ToString();
+    ASSERT_FALSE((*sim)->sequences().empty());
+    auto f = (*sim)->RenderFrame(0, 0);
+    ASSERT_TRUE(f.ok()) << f.status().ToString();
+    size_t body = 0;
+    for (uint8_t k : f->ideal.hit_kind) body += k == static_cast<uint8_t>(HitKind::kBody);
+    EXPECT_GT(body, 1000u);  // the person is in view
+    // the whole person: head and both ankles project inside the image
+    for (Joint j : {Joint::kHead, Joint::kLeftAnkle, Joint::kRightAnkle}) {
+      const Eigen::Vector2d uv = f->joints_pixel[static_cast<int>(j)];
+      EXPECT_TRUE(uv.x() >= 0 && uv.x() < f->depth.width && uv.y() >= 0 && uv.y() < f->depth.height)
+          << JointName(j) << " at " << uv.transpose();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace posecast
