@@ -11,7 +11,7 @@
 
 namespace posecast {
 
-StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path) {
+StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path, MeshUpAxis up) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(path + ": no such mesh file");
   Assimp::Importer importer;
@@ -23,8 +23,10 @@ StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const bool gltf = ext == ".gltf" || ext == ".glb";
-  const Eigen::Matrix3d to_z_up =
+  Eigen::Matrix3d to_z_up =
       gltf ? YUpToZUp().toRotationMatrix() : assimp_frames::FileToZUp(scene);
+  if (up == MeshUpAxis::kY) to_z_up = YUpToZUp().toRotationMatrix();
+  if (up == MeshUpAxis::kZ) to_z_up = Eigen::Matrix3d::Identity();
   double unit = 1.0;
   double fbx_unit = 0;
   if (ext == ".fbx" && assimp_frames::MetadataNumber(scene, "UnitScaleFactor", &fbx_unit) && fbx_unit > 0)

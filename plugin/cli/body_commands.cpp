@@ -7,6 +7,10 @@
 #include "posecast/bodies/mesh_export.h"
 #include "posecast/bodies/retarget.h"
 #include "posecast/bodies/skinning.h"
+#include "posecast/bodies/static_mesh.h"
+#include "posecast/renderer/png_io.h"
+#include "posecast/renderer/preview.h"
+#include "posecast/renderer/renderer.h"
 #include "posecast/core/data_paths.h"
 
 namespace posecast::cli {
@@ -41,7 +45,34 @@ struct PoseArgs {
   int frame = 0;
   double fps = 0;
   std::string out;
+  std::string preview;
 };
+
+// front and side depth views of the mesh file just written, read back through Assimp: what a
+// user would see opening it in a viewer
+Status PreviewMeshFile(const std::string& mesh_path, const std::string& png_path) {
+  // .glb is written Y up for glTF viewers; .ply in posecast's own Z-up frame
+  const bool ply = mesh_path.size() > 4 && mesh_path.compare(mesh_path.size() - 4, 4, ".ply") == 0;
+  POSECAST_ASSIGN_OR_RETURN(TriangleMesh mesh,
+                            LoadTriangleMesh(mesh_path, ply ? MeshUpAxis::kZ : MeshUpAxis::kFromFile));
+  POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<DepthRenderer> renderer,
+                            CreateRenderer(RendererBackend::kEmbree));
+  POSECAST_RETURN_IF_ERROR(renderer->SetBody(mesh));
+  const Eigen::Vector3f lo = mesh.vertices.rowwise().minCoeff();
+  const Eigen::Vector3f hi = mesh.vertices.rowwise().maxCoeff();
+  const Eigen::Vector3d centre = (0.5f * (lo + hi)).cast<double>();
+  std::vector<RgbImage> tiles;
+  for (double azimuth : {0.0, 90.0}) {
+    const Camera cam = OrbitObserver(centre, 3.2, azimuth, 5.0, 360, 480, 40);
+    POSECAST_ASSIGN_OR_RETURN(GeometryFrame g, renderer->Render(cam));
+    double near = 1e9, far = 0;
+    for (float z : g.depth_m)
+      if (z > 0) near = std::min<double>(near, z), far = std::max<double>(far, z);
+    POSECAST_ASSIGN_OR_RETURN(RgbImage img, DepthPreview(g.width, g.height, g.depth_m, near, far, 1));
+    tiles.push_back(std::move(img));
+  }
+  return WritePngRgb8(png_path, Montage(tiles));
+}
 
 Status BodyPose(const PoseArgs& a) {
   POSECAST_ASSIGN_OR_RETURN(Body body, LoadBody(ResolveInput(a.body)));
@@ -56,6 +87,7 @@ Status BodyPose(const PoseArgs& a) {
   TriangleMesh posed;
   skinner.Skin(clip.poses[a.frame], &posed);
   POSECAST_RETURN_IF_ERROR(ExportMesh(posed, a.out));
+  if (!a.preview.empty()) POSECAST_RETURN_IF_ERROR(PreviewMeshFile(a.out, a.preview));
   std::printf("wrote %s: frame %d (t = %.3f s) of %s, %d vertices\n", a.out.c_str(), a.frame,
               clip.times_s[a.frame], a.clip.c_str(), posed.vertex_count());
   return Status::Ok();
@@ -81,6 +113,8 @@ void AddBodyCommands(CLI::App& app, CommandRegistry& registry) {
   pose->add_option("--fps", args.fps, "Output rate in frames/s (0 = the clip's rate)")
       ->capture_default_str()->check(CLI::Range(0.0, 1000.0));
   pose->add_option("--out", args.out, "Output mesh, .glb or .ply")->required();
+  pose->add_option("--preview", args.preview,
+                   "Also write a PNG of the written file read back, seen from the front and the side");
   registry.Bind(pose, [] { return BodyPose(args); });
 }
 

@@ -8,10 +8,17 @@
 
 namespace posecast {
 
+/// Which way is up in a mesh file.
+enum class MeshUpAxis {
+  kFromFile,  ///< glTF: Y; FBX: its metadata; formats without metadata (OBJ, PLY, STL): Y
+  kY,         ///< the file is Y up
+  kZ,         ///< the file is Z up already (e.g. a .ply that posecast exported)
+};
+
 /// Loads every mesh of a file (any format Assimp reads) into one triangle mesh with all node
-/// transforms applied, normalised to the posecast world frame as LoadSkinnedMesh does (glTF is
-/// Y up and metres; other formats follow their up-axis and unit metadata), without moving it
-/// onto the floor. Errors name the file.
-StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path);
+/// transforms applied, normalised to the posecast world frame as LoadSkinnedMesh does (metres;
+/// FBX units from its metadata) without moving it onto the floor. Errors name the file.
+StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path,
+                                        MeshUpAxis up = MeshUpAxis::kFromFile);
 
 }  // namespace posecast
