@@ -1,6 +1,62 @@
 find_package(CLI11 REQUIRED)
-posecast_module(plugin DEPS posecast::scenarios)
+
+# where an installed plug-in lives; the loader searches it last
+set(POSECAST_PLUGIN_INSTALL_SUBDIR ${CMAKE_INSTALL_LIBDIR}/posecast)
+set(POSECAST_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_PREFIX}/${POSECAST_PLUGIN_INSTALL_SUBDIR})
+
+# the host-side loader: plain C, static, usable by any C or C++ host
+add_library(posecast_plugin_loader STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/loader.c)
+add_library(posecast::plugin_loader ALIAS posecast_plugin_loader)
+set_target_properties(posecast_plugin_loader PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+  EXPORT_NAME plugin_loader)
+target_include_directories(posecast_plugin_loader PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_definitions(posecast_plugin_loader PRIVATE
+  POSECAST_PLUGIN_INSTALL_DIR="${POSECAST_PLUGIN_INSTALL_DIR}")
+target_link_libraries(posecast_plugin_loader PUBLIC ${CMAKE_DL_LIBS})
+
+# the plug-in: a shared library whose only exported symbol is posecast_plugin_query
+add_library(posecast_plugin SHARED
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/config.cpp)
+target_include_directories(posecast_plugin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(posecast_plugin PRIVATE posecast::scenarios)
+target_compile_definitions(posecast_plugin PRIVATE POSECAST_VERSION="${PROJECT_VERSION}")
+set(plugin_version_script ${CMAKE_CURRENT_SOURCE_DIR}/src/posecast_plugin.map)
+set_target_properties(posecast_plugin PROPERTIES
+  OUTPUT_NAME posecast_plugin
+  C_VISIBILITY_PRESET hidden
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${plugin_version_script}
+  # next to the CLI, which looks beside itself before the install directory
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_options(posecast_plugin PRIVATE
+  "LINKER:--version-script=${plugin_version_script}" "LINKER:--no-undefined"
+  "LINKER:--exclude-libs,ALL")
+
+# the command-line host
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(posecast ${cli_sources})
-target_link_libraries(posecast PRIVATE posecast::plugin CLI11::CLI11)
+target_link_libraries(posecast PRIVATE posecast::scenarios posecast::plugin_loader CLI11::CLI11)
+target_compile_definitions(posecast PRIVATE
+  POSECAST_PLUGIN_INSTALL_SUBDIR="${POSECAST_PLUGIN_INSTALL_SUBDIR}")
+add_dependencies(posecast posecast_plugin)
+
+# the example host in plain C
+add_executable(posecast_c_host ${CMAKE_CURRENT_SOURCE_DIR}/examples/c_host.c)
+set_target_properties(posecast_c_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+  C_EXTENSIONS OFF)
+target_link_libraries(posecast_c_host PRIVATE posecast::plugin_loader m)
+
 install(TARGETS posecast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS posecast_plugin LIBRARY DESTINATION ${POSECAST_PLUGIN_INSTALL_SUBDIR})
+install(TARGETS posecast_plugin_loader EXPORT posecastTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/posecast/plugin/posecast_plugin.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/posecast/plugin/loader.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/posecast/plugin)
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/examples/c_host.c
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/posecast/examples)

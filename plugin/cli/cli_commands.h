@@ -32,5 +32,7 @@ void AddMocapCommands(CLI::App& app, CommandRegistry& registry);
 void AddGenerateCommands(CLI::App& app, CommandRegistry& registry);
 /// `posecast score`: pose-prediction metrics against generated ground truth.
 void AddScoreCommands(CLI::App& app, CommandRegistry& registry);
+/// `posecast plugin info [PATH]` (plugin_command.cpp).
+void AddPluginCommands(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace posecast::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   posecast::cli::AddMocapCommands(app, registry);
   posecast::cli::AddGenerateCommands(app, registry);
   posecast::cli::AddScoreCommands(app, registry);
+  posecast::cli::AddPluginCommands(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

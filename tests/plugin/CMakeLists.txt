@@ -1,1 +1,56 @@
-# tests of posecast::plugin
+# tests of the plug-in ABI, its loader and its hosts
+set(plugin_file $<TARGET_FILE:posecast_plugin>)
+
+# fake plug-ins for the loader's version checks
+foreach(fake major2 minor9 short no_symbol)
+  add_library(fake_${fake} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/fake_plugin.c)
+  target_include_directories(fake_${fake} PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
+  set_target_properties(fake_${fake} PROPERTIES PREFIX "lib" OUTPUT_NAME fake_${fake}
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fakes)
+endforeach()
+target_compile_definitions(fake_major2 PRIVATE FAKE_ABI_VERSION=0x20000u
+  FAKE_TABLE_SIZE=0)
+target_compile_definitions(fake_minor9 PRIVATE FAKE_ABI_VERSION=0x10009u
+  FAKE_TABLE_SIZE=0)
+target_compile_definitions(fake_short PRIVATE FAKE_ABI_VERSION=0x10000u FAKE_TABLE_SIZE=48)
+target_compile_definitions(fake_no_symbol PRIVATE FAKE_NO_SYMBOL)
+
+posecast_test(plugin abi LIBS posecast::plugin_loader posecast::scenarios)
+target_compile_definitions(plugin_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
+  FAKE_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fakes")
+add_dependencies(plugin_abi_test posecast_plugin fake_major2 fake_minor9 fake_short
+  fake_no_symbol)
+
+posecast_test(plugin c_host LIBS posecast::scenarios)
+target_compile_definitions(plugin_c_host_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
+  C_HOST="$<TARGET_FILE:posecast_c_host>")
+add_dependencies(plugin_c_host_test posecast_plugin posecast_c_host)
+
+# plain C: dlopen the plug-in and call it without the loader
+add_executable(plugin_c_dlopen_test ${CMAKE_CURRENT_SOURCE_DIR}/c_dlopen_test.c)
+set_target_properties(plugin_c_dlopen_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+target_include_directories(plugin_c_dlopen_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
+target_link_libraries(plugin_c_dlopen_test PRIVATE ${CMAKE_DL_LIBS} m)
+add_dependencies(plugin_c_dlopen_test posecast_plugin)
+add_test(NAME plugin.c_dlopen COMMAND plugin_c_dlopen_test ${plugin_file})
+set_tests_properties(plugin.c_dlopen PROPERTIES
+  ENVIRONMENT "POSECAST_DATA_DIR=${POSECAST_SOURCE_DATA_DIR}")
+
+# the header compiles as C99 on its own and as C++
+add_library(plugin_header_c99 OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/header_c99.c)
+set_target_properties(plugin_header_c99 PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+  C_EXTENSIONS OFF)
+target_include_directories(plugin_header_c99 PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
+target_compile_options(plugin_header_c99 PRIVATE -pedantic-errors -Werror)
+
+# only the query function is exported
+add_test(NAME plugin.exports_only_query COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
+  -DPLUGIN=${plugin_file} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+
+# `posecast plugin info` prints the table
+add_test(NAME plugin.cli_info COMMAND posecast plugin info ${plugin_file})
+set_tests_properties(plugin.cli_info PROPERTIES
+  PASS_REGULAR_EXPRESSION "abi: +1\\.0.*sensor\\.fov_x_deg +number")
+add_test(NAME plugin.cli_info_refuses COMMAND posecast plugin info
+  ${CMAKE_CURRENT_BINARY_DIR}/fakes/libfake_major2.so)
+set_tests_properties(plugin.cli_info_refuses PROPERTIES WILL_FAIL ON)

@@ -1,0 +1,210 @@
+/* posecast_plugin.h: the C ABI of the posecast plug-in (libposecast_plugin.so).
+ *
+ * The plug-in exports one symbol, posecast_plugin_query(). It returns a size-prefixed table of
+ * function pointers (posecast_plugin) through which a host creates simulation instances from
+ * key-value configuration, poses the sensor, and renders synthetic time-of-flight depth frames
+ * with their ground truth. The header is C99 and C++; nothing C++ crosses it.
+ *
+ * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor. A new major breaks the
+ * layout; a new minor only appends fields at the end of the structs below. Every struct starts
+ * with struct_size: the side that fills it (the plug-in for posecast_plugin, the host for the
+ * others) sets it to the sizeof() it was compiled with, and the reader uses a field only when
+ * it lies inside struct_size (POSECAST_HAS_FIELD).
+ *
+ * Frames and units. World: right-handed, Z up, metres, floor at z = 0. Camera: x right, y down,
+ * z forward (the optical axis), metres. Pixel (u, v) = (column, row), (0, 0) the centre of the
+ * upper-left pixel. Images are row-major: pixel (row, col) is element i = row * width + col.
+ * Joint arrays hold the 15 joints in ITOP order (POSECAST_JOINT_NAMES), joint j at elements
+ * [3 j, 3 j + 3) (x, y, z) or [2 j, 2 j + 2) (u, v).
+ *
+ * Errors. Every entry point checks its arguments and returns a posecast_status; nothing
+ * throws, aborts or longjmps across the boundary. Instance functions keep a message for
+ * last_error(); create() writes its message into a caller buffer. Instances are independent
+ * and deterministic: two instances in two threads give the same bytes as one after the other.
+ * One instance must not be used by two threads at once.
+ */
+#ifndef POSECAST_PLUGIN_POSECAST_PLUGIN_H_
+#define POSECAST_PLUGIN_POSECAST_PLUGIN_H_
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define POSECAST_PLUGIN_ABI_MAJOR 1
+#define POSECAST_PLUGIN_ABI_MINOR 0
+#define POSECAST_PLUGIN_ABI_VERSION \
+  ((uint32_t)(((uint32_t)POSECAST_PLUGIN_ABI_MAJOR << 16) | (uint32_t)POSECAST_PLUGIN_ABI_MINOR))
+#define POSECAST_ABI_MAJOR_OF(v) ((uint32_t)(v) >> 16)
+#define POSECAST_ABI_MINOR_OF(v) ((uint32_t)(v)&0xffffu)
+
+/* The name of the one exported symbol, for dlsym(). */
+#define POSECAST_PLUGIN_QUERY_SYMBOL "posecast_plugin_query"
+
+/* True when the member lies entirely inside the struct_size the struct's writer reported. */
+#define POSECAST_HAS_FIELD(ptr, type, member) \
+  ((ptr)->struct_size >= offsetof(type, member) + sizeof(((type*)0)->member))
+
+#define POSECAST_JOINT_COUNT 15
+/* Joint names in ITOP order: the index of a joint in every joint array. */
+#define POSECAST_JOINT_NAMES                                                                       \
+  {                                                                                                \
+    "head", "neck", "right_shoulder", "left_shoulder", "right_elbow", "left_elbow", "right_wrist", \
+        "left_wrist", "hip_centre", "right_hip", "left_hip", "right_knee", "left_knee",            \
+        "right_ankle", "left_ankle"                                                                \
+  }
+
+/* Status codes. 0 is success; the message (last_error() or create()'s buffer) says the rest. */
+typedef int32_t posecast_status;
+#define POSECAST_OK 0
+#define POSECAST_ERROR_INVALID_ARGUMENT 1 /* NULL, out-of-range value, unknown key, bad size */
+#define POSECAST_ERROR_NOT_FOUND 2        /* a missing file */
+#define POSECAST_ERROR_IO 3               /* the operating system refused a read or write */
+#define POSECAST_ERROR_UNSUPPORTED 4      /* e.g. an ABI version this plug-in cannot serve */
+#define POSECAST_ERROR_INTERNAL 5         /* an unexpected failure inside the plug-in */
+#define POSECAST_ERROR_BUFFER_TOO_SMALL 6 /* a caller buffer holds fewer than width*height */
+
+/* Capability bits of posecast_plugin.capabilities. */
+#define POSECAST_CAP_DEPTH 0x1u        /* render(): depth_m, range_m, amplitude, valid */
+#define POSECAST_CAP_LABELS 0x2u       /* render(): body_part labels */
+#define POSECAST_CAP_GROUND_TRUTH 0x4u /* render(): joints, visibility, occluded fraction */
+#define POSECAST_CAP_SENSOR_POSE 0x8u  /* set_sensor_pose() */
+#define POSECAST_CAP_TRAJECTORY 0x10u  /* the scenario's sensor trajectories drive the pose */
+#define POSECAST_CAP_IDEAL 0x20u       /* render(): ideal_* noise-free geometry buffers */
+
+/* An opaque simulation instance. */
+typedef struct posecast_instance posecast_instance;
+
+/* One configuration key the plug-in accepts in create(). Strings are owned by the plug-in and
+ * live until it is unloaded. */
+typedef struct posecast_config_key {
+  uint32_t struct_size;      /* set by the host to sizeof(posecast_config_key) */
+  const char* name;          /* e.g. "scenario", "sensor.fov_x_deg" */
+  const char* type;          /* "path", "string", "int", "uint64", "number", "bool", "enum" */
+  const char* default_value; /* as text; "" = none / taken from the scenario or preset */
+  const char* unit;          /* e.g. "m", "degrees", "Hz"; "" when unitless */
+  const char* help;          /* one sentence, with the accepted range */
+} posecast_config_key;
+
+/* One key = value pair of create(). Both strings are read during the call only. */
+typedef struct posecast_kv {
+  const char* key;
+  const char* value;
+} posecast_kv;
+
+/* A sensor pose: R rotates world vectors into the camera frame (its rows are the camera's x, y,
+ * z axes in world coordinates), centre is the camera centre in world metres: x_camera =
+ * R (x_world - centre). R must be a rotation (orthonormal, det +1, to 1e-6). */
+typedef struct posecast_pose {
+  uint32_t struct_size; /* set by the host to sizeof(posecast_pose) */
+  double R[9];          /* row-major, R[3 r + c] */
+  double centre[3];     /* metres, world */
+} posecast_pose;
+
+/* What an instance renders, written by get_info(). */
+typedef struct posecast_instance_info {
+  uint32_t struct_size;        /* set by the host to sizeof(posecast_instance_info) */
+  int32_t width, height;       /* image size in pixels of the selected sequence's sensor */
+  int32_t sequence_count;      /* sequences of the scenario (clips x bodies x sensors) */
+  int32_t sequence;            /* the selected sequence, [0, sequence_count) */
+  int32_t frame_count;         /* frames of the selected sequence */
+  double fps;                  /* frames per second of the selected sequence */
+  double fx, fy, cx, cy, skew; /* intrinsics in pixels (Eq. 2.8) */
+  uint64_t seed;               /* the run's seed */
+  const char* sequence_name;   /* "<body>_<clip>_<sensor>"; valid until the next call */
+  const char* action;          /* the clip's action label; valid until the next call */
+} posecast_instance_info;
+
+/* One rendered frame. The host sets struct_size, the buffer pointers and pixel_capacity; the
+ * plug-in writes the rest. Each non-NULL buffer must hold pixel_capacity >= width * height
+ * elements (else POSECAST_ERROR_BUFFER_TOO_SMALL and nothing is written); a NULL buffer is
+ * skipped. Pixel i = row * width + col. */
+typedef struct posecast_frame {
+  uint32_t struct_size;     /* set by the host to sizeof(posecast_frame) */
+  uint64_t pixel_capacity;  /* elements in each non-NULL buffer below */
+  float* depth_m;           /* reported camera-frame z, metres; 0 where invalid */
+  float* range_m;           /* reported radial distance, metres; 0 where invalid */
+  float* amplitude;         /* measured return amplitude, relative (1 = reference target) */
+  uint8_t* valid;           /* 1 where depth_m holds a reading, else 0 */
+  uint8_t* body_part;       /* body part (Fig. 3.10 numbering, 1..14) of the return; 0 = none */
+  uint8_t* hit_kind;        /* what the reading came from: 0 nothing, 1 body, 2 occluder */
+  float* ideal_depth_m;     /* noise-free camera-frame z at the pixel centre; 0 = no hit */
+  uint8_t* ideal_hit_kind;  /* noise-free: what the pixel centre's ray hits (as hit_kind) */
+  uint8_t* ideal_body_part; /* noise-free: body part at the pixel centre; 0 = none */
+
+  /* written by render() */
+  int32_t width, height;
+  int32_t sequence, frame;   /* frame = the noise stream index (see set_frame / set_time) */
+  double time_s;             /* seconds since the sequence's first frame */
+  posecast_pose camera_pose; /* the pose the frame was rendered from */
+  double joints_world_m[3 * POSECAST_JOINT_COUNT];  /* world frame, metres */
+  double joints_camera_m[3 * POSECAST_JOINT_COUNT]; /* camera frame, metres */
+  double joints_pixel[2 * POSECAST_JOINT_COUNT];    /* (u, v); NaN behind the camera */
+  uint8_t joint_visible[POSECAST_JOINT_COUNT];      /* 1 = projects onto its own surface */
+  double occluded_fraction;                         /* body pixels hidden by occluders, [0, 1] */
+} posecast_frame;
+
+/* The function table. All entry points are safe to call with any argument values. */
+typedef struct posecast_plugin {
+  uint32_t struct_size;  /* sizeof(posecast_plugin) of the plug-in's build */
+  uint32_t abi_version;  /* (major << 16) | minor of the plug-in's build */
+  const char* name;      /* "posecast" */
+  const char* version;   /* the plug-in's own version, e.g. "0.1.0" */
+  uint64_t capabilities; /* POSECAST_CAP_* bits */
+
+  /* A short name of a status code, e.g. "invalid argument"; never NULL. */
+  const char* (*status_name)(posecast_status status);
+
+  /* Configuration keys: their number, and key `index` in [0, count) written to *out. The list
+   * holds fixed keys and one "sensor.<key>" per sensor preset key. */
+  uint32_t (*config_key_count)(void);
+  posecast_status (*config_key)(uint32_t index, posecast_config_key* out);
+
+  /* Creates an instance from `count` key-value pairs (keys from config_key(); each at most
+   * once; count 0 = the shipped default scenario). On failure *out is NULL and, when `error` is
+   * not NULL, a NUL-terminated message naming the key is written into error[0, error_size). */
+  posecast_status (*create)(const posecast_kv* config, uint32_t count, posecast_instance** out,
+                            char* error, size_t error_size);
+  /* Destroys an instance; NULL is a no-op. */
+  void (*destroy)(posecast_instance* instance);
+
+  /* Describes the selected sequence (sizes needed for render()'s buffers). */
+  posecast_status (*get_info)(posecast_instance* instance, posecast_instance_info* out);
+  /* Selects sequence `sequence` in [0, sequence_count) and frame 0. */
+  posecast_status (*set_sequence)(posecast_instance* instance, int32_t sequence);
+  /* Sets the time to frame `frame` in [0, frame_count): time_s = frame / fps, noise stream =
+   * frame. This is exactly what `posecast generate` writes as frame `frame`. */
+  posecast_status (*set_frame)(posecast_instance* instance, int32_t frame);
+  /* Sets the simulation time in seconds, >= 0, finite (the clip is clamped to its end). The
+   * noise stream is the nearest frame index, floor(time_s * fps + 0.5). */
+  posecast_status (*set_time)(posecast_instance* instance, double time_s);
+  /* Puts the sensor at `pose` for the following frames; NULL hands it back to the scenario's
+   * trajectory. */
+  posecast_status (*set_sensor_pose)(posecast_instance* instance, const posecast_pose* pose);
+  /* Renders the frame at the current time and pose into `frame` (see posecast_frame). */
+  posecast_status (*render)(posecast_instance* instance, posecast_frame* frame);
+  /* The message of the instance's last failed call ("" after a success); valid until the next
+   * call on the instance. Never NULL; for a NULL instance, a fixed message. */
+  const char* (*last_error)(const posecast_instance* instance);
+} posecast_plugin;
+
+/* The exported query. Returns the plug-in's table, or NULL when the host's major ABI version
+ * (host_abi_version >> 16) differs from the plug-in's. The table lives until unload. The host
+ * must also check table->abi_version (the loader in posecast/plugin/loader.h does). */
+typedef const posecast_plugin* (*posecast_plugin_query_fn)(uint32_t host_abi_version);
+
+#if defined(_WIN32)
+#define POSECAST_PLUGIN_EXPORT __declspec(dllexport)
+#else
+#define POSECAST_PLUGIN_EXPORT __attribute__((visibility("default")))
+#endif
+
+POSECAST_PLUGIN_EXPORT const posecast_plugin* posecast_plugin_query(uint32_t host_abi_version);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* POSECAST_PLUGIN_POSECAST_PLUGIN_H_ */

@@ -1,0 +1,400 @@
+// The plug-in's entry points (posecast/plugin/posecast_plugin.h): argument checks, a
+// catch-everything guard, and copies between posecast's C++ types and the ABI's plain buffers.
+#include "posecast/plugin/posecast_plugin.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "config.h"
+#include "posecast/core/data_paths.h"
+#include "posecast/scenarios/simulation.h"
+
+using posecast::CameraPose;
+using posecast::SimulatedFrame;
+using posecast::Simulation;
+using posecast::Status;
+using posecast::StatusCode;
+using posecast::StatusOr;
+
+struct posecast_instance {
+  std::unique_ptr<Simulation> simulation;
+  int sequence = 0;
+  int frame = 0;  // the noise stream of the next render
+  double time_s = 0;
+  bool on_frame = true;            // set_frame(): render exactly frame `frame` of the sequence
+  std::optional<CameraPose> pose;  // set_sensor_pose(); empty = the trajectory
+  std::string error;
+  std::string sequence_name, action;  // storage for get_info()'s strings
+};
+
+namespace {
+
+posecast_status ToCode(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk: return POSECAST_OK;
+    case StatusCode::kInvalidArgument: return POSECAST_ERROR_INVALID_ARGUMENT;
+    case StatusCode::kNotFound: return POSECAST_ERROR_NOT_FOUND;
+    case StatusCode::kIoError: return POSECAST_ERROR_IO;
+    case StatusCode::kUnsupported: return POSECAST_ERROR_UNSUPPORTED;
+    case StatusCode::kInternal: return POSECAST_ERROR_INTERNAL;
+  }
+  return POSECAST_ERROR_INTERNAL;
+}
+
+// a failure with the ABI's own codes (BUFFER_TOO_SMALL has no StatusCode)
+struct Failure {
+  posecast_status code = POSECAST_OK;
+  std::string message;
+  static Failure Of(const Status& s) { return {ToCode(s.code()), s.message()}; }
+  static Failure Invalid(std::string m) { return {POSECAST_ERROR_INVALID_ARGUMENT, std::move(m)}; }
+};
+
+// runs `body` (returning Failure) on an instance; records the message; nothing escapes
+template <typename Body>
+posecast_status Guard(posecast_instance* instance, const char* function, Body&& body) {
+  if (instance == nullptr) return POSECAST_ERROR_INVALID_ARGUMENT;
+  Failure f;
+  try {
+    f = body();
+  } catch (const std::bad_alloc&) {
+    f = {POSECAST_ERROR_INTERNAL, "out of memory"};
+  } catch (const std::exception& e) {
+    f = {POSECAST_ERROR_INTERNAL, std::string("unexpected exception: ") + e.what()};
+  } catch (...) {
+    f = {POSECAST_ERROR_INTERNAL, "unexpected exception"};
+  }
+  try {
+    instance->error =
+        f.code == POSECAST_OK ? std::string() : std::string(function) + ": " + f.message;
+  } catch (...) {
+    instance->error.clear();
+  }
+  return f.code;
+}
+
+// a struct_size check: the host's struct must hold every field of ABI 1.0
+template <typename T>
+bool SizeOk(const T* p) {
+  return p->struct_size >= sizeof(T);
+}
+template <typename T>
+std::string SizeMessage(const char* type, const T* p) {
+  return std::string("'") + type + "' struct_size is " + std::to_string(p->struct_size) +
+         ", expected at least " + std::to_string(sizeof(T)) + " (ABI 1.0)";
+}
+
+void WriteMessage(char* buffer, size_t size, const std::string& message) {
+  if (buffer == nullptr || size == 0) return;
+  const size_t n = std::min(size - 1, message.size());
+  std::memcpy(buffer, message.data(), n);
+  buffer[n] = '\0';
+}
+
+void ToAbiPose(const CameraPose& pose, posecast_pose* out) {
+  out->struct_size = sizeof(posecast_pose);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out->R[3 * r + c] = pose.R(r, c);
+  for (int i = 0; i < 3; ++i) out->centre[i] = pose.centre[i];
+}
+
+std::optional<std::string> CheckRotation(const posecast_pose& p) {
+  for (double v : p.R)
+    if (!std::isfinite(v)) return "R has a non-finite element";
+  for (double v : p.centre)
+    if (!std::isfinite(v)) return "centre has a non-finite element";
+  Eigen::Matrix3d R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = p.R[3 * r + c];
+  if ((R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6)
+    return "R is not orthonormal (R R^T differs from I by more than 1e-6)";
+  if (R.determinant() < 0) return "R is a reflection (det R = -1), expected a rotation";
+  return std::nullopt;
+}
+
+const char* StatusName(posecast_status status) {
+  switch (status) {
+    case POSECAST_OK: return "ok";
+    case POSECAST_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case POSECAST_ERROR_NOT_FOUND: return "not found";
+    case POSECAST_ERROR_IO: return "i/o error";
+    case POSECAST_ERROR_UNSUPPORTED: return "unsupported";
+    case POSECAST_ERROR_INTERNAL: return "internal error";
+    case POSECAST_ERROR_BUFFER_TOO_SMALL: return "buffer too small";
+  }
+  return "unknown status";
+}
+
+uint32_t ConfigKeyCount() {
+  try {
+    return static_cast<uint32_t>(posecast::plugin::ConfigKeys().size());
+  } catch (...) {
+    return 0;
+  }
+}
+
+posecast_status ConfigKey(uint32_t index, posecast_config_key* out) {
+  try {
+    if (out == nullptr || !SizeOk(out)) return POSECAST_ERROR_INVALID_ARGUMENT;
+    const auto& keys = posecast::plugin::ConfigKeys();
+    if (index >= keys.size()) return POSECAST_ERROR_INVALID_ARGUMENT;
+    const auto& k = keys[index];
+    out->name = k.name.c_str();
+    out->type = k.type.c_str();
+    out->default_value = k.default_value.c_str();
+    out->unit = k.unit.c_str();
+    out->help = k.help.c_str();
+    return POSECAST_OK;
+  } catch (...) {
+    return POSECAST_ERROR_INTERNAL;
+  }
+}
+
+Failure CreateImpl(const posecast_kv* config, uint32_t count, posecast_instance** out) {
+  if (out == nullptr) return Failure::Invalid("'out' is NULL");
+  if (count > 0 && config == nullptr) return Failure::Invalid("'config' is NULL, count > 0");
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (uint32_t i = 0; i < count; ++i) {
+    if (config[i].key == nullptr)
+      return Failure::Invalid("config[" + std::to_string(i) + "].key is NULL");
+    if (config[i].value == nullptr)
+      return Failure::Invalid("config key '" + std::string(config[i].key) + "': value is NULL");
+    pairs.emplace_back(config[i].key, config[i].value);
+  }
+  StatusOr<posecast::plugin::Configuration> c = posecast::plugin::ParseConfiguration(pairs);
+  if (!c.ok()) return Failure::Of(c.status());
+  StatusOr<std::unique_ptr<Simulation>> simulation = Simulation::Create(c->scenario, c->options);
+  if (!simulation.ok()) return Failure::Of(simulation.status());
+  const int sequences = static_cast<int>((*simulation)->sequences().size());
+  if (c->sequence >= sequences)
+    return Failure::Invalid("config key 'sequence': " + std::to_string(c->sequence) +
+                            " is out of range, the scenario has " + std::to_string(sequences) +
+                            " sequences");
+  auto instance = std::make_unique<posecast_instance>();
+  instance->simulation = std::move(*simulation);
+  instance->sequence = c->sequence;
+  *out = instance.release();
+  return {};
+}
+
+posecast_status Create(const posecast_kv* config, uint32_t count, posecast_instance** out,
+                       char* error, size_t error_size) {
+  Failure f;
+  try {
+    if (out != nullptr) *out = nullptr;
+    f = CreateImpl(config, count, out);
+  } catch (const std::bad_alloc&) {
+    f = {POSECAST_ERROR_INTERNAL, "out of memory"};
+  } catch (const std::exception& e) {
+    f = {POSECAST_ERROR_INTERNAL, std::string("unexpected exception: ") + e.what()};
+  } catch (...) {
+    f = {POSECAST_ERROR_INTERNAL, "unexpected exception"};
+  }
+  try {
+    WriteMessage(error, error_size, f.code == POSECAST_OK ? "" : "create: " + f.message);
+  } catch (...) {
+    WriteMessage(error, error_size, "create: failed");
+  }
+  return f.code;
+}
+
+void Destroy(posecast_instance* instance) {
+  try {
+    delete instance;
+  } catch (...) {
+  }
+}
+
+posecast_status GetInfo(posecast_instance* instance, posecast_instance_info* out) {
+  return Guard(instance, "get_info", [&]() -> Failure {
+    if (out == nullptr) return Failure::Invalid("'out' is NULL");
+    if (!SizeOk(out)) return Failure::Invalid(SizeMessage("posecast_instance_info", out));
+    const Simulation& sim = *instance->simulation;
+    const posecast::SequenceSpec& spec = sim.sequences()[instance->sequence];
+    const posecast::CameraIntrinsics& k = sim.preset(instance->sequence).intrinsics;
+    instance->sequence_name = spec.name;
+    instance->action = spec.action;
+    out->width = k.width;
+    out->height = k.height;
+    out->sequence_count = static_cast<int32_t>(sim.sequences().size());
+    out->sequence = instance->sequence;
+    out->frame_count = spec.frame_count;
+    out->fps = spec.fps;
+    out->fx = k.fx;
+    out->fy = k.fy;
+    out->cx = k.cx;
+    out->cy = k.cy;
+    out->skew = k.skew;
+    out->seed = sim.seed();
+    out->sequence_name = instance->sequence_name.c_str();
+    out->action = instance->action.c_str();
+    return {};
+  });
+}
+
+posecast_status SetSequence(posecast_instance* instance, int32_t sequence) {
+  return Guard(instance, "set_sequence", [&]() -> Failure {
+    const int count = static_cast<int>(instance->simulation->sequences().size());
+    if (sequence < 0 || sequence >= count)
+      return Failure::Invalid("sequence " + std::to_string(sequence) + " is out of range [0, " +
+                              std::to_string(count) + ")");
+    instance->sequence = sequence;
+    instance->frame = 0;
+    instance->time_s = 0;
+    instance->on_frame = true;
+    return {};
+  });
+}
+
+posecast_status SetFrame(posecast_instance* instance, int32_t frame) {
+  return Guard(instance, "set_frame", [&]() -> Failure {
+    const posecast::SequenceSpec& spec = instance->simulation->sequences()[instance->sequence];
+    if (frame < 0 || frame >= spec.frame_count)
+      return Failure::Invalid("frame " + std::to_string(frame) + " is out of range [0, " +
+                              std::to_string(spec.frame_count) + ") of sequence '" + spec.name +
+                              "'");
+    instance->frame = frame;
+    instance->time_s = frame / spec.fps;
+    instance->on_frame = true;
+    return {};
+  });
+}
+
+posecast_status SetTime(posecast_instance* instance, double time_s) {
+  return Guard(instance, "set_time", [&]() -> Failure {
+    const posecast::SequenceSpec& spec = instance->simulation->sequences()[instance->sequence];
+    const double index = std::floor(time_s * spec.fps + 0.5);
+    if (!std::isfinite(time_s) || time_s < 0 || index > INT32_MAX)
+      return Failure::Invalid("time_s must be finite and in [0, " +
+                              std::to_string(INT32_MAX / spec.fps) + "] s, got " +
+                              std::to_string(time_s));
+    instance->time_s = time_s;
+    instance->frame = static_cast<int>(index);
+    instance->on_frame = false;
+    return {};
+  });
+}
+
+posecast_status SetSensorPose(posecast_instance* instance, const posecast_pose* pose) {
+  return Guard(instance, "set_sensor_pose", [&]() -> Failure {
+    if (pose == nullptr) {
+      instance->pose.reset();
+      return {};
+    }
+    if (!SizeOk(pose)) return Failure::Invalid(SizeMessage("posecast_pose", pose));
+    if (auto why = CheckRotation(*pose)) return Failure::Invalid(*why);
+    CameraPose p;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) p.R(r, c) = pose->R[3 * r + c];
+    p.centre = Eigen::Vector3d(pose->centre[0], pose->centre[1], pose->centre[2]);
+    instance->pose = p;
+    return {};
+  });
+}
+
+// copies a buffer into the host's; a buffer the frame lacks reads as zeros
+template <typename T>
+void CopyOut(const std::vector<T>& from, size_t pixels, T* to) {
+  if (to == nullptr) return;
+  const size_t n = std::min(from.size(), pixels);
+  if (n > 0) std::memcpy(to, from.data(), n * sizeof(T));
+  std::fill(to + n, to + pixels, T(0));
+}
+
+void Fill(const SimulatedFrame& f, posecast_frame* out) {
+  const size_t pixels = f.depth.pixel_count();
+  CopyOut(f.depth.depth_m, pixels, out->depth_m);
+  CopyOut(f.depth.range_m, pixels, out->range_m);
+  CopyOut(f.depth.amplitude, pixels, out->amplitude);
+  CopyOut(f.depth.valid, pixels, out->valid);
+  CopyOut(f.depth.body_part, pixels, out->body_part);
+  CopyOut(f.depth.hit_kind, pixels, out->hit_kind);
+  CopyOut(f.ideal.depth_m, pixels, out->ideal_depth_m);
+  CopyOut(f.ideal.hit_kind, pixels, out->ideal_hit_kind);
+  CopyOut(f.ideal.body_part, pixels, out->ideal_body_part);
+  out->width = f.depth.width;
+  out->height = f.depth.height;
+  out->sequence = f.sequence;
+  out->frame = f.frame;
+  out->time_s = f.time_s;
+  ToAbiPose(f.camera.pose, &out->camera_pose);
+  for (int j = 0; j < POSECAST_JOINT_COUNT; ++j) {
+    for (int a = 0; a < 3; ++a) {
+      out->joints_world_m[3 * j + a] = f.joints_world[j][a];
+      out->joints_camera_m[3 * j + a] = f.joints_camera[j][a];
+    }
+    out->joints_pixel[2 * j] = f.joints_pixel[j][0];
+    out->joints_pixel[2 * j + 1] = f.joints_pixel[j][1];
+    out->joint_visible[j] = f.joint_visible[j] ? 1 : 0;
+  }
+  out->occluded_fraction = f.occluded_fraction;
+}
+
+posecast_status Render(posecast_instance* instance, posecast_frame* frame) {
+  return Guard(instance, "render", [&]() -> Failure {
+    if (frame == nullptr) return Failure::Invalid("'frame' is NULL");
+    if (!SizeOk(frame)) return Failure::Invalid(SizeMessage("posecast_frame", frame));
+    Simulation& sim = *instance->simulation;
+    const posecast::CameraIntrinsics& k = sim.preset(instance->sequence).intrinsics;
+    const uint64_t pixels = static_cast<uint64_t>(k.width) * k.height;
+    if (frame->pixel_capacity < pixels &&
+        (frame->depth_m || frame->range_m || frame->amplitude || frame->valid || frame->body_part ||
+         frame->hit_kind || frame->ideal_depth_m || frame->ideal_hit_kind ||
+         frame->ideal_body_part))
+      return {POSECAST_ERROR_BUFFER_TOO_SMALL,
+              "pixel_capacity " + std::to_string(frame->pixel_capacity) + " is less than " +
+                  std::to_string(k.width) + " x " + std::to_string(k.height) + " = " +
+                  std::to_string(pixels) + " pixels"};
+    StatusOr<SimulatedFrame> rendered =
+        instance->on_frame && !instance->pose
+            ? sim.RenderFrame(instance->sequence, instance->frame)
+            : sim.RenderAt(instance->sequence, instance->time_s,
+                           instance->pose ? &*instance->pose : nullptr, instance->frame);
+    if (!rendered.ok()) return Failure::Of(rendered.status());
+    if (static_cast<uint64_t>(rendered->depth.pixel_count()) != pixels ||
+        rendered->ideal.pixel_count() != rendered->depth.pixel_count())
+      return {POSECAST_ERROR_INTERNAL, "the rendered frame's size differs from the sensor's"};
+    Fill(*rendered, frame);
+    return {};
+  });
+}
+
+const char* LastError(const posecast_instance* instance) {
+  if (instance == nullptr) return "instance is NULL";
+  return instance->error.c_str();
+}
+
+const posecast_plugin kPlugin = {
+    sizeof(posecast_plugin),
+    POSECAST_PLUGIN_ABI_VERSION,
+    "posecast",
+    POSECAST_VERSION,
+    POSECAST_CAP_DEPTH | POSECAST_CAP_LABELS | POSECAST_CAP_GROUND_TRUTH |
+        POSECAST_CAP_SENSOR_POSE | POSECAST_CAP_TRAJECTORY | POSECAST_CAP_IDEAL,
+    StatusName,
+    ConfigKeyCount,
+    ConfigKey,
+    Create,
+    Destroy,
+    GetInfo,
+    SetSequence,
+    SetFrame,
+    SetTime,
+    SetSensorPose,
+    Render,
+    LastError,
+};
+
+}  // namespace
+
+extern "C" POSECAST_PLUGIN_EXPORT const posecast_plugin* posecast_plugin_query(
+    uint32_t host_abi_version) {
+  if (POSECAST_ABI_MAJOR_OF(host_abi_version) != POSECAST_PLUGIN_ABI_MAJOR) return nullptr;
+  return &kPlugin;
+}

@@ -1,0 +1,16 @@
+# ctest -P script: the plug-in's dynamic symbol table defines posecast_plugin_query and nothing
+# else. Usage: cmake -DNM=<nm> -DPLUGIN=<file> -P check_exports.cmake
+execute_process(COMMAND ${NM} -D --defined-only ${PLUGIN} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "nm -D failed on ${PLUGIN}")
+endif()
+string(REGEX MATCHALL "[^\n]+" lines "${out}")
+set(exported "")
+foreach(line IN LISTS lines)
+  string(REGEX REPLACE "^[0-9a-fA-F]* *[A-Za-z] +" "" name "${line}")
+  list(APPEND exported "${name}")
+endforeach()
+if(NOT exported STREQUAL "posecast_plugin_query")
+  message(FATAL_ERROR "the plug-in exports [${exported}], expected only posecast_plugin_query")
+endif()
+message(STATUS "exports: ${exported}")

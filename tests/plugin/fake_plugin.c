@@ -1,0 +1,19 @@
+/* A fake plug-in for the loader's tests: exports posecast_plugin_query returning a table of
+ * FAKE_ABI_VERSION and FAKE_TABLE_SIZE bytes (0 = the full table), or (FAKE_NO_SYMBOL) no query at
+ * all. */
+#include "posecast/plugin/posecast_plugin.h"
+
+#ifdef FAKE_NO_SYMBOL
+POSECAST_PLUGIN_EXPORT int posecast_fake_something(void) { return 1; }
+#else
+static posecast_plugin table;
+
+const posecast_plugin* posecast_plugin_query(uint32_t host_abi_version) {
+  (void)host_abi_version;
+  table.struct_size = FAKE_TABLE_SIZE == 0 ? (uint32_t)sizeof(posecast_plugin) : FAKE_TABLE_SIZE;
+  table.abi_version = FAKE_ABI_VERSION;
+  table.name = "fake";
+  table.version = "0.0.0";
+  return &table;
+}
+#endif
