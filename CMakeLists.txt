@@ -49,3 +49,21 @@ if(POSECAST_BUILD_TESTS)
 endif()
 
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/posecast)
+
+# the CMake package: find_package(posecast) in a host project (cmake/posecastConfig.cmake.in)
+include(CMakePackageConfigHelpers)
+set(POSECAST_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/posecast)
+set(POSECAST_PLUGIN_INSTALL_SUBDIR ${CMAKE_INSTALL_LIBDIR}/posecast)
+set(POSECAST_DATA_INSTALL_SUBDIR ${CMAKE_INSTALL_DATADIR}/posecast)
+set(POSECAST_PLUGIN_ABI_MAJOR 1)
+set(POSECAST_PLUGIN_ABI_MINOR 0)
+configure_package_config_file(cmake/posecastConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/posecastConfig.cmake
+  INSTALL_DESTINATION ${POSECAST_CMAKE_INSTALL_DIR}
+  PATH_VARS POSECAST_PLUGIN_INSTALL_SUBDIR POSECAST_DATA_INSTALL_SUBDIR CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/posecastConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(EXPORT posecastTargets NAMESPACE posecast:: DESTINATION ${POSECAST_CMAKE_INSTALL_DIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/posecastConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/posecastConfigVersion.cmake
+  DESTINATION ${POSECAST_CMAKE_INSTALL_DIR})

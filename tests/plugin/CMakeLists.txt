@@ -54,3 +54,11 @@ set_tests_properties(plugin.cli_info PROPERTIES
 add_test(NAME plugin.cli_info_refuses COMMAND posecast plugin info
   ${CMAKE_CURRENT_BINARY_DIR}/fakes/libfake_major2.so)
 set_tests_properties(plugin.cli_info_refuses PROPERTIES WILL_FAIL ON)
+
+# install into a temporary prefix and build a host project against it (needs the CLI and the
+# plug-in built: `cmake --build . --target posecast posecast_plugin` before ctest)
+add_test(NAME plugin.install_and_find_package COMMAND ${CMAKE_COMMAND}
+  -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/external
+  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DGENERATOR=${CMAKE_GENERATOR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(plugin.install_and_find_package PROPERTIES TIMEOUT 300)

@@ -1,0 +1,42 @@
+# ctest -P script: installs the build into a fresh prefix, configures and builds the external
+# host project against it with find_package(posecast), runs it with the package's plug-in path
+# and through POSECAST_PLUGIN_PATH, and runs the installed `posecast plugin info`.
+#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DGENERATOR=... -P install_test.cmake
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(last_output "${out}" PARENT_SCOPE)
+endfunction()
+
+set(prefix ${WORK_DIR}/prefix)
+file(REMOVE_RECURSE ${WORK_DIR})
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+foreach(f include/posecast/plugin/posecast_plugin.h include/posecast/plugin/loader.h
+    lib/posecast/libposecast_plugin.so lib/libposecast_plugin_loader.a bin/posecast
+    lib/cmake/posecast/posecastConfig.cmake share/posecast/presets/sr4000.yaml)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "not installed: ${f}")
+  endif()
+endforeach()
+
+run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
+  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+# the installed data, not the source tree's
+set(ENV{POSECAST_DATA_DIR} ${prefix}/share/posecast)
+run(${WORK_DIR}/build/external_host)
+if(NOT last_output MATCHES "loaded ${prefix}/lib/posecast/libposecast_plugin.so")
+  message(FATAL_ERROR "unexpected output: ${last_output}")
+endif()
+set(ENV{POSECAST_PLUGIN_PATH} ${prefix}/lib/posecast)
+run(${WORK_DIR}/build/external_host search)
+unset(ENV{POSECAST_PLUGIN_PATH})
+# the installed CLI finds its plug-in in ../lib/posecast
+run(${prefix}/bin/posecast plugin info)
+if(NOT last_output MATCHES "file: +${prefix}/lib/posecast/libposecast_plugin.so")
+  message(FATAL_ERROR "the installed CLI loaded another plug-in: ${last_output}")
+endif()
+message(STATUS "installed CLI: ${last_output}")
+file(REMOVE_RECURSE ${WORK_DIR})
