@@ -155,7 +155,10 @@ TEST(ScenarioTest, DefaultScenarioParses) {
   EXPECT_EQ(s->sensors[0].preset, "sr4000");
   const CameraPose pose = s->sensors[0].trajectory.PoseAt(0);
   EXPECT_NEAR(pose.centre.z(), 1.0, 1e-9);
-  EXPECT_NEAR(Eigen::Vector2d(pose.centre.x(), pose.centre.y()).norm(), 2.5, 1e-9);
+  // 3 m: the SR4000's vertical field of view needs it to see a 1.8 m person whole; the sensor
+  // keeps that station relative to the person
+  EXPECT_NEAR(Eigen::Vector2d(pose.centre.x(), pose.centre.y()).norm(), 3.0, 1e-9);
+  EXPECT_TRUE(s->sensors[0].follow);
   EXPECT_TRUE(s->noise.enabled);
   EXPECT_EQ(s->noise.effects.size(), ScenarioNoiseEffects().size());
   int walks = 0;
@@ -342,6 +345,33 @@ TEST(ScenarioTest, TextHashIsStableAndSensitive) {
   EXPECT_EQ(ScenarioTextHash(""), "cbf29ce484222325");   // the FNV-1a 64 offset basis
   EXPECT_EQ(ScenarioTextHash("a"), "af63dc4c8601ec8c");  // published FNV-1a test vector
   EXPECT_NE(ScenarioTextHash("seed: 1"), ScenarioTextHash("seed: 2"));
+}
+
+}  // namespace
+}  // namespace posecast
+
+namespace posecast {
+namespace {
+
+TEST(ScenarioTest, FollowIsABoolean) {
+  const std::string base = R"(schema_version: 1
+name: f
+bodies: [{name: b, file: bodies/cesium-man.glb}]
+clips: [{file: mocap/cmu-3dsmax/131_01.bvh, action: walk}]
+sensors:
+  - name: s
+    preset: sr4000
+    pose: {position: [0, -3, 1], look_at: [0, 0, 1]}
+)";
+  auto off = ParseScenario(base, "f.yaml");
+  ASSERT_TRUE(off.ok()) << off.status().ToString();
+  EXPECT_FALSE(off->sensors[0].follow);
+  auto on = ParseScenario(base + "    follow: true\n", "f.yaml");
+  ASSERT_TRUE(on.ok()) << on.status().ToString();
+  EXPECT_TRUE(on->sensors[0].follow);
+  auto bad = ParseScenario(base + "    follow: sometimes\n", "f.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("f.yaml:9:13"), std::string::npos) << bad.status().message();
 }
 
 }  // namespace
