@@ -34,5 +34,7 @@ void AddGenerateCommands(CLI::App& app, CommandRegistry& registry);
 void AddScoreCommands(CLI::App& app, CommandRegistry& registry);
 /// `posecast plugin info [PATH]` (plugin_command.cpp).
 void AddPluginCommands(CLI::App& app, CommandRegistry& registry);
+/// `posecast train`, `estimate` and `evaluate`: the chapter-2 experiment (evaluate_command.cpp).
+void AddExperimentCommands(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace posecast::cli

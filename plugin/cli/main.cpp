@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   posecast::cli::AddGenerateCommands(app, registry);
   posecast::cli::AddScoreCommands(app, registry);
   posecast::cli::AddPluginCommands(app, registry);
+  posecast::cli::AddExperimentCommands(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
