@@ -120,6 +120,9 @@ struct DecodedImage {
 
 enum class Want { kRgb8, kGray16 };
 
+// the largest image ReadPng* decodes: 16384 x 16384, the largest sensor preset's frame
+constexpr uint64_t kMaxReadPixels = uint64_t{1} << 28;
+
 // Decodes `file` (signature already checked and consumed) into `out`. Returns an empty string on
 // success, else a message. `rows` and `out` are owned by the caller, so a longjmp skips no
 // destructor.
@@ -143,6 +146,12 @@ std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_
   int interlace = 0;
   png_get_IHDR(png, info, &out->width, &out->height, &out->bit_depth, &out->color_type,
                &interlace, nullptr, nullptr);
+  // the header alone must not make us allocate without bound: a few bytes can claim 10^12 pixels
+  if (static_cast<uint64_t>(out->width) * out->height > kMaxReadPixels) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return "the image is " + std::to_string(out->width) + "x" + std::to_string(out->height) +
+           ", more than the " + std::to_string(kMaxReadPixels) + " pixels posecast reads";
+  }
   const int depth = out->bit_depth, type = out->color_type;
   if (want == Want::kGray16) {
     if (depth != 16 || type != PNG_COLOR_TYPE_GRAY) {

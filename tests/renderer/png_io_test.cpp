@@ -126,6 +126,38 @@ TEST_F(PngIoTest, ErrorsNameTheFile) {
   EXPECT_EQ(WritePngGray16(Path("e.png"), empty).code(), StatusCode::kInvalidArgument);
 }
 
+// one PNG chunk: big-endian length, type, data, CRC-32 of type and data
+std::string PngChunk(const std::string& type, const std::string& data) {
+  auto be32 = [](uint32_t v) {
+    return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16),
+                       static_cast<char>(v >> 8), static_cast<char>(v)};
+  };
+  uint32_t crc = 0xFFFFFFFFu;
+  for (unsigned char c : type + data) {
+    crc ^= c;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return be32(static_cast<uint32_t>(data.size())) + type + data + be32(crc ^ 0xFFFFFFFFu);
+}
+
+TEST_F(PngIoTest, HugeHeaderIsAnErrorNotAnAllocation) {
+  // a valid 1000000 x 1000000 16-bit grey header (libpng's own size limit) over a few bytes
+  // of image data: decoding it would need 2 TB
+  const std::string ihdr = {0, 0x0F, 0x42, 0x40, 0, 0x0F, 0x42, 0x40, 16, 0, 0, 0, 0};
+  const std::string idat = {0x78, 0x01, 0x01, 0x01, 0x00, static_cast<char>(0xFE),
+                            static_cast<char>(0xFF), 0x00, 0x00, 0x01, 0x00, 0x01};
+  std::ofstream(Path("huge.png"), std::ios::binary)
+      << std::string("\x89PNG\r\n\x1a\n", 8) << PngChunk("IHDR", ihdr)
+      << PngChunk("IDAT", idat) << PngChunk("IEND", "");
+  auto huge = ReadPngGray16(Path("huge.png"));
+  ASSERT_FALSE(huge.ok());
+  EXPECT_EQ(huge.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(huge.status().message().find("huge.png"), std::string::npos);
+  EXPECT_NE(huge.status().message().find("1000000x1000000"), std::string::npos)
+      << huge.status().message();
+  EXPECT_FALSE(ReadPngRgb8(Path("huge.png")).ok());
+}
+
 TEST(DepthToMillimetresTest, RoundsAndRejectsWhatDoesNotFit) {
   const std::vector<float> depth = {0.f, 2.0f, 1.2344f, 1.2346f, -1.f, 70.f, std::nanf(""),
                                     65.535f};
