@@ -71,7 +71,7 @@ Status ExportMesh(const TriangleMesh& mesh, const std::string& path) {
                                 std::filesystem::path(path).extension().string() +
                                 "', expected .glb, .ply or .ascii.ply");
   }
-  if (mesh.vertices.cols() != 0 && mesh.triangles.size() != 0 &&
+  if (mesh.triangles.size() != 0 &&
       mesh.triangles.maxCoeff() >= static_cast<uint32_t>(mesh.vertex_count()))
     return InvalidArgumentError(path + ": a triangle indexes vertex " +
                                 std::to_string(mesh.triangles.maxCoeff()) + " of " +

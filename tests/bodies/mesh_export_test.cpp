@@ -110,6 +110,12 @@ TEST(ExportMeshTest, BadIndexAndUnwritableFolderAreErrors) {
   const std::string dir = TempFolder("index");
   EXPECT_EQ(ExportMesh(mesh, dir + "/tet.ply").code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(FileCount(dir), 0);
+  // triangles without any vertex index past the end too
+  TriangleMesh no_vertices = Tetrahedron();
+  no_vertices.vertices.resize(3, 0);
+  for (const char* name : {"/none.ply", "/none.glb"})
+    EXPECT_EQ(ExportMesh(no_vertices, dir + name).code(), StatusCode::kInvalidArgument) << name;
+  EXPECT_EQ(FileCount(dir), 0);
   const Status s = ExportMesh(Tetrahedron(), dir + "/no/such/folder/tet.ply");
   EXPECT_EQ(s.code(), StatusCode::kIoError);
   EXPECT_NE(s.message().find("tet.ply"), std::string::npos);
