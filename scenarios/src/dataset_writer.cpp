@@ -285,7 +285,12 @@ struct SequenceWriter::Impl {
     if (!f) return IoError(path + ": cannot append (" + std::strerror(errno) + ")");
     const bool ok = std::fwrite(line.data(), 1, line.size(), f) == line.size();
     const bool closed = std::fclose(f) == 0;
-    if (!ok || !closed) return IoError(path + ": append failed");
+    if (!ok || !closed) {
+      // cut a partly written record off again, or the next append would follow it
+      std::error_code ec;
+      fs::resize_file(path, journal_bytes, ec);
+      return IoError(path + ": append failed");
+    }
     journal_bytes += line.size();
     return Status::Ok();
   }

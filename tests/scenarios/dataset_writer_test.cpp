@@ -1,8 +1,10 @@
 #include "posecast/scenarios/dataset_writer.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -189,6 +191,37 @@ TEST_F(SequenceWriterTest, ResumesAfterLastCompleteFrame) {
   const std::string progress = Slurp(dir_ / "progress.json");
   EXPECT_NE(progress.find("\"frames_done\": 3"), std::string::npos) << progress;
   EXPECT_NE(progress.find("\"finished\": true"), std::string::npos);
+}
+
+TEST_F(SequenceWriterTest, FailedJournalAppendLeavesNoPartialRecord) {
+  SequenceWriterOptions images_off;
+  images_off.depth_png = false;
+  images_off.labels_png = false;
+  {
+    auto w = SequenceWriter::Open(dir_.string(), Info(), images_off);
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE((*w)->WriteFrame(MakeFrame(0)).ok());
+    // the file size limit lets only 10 more bytes of the second record reach the journal
+    const uintmax_t journal = fs::file_size(dir_ / "frames.jsonl");
+    struct rlimit saved;
+    ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &saved), 0);
+    const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit small = saved;
+    small.rlim_cur = journal + 10;
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+    const Status failed = (*w)->WriteFrame(MakeFrame(1));
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &saved), 0);
+    std::signal(SIGXFSZ, old_handler);
+    EXPECT_EQ(failed.code(), StatusCode::kIoError) << failed.ToString();
+    EXPECT_EQ(fs::file_size(dir_ / "frames.jsonl"), journal);
+    EXPECT_EQ((*w)->frames_done(), 1);
+    // the writer goes on after the failure
+    ASSERT_TRUE((*w)->WriteFrame(MakeFrame(1)).ok());
+  }
+  auto w = SequenceWriter::Open(dir_.string(), Info(), images_off);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  EXPECT_TRUE((*w)->resumed());
+  EXPECT_EQ((*w)->frames_done(), 2);
 }
 
 TEST_F(SequenceWriterTest, OtherScenarioNeedsForce) {
