@@ -6,7 +6,9 @@
 #include <optional>
 #include <string>
 
+#include "abi_frame_source.h"
 #include "cli_commands.h"
+#include "plugin_host.h"
 #include "posecast/scenarios/generator.h"
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
@@ -21,6 +23,7 @@ struct GenerateArgs {
   std::optional<uint64_t> seed;
   bool force = false;
   int previews = 0;
+  std::string plugin;  // empty = the CLI's own plug-in, found as plugin_host.h says
 };
 
 std::string Clock(double seconds) {
@@ -36,7 +39,14 @@ Status Run(const GenerateArgs& a) {
   if (!scenario.ok()) return scenario.status();
   SimulationOptions so;
   so.seed = a.seed;
+  // the sequence list and metadata come from the scenario; the frames come through the plug-in
+  // ABI, like any host's
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> sim, Simulation::Create(*scenario, so));
+  POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<LoadedPlugin> plugin, LoadedPlugin::Load(a.plugin));
+  POSECAST_ASSIGN_OR_RETURN(
+      std::unique_ptr<AbiFrameSource> frames,
+      AbiFrameSource::Create(std::move(plugin),
+                             a.scenario.empty() ? std::string() : ResolveInput(a.scenario), a.seed));
   GenerateOptions go;
   go.out_dir = a.out;
   if (a.frames > 0) go.frames = a.frames;
@@ -60,7 +70,7 @@ Status Run(const GenerateArgs& a) {
                  rate > 0 ? Clock((total - done) / rate).c_str() : "--");
     std::fflush(stderr);
   };
-  POSECAST_ASSIGN_OR_RETURN(GenerateReport report, Generate(*sim, go));
+  POSECAST_ASSIGN_OR_RETURN(GenerateReport report, Generate(*sim, go, frames.get()));
   if (tty) std::fprintf(stderr, "\n");
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -69,6 +79,7 @@ Status Run(const GenerateArgs& a) {
               report.sequences, a.out.c_str(), static_cast<long long>(report.frames_written),
               static_cast<long long>(report.frames_resumed), static_cast<long long>(report.previews),
               report.mean_occluded_fraction, elapsed);
+  std::printf("frames rendered through %s\n", frames->plugin().report().c_str());
   return Status::Ok();
 }
 
@@ -86,6 +97,8 @@ void AddGenerateCommands(CLI::App& app, CommandRegistry& registry) {
       ->check(CLI::Range(0, 10000000));
   CLI::Option* seed_opt = gen->add_option("--seed", seed, "Seed of the run (default: the scenario's)");
   gen->add_flag("--force", args.force, "Overwrite sequences generated from another scenario");
+  gen->add_option("--plugin", args.plugin,
+                  "Plug-in to render with (default: POSECAST_PLUGIN_PATH, then the CLI's own)");
   gen->add_option("--previews", args.previews,
                   "Write a preview montage every N frames (0 = as the scenario says)")
       ->check(CLI::Range(0, 1000000));

@@ -62,3 +62,9 @@ add_test(NAME plugin.install_and_find_package COMMAND ${CMAKE_COMMAND}
   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DGENERATOR=${CMAKE_GENERATOR}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(plugin.install_and_find_package PROPERTIES TIMEOUT 300)
+
+# `posecast generate` takes its frames through the ABI and writes the library's bytes
+posecast_test(plugin generate_cli LIBS posecast::scenarios)
+target_compile_definitions(plugin_generate_cli_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
+  POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(plugin_generate_cli_test posecast posecast_plugin)
