@@ -301,8 +301,9 @@ int main(int argc, char** argv) {
   std::printf("body update + commit: refit %.3f ms, rebuild (LOW) %.3f ms, rebuild/refit %.2f\n\n",
               refit_ms, rebuild_ms, rebuild_ms / refit_ms);
 
-  std::printf("%-18s %3s %10s %10s %11s %11s %11s %9s\n", "sensor", "thr", "ray1 Mr/s",
-              "ray8 Mr/s", "ideal fps", "ToF S^2 fps", "ideal/ray8", "2thr/1thr");
+  std::printf("%-18s %3s %10s %10s %11s %11s %11s %9s %10s %10s\n", "sensor", "thr", "ray1 Mr/s",
+              "ray8 Mr/s", "ideal fps", "ToF S^2 fps", "ideal/ray8", "2thr/1thr", "OSMesa fps",
+              "Embree/GL");
   for (const char* name : {"sr4000", "azure-kinect-nfov"}) {
     auto preset = LoadSensorPreset(name);
     if (!preset.ok()) {
@@ -314,6 +315,9 @@ int main(int argc, char** argv) {
     auto renderer = CreateRenderer(RendererBackend::kEmbree);
     if (!model.ok() || !renderer.ok()) return 1;
     if (!(*renderer)->SetOccluders(room).ok()) return 1;
+    // the OSMesa backend on the same scene, for the Embree / OSMesa ratio
+    auto raster = CreateRenderer(RendererBackend::kOsMesa);
+    if (!raster.ok() || !(*raster)->SetOccluders(room).ok()) return 1;
 
     RawEmbree raw;
     for (const TriangleMesh& m : room) raw.Add(m);
@@ -349,13 +353,22 @@ int main(int argc, char** argv) {
         (void)(*renderer)->RenderSubsamplesInto(cam, sub, &subsamples);
         (void)model->ApplyInto(subsamples, 1, frame, &depth, threads);
       });
+      // OSMesa: the same body updates and frames (it rasterises on Mesa's own threads)
+      GeometryFrame rasterised;
+      const double gl = MedianSeconds(reps, [&] {
+        Sway(body, 0.1 * ++frame, &moved);
+        (void)(*raster)->SetBody(moved);
+        (void)(*raster)->RenderInto(cam, opt, &rasterised);
+      });
       if (threads == 1) ideal_fps_1 = 1 / ideal;
-      std::printf("%-18s %3d %10.2f %10.2f %11.1f %11.1f %11.2f %9s\n", name, threads,
+      std::printf("%-18s %3d %10.2f %10.2f %11.1f %11.1f %11.2f %9s %10.1f %10.2f\n", name, threads,
                   rays / t1 * 1e-6, rays / t8 * 1e-6, 1 / ideal, 1 / tof, (1 / ideal) / (1 / t8),
-                  threads == 1 ? "-" : std::to_string(1 / ideal / ideal_fps_1).substr(0, 4).c_str());
+                  threads == 1 ? "-" : std::to_string(1 / ideal / ideal_fps_1).substr(0, 4).c_str(),
+                  1 / gl, gl / ideal);
     }
   }
   std::printf("\nideal/ray8: renderer frames/s over raw rtcIntersect8 frames/s on the same rays "
-              "(1.0 = no per-pixel overhead); ToF uses S = noise.subsamples per axis\n");
+              "(1.0 = no per-pixel overhead); ToF uses S = noise.subsamples per axis;\n"
+              "Embree/GL: Embree ideal frames/s over OSMesa frames/s on the same scene\n");
   return 0;
 }
