@@ -15,6 +15,13 @@
 
 /* the size of the table in ABI 1.0: a table shorter than this lacks entry points */
 #define POSECAST_TABLE_SIZE_1_0 (offsetof(posecast_plugin, last_error) + sizeof(void*))
+/* ABI 1.1 appended load_model and estimate */
+#define POSECAST_TABLE_SIZE_1_1 (offsetof(posecast_plugin, estimate) + sizeof(void*))
+
+/* the table size a plug-in of `minor` must report (minors this loader knows) */
+static size_t table_size_of_minor(unsigned minor) {
+  return minor >= 1 ? POSECAST_TABLE_SIZE_1_1 : POSECAST_TABLE_SIZE_1_0;
+}
 
 /* a growing message in the caller's buffer; truncates silently */
 typedef struct {
@@ -92,9 +99,9 @@ static int try_open(const char* file, uint32_t host_abi, posecast_loaded_plugin*
     dlclose(handle);
     return 0;
   }
-  if (api->struct_size < POSECAST_TABLE_SIZE_1_0) {
+  if (api->struct_size < table_size_of_minor(minor)) {
     append(m, "%s: plug-in table of %u bytes is shorter than ABI %u.%u's %u bytes", file,
-           (unsigned)api->struct_size, major, minor, (unsigned)POSECAST_TABLE_SIZE_1_0);
+           (unsigned)api->struct_size, major, minor, (unsigned)table_size_of_minor(minor));
     dlclose(handle);
     return 0;
   }

@@ -14,6 +14,8 @@
 
 #include "config.h"
 #include "posecast/core/data_paths.h"
+#include "posecast/estimators/model_file.h"
+#include "posecast/scenarios/experiment.h"
 #include "posecast/scenarios/simulation.h"
 
 using posecast::CameraPose;
@@ -32,6 +34,12 @@ struct posecast_instance {
   std::optional<CameraPose> pose;  // set_sensor_pose(); empty = the trajectory
   std::string error;
   std::string sequence_name, action;  // storage for get_info()'s strings
+  // ABI 1.1: the loaded model and the extractor it was trained with (both or neither)
+  std::unique_ptr<posecast::PoseModel> model;
+  std::unique_ptr<posecast::FeatureExtractor> extractor;
+  std::string model_path;
+  // the camera pose of the last render(), while the time and pose it was rendered at hold
+  std::optional<CameraPose> rendered_pose;
 };
 
 namespace {
@@ -245,6 +253,7 @@ posecast_status SetSequence(posecast_instance* instance, int32_t sequence) {
       return Failure::Invalid("sequence " + std::to_string(sequence) + " is out of range [0, " +
                               std::to_string(count) + ")");
     instance->sequence = sequence;
+    instance->rendered_pose.reset();
     instance->frame = 0;
     instance->time_s = 0;
     instance->on_frame = true;
@@ -260,6 +269,7 @@ posecast_status SetFrame(posecast_instance* instance, int32_t frame) {
                               std::to_string(spec.frame_count) + ") of sequence '" + spec.name +
                               "'");
     instance->frame = frame;
+    instance->rendered_pose.reset();
     instance->time_s = frame / spec.fps;
     instance->on_frame = true;
     return {};
@@ -275,6 +285,7 @@ posecast_status SetTime(posecast_instance* instance, double time_s) {
                               std::to_string(INT32_MAX / spec.fps) + "] s, got " +
                               std::to_string(time_s));
     instance->time_s = time_s;
+    instance->rendered_pose.reset();
     instance->frame = static_cast<int>(index);
     instance->on_frame = false;
     return {};
@@ -285,6 +296,7 @@ posecast_status SetSensorPose(posecast_instance* instance, const posecast_pose* 
   return Guard(instance, "set_sensor_pose", [&]() -> Failure {
     if (pose == nullptr) {
       instance->pose.reset();
+      instance->rendered_pose.reset();
       return {};
     }
     if (!SizeOk(pose)) return Failure::Invalid(SizeMessage("posecast_pose", pose));
@@ -294,6 +306,7 @@ posecast_status SetSensorPose(posecast_instance* instance, const posecast_pose* 
       for (int c = 0; c < 3; ++c) p.R(r, c) = pose->R[3 * r + c];
     p.centre = Eigen::Vector3d(pose->centre[0], pose->centre[1], pose->centre[2]);
     instance->pose = p;
+    instance->rendered_pose.reset();
     return {};
   });
 }
@@ -361,6 +374,73 @@ posecast_status Render(posecast_instance* instance, posecast_frame* frame) {
         rendered->ideal.pixel_count() != rendered->depth.pixel_count())
       return {POSECAST_ERROR_INTERNAL, "the rendered frame's size differs from the sensor's"};
     Fill(*rendered, frame);
+    instance->rendered_pose = rendered->camera.pose;
+    return {};
+  });
+}
+
+// ---- ABI 1.1 ----
+
+posecast_status LoadModelEntry(posecast_instance* instance, const char* path) {
+  return Guard(instance, "load_model", [&]() -> Failure {
+    instance->model.reset();
+    instance->extractor.reset();
+    instance->model_path.clear();
+    if (path == nullptr) return Failure::Invalid("'path' is NULL");
+    if (*path == '\0') return Failure::Invalid("'path' is empty, expected a model file");
+    StatusOr<posecast::PoseModel> model = posecast::LoadModel(path);
+    if (!model.ok()) return Failure::Of(model.status());
+    StatusOr<std::unique_ptr<posecast::FeatureExtractor>> extractor =
+        posecast::ModelFeatureExtractor(*model);
+    if (!extractor.ok()) return Failure::Of(extractor.status().WithContext(path));
+    instance->model = std::make_unique<posecast::PoseModel>(std::move(*model));
+    instance->extractor = std::move(*extractor);
+    instance->model_path = path;
+    return {};
+  });
+}
+
+posecast_status Estimate(posecast_instance* instance, const float* depth_m, uint64_t pixel_count,
+                         const posecast_pose* camera_pose, double* joints_world_m) {
+  return Guard(instance, "estimate", [&]() -> Failure {
+    if (!instance->model)
+      return Failure::Invalid("no model is loaded; call load_model() with a model file first");
+    if (depth_m == nullptr) return Failure::Invalid("'depth_m' is NULL");
+    if (joints_world_m == nullptr) return Failure::Invalid("'joints_world_m' is NULL");
+    const posecast::CameraIntrinsics& k = instance->simulation->preset(instance->sequence).intrinsics;
+    const uint64_t pixels = static_cast<uint64_t>(k.width) * k.height;
+    if (pixel_count < pixels)
+      return {POSECAST_ERROR_BUFFER_TOO_SMALL,
+              "pixel_count " + std::to_string(pixel_count) + " is less than the sensor's " +
+                  std::to_string(k.width) + " x " + std::to_string(k.height) + " = " +
+                  std::to_string(pixels) + " pixels"};
+    posecast::DepthInput input;
+    input.width = k.width;
+    input.height = k.height;
+    input.camera.intrinsics = k;
+    if (camera_pose != nullptr) {
+      if (!SizeOk(camera_pose)) return Failure::Invalid(SizeMessage("posecast_pose", camera_pose));
+      if (auto why = CheckRotation(*camera_pose)) return Failure::Invalid("camera_pose: " + *why);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) input.camera.pose.R(r, c) = camera_pose->R[3 * r + c];
+      input.camera.pose.centre =
+          Eigen::Vector3d(camera_pose->centre[0], camera_pose->centre[1], camera_pose->centre[2]);
+    } else if (instance->rendered_pose) {
+      input.camera.pose = *instance->rendered_pose;
+    } else {
+      return Failure::Invalid(
+          "'camera_pose' is NULL and no frame was rendered at the current time and pose; call "
+          "render() first or pass the pose");
+    }
+    input.depth_m.assign(depth_m, depth_m + pixels);
+    // a non-finite reading is no reading, as 0 is
+    for (float& d : input.depth_m)
+      if (!std::isfinite(d)) d = 0.f;
+    StatusOr<posecast::Pose15> pose =
+        posecast::EstimateWorldPose(*instance->model, *instance->extractor, input);
+    if (!pose.ok()) return Failure::Of(pose.status().WithContext(instance->model_path));
+    for (int j = 0; j < POSECAST_JOINT_COUNT; ++j)
+      for (int a = 0; a < 3; ++a) joints_world_m[3 * j + a] = (*pose)[j][a];
     return {};
   });
 }
@@ -376,7 +456,8 @@ const posecast_plugin kPlugin = {
     "posecast",
     POSECAST_VERSION,
     POSECAST_CAP_DEPTH | POSECAST_CAP_LABELS | POSECAST_CAP_GROUND_TRUTH |
-        POSECAST_CAP_SENSOR_POSE | POSECAST_CAP_TRAJECTORY | POSECAST_CAP_IDEAL,
+        POSECAST_CAP_SENSOR_POSE | POSECAST_CAP_TRAJECTORY | POSECAST_CAP_IDEAL |
+        POSECAST_CAP_ESTIMATE,
     StatusName,
     ConfigKeyCount,
     ConfigKey,
@@ -389,6 +470,8 @@ const posecast_plugin kPlugin = {
     SetSensorPose,
     Render,
     LastError,
+    LoadModelEntry,
+    Estimate,
 };
 
 }  // namespace

@@ -2,7 +2,7 @@
 set(plugin_file $<TARGET_FILE:posecast_plugin>)
 
 # fake plug-ins for the loader's version checks
-foreach(fake major2 minor9 short no_symbol)
+foreach(fake major2 minor9 short no_symbol v10 v11_short)
   add_library(fake_${fake} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/fake_plugin.c)
   target_include_directories(fake_${fake} PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
   set_target_properties(fake_${fake} PROPERTIES PREFIX "lib" OUTPUT_NAME fake_${fake}
@@ -14,12 +14,20 @@ target_compile_definitions(fake_minor9 PRIVATE FAKE_ABI_VERSION=0x10009u
   FAKE_TABLE_SIZE=0)
 target_compile_definitions(fake_short PRIVATE FAKE_ABI_VERSION=0x10000u FAKE_TABLE_SIZE=48)
 target_compile_definitions(fake_no_symbol PRIVATE FAKE_NO_SYMBOL)
+target_compile_definitions(fake_v10 PRIVATE FAKE_ABI_VERSION=0x10000u FAKE_TABLE_1_0)
+target_compile_definitions(fake_v11_short PRIVATE FAKE_ABI_VERSION=0x10001u FAKE_TABLE_1_0)
 
 posecast_test(plugin abi LIBS posecast::plugin_loader posecast::scenarios)
 target_compile_definitions(plugin_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
   FAKE_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fakes")
 add_dependencies(plugin_abi_test posecast_plugin fake_major2 fake_minor9 fake_short
   fake_no_symbol)
+
+# ABI 1.1: load_model() and estimate() against EstimateWorldPose, and 1.0-sized tables
+posecast_test(plugin estimate_abi LIBS posecast::plugin_loader posecast::scenarios)
+target_compile_definitions(plugin_estimate_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
+  FAKE_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fakes")
+add_dependencies(plugin_estimate_abi_test posecast_plugin fake_v10 fake_v11_short)
 
 posecast_test(plugin c_host LIBS posecast::scenarios)
 target_compile_definitions(plugin_c_host_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
@@ -50,7 +58,7 @@ add_test(NAME plugin.exports_only_query COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM
 # `posecast plugin info` prints the table
 add_test(NAME plugin.cli_info COMMAND posecast plugin info ${plugin_file})
 set_tests_properties(plugin.cli_info PROPERTIES
-  PASS_REGULAR_EXPRESSION "abi: +1\\.0.*sensor\\.fov_x_deg +number")
+  PASS_REGULAR_EXPRESSION "abi: +1\\.1.*sensor\\.fov_x_deg +number")
 add_test(NAME plugin.cli_info_refuses COMMAND posecast plugin info
   ${CMAKE_CURRENT_BINARY_DIR}/fakes/libfake_major2.so)
 set_tests_properties(plugin.cli_info_refuses PROPERTIES WILL_FAIL ON)

@@ -5,8 +5,9 @@
  * key-value configuration, poses the sensor, and renders synthetic time-of-flight depth frames
  * with their ground truth. The header is C99 and C++; nothing C++ crosses it.
  *
- * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor. A new major breaks the
- * layout; a new minor only appends fields at the end of the structs below. Every struct starts
+ * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.1 (1.0
+ * plus load_model() and estimate()). A new major breaks the layout; a new minor only appends
+ * fields at the end of the structs below. Every struct starts
  * with struct_size: the side that fills it (the plug-in for posecast_plugin, the host for the
  * others) sets it to the sizeof() it was compiled with, and the reader uses a field only when
  * it lies inside struct_size (POSECAST_HAS_FIELD).
@@ -34,7 +35,7 @@ extern "C" {
 #endif
 
 #define POSECAST_PLUGIN_ABI_MAJOR 1
-#define POSECAST_PLUGIN_ABI_MINOR 0
+#define POSECAST_PLUGIN_ABI_MINOR 1
 #define POSECAST_PLUGIN_ABI_VERSION \
   ((uint32_t)(((uint32_t)POSECAST_PLUGIN_ABI_MAJOR << 16) | (uint32_t)POSECAST_PLUGIN_ABI_MINOR))
 #define POSECAST_ABI_MAJOR_OF(v) ((uint32_t)(v) >> 16)
@@ -73,6 +74,7 @@ typedef int32_t posecast_status;
 #define POSECAST_CAP_SENSOR_POSE 0x8u  /* set_sensor_pose() */
 #define POSECAST_CAP_TRAJECTORY 0x10u  /* the scenario's sensor trajectories drive the pose */
 #define POSECAST_CAP_IDEAL 0x20u       /* render(): ideal_* noise-free geometry buffers */
+#define POSECAST_CAP_ESTIMATE 0x40u    /* ABI 1.1: load_model() and estimate() */
 
 /* An opaque simulation instance. */
 typedef struct posecast_instance posecast_instance;
@@ -188,6 +190,27 @@ typedef struct posecast_plugin {
   /* The message of the instance's last failed call ("" after a success); valid until the next
    * call on the instance. Never NULL; for a NULL instance, a fixed message. */
   const char* (*last_error)(const posecast_instance* instance);
+
+  /* ---- ABI 1.1: appended; a host reads them only when POSECAST_HAS_FIELD(table,
+   * posecast_plugin, <field>) holds (a 1.0 plug-in's table ends at last_error). ---- */
+
+  /* Loads the model file at `path` (written by `posecast train`: a k-NN or SVM model of VISH,
+   * VFH or AGEX features, posecast/estimators/model_file.h) for the instance, replacing any
+   * model loaded before. A missing file is POSECAST_ERROR_NOT_FOUND; a damaged file or one of
+   * another format version fails with a message naming the file; on failure the instance keeps
+   * no model. */
+  posecast_status (*load_model)(posecast_instance* instance, const char* path);
+  /* Estimates the 15 joints of one depth frame of the instance's selected sensor with the loaded
+   * model. depth_m: camera-frame z in metres, row-major (i = row * width + col), 0 or non-finite
+   * = no reading, pixel_count >= width * height elements (as render() writes them; else
+   * POSECAST_ERROR_BUFFER_TOO_SMALL). camera_pose: the pose the frame was seen from; NULL = the
+   * camera_pose of the instance's last render(), which must come after the last set_sequence,
+   * set_frame, set_time or set_sensor_pose. joints_world_m: 45 doubles written with the joints
+   * in ITOP order (POSECAST_JOINT_NAMES), world frame, metres, joint j at [3 j, 3 j + 3); left
+   * untouched on failure. No model loaded is POSECAST_ERROR_INVALID_ARGUMENT. */
+  posecast_status (*estimate)(posecast_instance* instance, const float* depth_m,
+                              uint64_t pixel_count, const posecast_pose* camera_pose,
+                              double joints_world_m[3 * POSECAST_JOINT_COUNT]);
 } posecast_plugin;
 
 /* The exported query. Returns the plug-in's table, or NULL when the host's major ABI version
