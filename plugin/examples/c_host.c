@@ -5,8 +5,12 @@
  * the frames and writes each depth frame as a 16-bit binary PGM of millimetres (0 = invalid;
  * the same rounding as posecast generate's depth PNGs) with its joints in a CSV.
  *
- *   posecast_c_host [--plugin FILE] [--out DIR] [--frames N] [--seed S] [--print-scenario]
+ *   posecast_c_host [--plugin FILE] [--out DIR] [--frames N] [--seed S] [--model FILE]
+ *                   [--print-scenario]
  *
+ * --model FILE (ABI 1.1) loads a model written by `posecast train` and prints, per frame, the
+ * mean distance in metres between the model's 15 estimated joints and the frame's ground truth
+ * (world frame).
  * --print-scenario prints the inline scenario and exits (the tests render it directly).
  */
 #include <math.h>
@@ -57,6 +61,7 @@ int main(int argc, char** argv) {
   const char* plugin_path = NULL;
   const char* out_dir = ".";
   const char* seed = NULL;
+  const char* model_path = NULL;
   int frames = 100;
   for (int i = 1; i < argc; ++i) {
     if (strcmp(argv[i], "--plugin") == 0 && i + 1 < argc) {
@@ -67,12 +72,15 @@ int main(int argc, char** argv) {
       frames = atoi(argv[++i]);
     } else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc) {
       seed = argv[++i];
+    } else if (strcmp(argv[i], "--model") == 0 && i + 1 < argc) {
+      model_path = argv[++i];
     } else if (strcmp(argv[i], "--print-scenario") == 0) {
       fputs(kScenarioYaml, stdout);
       return 0;
     } else {
       fprintf(stderr,
-              "usage: %s [--plugin FILE] [--out DIR] [--frames N] [--seed S] [--print-scenario]\n",
+              "usage: %s [--plugin FILE] [--out DIR] [--frames N] [--seed S] [--model FILE] "
+              "[--print-scenario]\n",
               argv[0]);
       return 2;
     }
@@ -95,6 +103,26 @@ int main(int argc, char** argv) {
     fprintf(stderr, "c_host: %s (%s)\n", message, api->status_name(s));
     posecast_plugin_unload(&loaded);
     return 1;
+  }
+  if (model_path != NULL) {
+    /* a 1.0 plug-in's table ends before load_model: check before calling */
+    if (!POSECAST_HAS_FIELD(api, posecast_plugin, estimate) ||
+        !(api->capabilities & POSECAST_CAP_ESTIMATE)) {
+      fprintf(stderr, "c_host: the plug-in (ABI %u.%u) cannot estimate poses\n",
+              (unsigned)POSECAST_ABI_MAJOR_OF(api->abi_version),
+              (unsigned)POSECAST_ABI_MINOR_OF(api->abi_version));
+      api->destroy(sim);
+      posecast_plugin_unload(&loaded);
+      return 1;
+    }
+    s = api->load_model(sim, model_path);
+    if (s != POSECAST_OK) {
+      fprintf(stderr, "c_host: %s (%s)\n", api->last_error(sim), api->status_name(s));
+      api->destroy(sim);
+      posecast_plugin_unload(&loaded);
+      return 1;
+    }
+    printf("model %s\n", model_path);
   }
   posecast_instance_info info;
   memset(&info, 0, sizeof(info));
@@ -146,9 +174,28 @@ int main(int argc, char** argv) {
       fprintf(csv, "%d,%.6f,%d,%.6f,%.6f,%.6f,%d\n", f, frame.time_s, j,
               frame.joints_camera_m[3 * j], frame.joints_camera_m[3 * j + 1],
               frame.joints_camera_m[3 * j + 2], frame.joint_visible[j]);
-    printf("frame %3d  t %.3f s  valid %zu  body %zu  occluded %.3f  head z %.3f m\n", f,
+    printf("frame %3d  t %.3f s  valid %zu  body %zu  occluded %.3f  head z %.3f m", f,
            frame.time_s, valid_count, body_count, frame.occluded_fraction,
            frame.joints_camera_m[2]);
+    if (model_path != NULL) {
+      /* NULL pose: the camera pose of the frame just rendered */
+      double joints[3 * POSECAST_JOINT_COUNT];
+      if (api->estimate(sim, depth, pixels, NULL, joints) != POSECAST_OK) {
+        printf("\n");
+        fprintf(stderr, "c_host: frame %d: %s\n", f, api->last_error(sim));
+        status = 1;
+        break;
+      }
+      double sum = 0;
+      for (int j = 0; j < POSECAST_JOINT_COUNT; ++j) {
+        const double* e = joints + 3 * j;
+        const double* t = frame.joints_world_m + 3 * j;
+        sum += sqrt((e[0] - t[0]) * (e[0] - t[0]) + (e[1] - t[1]) * (e[1] - t[1]) +
+                    (e[2] - t[2]) * (e[2] - t[2]));
+      }
+      printf("  mean joint error %.6f m", sum / POSECAST_JOINT_COUNT);
+    }
+    printf("\n");
   }
   if (csv && fclose(csv) != 0) status = 1;
   free(depth);

@@ -1,6 +1,7 @@
 // The plain-C example host: its 100 depth frames (16-bit PGM millimetres, written from what it
 // got through the ABI) are byte-identical to the Simulation's frames rendered directly, and their
-// pixels equal the depth PNGs `posecast generate` writes for the same scenario and seed.
+// pixels equal the depth PNGs `posecast generate` writes for the same scenario and seed. With
+// --model it prints each frame's mean joint error of the model's estimate.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -9,7 +10,10 @@
 #include <sstream>
 #include <string>
 
+#include "posecast/estimators/feature.h"
+#include "posecast/estimators/model_file.h"
 #include "posecast/renderer/png_io.h"
+#include "posecast/scenarios/experiment.h"
 #include "posecast/scenarios/generator.h"
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
@@ -105,6 +109,63 @@ TEST(CHost, HundredFramesMatchTheSimulationAndGenerate) {
       ASSERT_EQ(v, image->pixels[i]) << png << " pixel " << i;
     }
   }
+  fs::remove_all(out);
+}
+
+TEST(CHost, PrintsTheJointErrorsOfALoadedModel) {
+  const fs::path out = fs::path(::testing::TempDir()) / "posecast_c_host_model_test";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  int code = -1;
+  const std::string host = std::string(C_HOST) + " --plugin " + POSECAST_PLUGIN_FILE;
+  const std::string yaml = RunAndCapture(host + " --print-scenario", &code);
+  ASSERT_EQ(code, 0);
+  // a 1-NN VISH model of the host's first 3 frames: on those frames its error is 0
+  auto scenario = ParseScenario(yaml, "c_host.yaml");
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  auto sim = Simulation::Create(*scenario);
+  ASSERT_TRUE(sim.ok()) << sim.status().ToString();
+  auto spec = ParseModelSpec("VISH:knn", 1);
+  ASSERT_TRUE(spec.ok());
+  auto extractor = MakeFeatureExtractor(spec->feature_spec);
+  ASSERT_TRUE(extractor.ok());
+  ExtractionOptions eo;
+  eo.selection.max_per_sequence = 3;
+  auto sets = ExtractScenarioFeatures(**sim, {(*extractor)->spec()}, eo);
+  ASSERT_TRUE(sets.ok()) << sets.status().ToString();
+  auto model = TrainPoseModel((*sets)[0], *spec, (*extractor)->spec());
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  const std::string model_file = (out / "vish.model").string();
+  ASSERT_TRUE(SaveModel(model_file, *model).ok());
+
+  const std::string log = RunAndCapture(
+      host + " --frames 6 --out " + out.string() + " --model " + model_file, &code);
+  ASSERT_EQ(code, 0) << log;
+  std::istringstream lines(log);
+  std::string line;
+  int frames = 0;
+  double later = 0;
+  while (std::getline(lines, line)) {
+    const size_t at = line.find("mean joint error ");
+    if (line.rfind("frame ", 0) != 0) continue;
+    ASSERT_NE(at, std::string::npos) << line;
+    const double error_m = std::stod(line.substr(at + 17));
+    if (frames < 3) {
+      EXPECT_LT(error_m, 1e-6) << line;  // a training frame is its own neighbour
+    } else {
+      later += error_m;
+    }
+    ++frames;
+  }
+  EXPECT_EQ(frames, 6) << log;
+  // frames the model never saw: a real, small error (the person walks on between frames)
+  EXPECT_GT(later / 3, 1e-4) << log;
+  EXPECT_LT(later / 3, 0.5) << log;
+
+  // a missing model file is an error naming it
+  RunAndCapture(host + " --frames 1 --out " + out.string() + " --model no/such.model 2>&1",
+                &code);
+  EXPECT_NE(code, 0);
   fs::remove_all(out);
 }
 
