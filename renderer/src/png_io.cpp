@@ -262,6 +262,19 @@ Status WritePngGray16(const std::string& path, const Gray16Image& image) {
   return WritePng(path, std::move(encoded));
 }
 
+Status WritePngGray8(const std::string& path, int width, int height,
+                     const std::vector<uint8_t>& pixels) {
+  POSECAST_RETURN_IF_ERROR(CheckSize(path, width, height, pixels.size(), 1));
+  EncodedImage encoded;
+  encoded.width = width;
+  encoded.height = height;
+  encoded.bit_depth = 8;
+  encoded.color_type = PNG_COLOR_TYPE_GRAY;
+  encoded.rowbytes = static_cast<size_t>(width);
+  encoded.bytes = pixels;
+  return WritePng(path, std::move(encoded));
+}
+
 StatusOr<RgbImage> ReadPngRgb8(const std::string& path) {
   POSECAST_ASSIGN_OR_RETURN(DecodedImage decoded, ReadPng(path, Want::kRgb8));
   RgbImage image;

@@ -12,7 +12,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "png_gray8.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/renderer/png_io.h"
 #include "posecast/scenarios/atomic_file.h"
@@ -412,7 +411,7 @@ Status SequenceWriter::WriteFrame(const FrameRecord& frame) {
   if (o.labels_png) {
     const std::vector<uint8_t> none(frame.labels.empty() ? frame.depth_m.size() : 0, 0);
     POSECAST_RETURN_IF_ERROR(
-        internal::WritePngGray8(impl_->Path("labels/" + FrameName(index, "png")), frame.width,
+        WritePngGray8(impl_->Path("labels/" + FrameName(index, "png")), frame.width,
                                 frame.height, frame.labels.empty() ? none : frame.labels));
   }
   if (o.cloud_pcd) {

@@ -51,6 +51,11 @@ Status WritePngRgb8(const std::string& path, const RgbImage& image);
 /// WritePngRgb8.
 Status WritePngGray16(const std::string& path, const Gray16Image& image);
 
+/// Writes width x height 8-bit grey pixels (row-major, row 0 at the top; label images), the
+/// same way: atomically, deterministic bytes, errors naming the file.
+Status WritePngGray8(const std::string& path, int width, int height,
+                     const std::vector<uint8_t>& pixels);
+
 /// Reads an 8-bit PNG as RGB: gray and palette images are expanded, alpha is dropped. 16-bit
 /// images are refused (use ReadPngGray16).
 StatusOr<RgbImage> ReadPngRgb8(const std::string& path);
