@@ -17,6 +17,10 @@ option(POSECAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 if(POSECAST_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting glibc's 16-byte malloc alignment under ASan and then frees with its own
+  # offset-header scheme; Debian's PCL, built without ASan, allocates Eigen members with plain
+  # malloc, so freeing them here read the bytes before the block. Keep the same scheme as PCL.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
