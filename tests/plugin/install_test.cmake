@@ -21,8 +21,14 @@ foreach(f include/posecast/plugin/posecast_plugin.h include/posecast/plugin/load
   endif()
 endforeach()
 
+# a sanitizer build installs instrumented libraries: the host must be built the same way
+set(host_flags)
+if(SANITIZE)
+  set(host_flags "-DCMAKE_C_FLAGS=-fsanitize=address,undefined"
+    "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+endif()
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
-  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release ${host_flags})
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 # the installed data, not the source tree's
 set(ENV{POSECAST_DATA_DIR} ${prefix}/share/posecast)
