@@ -1,6 +1,15 @@
 # tests of the plug-in ABI, its loader and its hosts
 set(plugin_file $<TARGET_FILE:posecast_plugin>)
 
+# In sanitizer builds, the plain-C hosts that dlopen the plug-in run without LeakSanitizer:
+# its exit-time stop-the-world intermittently dies ("Tracer caught signal 11") while Embree's
+# worker threads wind down in such a process. AddressSanitizer and UBSan stay on, and leak
+# checking stays on for every other test, including the in-process loads of the plug-in.
+set(c_host_env "")
+if(POSECAST_SANITIZE)
+  set(c_host_env "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+
 # fake plug-ins for the loader's version checks
 foreach(fake major2 minor9 short no_symbol v10 v11_short)
   add_library(fake_${fake} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/fake_plugin.c)
@@ -31,7 +40,7 @@ add_dependencies(plugin_estimate_abi_test posecast_plugin fake_v10 fake_v11_shor
 
 posecast_test(plugin c_host LIBS posecast::scenarios)
 target_compile_definitions(plugin_c_host_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
-  C_HOST="$<TARGET_FILE:posecast_c_host>")
+  C_HOST="$<TARGET_FILE:posecast_c_host>" C_HOST_ENV="${c_host_env}")
 add_dependencies(plugin_c_host_test posecast_plugin posecast_c_host)
 
 # plain C: dlopen the plug-in and call it without the loader
@@ -43,6 +52,9 @@ add_dependencies(plugin_c_dlopen_test posecast_plugin)
 add_test(NAME plugin.c_dlopen COMMAND plugin_c_dlopen_test ${plugin_file})
 set_tests_properties(plugin.c_dlopen PROPERTIES
   ENVIRONMENT "POSECAST_DATA_DIR=${POSECAST_SOURCE_DATA_DIR}")
+if(c_host_env)
+  set_property(TEST plugin.c_dlopen APPEND PROPERTY ENVIRONMENT "${c_host_env}")
+endif()
 
 # the header compiles as C99 on its own and as C++
 add_library(plugin_header_c99 OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/header_c99.c)

@@ -23,6 +23,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// the example host with its plug-in (and, in sanitizer builds, the environment of
+// tests/plugin/CMakeLists.txt)
+std::string HostCommand() {
+  const std::string env = C_HOST_ENV;
+  return (env.empty() ? std::string() : "env " + env + " ") + C_HOST + " --plugin " +
+         POSECAST_PLUGIN_FILE;
+}
+
 std::string RunAndCapture(const std::string& command, int* exit_code) {
   std::string out;
   FILE* pipe = popen(command.c_str(), "r");
@@ -59,7 +67,7 @@ TEST(CHost, HundredFramesMatchTheSimulationAndGenerate) {
   fs::remove_all(out);
   fs::create_directories(out / "host");
   int code = -1;
-  const std::string host = std::string(C_HOST) + " --plugin " + POSECAST_PLUGIN_FILE;
+  const std::string host = HostCommand();
   const std::string yaml = RunAndCapture(host + " --print-scenario", &code);
   ASSERT_EQ(code, 0);
   const std::string log =
@@ -117,7 +125,7 @@ TEST(CHost, PrintsTheJointErrorsOfALoadedModel) {
   fs::remove_all(out);
   fs::create_directories(out);
   int code = -1;
-  const std::string host = std::string(C_HOST) + " --plugin " + POSECAST_PLUGIN_FILE;
+  const std::string host = HostCommand();
   const std::string yaml = RunAndCapture(host + " --print-scenario", &code);
   ASSERT_EQ(code, 0);
   // a 1-NN VISH model of the host's first 3 frames: on those frames its error is 0
