@@ -7,26 +7,17 @@
 
 #include <gtest/gtest.h>
 
+#include "test_scenes.h"
+
 #include "posecast/core/joints.h"
 #include "posecast/renderer/renderer.h"
 
 namespace posecast {
 namespace {
 
-TriangleMesh Quad(const Eigen::Vector3d& origin, const Eigen::Vector3d& ex,
-                  const Eigen::Vector3d& ey, BodyPart part) {
-  TriangleMesh m;
-  m.vertices.resize(3, 4);
-  m.vertices.col(0) = origin.cast<float>();
-  m.vertices.col(1) = (origin + ex).cast<float>();
-  m.vertices.col(2) = (origin + ex + ey).cast<float>();
-  m.vertices.col(3) = (origin + ey).cast<float>();
-  m.triangles.resize(3, 2);
-  m.triangles.col(0) << 0, 1, 2;
-  m.triangles.col(1) << 0, 2, 3;
-  m.vertex_part.assign(4, static_cast<uint8_t>(part));
-  return m;
-}
+using testing::Merge;
+using testing::Quad;
+
 
 // A UV sphere whose vertex parts split it into an upper and a lower half.
 TriangleMesh UvSphere(const Eigen::Vector3d& centre, double r, int rings, int segments) {
@@ -57,24 +48,6 @@ TriangleMesh UvSphere(const Eigen::Vector3d& centre, double r, int rings, int se
   for (size_t i = 0; i < v.size(); ++i) m.vertices.col(i) = v[i];
   m.triangles.resize(3, t.size());
   for (size_t i = 0; i < t.size(); ++i) m.triangles.col(i) = t[i];
-  return m;
-}
-
-TriangleMesh Merge(const std::vector<TriangleMesh>& parts) {
-  TriangleMesh m;
-  int nv = 0, nt = 0;
-  for (const auto& p : parts) nv += p.vertex_count(), nt += p.triangle_count();
-  m.vertices.resize(3, nv);
-  m.triangles.resize(3, nt);
-  int v = 0, t = 0;
-  for (const auto& p : parts) {
-    m.vertices.middleCols(v, p.vertex_count()) = p.vertices;
-    for (int i = 0; i < p.triangle_count(); ++i) {
-      m.triangles.col(t++) = p.triangles.col(i).array() + static_cast<uint32_t>(v);
-    }
-    m.vertex_part.insert(m.vertex_part.end(), p.vertex_part.begin(), p.vertex_part.end());
-    v += p.vertex_count();
-  }
   return m;
 }
 

@@ -9,25 +9,15 @@
 
 #include <gtest/gtest.h>
 
+#include "test_scenes.h"
+
 namespace posecast {
 namespace {
 
-namespace fs = std::filesystem;
+using testing::Quad;
 
-TriangleMesh Quad(const Eigen::Vector3d& origin, const Eigen::Vector3d& ex,
-                  const Eigen::Vector3d& ey, uint8_t part) {
-  TriangleMesh m;
-  m.vertices.resize(3, 4);
-  m.vertices.col(0) = origin.cast<float>();
-  m.vertices.col(1) = (origin + ex).cast<float>();
-  m.vertices.col(2) = (origin + ex + ey).cast<float>();
-  m.vertices.col(3) = (origin + ey).cast<float>();
-  m.triangles.resize(3, 2);
-  m.triangles.col(0) << 0, 1, 2;
-  m.triangles.col(1) << 0, 2, 3;
-  m.vertex_part.assign(4, part);
-  return m;
-}
+
+namespace fs = std::filesystem;
 
 // A flat "body" facing the sensor: a torso quad at 2.5 m, a head quad above it at 2.4 m, and
 // an occluder panel at 1.5 m in front of the lower left.
