@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <dlfcn.h>
 
 #include <cmath>
@@ -78,7 +80,10 @@ class Estimate : public ::testing::Test {
     ASSERT_EQ((*sets)[0].size(), 4u);
     auto model = TrainPoseModel((*sets)[0], *spec, (*extractor)->spec());
     ASSERT_TRUE(model.ok()) << model.status().ToString();
-    model_path_ = new std::string(::testing::TempDir() + "/estimate_abi_test.model");
+    // one file per process: ctest runs each test of this suite as its own process, in parallel,
+    // and each removes its file when done
+    model_path_ = new std::string(::testing::TempDir() + "/estimate_abi_test_" +
+                                  std::to_string(::getpid()) + ".model");
     ASSERT_TRUE(SaveModel(*model_path_, *model).ok());
   }
   static void TearDownTestSuite() {
@@ -207,7 +212,8 @@ TEST_F(Estimate, BadArgumentsAndFilesFailWithMessages) {
   // a damaged payload and a newer format version
   const std::string bytes = ReadBytes(*model_path_);
   ASSERT_GT(bytes.size(), kModelFileHeaderBytes + 64);
-  const std::string corrupt_path = ::testing::TempDir() + "/estimate_abi_test_corrupt.model";
+  const std::string corrupt_path = ::testing::TempDir() + "/estimate_abi_test_corrupt_" +
+                                   std::to_string(::getpid()) + ".model";
   std::string corrupt = bytes;
   corrupt[bytes.size() - 20] ^= 0x5a;
   WriteBytes(corrupt_path, corrupt);
