@@ -191,51 +191,62 @@ SkeletonPose AnimationClip::Sample(const Skeleton& skeleton, double t_s) const {
   return pose;
 }
 
-StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOptions& options) {
+namespace {
+
+// the scene of the file at `path`, owned by `importer`
+StatusOr<const aiScene*> ReadScene(const std::string& path, Assimp::Importer* importer) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(path + ": no such file");
-  Assimp::Importer importer;
-  importer.SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, 4);
-  importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-  const aiScene* scene = importer.ReadFile(
+  importer->SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, 4);
+  importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  const aiScene* scene = importer->ReadFile(
       path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights |
                 aiProcess_SortByPType | aiProcess_ValidateDataStructure);
   if (scene == nullptr || scene->mRootNode == nullptr)
-    return InvalidArgumentError(path + ": Assimp could not read it: " + importer.GetErrorString());
+    return InvalidArgumentError(path + ": Assimp could not read it: " + importer->GetErrorString());
   if (scene->mNumMeshes == 0) return InvalidArgumentError(path + ": the file holds no mesh");
+  return scene;
+}
 
-  // the skinned triangle meshes and the node each hangs from
-  std::vector<const aiNode*> mesh_node(scene->mNumMeshes, nullptr);
-  FindMeshNodes(scene->mRootNode, &mesh_node);
-  std::vector<unsigned> skinned;
-  std::vector<const aiNode*> bone_nodes;
+// the skinned triangle meshes of a scene and the nodes they hang from and name as bones
+struct SkinnedParts {
+  std::vector<unsigned> meshes;           // indices into scene->mMeshes
+  std::vector<const aiNode*> mesh_node;   // per scene mesh, the node it hangs from
+  std::vector<const aiNode*> bone_nodes;  // the node of every bone of every skinned mesh
+};
+
+StatusOr<SkinnedParts> FindSkinnedParts(const aiScene* scene, const std::string& path) {
+  SkinnedParts parts;
+  parts.mesh_node.assign(scene->mNumMeshes, nullptr);
+  FindMeshNodes(scene->mRootNode, &parts.mesh_node);
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[m];
     if (mesh->mNumBones == 0 || !(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-    skinned.push_back(m);
+    parts.meshes.push_back(m);
     for (unsigned b = 0; b < mesh->mNumBones; ++b) {
       const aiNode* node = scene->mRootNode->FindNode(mesh->mBones[b]->mName);
       if (node == nullptr)
         return InvalidArgumentError(path + ": mesh '" + mesh->mName.C_Str() + "' has bone '" +
                                     mesh->mBones[b]->mName.C_Str() +
                                     "' that names no node of the hierarchy");
-      bone_nodes.push_back(node);
+      parts.bone_nodes.push_back(node);
     }
   }
-  if (skinned.empty())
+  if (parts.meshes.empty())
     return InvalidArgumentError(path + ": expected a skinned mesh (a mesh with bones), found " +
                                 std::to_string(scene->mNumMeshes) + " mesh(es) without bones");
+  return parts;
+}
 
-  const Joints joints = CollectJoints(bone_nodes);
-  const int n_joints = static_cast<int>(joints.nodes.size());
-  if (n_joints > kMaxJoints)
-    return UnsupportedError(path + ": " + std::to_string(n_joints) + " joints, at most " +
-                            std::to_string(kMaxJoints) + " are supported");
+// the joint a bone drives (every bone names a node of the hierarchy, FindSkinnedParts checked)
+int BoneJoint(const aiScene* scene, const Joints& joints, const aiBone* bone) {
+  return joints.index.at(scene->mRootNode->FindNode(bone->mName));
+}
 
-  SkinnedMesh out;
-  out.source = path;
-  Skeleton& sk = out.skeleton;
-  for (int j = 0; j < n_joints; ++j) {
+// names, parents and rest transforms of the joints; root_parent is left to the normalisation
+Skeleton BuildSkeleton(const Joints& joints) {
+  Skeleton sk;
+  for (size_t j = 0; j < joints.nodes.size(); ++j) {
     const aiNode* node = joints.nodes[j];
     sk.joint_names.push_back(node->mName.C_Str());
     sk.parents.push_back(j == 0 ? -1 : joints.index.at(node->mParent));
@@ -246,131 +257,173 @@ StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOpt
     sk.rest_rotation.push_back(r);
     sk.rest_scale.push_back(s);
   }
-  const Eigen::Affine3d above_root = joints.nodes[0]->mParent != nullptr
-                                         ? SceneGlobal(joints.nodes[0]->mParent)
-                                         : Eigen::Affine3d::Identity();
+  return sk;
+}
 
-  // inverse bind matrices; a second primitive may use a bind space that differs by a common A
+// The bind spaces of the skinned meshes. A second primitive may use a bind space that differs
+// from the first one's by a common transform A; its vertices are moved into the first's.
+struct BindSpaces {
+  std::vector<Eigen::Affine3d> inverse_bind;  // per joint, in the first primitive's bind space
+  std::vector<Eigen::Affine3d> mesh_a;        // per skinned mesh, A
+  Eigen::Affine3d scene_from_bind = Eigen::Affine3d::Identity();
+};
+
+// a joint no bone binds gets the bind space of the first bone (rest pose taken as bind pose);
+// returns that bind space in the scene's frame
+Eigen::Affine3d BindUnboundJoints(const Joints& joints, const std::vector<bool>& has_offset,
+                                  std::vector<Eigen::Affine3d>* inverse_bind) {
+  const int n_joints = static_cast<int>(joints.nodes.size());
+  int first_bone = 0;
+  while (!has_offset[first_bone]) ++first_bone;
+  const Eigen::Affine3d scene_from_bind =
+      SceneGlobal(joints.nodes[first_bone]) * (*inverse_bind)[first_bone];
+  for (int j = 0; j < n_joints; ++j)
+    if (!has_offset[j])
+      (*inverse_bind)[j] = SceneGlobal(joints.nodes[j]).inverse() * scene_from_bind;
+  return scene_from_bind;
+}
+
+StatusOr<BindSpaces> FindBindSpaces(const aiScene* scene, const SkinnedParts& parts,
+                                    const Joints& joints, const std::string& path) {
+  const int n_joints = static_cast<int>(joints.nodes.size());
+  BindSpaces bind;
   std::vector<bool> has_offset(n_joints, false);
-  out.inverse_bind.assign(n_joints, Eigen::Affine3d::Identity());
-  std::vector<Eigen::Affine3d> mesh_a(skinned.size(), Eigen::Affine3d::Identity());
-  for (size_t s = 0; s < skinned.size(); ++s) {
-    const aiMesh* mesh = scene->mMeshes[skinned[s]];
+  bind.inverse_bind.assign(n_joints, Eigen::Affine3d::Identity());
+  bind.mesh_a.assign(parts.meshes.size(), Eigen::Affine3d::Identity());
+  for (size_t s = 0; s < parts.meshes.size(); ++s) {
+    const aiMesh* mesh = scene->mMeshes[parts.meshes[s]];
+    // A from the joints an earlier primitive bound already, the same for all of them
     bool a_known = false;
     for (unsigned b = 0; b < mesh->mNumBones; ++b) {
       const aiBone* bone = mesh->mBones[b];
-      const int j = joints.index.at(scene->mRootNode->FindNode(bone->mName));
+      const int j = BoneJoint(scene, joints, bone);
       if (!has_offset[j]) continue;
       const Eigen::Affine3d offset = ToEigen(bone->mOffsetMatrix);
       if (!a_known) {
-        mesh_a[s] = out.inverse_bind[j].inverse() * offset;
+        bind.mesh_a[s] = bind.inverse_bind[j].inverse() * offset;
         a_known = true;
-      } else if (!ApproxEqual(out.inverse_bind[j] * mesh_a[s], offset)) {
+      } else if (!ApproxEqual(bind.inverse_bind[j] * bind.mesh_a[s], offset)) {
         return UnsupportedError(path + ": mesh '" + mesh->mName.C_Str() + "' binds joint '" +
                                 bone->mName.C_Str() +
                                 "' with an inverse bind matrix that differs from the other "
                                 "primitives' by more than one common transform");
       }
     }
-    const Eigen::Affine3d a_inv = mesh_a[s].inverse();
+    const Eigen::Affine3d a_inv = bind.mesh_a[s].inverse();
     for (unsigned b = 0; b < mesh->mNumBones; ++b) {
       const aiBone* bone = mesh->mBones[b];
-      const int j = joints.index.at(scene->mRootNode->FindNode(bone->mName));
+      const int j = BoneJoint(scene, joints, bone);
       if (has_offset[j]) continue;
-      out.inverse_bind[j] = ToEigen(bone->mOffsetMatrix) * a_inv;
+      bind.inverse_bind[j] = ToEigen(bone->mOffsetMatrix) * a_inv;
       has_offset[j] = true;
     }
   }
-  // joints between bones get the bind space of the first bone (rest pose taken as bind pose)
-  int first_bone = 0;
-  while (!has_offset[first_bone]) ++first_bone;
-  const Eigen::Affine3d scene_from_bind =
-      SceneGlobal(joints.nodes[first_bone]) * out.inverse_bind[first_bone];
-  for (int j = 0; j < n_joints; ++j)
-    if (!has_offset[j])
-      out.inverse_bind[j] = SceneGlobal(joints.nodes[j]).inverse() * scene_from_bind;
+  bind.scene_from_bind = BindUnboundJoints(joints, has_offset, &bind.inverse_bind);
+  return bind;
+}
 
-  // merged vertices, triangles and four normalised weights per vertex
+// the joint an unweighted vertex follows: the nearest joint above its mesh node, else the root
+int FallbackJoint(const aiNode* mesh_node, const Joints& joints) {
+  for (const aiNode* n = mesh_node; n != nullptr; n = n->mParent) {
+    const auto it = joints.index.find(n);
+    if (it != joints.index.end()) return it->second;
+  }
+  return 0;
+}
+
+// the four largest weights of each vertex of `mesh`, normalised, into columns base... of `out`
+void WriteWeights(const aiScene* scene, const aiMesh* mesh, const Joints& joints, int fallback,
+                  size_t base, SkinnedMesh* out) {
+  std::vector<std::vector<std::pair<float, int>>> w(mesh->mNumVertices);
+  for (unsigned b = 0; b < mesh->mNumBones; ++b) {
+    const aiBone* bone = mesh->mBones[b];
+    const int j = BoneJoint(scene, joints, bone);
+    for (unsigned k = 0; k < bone->mNumWeights; ++k) {
+      const aiVertexWeight& vw = bone->mWeights[k];
+      if (vw.mVertexId < mesh->mNumVertices && vw.mWeight > 0)
+        w[vw.mVertexId].emplace_back(vw.mWeight, j);
+    }
+  }
+  for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+    auto& list = w[v];
+    std::sort(list.begin(), list.end(),
+              [](const auto& x, const auto& y) { return x.first > y.first; });
+    if (list.size() > 4) list.resize(4);
+    double sum = 0;
+    for (const auto& p : list) sum += p.first;
+    if (list.empty() || !(sum > 0)) {
+      list.assign(1, {1.0f, fallback});
+      sum = 1;
+    }
+    for (size_t k = 0; k < list.size(); ++k) {
+      out->joint_indices(k, base + v) = static_cast<uint16_t>(list[k].second);
+      out->joint_weights(k, base + v) = static_cast<float>(list[k].first / sum);
+    }
+  }
+}
+
+// the skinned meshes merged: vertices (in the first primitive's bind space), triangles and
+// four normalised weights per vertex
+Status MergeMeshes(const aiScene* scene, const SkinnedParts& parts, const Joints& joints,
+                   const std::vector<Eigen::Affine3d>& mesh_a, const std::string& path,
+                   SkinnedMesh* out) {
   size_t n_vertices = 0, n_triangles = 0;
-  for (unsigned m : skinned) {
+  for (unsigned m : parts.meshes) {
     n_vertices += scene->mMeshes[m]->mNumVertices;
     for (unsigned f = 0; f < scene->mMeshes[m]->mNumFaces; ++f)
       n_triangles += scene->mMeshes[m]->mFaces[f].mNumIndices == 3;
   }
   if (n_vertices > 0xFFFFFFFFu) return UnsupportedError(path + ": more than 2^32 vertices");
-  out.bind_vertices.resize(3, static_cast<Eigen::Index>(n_vertices));
-  out.triangles.resize(3, static_cast<Eigen::Index>(n_triangles));
-  out.joint_indices.setZero(4, static_cast<Eigen::Index>(n_vertices));
-  out.joint_weights.setZero(4, static_cast<Eigen::Index>(n_vertices));
+  out->bind_vertices.resize(3, static_cast<Eigen::Index>(n_vertices));
+  out->triangles.resize(3, static_cast<Eigen::Index>(n_triangles));
+  out->joint_indices.setZero(4, static_cast<Eigen::Index>(n_vertices));
+  out->joint_weights.setZero(4, static_cast<Eigen::Index>(n_vertices));
   size_t base = 0, tri = 0;
-  for (size_t s = 0; s < skinned.size(); ++s) {
-    const aiMesh* mesh = scene->mMeshes[skinned[s]];
+  for (size_t s = 0; s < parts.meshes.size(); ++s) {
+    const aiMesh* mesh = scene->mMeshes[parts.meshes[s]];
     const Eigen::Affine3f a = mesh_a[s].cast<float>();
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D& p = mesh->mVertices[v];
-      out.bind_vertices.col(base + v) = a * Eigen::Vector3f(p.x, p.y, p.z);
+      out->bind_vertices.col(base + v) = a * Eigen::Vector3f(p.x, p.y, p.z);
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;
       for (int k = 0; k < 3; ++k)
-        out.triangles(k, tri) = static_cast<uint32_t>(base + face.mIndices[k]);
+        out->triangles(k, tri) = static_cast<uint32_t>(base + face.mIndices[k]);
       ++tri;
     }
-    std::vector<std::vector<std::pair<float, int>>> w(mesh->mNumVertices);
-    for (unsigned b = 0; b < mesh->mNumBones; ++b) {
-      const aiBone* bone = mesh->mBones[b];
-      const int j = joints.index.at(scene->mRootNode->FindNode(bone->mName));
-      for (unsigned k = 0; k < bone->mNumWeights; ++k) {
-        const aiVertexWeight& vw = bone->mWeights[k];
-        if (vw.mVertexId < mesh->mNumVertices && vw.mWeight > 0)
-          w[vw.mVertexId].emplace_back(vw.mWeight, j);
-      }
-    }
-    // an unweighted vertex follows the nearest joint above its mesh node (else the root joint)
-    int fallback = 0;
-    for (const aiNode* n = mesh_node[skinned[s]]; n != nullptr; n = n->mParent) {
-      const auto it = joints.index.find(n);
-      if (it != joints.index.end()) {
-        fallback = it->second;
-        break;
-      }
-    }
-    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
-      auto& list = w[v];
-      std::sort(list.begin(), list.end(),
-                [](const auto& x, const auto& y) { return x.first > y.first; });
-      if (list.size() > 4) list.resize(4);
-      double sum = 0;
-      for (const auto& p : list) sum += p.first;
-      if (list.empty() || !(sum > 0)) {
-        list.assign(1, {1.0f, fallback});
-        sum = 1;
-      }
-      for (size_t k = 0; k < list.size(); ++k) {
-        out.joint_indices(k, base + v) = static_cast<uint16_t>(list[k].second);
-        out.joint_weights(k, base + v) = static_cast<float>(list[k].first / sum);
-      }
-    }
+    const int fallback = FallbackJoint(parts.mesh_node[parts.meshes[s]], joints);
+    WriteWeights(scene, mesh, joints, fallback, base, out);
     base += mesh->mNumVertices;
   }
+  return Status::Ok();
+}
 
-  // normalisation: Z up, metres, then the floor at the rest pose's lowest vertex
-  const std::string ext = Lowercase(std::filesystem::path(path).extension().string());
-  const bool gltf = ext == ".gltf" || ext == ".glb";
-  const Eigen::Matrix3d to_z_up = gltf ? YUpToZUp().toRotationMatrix() : FileToZUp(scene);
-  double unit = options.metres_per_unit;
+bool IsGltf(const std::string& ext) { return ext == ".gltf" || ext == ".glb"; }
+
+// sets the skeleton's root_parent for a unit; returns the rest pose's height and its lowest z
+double RestExtentZ(const Eigen::Matrix3d& to_z_up, const Eigen::Affine3d& above_root,
+                   double metres_per_unit, SkinnedMesh* mesh, double* min_z) {
+  Skeleton& sk = mesh->skeleton;
+  sk.root_parent = Eigen::Affine3d(Eigen::Scaling(metres_per_unit) * to_z_up) * above_root;
+  const Eigen::Matrix3Xd rest = SkinReference(*mesh, sk.RestPose());
+  *min_z = rest.cols() ? rest.row(2).minCoeff() : 0.0;
+  return rest.cols() ? rest.row(2).maxCoeff() - *min_z : 0.0;
+}
+
+// metres per file unit: the option when given, else the file's unit, else (or when the file's
+// unit makes no human of it) the first usual unit that gives a human height
+double ChooseUnit(const aiScene* scene, const std::string& ext, double metres_per_unit,
+                  const Eigen::Matrix3d& to_z_up, const Eigen::Affine3d& above_root,
+                  SkinnedMesh* mesh) {
+  const bool gltf = IsGltf(ext);
+  double unit = metres_per_unit;
   double unit_scale_factor = 0;
   const bool unit_from_file =
       gltf || ext == ".dae" ||
       (ext == ".fbx" && MetadataNumber(scene, "UnitScaleFactor", &unit_scale_factor) &&
        unit_scale_factor > 0);
-  auto rest_extent_z = [&](double metres_per_unit, double* min_z) {
-    sk.root_parent = Eigen::Affine3d(Eigen::Scaling(metres_per_unit) * to_z_up) * above_root;
-    const Eigen::Matrix3Xd rest = SkinReference(out, sk.RestPose());
-    *min_z = rest.cols() ? rest.row(2).minCoeff() : 0.0;
-    return rest.cols() ? rest.row(2).maxCoeff() - *min_z : 0.0;
-  };
   double min_z = 0;
   auto plausible = [](double h) { return h >= 1.2 && h <= 2.2; };
   if (!(unit > 0)) {
@@ -381,26 +434,62 @@ StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOpt
     }
     // no unit in the file, or an FBX/COLLADA unit that makes no human of it (exporters often
     // write metres under a centimetre UnitScaleFactor): take a unit giving a human height
-    if (!gltf && !(unit > 0 && plausible(rest_extent_z(unit, &min_z)))) {
+    if (!gltf && !(unit > 0 && plausible(RestExtentZ(to_z_up, above_root, unit, mesh, &min_z)))) {
       const double file_unit = unit > 0 ? unit : 1.0;
       unit = file_unit;
       for (double candidate : {1.0, 0.01, 0.001, 0.0254, 0.1, 100.0}) {
-        if (plausible(rest_extent_z(candidate, &min_z))) {
+        if (plausible(RestExtentZ(to_z_up, above_root, candidate, mesh, &min_z))) {
           unit = candidate;
           break;
         }
       }
     }
   }
-  rest_extent_z(unit, &min_z);
+  return unit;
+}
+
+// normalisation: Z up, metres, then the floor at the rest pose's lowest vertex; sets the
+// skeleton's root_parent and bind_to_world
+void NormaliseToWorld(const aiScene* scene, const std::string& path, const MeshLoadOptions& options,
+                      const Eigen::Affine3d& above_root, const Eigen::Affine3d& scene_from_bind,
+                      SkinnedMesh* out) {
+  const std::string ext = Lowercase(std::filesystem::path(path).extension().string());
+  const Eigen::Matrix3d to_z_up = IsGltf(ext) ? YUpToZUp().toRotationMatrix() : FileToZUp(scene);
+  const double unit = ChooseUnit(scene, ext, options.metres_per_unit, to_z_up, above_root, out);
+  double min_z = 0;
+  RestExtentZ(to_z_up, above_root, unit, out, &min_z);
+  Skeleton& sk = out->skeleton;
   Eigen::Affine3d world_from_scene = sk.root_parent * above_root.inverse();
   if (options.place_on_floor) {
     sk.root_parent = Eigen::Translation3d(0, 0, -min_z) * sk.root_parent;
     world_from_scene = Eigen::Translation3d(0, 0, -min_z) * world_from_scene;
   }
-  out.bind_to_world = world_from_scene * scene_from_bind;
+  out->bind_to_world = world_from_scene * scene_from_bind;
+}
 
-  out.animations = LoadAnimations(scene, sk);
+}  // namespace
+
+StatusOr<SkinnedMesh> LoadSkinnedMesh(const std::string& path, const MeshLoadOptions& options) {
+  Assimp::Importer importer;
+  POSECAST_ASSIGN_OR_RETURN(const aiScene* scene, ReadScene(path, &importer));
+  POSECAST_ASSIGN_OR_RETURN(const SkinnedParts parts, FindSkinnedParts(scene, path));
+  const Joints joints = CollectJoints(parts.bone_nodes);
+  const int n_joints = static_cast<int>(joints.nodes.size());
+  if (n_joints > kMaxJoints)
+    return UnsupportedError(path + ": " + std::to_string(n_joints) + " joints, at most " +
+                            std::to_string(kMaxJoints) + " are supported");
+
+  SkinnedMesh out;
+  out.source = path;
+  out.skeleton = BuildSkeleton(joints);
+  const Eigen::Affine3d above_root = joints.nodes[0]->mParent != nullptr
+                                         ? SceneGlobal(joints.nodes[0]->mParent)
+                                         : Eigen::Affine3d::Identity();
+  POSECAST_ASSIGN_OR_RETURN(BindSpaces bind, FindBindSpaces(scene, parts, joints, path));
+  out.inverse_bind = std::move(bind.inverse_bind);
+  POSECAST_RETURN_IF_ERROR(MergeMeshes(scene, parts, joints, bind.mesh_a, path, &out));
+  NormaliseToWorld(scene, path, options, above_root, bind.scene_from_bind, &out);
+  out.animations = LoadAnimations(scene, out.skeleton);
   return out;
 }
 
