@@ -18,7 +18,7 @@ constexpr int C(CJ j) { return static_cast<int>(j); }
 
 // How step 2 of retarget.h aligns one canonical joint.
 struct JointRule {
-  int primary = -1;                 // canonical child the bone aims at, -1 for a leaf
+  int primary = -1;                           // canonical child the bone aims at, -1 for a leaf
   int lateral_left = -1, lateral_right = -1;  // two-vector joints: left minus right
 };
 
@@ -94,6 +94,248 @@ double LegLength(const std::vector<Vector3d>& p, const std::array<int, kCanonica
   return sum / n;
 }
 
+// Which joint plays each canonical joint on either side, and how step 2 aligns it.
+struct Correspondence {
+  std::array<int, kCanonicalJointCount> src;  // canonical joint -> BVH joint, -1 when unmapped
+  std::array<int, kCanonicalJointCount> dst;  // canonical joint -> skeleton joint, likewise
+  std::array<bool, kCanonicalJointCount> driven{};  // mapped on both sides
+  std::array<JointRule, kCanonicalJointCount> rules;
+};
+
+StatusOr<Correspondence> Correspond(const Body& body, const BvhClip& clip,
+                                    const JointMap& source_map) {
+  std::vector<std::string> source_names;
+  for (const BvhJoint& j : clip.joints) source_names.push_back(j.name);
+  auto src_resolved = ResolveJointMap(source_map, source_names);
+  if (!src_resolved.ok()) return src_resolved.status().WithContext(clip.source);
+  Correspondence k;
+  k.src = *src_resolved;
+  k.dst = body.canonical;
+  for (int c = 0; c < kCanonicalJointCount; ++c) k.driven[c] = k.src[c] >= 0 && k.dst[c] >= 0;
+  for (int c = 0; c < kCanonicalJointCount; ++c)
+    if (CanonicalRequired(static_cast<CJ>(c)) && !k.driven[c])
+      return InvalidArgumentError(clip.source + ": canonical joint '" +
+                                  std::string(kCanonicalJointNames[c]) + "' is not mapped");
+  for (int c = 0; c < kCanonicalJointCount; ++c) {
+    k.rules[c] = RuleFor(static_cast<CJ>(c));
+    if (k.rules[c].primary >= 0 && !k.driven[k.rules[c].primary])
+      k.rules[c].primary = -1;  // e.g. no toe
+  }
+  return k;
+}
+
+// Step 1's references: the source's added T-pose (cgspeed frame 0) when it has one, else its
+// zero pose; the target's rest pose.
+struct References {
+  SourceFrame zero;                 // the source's reference pose
+  SkeletonPose rest_pose;           // the target's
+  std::vector<Vector3d> rest_p;     // per skeleton joint, world position in the rest pose
+  std::vector<Quaterniond> rest_q;  // per skeleton joint, world orientation in the rest pose
+};
+
+References EvaluateReferences(const BvhClip& clip, const Skeleton& sk,
+                              const Quaterniond& to_world) {
+  References r;
+  r.zero = EvaluateSource(clip, clip.has_reference_frame ? clip.FramePose(0) : clip.ZeroPose(),
+                          to_world);
+  r.rest_pose = sk.RestPose();
+  const std::vector<Eigen::Affine3d> rest = sk.GlobalTransforms(r.rest_pose);
+  r.rest_p.resize(sk.joint_count());
+  r.rest_q.resize(sk.joint_count());
+  for (int j = 0; j < sk.joint_count(); ++j) {
+    r.rest_p[j] = rest[j].translation();
+    r.rest_q[j] = RotationOf(rest[j]);
+  }
+  return r;
+}
+
+// bones between two canonical joints: the target's in its rest pose, the source's in a frame
+Vector3d TargetBone(const Correspondence& k, const References& r, int from, int to) {
+  return r.rest_p[k.dst[to]] - r.rest_p[k.dst[from]];
+}
+Vector3d SourceBone(const Correspondence& k, const SourceFrame& f, int from, int to) {
+  return f.position[k.src[to]] - f.position[k.src[from]];
+}
+
+// C_j of step 2 per canonical joint: the rotation taking the target's rest bone onto the
+// source's reference bone
+using Alignment = std::array<Quaterniond, kCanonicalJointCount>;
+
+// An added T-pose: align onto the ideal T-pose in the source's body frame, so that every
+// naming of a capture gives the same alignment whatever its own bone directions.
+Alignment AlignOntoIdealTPose(const Correspondence& k, const References& r) {
+  auto body_frame = [&](const Vector3d& left_minus_right) {
+    Vector3d left = left_minus_right;
+    left.z() = 0;
+    left.normalize();
+    Matrix3d f;
+    f.col(0) = left.cross(Vector3d::UnitZ());  // forward
+    f.col(1) = left;
+    f.col(2) = Vector3d::UnitZ();
+    return f;
+  };
+  const Matrix3d source_frame =
+      body_frame(SourceBone(k, r.zero, C(CJ::kRightThigh), C(CJ::kLeftThigh)));
+  const Matrix3d target_frame = body_frame(TargetBone(k, r, C(CJ::kRightThigh), C(CJ::kLeftThigh)));
+  const Quaterniond heading(Matrix3d(source_frame * target_frame.transpose()));
+  const Vector3d left = source_frame.col(1), up = Vector3d::UnitZ();
+  Alignment align;
+  for (int c = 0; c < kCanonicalJointCount; ++c) {
+    align[c] = heading;
+    Vector3d ideal = Vector3d::Zero();
+    switch (static_cast<CJ>(c)) {
+      case CJ::kLeftUpperArm:
+      case CJ::kLeftForearm: ideal = left; break;
+      case CJ::kRightUpperArm:
+      case CJ::kRightForearm: ideal = -left; break;
+      case CJ::kLeftThigh:
+      case CJ::kLeftShin:
+      case CJ::kRightThigh:
+      case CJ::kRightShin: ideal = -up; break;
+      default: break;
+    }
+    if (k.driven[c] && ideal.squaredNorm() > 0 && k.rules[c].primary >= 0)
+      align[c] = Swing(TargetBone(k, r, c, k.rules[c].primary), ideal);
+  }
+  // hands hang on from their forearms
+  align[C(CJ::kLeftHand)] = align[C(CJ::kLeftForearm)];
+  align[C(CJ::kRightHand)] = align[C(CJ::kRightForearm)];
+  return align;
+}
+
+// No declared reference: align onto the zero pose's own bones.
+Alignment AlignOntoZeroPose(const Correspondence& k, const References& r) {
+  Alignment align;
+  for (int c = 0; c < kCanonicalJointCount; ++c) {
+    align[c] = Quaterniond::Identity();
+    if (!k.driven[c]) continue;
+    const JointRule& rule = k.rules[c];
+    if (rule.lateral_left >= 0) {
+      align[c] = AlignTwoVectors(TargetBone(k, r, c, rule.primary),
+                                 TargetBone(k, r, rule.lateral_right, rule.lateral_left),
+                                 SourceBone(k, r.zero, c, rule.primary),
+                                 SourceBone(k, r.zero, rule.lateral_right, rule.lateral_left));
+    } else if (rule.primary >= 0) {
+      align[c] = Swing(TargetBone(k, r, c, rule.primary), SourceBone(k, r.zero, c, rule.primary));
+    } else {
+      // a leaf inherits the alignment of its nearest driven ancestor
+      std::optional<CJ> p = CanonicalParent(static_cast<CJ>(c));
+      while (p && !k.driven[C(*p)]) p = CanonicalParent(*p);
+      if (p) align[c] = align[C(*p)];
+    }
+  }
+  return align;
+}
+
+// Steps 1 to 4 for one clip and body once their joints are matched: the references, the
+// alignments and the scale are fixed; then any source frame gives a pose of the target.
+class Retargeter {
+ public:
+  Retargeter(const Skeleton& sk, const BvhClip& clip, const Correspondence& k,
+             const Quaterniond& to_world)
+      : sk_(sk),
+        clip_(clip),
+        k_(k),
+        to_world_(to_world),
+        ref_(EvaluateReferences(clip, sk, to_world)),
+        align_(clip.has_reference_frame ? AlignOntoIdealTPose(k, ref_)
+                                        : AlignOntoZeroPose(k, ref_)),
+        canonical_of_(sk.joint_count(), -1),
+        world_q_(sk.joint_count()) {
+    // skeleton joint -> driven canonical joint
+    for (int c = 0; c < kCanonicalJointCount; ++c)
+      if (k_.driven[c]) canonical_of_[k_.dst[c]] = c;
+  }
+
+  // step 4's metres per source unit: the ratio of leg lengths, target rest vs source zero pose
+  double LegScale() const {
+    return LegLength(ref_.rest_p, k_.dst) /
+           LegLength(EvaluateSource(clip_, clip_.ZeroPose(), to_world_).position, k_.src);
+  }
+
+  // the source at time t seconds of the clip, in the world frame
+  SourceFrame SourceAt(double t) const {
+    return EvaluateSource(clip_, clip_.SamplePose(t), to_world_);
+  }
+
+  // step 3: the target's pose for a source frame, its translations the rest pose's
+  SkeletonPose Rotations(const SourceFrame& s) {
+    const Quaterniond root_parent_q = RotationOf(sk_.root_parent);
+    SkeletonPose pose = ref_.rest_pose;
+    for (int j = 0; j < sk_.joint_count(); ++j) {
+      const int parent = sk_.parents[j];
+      const Quaterniond parent_q = parent >= 0 ? world_q_[parent] : root_parent_q;
+      const int c = canonical_of_[j];
+      if (c < 0) {
+        world_q_[j] = (parent_q * ref_.rest_pose.rotation[j]).normalized();
+        continue;
+      }
+      const Quaterniond delta = s.rotation[k_.src[c]] * ref_.zero.rotation[k_.src[c]].conjugate();
+      world_q_[j] = (delta * align_[c] * ref_.rest_q[j]).normalized();
+      pose.rotation[j] = (parent_q.conjugate() * world_q_[j]).normalized();
+    }
+    return pose;
+  }
+
+  // Step 4: the hips go where they put the midpoint of the hip joints on the source's, a point
+  // every naming places alike (root joints sit at different heights in different namings).
+  // The source's midpoint, in source units:
+  Vector3d SourceHipMidpoint(const SourceFrame& s) const {
+    return 0.5 * (s.position[k_.src[C(CJ::kLeftThigh)]] + s.position[k_.src[C(CJ::kRightThigh)]]);
+  }
+  // and the target's, from its hips:
+  Vector3d HipsToMidpoint(const SkeletonPose& pose) const {
+    const std::vector<Vector3d> p = sk_.JointPositions(pose);
+    return 0.5 * (p[k_.dst[C(CJ::kLeftThigh)]] + p[k_.dst[C(CJ::kRightThigh)]]) - p[hips()];
+  }
+
+  // the hips' local translation that puts them at `world`
+  void PlaceHips(const Vector3d& world, SkeletonPose* pose) const {
+    const int parent = sk_.parents[hips()];
+    const Eigen::Affine3d parent_g =
+        parent >= 0 ? sk_.GlobalTransforms(*pose)[parent] : sk_.root_parent;
+    pose->translation[hips()] = parent_g.inverse() * world;
+  }
+
+  // the 5th percentile over poses of the lowest foot's height above its rest height
+  double FootContactHeight(const std::vector<SkeletonPose>& poses) const {
+    const int frames = static_cast<int>(poses.size());
+    std::vector<double> contact(frames, INFINITY);
+    for (int f = 0; f < frames; ++f) {
+      const std::vector<Vector3d> p = sk_.JointPositions(poses[f]);
+      for (CJ foot : {CJ::kLeftFoot, CJ::kRightFoot, CJ::kLeftToe, CJ::kRightToe}) {
+        const int j = k_.dst[C(foot)];
+        if (j >= 0) contact[f] = std::min(contact[f], p[j].z() - ref_.rest_p[j].z());
+      }
+    }
+    const size_t k = static_cast<size_t>(0.05 * (frames - 1));
+    std::nth_element(contact.begin(), contact.begin() + k, contact.end());
+    return contact[k];
+  }
+
+ private:
+  int hips() const { return k_.dst[C(CJ::kHips)]; }
+
+  const Skeleton& sk_;
+  const BvhClip& clip_;
+  const Correspondence k_;
+  const Quaterniond to_world_;
+  const References ref_;
+  const Alignment align_;
+  std::vector<int> canonical_of_;     // skeleton joint -> driven canonical joint, else -1
+  std::vector<Quaterniond> world_q_;  // per skeleton joint, scratch of Rotations()
+};
+
+// the output frames from start_s to end_s (or the clip's end) at fps
+StatusOr<int> OutputFrameCount(const BvhClip& clip, const RetargetOptions& options, double fps) {
+  const double end =
+      options.end_s >= 0 ? std::min(options.end_s, clip.duration_s()) : clip.duration_s();
+  if (options.start_s < 0 || options.start_s > end)
+    return InvalidArgumentError(clip.source + ": 'start_s' must lie in [0, " + std::to_string(end) +
+                                "], got " + std::to_string(options.start_s));
+  return static_cast<int>(std::floor((end - options.start_s) * fps + 1e-9)) + 1;
+}
+
 }  // namespace
 
 StatusOr<RetargetedClip> Retarget(const Body& body, const BvhClip& clip, const JointMap& source_map,
@@ -101,189 +343,40 @@ StatusOr<RetargetedClip> Retarget(const Body& body, const BvhClip& clip, const J
   if (options.fps < 0 || !std::isfinite(options.fps))
     return InvalidArgumentError("'fps' must be positive (or 0 for the clip's rate), got " +
                                 std::to_string(options.fps));
-  std::vector<std::string> source_names;
-  for (const BvhJoint& j : clip.joints) source_names.push_back(j.name);
-  auto src_resolved = ResolveJointMap(source_map, source_names);
-  if (!src_resolved.ok()) return src_resolved.status().WithContext(clip.source);
-  const std::array<int, kCanonicalJointCount>& src = *src_resolved;
-  const std::array<int, kCanonicalJointCount>& dst = body.canonical;
-
-  const Skeleton& sk = body.mesh.skeleton;
-  const Quaterniond to_world =
-      source_map.up_axis == 'z' ? Quaterniond::Identity() : YUpToZUp();
-
-  // canonical joints driven on both sides
-  std::array<bool, kCanonicalJointCount> driven{};
-  for (int c = 0; c < kCanonicalJointCount; ++c) driven[c] = src[c] >= 0 && dst[c] >= 0;
-  for (int c = 0; c < kCanonicalJointCount; ++c)
-    if (CanonicalRequired(static_cast<CJ>(c)) && !driven[c])
-      return InvalidArgumentError(clip.source + ": canonical joint '" +
-                                  std::string(kCanonicalJointNames[c]) + "' is not mapped");
-  std::array<JointRule, kCanonicalJointCount> rules;
-  for (int c = 0; c < kCanonicalJointCount; ++c) {
-    rules[c] = RuleFor(static_cast<CJ>(c));
-    if (rules[c].primary >= 0 && !driven[rules[c].primary]) rules[c].primary = -1;  // e.g. no toe
-  }
-
-  // references: the source's added T-pose (cgspeed frame 0) when it has one, else its zero
-  // pose; the target's rest pose
-  const SourceFrame zero = EvaluateSource(
-      clip, clip.has_reference_frame ? clip.FramePose(0) : clip.ZeroPose(), to_world);
-  const SkeletonPose rest_pose = sk.RestPose();
-  const std::vector<Eigen::Affine3d> rest = sk.GlobalTransforms(rest_pose);
-  std::vector<Vector3d> rest_p(sk.joint_count());
-  std::vector<Quaterniond> rest_q(sk.joint_count());
-  for (int j = 0; j < sk.joint_count(); ++j) {
-    rest_p[j] = rest[j].translation();
-    rest_q[j] = RotationOf(rest[j]);
-  }
-  auto target_vec = [&](int from, int to) { return rest_p[dst[to]] - rest_p[dst[from]]; };
-  auto source_vec = [&](const SourceFrame& f, int from, int to) {
-    return f.position[src[to]] - f.position[src[from]];
-  };
-
-  // C_j: the rotation taking the target's rest bone onto the source's reference bone
-  std::array<Quaterniond, kCanonicalJointCount> align;
-  if (clip.has_reference_frame) {
-    // an added T-pose: align onto the ideal T-pose in the source's body frame, so that every
-    // naming of a capture gives the same alignment whatever its own bone directions
-    auto body_frame = [&](const Vector3d& left_minus_right) {
-      Vector3d left = left_minus_right;
-      left.z() = 0;
-      left.normalize();
-      Matrix3d f;
-      f.col(0) = left.cross(Vector3d::UnitZ());  // forward
-      f.col(1) = left;
-      f.col(2) = Vector3d::UnitZ();
-      return f;
-    };
-    const Matrix3d source_frame =
-        body_frame(source_vec(zero, C(CJ::kRightThigh), C(CJ::kLeftThigh)));
-    const Matrix3d target_frame =
-        body_frame(target_vec(C(CJ::kRightThigh), C(CJ::kLeftThigh)));
-    const Quaterniond heading(Matrix3d(source_frame * target_frame.transpose()));
-    const Vector3d left = source_frame.col(1), up = Vector3d::UnitZ();
-    for (int c = 0; c < kCanonicalJointCount; ++c) {
-      align[c] = heading;
-      Vector3d ideal = Vector3d::Zero();
-      switch (static_cast<CJ>(c)) {
-        case CJ::kLeftUpperArm: case CJ::kLeftForearm: ideal = left; break;
-        case CJ::kRightUpperArm: case CJ::kRightForearm: ideal = -left; break;
-        case CJ::kLeftThigh: case CJ::kLeftShin: case CJ::kRightThigh: case CJ::kRightShin:
-          ideal = -up;
-          break;
-        default: break;
-      }
-      if (driven[c] && ideal.squaredNorm() > 0 && rules[c].primary >= 0)
-        align[c] = Swing(target_vec(c, rules[c].primary), ideal);
-    }
-    // hands hang on from their forearms
-    align[C(CJ::kLeftHand)] = align[C(CJ::kLeftForearm)];
-    align[C(CJ::kRightHand)] = align[C(CJ::kRightForearm)];
-  } else {
-    // no declared reference: align onto the zero pose's own bones
-    for (int c = 0; c < kCanonicalJointCount; ++c) {
-      align[c] = Quaterniond::Identity();
-      if (!driven[c]) continue;
-      const JointRule& r = rules[c];
-      if (r.lateral_left >= 0) {
-        align[c] = AlignTwoVectors(target_vec(c, r.primary),
-                                   target_vec(r.lateral_right, r.lateral_left),
-                                   source_vec(zero, c, r.primary),
-                                   source_vec(zero, r.lateral_right, r.lateral_left));
-      } else if (r.primary >= 0) {
-        align[c] = Swing(target_vec(c, r.primary), source_vec(zero, c, r.primary));
-      } else {
-        // a leaf inherits the alignment of its nearest driven ancestor
-        std::optional<CJ> p = CanonicalParent(static_cast<CJ>(c));
-        while (p && !driven[C(*p)]) p = CanonicalParent(*p);
-        if (p) align[c] = align[C(*p)];
-      }
-    }
-  }
-
-  // skeleton joint -> driven canonical joint
-  std::vector<int> canonical_of(sk.joint_count(), -1);
-  for (int c = 0; c < kCanonicalJointCount; ++c)
-    if (driven[c]) canonical_of[dst[c]] = c;
-  const int hips = dst[C(CJ::kHips)];
-
-  const double scale =
-      LegLength(rest_p, dst) / LegLength(EvaluateSource(clip, clip.ZeroPose(), to_world).position, src);
+  POSECAST_ASSIGN_OR_RETURN(const Correspondence k, Correspond(body, clip, source_map));
+  const Quaterniond to_world = source_map.up_axis == 'z' ? Quaterniond::Identity() : YUpToZUp();
+  Retargeter retargeter(body.mesh.skeleton, clip, k, to_world);
+  const double scale = retargeter.LegScale();
   if (!(scale > 0) || !std::isfinite(scale))
     return InvalidArgumentError(clip.source + ": degenerate leg length in the zero pose");
 
-  // output times
   RetargetedClip out;
   out.source = clip.source;
   out.naming = source_map.name;
   out.fps = options.fps > 0 ? options.fps : clip.rate_hz();
   out.metres_per_source_unit = scale;
-  const double end = options.end_s >= 0 ? std::min(options.end_s, clip.duration_s()) : clip.duration_s();
-  if (options.start_s < 0 || options.start_s > end)
-    return InvalidArgumentError(clip.source + ": 'start_s' must lie in [0, " + std::to_string(end) +
-                                "], got " + std::to_string(options.start_s));
-  const int frames = static_cast<int>(std::floor((end - options.start_s) * out.fps + 1e-9)) + 1;
-
+  POSECAST_ASSIGN_OR_RETURN(const int frames, OutputFrameCount(clip, options, out.fps));
   std::vector<Vector3d> hips_world(frames);
   Vector3d first_mid = Vector3d::Zero();
   out.poses.resize(frames);
   out.times_s.resize(frames);
-  std::vector<Quaterniond> world_q(sk.joint_count());
-  const Quaterniond root_parent_q = RotationOf(sk.root_parent);
   for (int f = 0; f < frames; ++f) {
     const double t = options.start_s + f / out.fps;
     out.times_s[f] = f / out.fps;
-    const SourceFrame s = EvaluateSource(clip, clip.SamplePose(t), to_world);
-    SkeletonPose& pose = out.poses[f];
-    pose = rest_pose;
-    for (int j = 0; j < sk.joint_count(); ++j) {
-      const int parent = sk.parents[j];
-      const Quaterniond parent_q = parent >= 0 ? world_q[parent] : root_parent_q;
-      const int c = canonical_of[j];
-      if (c < 0) {
-        world_q[j] = (parent_q * rest_pose.rotation[j]).normalized();
-        continue;
-      }
-      const Quaterniond delta = s.rotation[src[c]] * zero.rotation[src[c]].conjugate();
-      Quaterniond rot;
-      world_q[j] = (delta * align[c] * rest_q[j]).normalized();
-      pose.rotation[j] = (parent_q.conjugate() * world_q[j]).normalized();
-    }
-    // the hips go where they put the midpoint of the hip joints on the source's, a point every
-    // naming places alike (root joints sit at different heights in different namings)
-    const Vector3d source_mid =
-        0.5 * (s.position[src[C(CJ::kLeftThigh)]] + s.position[src[C(CJ::kRightThigh)]]);
-    const std::vector<Vector3d> p = sk.JointPositions(pose);
-    const Vector3d hips_to_mid =
-        0.5 * (p[dst[C(CJ::kLeftThigh)]] + p[dst[C(CJ::kRightThigh)]]) - p[hips];
-    hips_world[f] = scale * source_mid - hips_to_mid;
+    const SourceFrame s = retargeter.SourceAt(t);
+    out.poses[f] = retargeter.Rotations(s);
+    const Vector3d source_mid = retargeter.SourceHipMidpoint(s);
+    hips_world[f] = scale * source_mid - retargeter.HipsToMidpoint(out.poses[f]);
     if (f == 0) first_mid = scale * source_mid;
   }
 
-  // step 3: offsets in the world, then the hips' local translation that realises them
+  // step 4's offsets in the world, then the hips' local translation that realises them
   Vector3d offset = Vector3d::Zero();
   if (options.centre_start) offset.head<2>() = -first_mid.head<2>();
-  auto place_hips = [&](SkeletonPose& pose, const Vector3d& world) {
-    const int parent = sk.parents[hips];
-    const Eigen::Affine3d parent_g = parent >= 0 ? sk.GlobalTransforms(pose)[parent] : sk.root_parent;
-    pose.translation[hips] = parent_g.inverse() * world;
-  };
-  for (int f = 0; f < frames; ++f) place_hips(out.poses[f], hips_world[f] + offset);
+  for (int f = 0; f < frames; ++f) retargeter.PlaceHips(hips_world[f] + offset, &out.poses[f]);
   if (options.place_on_floor) {
-    std::vector<double> contact(frames, INFINITY);
-    for (int f = 0; f < frames; ++f) {
-      const std::vector<Vector3d> p = sk.JointPositions(out.poses[f]);
-      for (CJ foot : {CJ::kLeftFoot, CJ::kRightFoot, CJ::kLeftToe, CJ::kRightToe}) {
-        const int j = dst[C(foot)];
-        if (j >= 0) contact[f] = std::min(contact[f], p[j].z() - rest_p[j].z());
-      }
-    }
-    std::vector<double> sorted = contact;
-    const size_t k = static_cast<size_t>(0.05 * (frames - 1));
-    std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
-    offset.z() -= sorted[k];
-    for (int f = 0; f < frames; ++f) place_hips(out.poses[f], hips_world[f] + offset);
+    offset.z() -= retargeter.FootContactHeight(out.poses);
+    for (int f = 0; f < frames; ++f) retargeter.PlaceHips(hips_world[f] + offset, &out.poses[f]);
   }
   out.joints.reserve(frames);
   for (int f = 0; f < frames; ++f) out.joints.push_back(body.GroundTruth(out.poses[f]));
@@ -291,7 +384,8 @@ StatusOr<RetargetedClip> Retarget(const Body& body, const BvhClip& clip, const J
 }
 
 StatusOr<RetargetedClip> RetargetFile(const Body& body, const std::string& bvh_path,
-                                      const RetargetOptions& options, const std::string& maps_folder) {
+                                      const RetargetOptions& options,
+                                      const std::string& maps_folder) {
   POSECAST_ASSIGN_OR_RETURN(BvhClip clip, LoadBvh(bvh_path));
   POSECAST_ASSIGN_OR_RETURN(std::vector<JointMap> maps, LoadJointMaps(maps_folder));
   std::vector<std::string> names;
