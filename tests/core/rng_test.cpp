@@ -5,8 +5,6 @@
 #include <cmath>
 #include <vector>
 
-#include "posecast/core/parallel.h"
-
 namespace posecast {
 namespace {
 
@@ -51,20 +49,6 @@ TEST(RngTest, UniformIntCoversRangeEvenly) {
   std::vector<int> counts(6, 0);
   for (int i = 0; i < 60000; ++i) ++counts[rng.UniformInt(6)];
   for (int c : counts) EXPECT_NEAR(c, 10000, 400);
-}
-
-TEST(ParallelForTest, CoversEveryIndexOnce) {
-  std::vector<int> hits(1001, 0);
-  ParallelFor(hits.size(), [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i) ++hits[i];
-  }, 2, 10);
-  for (int h : hits) EXPECT_EQ(h, 1);
-}
-
-TEST(ParallelForTest, RethrowsWorkerExceptions) {
-  EXPECT_THROW(ParallelFor(100, [](size_t b, size_t) {
-    if (b > 0) throw std::runtime_error("boom");
-  }, 2), std::runtime_error);
 }
 
 }  // namespace

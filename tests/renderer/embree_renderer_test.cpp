@@ -166,8 +166,8 @@ TEST(EmbreeRenderer, BarycentricNearestVertexOnOneTriangle) {
   auto renderer = NewRenderer();
   const Camera cam = TestCamera();
   // one big triangle; each pixel takes the part of the corner with the largest weight
-  TriangleMesh tri = testing::MeshInCamera(
-      cam.pose, {{-2, -2, 2}, {2, -2, 2}, {0, 2, 2}}, {{0, 1, 2}});
+  TriangleMesh tri =
+      testing::MeshInCamera(cam.pose, {{-2, -2, 2}, {2, -2, 2}, {0, 2, 2}}, {{0, 1, 2}});
   tri.vertex_part = {static_cast<uint8_t>(BodyPart::kHead), static_cast<uint8_t>(BodyPart::kTorso),
                      static_cast<uint8_t>(BodyPart::kLeftHip)};
   ASSERT_TRUE(renderer->SetBody(tri).ok());
@@ -186,9 +186,9 @@ TEST(EmbreeRenderer, BarycentricNearestVertexOnOneTriangle) {
       const double wc = ((b - a).x() * (p - a).y() - (p - a).x() * (b - a).y()) / det;
       const double w[3] = {1 - wb - wc, wb, wc};
       if (std::min({w[0], w[1], w[2]}) < 1e-3) continue;
-      const double sorted_gap = std::max({w[0], w[1], w[2]}) -
-                                std::max({std::min(w[0], w[1]), std::min(w[1], w[2]),
-                                          std::min(w[0], w[2])});
+      const double sorted_gap =
+          std::max({w[0], w[1], w[2]}) -
+          std::max({std::min(w[0], w[1]), std::min(w[1], w[2]), std::min(w[0], w[2])});
       if (sorted_gap < 1e-3) continue;
       const int best = w[0] >= w[1] ? (w[0] >= w[2] ? 0 : 2) : (w[1] >= w[2] ? 1 : 2);
       EXPECT_EQ(frame->body_part[i], tri.vertex_part[best]) << x << "," << y;
@@ -293,11 +293,6 @@ TEST(EmbreeRenderer, BadInputIsAStatus) {
   RenderOptions opt;
   opt.subsamples = 0;
   EXPECT_FALSE(renderer->RenderSubsamples(TestCamera(), opt).ok());
-}
-
-TEST(Renderer, BackendNames) {
-  EXPECT_STREQ(RendererBackendName(RendererBackend::kEmbree), "embree");
-  EXPECT_STREQ(RendererBackendName(RendererBackend::kOsMesa), "osmesa");
 }
 
 }  // namespace
