@@ -42,6 +42,8 @@ add_subdirectory(renderer)
 add_subdirectory(estimators)
 add_subdirectory(scenarios)
 add_subdirectory(plugin)
+# the headers of known-answer scenes the tests and benchmarks share (not installed)
+add_subdirectory(testing)
 
 if(POSECAST_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -7,9 +7,8 @@ target_link_libraries(posecast_bench_render PRIVATE posecast::renderer embree)
 add_executable(posecast_bench_knn knn_bench.cpp)
 target_link_libraries(posecast_bench_knn PRIVATE posecast::estimators)
 add_executable(posecast_bench_features features_bench.cpp)
-target_link_libraries(posecast_bench_features PRIVATE posecast::estimators)
-# the synthetic depth frames of the feature tests
-target_include_directories(posecast_bench_features PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/estimators)
+# timed on the synthetic depth frames of posecast::testing
+target_link_libraries(posecast_bench_features PRIVATE posecast::estimators posecast::testing)
 # frames/s through the plug-in's C ABI against the same rendering called directly
 add_executable(posecast_bench_abi abi_bench.cpp)
 target_link_libraries(posecast_bench_abi PRIVATE posecast::plugin_loader posecast::scenarios)

@@ -26,7 +26,7 @@
 #include "posecast/estimators/shape_feature.h"
 #include "posecast/estimators/vfh.h"
 #include "posecast/estimators/vish.h"
-#include "synthetic_depth.h"
+#include "posecast/testing/synthetic_depth.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 
-#include "synthetic_depth.h"
+#include "posecast/testing/synthetic_depth.h"
 
 namespace posecast {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "synthetic_depth.h"
+#include "posecast/testing/synthetic_depth.h"
 
 namespace posecast {
 namespace {

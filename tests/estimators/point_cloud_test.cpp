@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "synthetic_depth.h"
+#include "posecast/testing/synthetic_depth.h"
 
 namespace posecast {
 namespace {

@@ -7,7 +7,7 @@
 #include "posecast/estimators/feature.h"
 #include "posecast/estimators/preprocessing.h"
 #include "posecast/estimators/shape_feature.h"
-#include "synthetic_depth.h"
+#include "posecast/testing/synthetic_depth.h"
 
 namespace posecast {
 namespace {

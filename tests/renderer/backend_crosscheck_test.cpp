@@ -7,17 +7,15 @@
 
 #include <gtest/gtest.h>
 
-#include "test_scenes.h"
-
 #include "posecast/core/joints.h"
 #include "posecast/renderer/renderer.h"
+#include "posecast/testing/test_scenes.h"
 
 namespace posecast {
 namespace {
 
 using testing::Merge;
 using testing::Quad;
-
 
 // A UV sphere whose vertex parts split it into an upper and a lower half.
 TriangleMesh UvSphere(const Eigen::Vector3d& centre, double r, int rings, int segments) {
@@ -28,11 +26,10 @@ TriangleMesh UvSphere(const Eigen::Vector3d& centre, double r, int rings, int se
     for (int j = 0; j < segments; ++j) {
       const double phi = 2 * M_PI * j / segments;
       v.push_back((centre + r * Eigen::Vector3d(std::sin(theta) * std::cos(phi),
-                                                std::sin(theta) * std::sin(phi),
-                                                std::cos(theta)))
+                                                std::sin(theta) * std::sin(phi), std::cos(theta)))
                       .cast<float>());
-      m.vertex_part.push_back(static_cast<uint8_t>(i < rings / 2 ? BodyPart::kHead
-                                                                 : BodyPart::kTorso));
+      m.vertex_part.push_back(
+          static_cast<uint8_t>(i < rings / 2 ? BodyPart::kHead : BodyPart::kTorso));
     }
   }
   std::vector<Eigen::Matrix<uint32_t, 3, 1>> t;
@@ -62,14 +59,13 @@ Camera Sensor() {
 
 // a body-like scene: a sphere "head", a slanted "torso" panel, an "arm" panel, and an occluder
 void SetScene(DepthRenderer* r) {
-  TriangleMesh body = Merge({UvSphere({0, 2.6, 1.6}, 0.18, 48, 96),
-                             Quad({-0.25, 2.7, 0.6}, {0.5, 0.15, 0}, {0, 0, 0.8}, BodyPart::kTorso),
-                             Quad({0.3, 2.5, 0.9}, {0.45, -0.2, 0.1}, {0, 0.05, 0.12},
-                                  BodyPart::kLeftUpperArm)});
+  TriangleMesh body =
+      Merge({UvSphere({0, 2.6, 1.6}, 0.18, 48, 96),
+             Quad({-0.25, 2.7, 0.6}, {0.5, 0.15, 0}, {0, 0, 0.8}, BodyPart::kTorso),
+             Quad({0.3, 2.5, 0.9}, {0.45, -0.2, 0.1}, {0, 0.05, 0.12}, BodyPart::kLeftUpperArm)});
   ASSERT_TRUE(r->SetBody(body).ok());
-  ASSERT_TRUE(r->SetOccluders({Quad({-0.7, 1.8, 0.2}, {0.6, 0, 0}, {0, -0.1, 0.7},
-                                    BodyPart::kNone)})
-                  .ok());
+  ASSERT_TRUE(
+      r->SetOccluders({Quad({-0.7, 1.8, 0.2}, {0.6, 0, 0}, {0, -0.1, 0.7}, BodyPart::kNone)}).ok());
 }
 
 class BackendTest : public ::testing::TestWithParam<RendererBackend> {};
@@ -155,10 +151,11 @@ TEST(BackendCrossCheckTest, EmbreeAndOsMesaSeeTheSameScene) {
   ASSERT_GT(dz.size(), 1000u);
   std::sort(dz.begin(), dz.end());
   const double median = dz[dz.size() / 2], p99 = dz[dz.size() * 99 / 100];
-  std::printf("body interior pixels %zu: median |dz| %.3g m, 99th percentile %.3g m, max %.3g m; "
-              "hit kind agrees on %.2f%% of pixels, body part on %.2f%% of hits\n",
-              dz.size(), median, p99, dz.back(), 100.0 * same_kind / a->pixel_count(),
-              100.0 * same_part / hits);
+  std::printf(
+      "body interior pixels %zu: median |dz| %.3g m, 99th percentile %.3g m, max %.3g m; "
+      "hit kind agrees on %.2f%% of pixels, body part on %.2f%% of hits\n",
+      dz.size(), median, p99, dz.back(), 100.0 * same_kind / a->pixel_count(),
+      100.0 * same_part / hits);
   EXPECT_LT(median, 1e-3);
   EXPECT_LT(p99, 1e-3);
   EXPECT_LT(normal_worst, 1e-3);

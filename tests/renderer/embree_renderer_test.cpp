@@ -7,7 +7,7 @@
 
 #include "posecast/core/joints.h"
 #include "posecast/renderer/renderer.h"
-#include "test_scenes.h"
+#include "posecast/testing/test_scenes.h"
 
 namespace posecast {
 namespace {

@@ -8,17 +8,15 @@
 
 #include <gtest/gtest.h>
 
-#include "test_scenes.h"
-
 #include "posecast/core/joints.h"
 #include "posecast/renderer/renderer.h"
+#include "posecast/testing/test_scenes.h"
 
 namespace posecast {
 namespace {
 
 using testing::Merge;
 using testing::Quad;
-
 
 // A rectangle with corner `origin` and edges `ex`, `ey` (world, metres), two triangles.
 // An icosphere: every vertex exactly on the sphere, facets inside it.
@@ -222,9 +220,10 @@ TEST(OsMesaRendererTest, LabelsFollowVertexParts) {
   const uint8_t leg = static_cast<uint8_t>(BodyPart::kLeftLowerLeg);
   // two body parts side by side at 2 m with a gap between them, one mesh
   const Eigen::Vector3d ex(0.4, 0, 0), ey(0, 0, 0.6);
-  ASSERT_TRUE(renderer->SetBody(Merge({Quad({-0.5, 2, 0.7}, ex, ey, head),
-                                       Quad({0.1, 2, 0.7}, ex, ey, leg)}))
-                  .ok());
+  ASSERT_TRUE(
+      renderer
+          ->SetBody(Merge({Quad({-0.5, 2, 0.7}, ex, ey, head), Quad({0.1, 2, 0.7}, ex, ey, leg)}))
+          .ok());
   const Camera camera = SensorCamera();
   auto frame = renderer->Render(camera);
   ASSERT_TRUE(frame.ok()) << frame.status().ToString();
@@ -238,8 +237,8 @@ TEST(OsMesaRendererTest, LabelsFollowVertexParts) {
       if (in_head < 0 || in_leg < 0) continue;
       const uint8_t want = in_head ? head : in_leg ? leg : 0;
       EXPECT_EQ(frame->body_part[i], want) << u << "," << v;
-      EXPECT_EQ(frame->hit_kind[i], static_cast<uint8_t>(want ? HitKind::kBody
-                                                               : HitKind::kNothing));
+      EXPECT_EQ(frame->hit_kind[i],
+                static_cast<uint8_t>(want ? HitKind::kBody : HitKind::kNothing));
       ++counts[want == head ? 0 : want == leg ? 1 : 2];
     }
   }

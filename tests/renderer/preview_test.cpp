@@ -9,13 +9,12 @@
 
 #include <gtest/gtest.h>
 
-#include "test_scenes.h"
+#include "posecast/testing/test_scenes.h"
 
 namespace posecast {
 namespace {
 
 using testing::Quad;
-
 
 namespace fs = std::filesystem;
 
@@ -34,10 +33,10 @@ Scene RenderScene() {
   auto renderer = CreateRenderer(RendererBackend::kOsMesa);
   EXPECT_TRUE(renderer.ok()) << renderer.status().ToString();
   if (!renderer.ok()) return s;
-  TriangleMesh torso = Quad({-0.25, 2.5, 0.6}, {0.5, 0, 0}, {0, 0, 0.9},
-                            static_cast<uint8_t>(BodyPart::kTorso));
-  TriangleMesh head = Quad({-0.1, 2.4, 1.55}, {0.2, 0, 0}, {0, 0, 0.25},
-                           static_cast<uint8_t>(BodyPart::kHead));
+  TriangleMesh torso =
+      Quad({-0.25, 2.5, 0.6}, {0.5, 0, 0}, {0, 0, 0.9}, static_cast<uint8_t>(BodyPart::kTorso));
+  TriangleMesh head =
+      Quad({-0.1, 2.4, 1.55}, {0.2, 0, 0}, {0, 0, 0.25}, static_cast<uint8_t>(BodyPart::kHead));
   // one mesh with both parts
   TriangleMesh body;
   body.vertices.resize(3, 8);
@@ -45,8 +44,7 @@ Scene RenderScene() {
   body.triangles.resize(3, 4);
   body.triangles << torso.triangles, (head.triangles.array() + 4u).matrix();
   body.vertex_part = torso.vertex_part;
-  body.vertex_part.insert(body.vertex_part.end(), head.vertex_part.begin(),
-                          head.vertex_part.end());
+  body.vertex_part.insert(body.vertex_part.end(), head.vertex_part.begin(), head.vertex_part.end());
   EXPECT_TRUE((*renderer)->SetBody(body).ok());
   EXPECT_TRUE(
       (*renderer)->SetOccluders({Quad({-0.6, 1.5, 0.3}, {0.4, 0, 0}, {0, 0, 0.5}, 0)}).ok());
@@ -54,9 +52,9 @@ Scene RenderScene() {
   EXPECT_TRUE(frame.ok()) << frame.status().ToString();
   if (frame.ok()) s.frame = *frame;
   // a plausible skeleton on the quads, ITOP order
-  s.joints = {{0, 2.45, 1.7},    {0, 2.45, 1.5},    {-0.2, 2.45, 1.45}, {0.2, 2.45, 1.45},
-              {-0.3, 2.45, 1.2}, {0.3, 2.45, 1.2},  {-0.35, 2.4, 0.95}, {0.35, 2.4, 0.95},
-              {0, 2.45, 1.0},    {-0.1, 2.45, 0.95}, {0.1, 2.45, 0.95}, {-0.12, 2.45, 0.5},
+  s.joints = {{0, 2.45, 1.7},    {0, 2.45, 1.5},     {-0.2, 2.45, 1.45}, {0.2, 2.45, 1.45},
+              {-0.3, 2.45, 1.2}, {0.3, 2.45, 1.2},   {-0.35, 2.4, 0.95}, {0.35, 2.4, 0.95},
+              {0, 2.45, 1.0},    {-0.1, 2.45, 0.95}, {0.1, 2.45, 0.95},  {-0.12, 2.45, 0.5},
               {0.12, 2.45, 0.5}, {-0.12, 2.45, 0.1}, {0.12, 2.45, 0.1}};
   return s;
 }
@@ -90,7 +88,7 @@ TEST(PreviewTest, TurboRunsFromBlueToRed) {
   const Rgb lo = TurboColour(0.1), mid = TurboColour(0.5), hi = TurboColour(0.95);
   EXPECT_GT(lo[2], 2 * lo[0]);  // blue
   EXPECT_GT(hi[0], 2 * hi[2]);  // red
-  EXPECT_GT(mid[1], 200);    // bright green-yellow in the middle
+  EXPECT_GT(mid[1], 200);       // bright green-yellow in the middle
   EXPECT_EQ(TurboColour(-3), TurboColour(0));
   EXPECT_EQ(TurboColour(7), TurboColour(1));
 }
@@ -108,8 +106,8 @@ TEST(PreviewTest, BodyPartImageOfTwoPartSceneHasExactlyItsColours) {
                               LabelColour(static_cast<uint8_t>(BodyPart::kHead))};
   EXPECT_EQ(Colours(*image), want);
   // each source pixel becomes a 3 x 3 block
-  const size_t torso = std::count(labels.begin(), labels.end(),
-                                  static_cast<uint8_t>(BodyPart::kTorso));
+  const size_t torso =
+      std::count(labels.begin(), labels.end(), static_cast<uint8_t>(BodyPart::kTorso));
   EXPECT_GT(torso, 500u);
   EXPECT_EQ(CountColour(*image, LabelColour(static_cast<uint8_t>(BodyPart::kTorso))), 9 * torso);
 }
@@ -150,15 +148,14 @@ TEST(PreviewTest, PointCloudViewShowsPointsSkeletonAndFloor) {
   EXPECT_LT(background, view->pixel_count() - 3000);
 
   // without points and skeleton only the grid and background remain
-  auto empty = PointCloudView(176, 144, std::vector<float>(176 * 144, 0.f), s.sensor, {},
-                              observer);
+  auto empty = PointCloudView(176, 144, std::vector<float>(176 * 144, 0.f), s.sensor, {}, observer);
   ASSERT_TRUE(empty.ok());
   EXPECT_EQ(CountColour(*empty, kRightBoneColour), 0u);
   EXPECT_GT(CountColour(*empty, kFloorGridColour), 200u);
 
-  EXPECT_FALSE(PointCloudView(176, 144, s.frame.depth_m, s.sensor,
-                              std::vector<Eigen::Vector3d>(3), observer)
-                   .ok());
+  EXPECT_FALSE(
+      PointCloudView(176, 144, s.frame.depth_m, s.sensor, std::vector<Eigen::Vector3d>(3), observer)
+          .ok());
 }
 
 TEST(PreviewTest, MontageTilesWithMargins) {
@@ -169,9 +166,9 @@ TEST(PreviewTest, MontageTilesWithMargins) {
   EXPECT_EQ(m.at(0, 0)[2], 3);
   EXPECT_EQ(m.at(2, 2)[0], 255);
   EXPECT_EQ(m.at(11, 7)[0], 255);
-  EXPECT_EQ(m.at(11, 8)[0], 1);   // below the shorter tile: background
+  EXPECT_EQ(m.at(11, 8)[0], 1);  // below the shorter tile: background
   EXPECT_EQ(m.at(14, 10)[1], 255);
-  EXPECT_EQ(m.at(12, 5)[0], 1);   // the margin between tiles
+  EXPECT_EQ(m.at(12, 5)[0], 1);  // the margin between tiles
   const RgbImage big = ScaleNearest(b, 3);
   EXPECT_EQ(big.width, 12);
   EXPECT_EQ(big.height, 27);

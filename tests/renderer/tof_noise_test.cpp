@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_scenes.h"
+#include "posecast/testing/test_scenes.h"
 
 namespace posecast {
 namespace {
@@ -85,8 +85,8 @@ void RangeStats(const ToFSensorModel& m, const std::vector<GeometryFrame>& g, in
   sd->resize(n);
   for (size_t i = 0; i < n; ++i) {
     (*mean)[i] = s1[i] / frames;
-    (*sd)[i] = std::sqrt(std::max(0.0, s2[i] / frames - (*mean)[i] * (*mean)[i]) * frames /
-                         (frames - 1));
+    (*sd)[i] =
+        std::sqrt(std::max(0.0, s2[i] / frames - (*mean)[i] * (*mean)[i]) * frames / (frames - 1));
   }
 }
 
@@ -121,8 +121,8 @@ TEST(ToFNoise, AxialSigmaMatchesModelOverThePlane) {
   const size_t n = g[0].pixel_count();
   for (size_t i = 0; i < n; ++i) {
     const double r = g[0].range_m[i];
-    const double a = m.ReturnAmplitude(HitKind::kBody, r, g[0].incidence_cos[i],
-                                       g[0].depth_m[i] / r);
+    const double a =
+        m.ReturnAmplitude(HitKind::kBody, r, g[0].incidence_cos[i], g[0].depth_m[i] / r);
     const double want = m.AxialSigma(a);
     ratio += sd[i] * sd[i] / (want * want);
     bias += mean[i] - r;
@@ -229,8 +229,7 @@ TEST(ToFNoise, WigglingQuantisationAndOutliers) {
   ASSERT_TRUE(w.ok());
   const double r = g[0].range_m[centre];
   EXPECT_NEAR(w->range_m[centre] - r, wiggle.WigglingError(r), 1e-6);
-  EXPECT_NEAR(wiggle.WigglingError(r + base.UnambiguousRange() / 4), wiggle.WigglingError(r),
-              1e-9);
+  EXPECT_NEAR(wiggle.WigglingError(r + base.UnambiguousRange() / 4), wiggle.WigglingError(r), 1e-9);
   for (size_t i = 0; i < w->pixel_count(); ++i)
     EXPECT_LE(std::abs(w->range_m[i] - g[0].range_m[i]), 0.003 + 1e-6);
 

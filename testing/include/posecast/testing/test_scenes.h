@@ -55,9 +55,7 @@ inline TriangleMesh Merge(const std::vector<TriangleMesh>& parts) {
 }
 
 /// A camera at (0, 0, 1.2) looking along world +X (camera z), image up = world Z.
-inline CameraPose TestPose() {
-  return CameraPose::LookAt({0, 0, 1.2}, {5, 0, 1.2});
-}
+inline CameraPose TestPose() { return CameraPose::LookAt({0, 0, 1.2}, {5, 0, 1.2}); }
 
 /// A mesh from camera-frame vertices and triangles, moved to the world frame.
 inline TriangleMesh MeshInCamera(const CameraPose& pose, const std::vector<Eigen::Vector3d>& v,
@@ -78,8 +76,7 @@ inline TriangleMesh CameraRect(const CameraPose& pose, double x0, double x1, dou
   std::vector<Eigen::Vector3d> v;
   std::vector<std::array<uint32_t, 3>> t;
   for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i)
-      v.emplace_back(x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * j / n, z);
+    for (int i = 0; i <= n; ++i) v.emplace_back(x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * j / n, z);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
@@ -101,17 +98,17 @@ inline TriangleMesh TiltedPlane(const CameraPose& pose, double z, double tilt_ra
 }
 
 /// An icosphere of `radius` around camera-frame `centre`, `levels` subdivisions.
-inline TriangleMesh IcoSphere(const CameraPose& pose, const Eigen::Vector3d& centre,
-                              double radius, int levels) {
+inline TriangleMesh IcoSphere(const CameraPose& pose, const Eigen::Vector3d& centre, double radius,
+                              int levels) {
   const double g = (1 + std::sqrt(5.0)) / 2;
   std::vector<Eigen::Vector3d> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0},
                                     {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
                                     {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
   for (auto& p : v) p.normalize();
   std::vector<std::array<uint32_t, 3>> t = {
-      {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+      {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-      {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+      {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int l = 0; l < levels; ++l) {
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
     auto midpoint = [&](uint32_t a, uint32_t b) {
