@@ -12,24 +12,24 @@ namespace {
 
 constexpr const char* kSensorPrefix = "sensor.";
 
-// type and unit of a preset key, from SensorPresetKey::expected ("a number in (0, 179] degrees")
+// the ABI's name of a preset key's value type
+const char* TypeName(SensorKeyType type) {
+  switch (type) {
+    case SensorKeyType::kBool: return "bool";
+    case SensorKeyType::kInteger: return "int";
+    case SensorKeyType::kNumber: return "number";
+    case SensorKeyType::kChoice: return "enum";
+  }
+  return "string";
+}
+
 ConfigKey FromPresetKey(const SensorPresetKey& k) {
   ConfigKey c;
   c.name = kSensorPrefix + k.key;
-  if (k.expected == "true or false") {
-    c.type = "bool";
-  } else if (k.expected.rfind("an integer", 0) == 0) {
-    c.type = "int";
-  } else if (k.expected.rfind("a number", 0) == 0) {
-    c.type = "number";
-  } else {
-    c.type = "string";
-  }
-  const size_t close = k.expected.find_last_of(")]");
-  if (c.type != "bool" && close != std::string::npos && close + 2 <= k.expected.size())
-    c.unit = k.expected.substr(close + 2);
+  c.type = TypeName(k.type);
+  c.unit = k.unit;
   c.default_value = "";  // the scenario sensor's preset value
-  c.help = k.description + "; " + k.expected + "; overrides the preset of every sensor";
+  c.help = k.description + "; " + k.Expected() + "; overrides the preset of every sensor";
   return c;
 }
 
@@ -57,12 +57,14 @@ Status KeyError(const std::string& key, const std::string& what) {
   return InvalidArgumentError("config key '" + key + "': " + what);
 }
 
-// adds the sensor.* overrides to every sensor, checking each against the sensor's preset
+// adds the sensor.* overrides to every sensor, checking each against the sensor's preset (read
+// once per sensor, not once per key)
 Status ApplySensorKeys(const std::map<std::string, std::string>& overrides, Scenario* scenario) {
+  if (overrides.empty()) return Status::Ok();
   for (ScenarioSensor& sensor : scenario->sensors) {
+    StatusOr<SensorPreset> preset = ResolveSensorPreset(*scenario, sensor);
+    if (!preset.ok()) return preset.status();
     for (const auto& [key, value] : overrides) {
-      StatusOr<SensorPreset> preset = ResolveSensorPreset(*scenario, sensor);
-      if (!preset.ok()) return preset.status();
       Status s = ApplySensorOverride(key, value, &*preset);
       if (!s.ok()) return KeyError(kSensorPrefix + key, s.message());
       sensor.overrides[key] = ScenarioValue{value, 0, 0};

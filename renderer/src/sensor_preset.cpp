@@ -17,17 +17,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-enum class FieldType { kInt, kDouble, kBool };
+using Setter = std::function<void(SensorPreset*, double)>;
 
-// one settable key: how to check its text and where it goes
+// one settable key: its type and range, and where its value goes (a bool as 0 / 1, a choice as
+// the index of its text)
 struct Field {
-  const char* key;
-  FieldType type;
-  double lo, hi;
-  bool lo_open;  // (lo, hi] instead of [lo, hi]
-  const char* unit;
-  const char* description;
-  std::function<void(SensorPreset*, double)> set;
+  SensorPresetKey spec;
+  Setter set;
 };
 
 std::string FormatNumber(double v) {
@@ -36,12 +32,38 @@ std::string FormatNumber(double v) {
   return s.str();
 }
 
-std::string Expected(const Field& f) {
-  if (f.type == FieldType::kBool) return "true or false";
-  std::string what = f.type == FieldType::kInt ? "an integer in " : "a number in ";
-  what += (f.lo_open ? "(" : "[") + FormatNumber(f.lo) + ", " + FormatNumber(f.hi) + "]";
-  if (*f.unit) what += std::string(" ") + f.unit;
-  return what;
+Field Ranged(SensorKeyType type, const char* key, double lo, double hi, bool lo_open,
+             const char* unit, const char* description, Setter set) {
+  SensorPresetKey k;
+  k.key = key;
+  k.type = type;
+  k.unit = unit;
+  k.min = lo;
+  k.max = hi;
+  k.min_open = lo_open;
+  k.description = description;
+  return {std::move(k), std::move(set)};
+}
+
+// a number in [lo, hi], or (lo, hi] when lo_open
+Field Number(const char* key, double lo, double hi, bool lo_open, const char* unit,
+             const char* description, Setter set) {
+  return Ranged(SensorKeyType::kNumber, key, lo, hi, lo_open, unit, description, std::move(set));
+}
+
+// an integer in [lo, hi]
+Field Integer(const char* key, double lo, double hi, const char* unit, const char* description,
+              Setter set) {
+  return Ranged(SensorKeyType::kInteger, key, lo, hi, false, unit, description, std::move(set));
+}
+
+// an on / off switch of the noise model
+Field Switch(const char* key, const char* description, bool ToFNoiseParameters::*member) {
+  SensorPresetKey k;
+  k.key = key;
+  k.type = SensorKeyType::kBool;
+  k.description = description;
+  return {std::move(k), [member](SensorPreset* p, double v) { p->noise.*member = v != 0; }};
 }
 
 double FocalFromFov(int size, double fov_deg) {
@@ -50,130 +72,122 @@ double FocalFromFov(int size, double fov_deg) {
 
 const std::vector<Field>& Fields() {
   using P = SensorPreset;
+  using N = ToFNoiseParameters;
   static const std::vector<Field>* fields = new std::vector<Field>{
       // image size first: fov and the default principal point depend on it
-      {"width", FieldType::kInt, 1, 16384, false, "pixels", "image columns",
-       [](P* p, double v) { p->intrinsics.width = static_cast<int>(v); }},
-      {"height", FieldType::kInt, 1, 16384, false, "pixels", "image rows",
-       [](P* p, double v) { p->intrinsics.height = static_cast<int>(v); }},
-      {"fov_x_deg", FieldType::kDouble, 0, 179, true, "degrees",
-       "full horizontal field of view; sets fx from width",
-       [](P* p, double v) { p->intrinsics.fx = FocalFromFov(p->intrinsics.width, v); }},
-      {"fov_y_deg", FieldType::kDouble, 0, 179, true, "degrees",
-       "full vertical field of view; sets fy from height",
-       [](P* p, double v) { p->intrinsics.fy = FocalFromFov(p->intrinsics.height, v); }},
-      {"fx", FieldType::kDouble, 0, 1e6, true, "pixels", "horizontal focal length",
-       [](P* p, double v) { p->intrinsics.fx = v; }},
-      {"fy", FieldType::kDouble, 0, 1e6, true, "pixels", "vertical focal length",
-       [](P* p, double v) { p->intrinsics.fy = v; }},
-      {"cx", FieldType::kDouble, -1e5, 1e5, false, "pixels",
-       "principal point column ((0, 0) = centre of the upper-left pixel)",
-       [](P* p, double v) { p->intrinsics.cx = v; }},
-      {"cy", FieldType::kDouble, -1e5, 1e5, false, "pixels", "principal point row",
-       [](P* p, double v) { p->intrinsics.cy = v; }},
-      {"frame_rate_hz", FieldType::kDouble, 0, 10000, true, "Hz", "frames per second",
-       [](P* p, double v) { p->frame_rate_hz = v; }},
-      {"integration_time_s", FieldType::kDouble, 0, 10, false, "s",
-       "exposure per frame for motion blur; 0 = 1 / frame rate",
-       [](P* p, double v) { p->integration_time_s = v; }},
-      {"min_range_m", FieldType::kDouble, 0, 1000, false, "m", "closest valid radial range",
-       [](P* p, double v) { p->min_range_m = v; }},
-      {"max_range_m", FieldType::kDouble, 0, 1000, true, "m", "farthest valid radial range",
-       [](P* p, double v) { p->max_range_m = v; }},
-      {"modulation_frequency_hz", FieldType::kDouble, 1e5, 1e10, false, "Hz",
-       "modulation frequency of the phasor model",
-       [](P* p, double v) { p->modulation_frequency_hz = v; }},
-      {"unambiguous_range_m", FieldType::kDouble, 0, 1e4, false, "m",
-       "distance at which the phase wraps; 0 = c / (2 f)",
-       [](P* p, double v) { p->unambiguous_range_m = v; }},
-      {"depth_step_m", FieldType::kDouble, 0, 1, true, "m", "quantisation step of depth z",
-       [](P* p, double v) { p->depth_step_m = v; }},
-      {"noise.reference_range_m", FieldType::kDouble, 0, 100, true, "m",
-       "range at which sigma_ref_m holds",
-       [](P* p, double v) { p->noise.reference_range_m = v; }},
-      {"noise.reference_reflectivity", FieldType::kDouble, 0, 1, true, "",
-       "reflectivity of the reference target",
-       [](P* p, double v) { p->noise.reference_reflectivity = v; }},
-      {"noise.reflectivity_body", FieldType::kDouble, 0, 1, false, "",
-       "reflectivity of the body at the sensor wavelength",
-       [](P* p, double v) { p->noise.reflectivity_body = v; }},
-      {"noise.reflectivity_occluder", FieldType::kDouble, 0, 1, false, "",
-       "reflectivity of occluders",
-       [](P* p, double v) { p->noise.reflectivity_occluder = v; }},
-      {"noise.vignetting", FieldType::kBool, 0, 1, false, "", "cos^4 amplitude fall-off",
-       [](P* p, double v) { p->noise.vignetting = v != 0; }},
-      {"noise.axial", FieldType::kBool, 0, 1, false, "", "axial range noise",
-       [](P* p, double v) { p->noise.axial = v != 0; }},
-      {"noise.sigma_ref_m", FieldType::kDouble, 0, 1, false, "m",
-       "1-sigma range noise of the reference target",
-       [](P* p, double v) { p->noise.sigma_ref_m = v; }},
-      {"noise.mixed_pixels", FieldType::kBool, 0, 1, false, "",
-       "phasor sum of sub-pixel returns",
-       [](P* p, double v) { p->noise.mixed_pixels = v != 0; }},
-      {"noise.dropout", FieldType::kBool, 0, 1, false, "", "low-amplitude dropout",
-       [](P* p, double v) { p->noise.dropout = v != 0; }},
-      {"noise.dropout_amplitude", FieldType::kDouble, 0, 10, false, "",
-       "relative amplitude below which a pixel is invalid",
-       [](P* p, double v) { p->noise.dropout_amplitude = v; }},
-      {"noise.amplitude_sigma", FieldType::kDouble, 0, 10, false, "",
-       "1-sigma noise of the measured relative amplitude",
-       [](P* p, double v) { p->noise.amplitude_sigma = v; }},
-      {"noise.phase_wrapping", FieldType::kBool, 0, 1, false, "",
-       "range modulo the unambiguous range",
-       [](P* p, double v) { p->noise.phase_wrapping = v != 0; }},
-      {"noise.range_limits", FieldType::kBool, 0, 1, false, "",
-       "invalidate readings outside [min_range_m, max_range_m]",
-       [](P* p, double v) { p->noise.range_limits = v != 0; }},
-      {"noise.quantisation", FieldType::kBool, 0, 1, false, "", "round depth to depth_step_m",
-       [](P* p, double v) { p->noise.quantisation = v != 0; }},
-      {"noise.wiggling", FieldType::kBool, 0, 1, false, "", "systematic wiggling error",
-       [](P* p, double v) { p->noise.wiggling = v != 0; }},
-      {"noise.wiggling_amplitude_m", FieldType::kDouble, 0, 0.1, false, "m",
-       "amplitude of the wiggling sinusoid",
-       [](P* p, double v) { p->noise.wiggling_amplitude_m = v; }},
-      {"noise.wiggling_phase_rad", FieldType::kDouble, -2 * kPi, 2 * kPi, false, "rad",
-       "phase of the wiggling sinusoid",
-       [](P* p, double v) { p->noise.wiggling_phase_rad = v; }},
-      {"noise.outliers", FieldType::kBool, 0, 1, false, "", "sparse random-range outliers",
-       [](P* p, double v) { p->noise.outliers = v != 0; }},
-      {"noise.outlier_probability", FieldType::kDouble, 0, 1, false, "",
-       "probability that a valid pixel is an outlier",
-       [](P* p, double v) { p->noise.outlier_probability = v; }},
-      {"noise.subsamples", FieldType::kInt, 1, 8, false, "per axis",
-       "sub-pixel samples per axis for mixed pixels",
-       [](P* p, double v) { p->noise.subsamples = static_cast<int>(v); }},
+      Integer("width", 1, 16384, "pixels", "image columns",
+              [](P* p, double v) { p->intrinsics.width = static_cast<int>(v); }),
+      Integer("height", 1, 16384, "pixels", "image rows",
+              [](P* p, double v) { p->intrinsics.height = static_cast<int>(v); }),
+      Number("fov_x_deg", 0, 179, true, "degrees",
+             "full horizontal field of view; sets fx from width",
+             [](P* p, double v) { p->intrinsics.fx = FocalFromFov(p->intrinsics.width, v); }),
+      Number("fov_y_deg", 0, 179, true, "degrees",
+             "full vertical field of view; sets fy from height",
+             [](P* p, double v) { p->intrinsics.fy = FocalFromFov(p->intrinsics.height, v); }),
+      Number("fx", 0, 1e6, true, "pixels", "horizontal focal length",
+             [](P* p, double v) { p->intrinsics.fx = v; }),
+      Number("fy", 0, 1e6, true, "pixels", "vertical focal length",
+             [](P* p, double v) { p->intrinsics.fy = v; }),
+      Number("cx", -1e5, 1e5, false, "pixels",
+             "principal point column ((0, 0) = centre of the upper-left pixel)",
+             [](P* p, double v) { p->intrinsics.cx = v; }),
+      Number("cy", -1e5, 1e5, false, "pixels", "principal point row",
+             [](P* p, double v) { p->intrinsics.cy = v; }),
+      Number("frame_rate_hz", 0, 10000, true, "Hz", "frames per second",
+             [](P* p, double v) { p->frame_rate_hz = v; }),
+      Number("integration_time_s", 0, 10, false, "s",
+             "exposure per frame for motion blur; 0 = 1 / frame rate",
+             [](P* p, double v) { p->integration_time_s = v; }),
+      Number("min_range_m", 0, 1000, false, "m", "closest valid radial range",
+             [](P* p, double v) { p->min_range_m = v; }),
+      Number("max_range_m", 0, 1000, true, "m", "farthest valid radial range",
+             [](P* p, double v) { p->max_range_m = v; }),
+      Number("modulation_frequency_hz", 1e5, 1e10, false, "Hz",
+             "modulation frequency of the phasor model",
+             [](P* p, double v) { p->modulation_frequency_hz = v; }),
+      Number("unambiguous_range_m", 0, 1e4, false, "m",
+             "distance at which the phase wraps; 0 = c / (2 f)",
+             [](P* p, double v) { p->unambiguous_range_m = v; }),
+      Number("depth_step_m", 0, 1, true, "m", "quantisation step of depth z",
+             [](P* p, double v) { p->depth_step_m = v; }),
+      Number("noise.reference_range_m", 0, 100, true, "m", "range at which sigma_ref_m holds",
+             [](P* p, double v) { p->noise.reference_range_m = v; }),
+      Number("noise.reference_reflectivity", 0, 1, true, "", "reflectivity of the reference target",
+             [](P* p, double v) { p->noise.reference_reflectivity = v; }),
+      Number("noise.reflectivity_body", 0, 1, false, "",
+             "reflectivity of the body at the sensor wavelength",
+             [](P* p, double v) { p->noise.reflectivity_body = v; }),
+      Number("noise.reflectivity_occluder", 0, 1, false, "", "reflectivity of occluders",
+             [](P* p, double v) { p->noise.reflectivity_occluder = v; }),
+      Switch("noise.vignetting", "cos^4 amplitude fall-off", &N::vignetting),
+      Switch("noise.axial", "axial range noise", &N::axial),
+      Number("noise.sigma_ref_m", 0, 1, false, "m", "1-sigma range noise of the reference target",
+             [](P* p, double v) { p->noise.sigma_ref_m = v; }),
+      Switch("noise.mixed_pixels", "phasor sum of sub-pixel returns", &N::mixed_pixels),
+      Switch("noise.dropout", "low-amplitude dropout", &N::dropout),
+      Number("noise.dropout_amplitude", 0, 10, false, "",
+             "relative amplitude below which a pixel is invalid",
+             [](P* p, double v) { p->noise.dropout_amplitude = v; }),
+      Number("noise.amplitude_sigma", 0, 10, false, "",
+             "1-sigma noise of the measured relative amplitude",
+             [](P* p, double v) { p->noise.amplitude_sigma = v; }),
+      Switch("noise.phase_wrapping", "range modulo the unambiguous range", &N::phase_wrapping),
+      Switch("noise.range_limits", "invalidate readings outside [min_range_m, max_range_m]",
+             &N::range_limits),
+      Switch("noise.quantisation", "round depth to depth_step_m", &N::quantisation),
+      Switch("noise.wiggling", "systematic wiggling error", &N::wiggling),
+      Number("noise.wiggling_amplitude_m", 0, 0.1, false, "m", "amplitude of the wiggling sinusoid",
+             [](P* p, double v) { p->noise.wiggling_amplitude_m = v; }),
+      Number("noise.wiggling_phase_rad", -2 * kPi, 2 * kPi, false, "rad",
+             "phase of the wiggling sinusoid",
+             [](P* p, double v) { p->noise.wiggling_phase_rad = v; }),
+      Switch("noise.outliers", "sparse random-range outliers", &N::outliers),
+      Number("noise.outlier_probability", 0, 1, false, "",
+             "probability that a valid pixel is an outlier",
+             [](P* p, double v) { p->noise.outlier_probability = v; }),
+      Integer("noise.subsamples", 1, 8, "per axis", "sub-pixel samples per axis for mixed pixels",
+              [](P* p, double v) { p->noise.subsamples = static_cast<int>(v); }),
   };
   return *fields;
 }
 
 const Field* FindField(const std::string& key) {
   for (const Field& f : Fields())
-    if (key == f.key) return &f;
+    if (key == f.spec.key) return &f;
   return nullptr;
 }
 
 // parses and range-checks a value; the message names the key and what was expected
-Status ParseValue(const Field& f, const std::string& text, double* out) {
+Status ParseValue(const SensorPresetKey& k, const std::string& text, double* out) {
   auto bad = [&]() {
-    return InvalidArgumentError("'" + std::string(f.key) + "' must be " + Expected(f) +
-                                ", got '" + text + "'");
+    return InvalidArgumentError("'" + k.key + "' must be " + k.Expected() + ", got '" + text + "'");
   };
-  if (f.type == FieldType::kBool) {
+  if (k.type == SensorKeyType::kBool) {
     static const std::set<std::string> yes = {"true", "True", "TRUE", "1", "yes", "on"};
     static const std::set<std::string> no = {"false", "False", "FALSE", "0", "no", "off"};
-    if (yes.count(text)) *out = 1;
-    else if (no.count(text)) *out = 0;
-    else return bad();
+    if (!yes.count(text) && !no.count(text)) return bad();
+    *out = yes.count(text) ? 1 : 0;
     return Status::Ok();
+  }
+  if (k.type == SensorKeyType::kChoice) {
+    for (size_t i = 0; i < k.choices.size(); ++i) {
+      if (text == k.choices[i]) {
+        *out = static_cast<double>(i);
+        return Status::Ok();
+      }
+    }
+    return bad();
   }
   if (text.empty()) return bad();
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(text.c_str(), &end);
   if (errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v)) return bad();
-  if (f.type == FieldType::kInt && v != std::floor(v)) return bad();
-  const bool low_ok = f.lo_open ? v > f.lo : v >= f.lo;
-  if (!low_ok || v > f.hi) return bad();
+  if (k.type == SensorKeyType::kInteger && v != std::floor(v)) return bad();
+  const bool low_ok = k.min_open ? v > k.min : v >= k.min;
+  const bool high_ok = k.max_open ? v < k.max : v <= k.max;
+  if (!low_ok || !high_ok) return bad();
   *out = v;
   return Status::Ok();
 }
@@ -198,8 +212,7 @@ Status Flatten(const YAML::Node& map, const std::string& prefix, const std::stri
       POSECAST_RETURN_IF_ERROR(Flatten(kv.second, key + ".", source, out));
     } else if (kv.second.IsScalar()) {
       if (out->count(key))
-        return InvalidArgumentError(Where(source, kv.first.Mark()) + "duplicate key '" + key +
-                                    "'");
+        return InvalidArgumentError(Where(source, kv.first.Mark()) + "duplicate key '" + key + "'");
       (*out)[key] = {kv.second.Scalar(), kv.second.Mark()};
     } else {
       return InvalidArgumentError(Where(source, kv.second.Mark()) + "'" + key +
@@ -243,13 +256,13 @@ StatusOr<SensorPreset> FromYaml(const YAML::Node& root, const std::string& sourc
 
   // apply in table order so that width/height precede the fields derived from them
   for (const Field& f : Fields()) {
-    auto it = flat.find(f.key);
+    auto it = flat.find(f.spec.key);
     if (it == flat.end()) continue;
     double v = 0;
-    Status s = ParseValue(f, it->second.text, &v);
+    Status s = ParseValue(f.spec, it->second.text, &v);
     if (!s.ok()) return InvalidArgumentError(Where(source, it->second.mark) + s.message());
     f.set(&preset, v);
-    if (f.key == std::string("height")) {
+    if (f.spec.key == "height") {
       // default principal point: the image centre in posecast's pixel convention
       preset.intrinsics.cx = 0.5 * preset.intrinsics.width - 0.5;
       preset.intrinsics.cy = 0.5 * preset.intrinsics.height - 0.5;
@@ -277,9 +290,30 @@ double SensorPreset::IntegrationTime() const {
   return integration_time_s > 0 ? integration_time_s : 1.0 / frame_rate_hz;
 }
 
+std::string SensorPresetKey::Expected() const {
+  switch (type) {
+    case SensorKeyType::kBool: return "true or false";
+    case SensorKeyType::kChoice: {
+      std::string what = "one of ";
+      for (size_t i = 0; i < choices.size(); ++i) {
+        if (i > 0) what += i + 1 == choices.size() ? " or " : ", ";
+        what += choices[i];
+      }
+      return what;
+    }
+    case SensorKeyType::kInteger:
+    case SensorKeyType::kNumber: break;
+  }
+  std::string what = type == SensorKeyType::kInteger ? "an integer in " : "a number in ";
+  what += (min_open ? "(" : "[") + FormatNumber(min) + ", " + FormatNumber(max) +
+          (max_open ? ")" : "]");
+  if (!unit.empty()) what += " " + unit;
+  return what;
+}
+
 std::vector<SensorPresetKey> SensorPresetKeys() {
   std::vector<SensorPresetKey> keys;
-  for (const Field& f : Fields()) keys.push_back({f.key, Expected(f), f.description});
+  for (const Field& f : Fields()) keys.push_back(f.spec);
   return keys;
 }
 
@@ -294,8 +328,7 @@ Status ValidateSensorPreset(const SensorPreset& p) {
   return Status::Ok();
 }
 
-StatusOr<SensorPreset> ParseSensorPreset(const std::string& yaml_text,
-                                         const std::string& source) {
+StatusOr<SensorPreset> ParseSensorPreset(const std::string& yaml_text, const std::string& source) {
   try {
     const YAML::Node root = YAML::Load(yaml_text);
     return FromYaml(root, source);
@@ -321,8 +354,7 @@ StatusOr<SensorPreset> LoadSensorPreset(const std::string& name_or_path) {
   return preset;
 }
 
-Status ApplySensorOverride(const std::string& key, const std::string& value,
-                           SensorPreset* preset) {
+Status ApplySensorOverride(const std::string& key, const std::string& value, SensorPreset* preset) {
   POSECAST_CHECK(preset != nullptr);
   if (key == "name") {
     preset->name = value;
@@ -331,7 +363,7 @@ Status ApplySensorOverride(const std::string& key, const std::string& value,
   const Field* f = FindField(key);
   if (!f) return InvalidArgumentError("unknown sensor key '" + key + "' (see SensorPresetKeys())");
   double v = 0;
-  POSECAST_RETURN_IF_ERROR(ParseValue(*f, value, &v));
+  POSECAST_RETURN_IF_ERROR(ParseValue(f->spec, value, &v));
   SensorPreset changed = *preset;
   f->set(&changed, v);
   POSECAST_RETURN_IF_ERROR(ValidateSensorPreset(changed).WithContext("override '" + key + "'"));

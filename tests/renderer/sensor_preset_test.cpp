@@ -69,10 +69,10 @@ TEST(SensorPreset, OverridesChangeFieldsAndCheckRanges) {
   auto p = LoadSensorPreset("sr4000");
   ASSERT_TRUE(p.ok());
   SensorPreset s = *p;
-  ASSERT_TRUE(ApplySensorOverrides({"noise.sigma_ref_m=0.006", "fov_x_deg=50",
-                                    "noise.wiggling=false", "max_range_m=7"},
-                                   &s)
-                  .ok());
+  ASSERT_TRUE(
+      ApplySensorOverrides(
+          {"noise.sigma_ref_m=0.006", "fov_x_deg=50", "noise.wiggling=false", "max_range_m=7"}, &s)
+          .ok());
   EXPECT_DOUBLE_EQ(s.noise.sigma_ref_m, 0.006);
   EXPECT_NEAR(s.intrinsics.fov_x_deg(), 50, 1e-9);
   EXPECT_FALSE(s.noise.wiggling);
@@ -104,13 +104,60 @@ TEST(SensorPreset, EveryKeyIsOverridable) {
   auto p = LoadSensorPreset("kinect-v2");
   ASSERT_TRUE(p.ok());
   for (const SensorPresetKey& k : keys) {
-    EXPECT_FALSE(k.expected.empty());
+    EXPECT_FALSE(k.Expected().empty());
     EXPECT_FALSE(k.description.empty());
     SensorPreset s = *p;
     // an empty value is never valid, and the error names the key
     Status st = ApplySensorOverride(k.key, "", &s);
     EXPECT_TRUE(Contains(st.message(), "'" + k.key + "'")) << st.message();
   }
+}
+
+const SensorPresetKey* FindKey(const std::vector<SensorPresetKey>& keys, const std::string& name) {
+  for (const SensorPresetKey& k : keys)
+    if (k.key == name) return &k;
+  return nullptr;
+}
+
+TEST(SensorPreset, KeysCarryTypeUnitAndRange) {
+  const std::vector<SensorPresetKey> keys = SensorPresetKeys();
+  const SensorPresetKey* fov = FindKey(keys, "fov_x_deg");
+  ASSERT_NE(fov, nullptr);
+  EXPECT_EQ(fov->type, SensorKeyType::kNumber);
+  EXPECT_EQ(fov->unit, "degrees");
+  EXPECT_EQ(fov->min, 0);
+  EXPECT_EQ(fov->max, 179);
+  EXPECT_TRUE(fov->min_open);
+  EXPECT_FALSE(fov->max_open);
+  EXPECT_EQ(fov->Expected(), "a number in (0, 179] degrees");
+
+  const SensorPresetKey* width = FindKey(keys, "width");
+  ASSERT_NE(width, nullptr);
+  EXPECT_EQ(width->type, SensorKeyType::kInteger);
+  EXPECT_EQ(width->Expected(), "an integer in [1, 16384] pixels");
+  const SensorPresetKey* subsamples = FindKey(keys, "noise.subsamples");
+  ASSERT_NE(subsamples, nullptr);
+  EXPECT_EQ(subsamples->Expected(), "an integer in [1, 8] per axis");
+  const SensorPresetKey* f = FindKey(keys, "modulation_frequency_hz");
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->Expected(), "a number in [100000, 1e+10] Hz");
+  const SensorPresetKey* reflectivity = FindKey(keys, "noise.reflectivity_body");
+  ASSERT_NE(reflectivity, nullptr);
+  EXPECT_EQ(reflectivity->unit, "");
+  EXPECT_EQ(reflectivity->Expected(), "a number in [0, 1]");
+  const SensorPresetKey* axial = FindKey(keys, "noise.axial");
+  ASSERT_NE(axial, nullptr);
+  EXPECT_EQ(axial->type, SensorKeyType::kBool);
+  EXPECT_EQ(axial->unit, "");
+  EXPECT_EQ(axial->Expected(), "true or false");
+
+  // the text follows the fields: an open upper end, and a choice
+  SensorPresetKey k = *fov;
+  k.max_open = true;
+  EXPECT_EQ(k.Expected(), "a number in (0, 179) degrees");
+  k.type = SensorKeyType::kChoice;
+  k.choices = {"near", "far", "auto"};
+  EXPECT_EQ(k.Expected(), "one of near, far or auto");
 }
 
 TEST(SensorPreset, YamlErrorsNameFileLineAndColumn) {

@@ -24,11 +24,11 @@ inline constexpr double kSpeedOfLight = 299792458.0;
 /// pixel), for which the axial noise is `sigma_ref_m`.
 struct ToFNoiseParameters {
   // amplitude model: A = (rho / rho_ref) * cos(incidence) * (r_ref / r)^2 * cos^4(off-axis)
-  double reference_range_m = 2.0;       ///< where sigma_ref_m is specified, metres
-  double reference_reflectivity = 0.99; ///< reflectivity of the data sheet's target
-  double reflectivity_body = 0.5;       ///< skin and clothing near 850 nm (assumed)
-  double reflectivity_occluder = 0.7;   ///< furniture, walls (assumed)
-  bool vignetting = true;               ///< the cos^4 fall-off away from the optical axis
+  double reference_range_m = 2.0;        ///< where sigma_ref_m is specified, metres
+  double reference_reflectivity = 0.99;  ///< reflectivity of the data sheet's target
+  double reflectivity_body = 0.5;        ///< skin and clothing near 850 nm (assumed)
+  double reflectivity_occluder = 0.7;    ///< furniture, walls (assumed)
+  bool vignetting = true;                ///< the cos^4 fall-off away from the optical axis
 
   // axial noise: sigma = sigma_ref * (A_ref / A), A_ref = 1
   bool axial = true;
@@ -63,16 +63,16 @@ struct ToFNoiseParameters {
 
 /// A depth camera: what LoadSensorPreset returns.
 struct SensorPreset {
-  std::string name;               ///< e.g. "sr4000"
-  CameraIntrinsics intrinsics;    ///< pixels, Eq. (2.8)
-  double frame_rate_hz = 30.0;    ///< frames per second
-  double integration_time_s = 0.0;  ///< exposure per frame (motion blur); 0 = 1 / frame rate
-  double min_range_m = 0.0;       ///< closest valid radial range, metres
-  double max_range_m = 10.0;      ///< farthest valid radial range, metres
+  std::string name;                       ///< e.g. "sr4000"
+  CameraIntrinsics intrinsics;            ///< pixels, Eq. (2.8)
+  double frame_rate_hz = 30.0;            ///< frames per second
+  double integration_time_s = 0.0;        ///< exposure per frame (motion blur); 0 = 1 / frame rate
+  double min_range_m = 0.0;               ///< closest valid radial range, metres
+  double max_range_m = 10.0;              ///< farthest valid radial range, metres
   double modulation_frequency_hz = 30e6;  ///< of the phasor model (mixed pixels, wiggling)
   /// Range at which the phase wraps; 0 = c / (2 f) of modulation_frequency_hz.
   double unambiguous_range_m = 0.0;
-  double depth_step_m = 0.001;    ///< quantisation step of reported depth z, metres
+  double depth_step_m = 0.001;  ///< quantisation step of reported depth z, metres
   ToFNoiseParameters noise;
 
   /// The wrap distance in metres: unambiguous_range_m or c / (2 f).
@@ -81,11 +81,28 @@ struct SensorPreset {
   double IntegrationTime() const;
 };
 
-/// One settable key of a preset: dotted name, unit and meaning, valid range.
+/// The kind of value a preset key takes.
+enum class SensorKeyType {
+  kBool,     ///< true or false
+  kInteger,  ///< a whole number in [min, max]
+  kNumber,   ///< a finite real number in [min, max]
+  kChoice,   ///< one of SensorPresetKey::choices
+};
+
+/// One settable key of a preset: dotted name, value type, unit, valid range and meaning.
 struct SensorPresetKey {
-  std::string key;          ///< e.g. "noise.sigma_ref_m"
-  std::string expected;     ///< e.g. "a number in [0, 1] metres"
-  std::string description;  ///< one sentence
+  std::string key;  ///< e.g. "noise.sigma_ref_m"
+  SensorKeyType type = SensorKeyType::kNumber;
+  std::string unit;         ///< of an integer or number, e.g. "m", "degrees"; empty if none
+  double min = 0, max = 0;  ///< valid range of an integer or number
+  bool min_open = false;    ///< min itself is not valid: (min, max] instead of [min, max]
+  bool max_open = false;    ///< max itself is not valid: [min, max) instead of [min, max]
+  std::vector<std::string> choices;  ///< the valid texts of a kChoice key
+  std::string description;           ///< one sentence
+
+  /// What a valid value is, as error messages say it: "true or false", "an integer in
+  /// [1, 16384] pixels", "a number in (0, 179] degrees", "one of a, b or c".
+  std::string Expected() const;
 };
 
 /// Every key a preset file or an override may set, in the order a file is applied.
@@ -101,12 +118,10 @@ StatusOr<SensorPreset> ParseSensorPreset(const std::string& yaml_text, const std
 /// Sets one key (a SensorPresetKeys() name) from its text value; unknown keys and values out of
 /// range are errors naming the key and the expected range. Setting fov_x_deg / fov_y_deg
 /// recomputes fx / fy from the current width / height.
-Status ApplySensorOverride(const std::string& key, const std::string& value,
-                           SensorPreset* preset);
+Status ApplySensorOverride(const std::string& key, const std::string& value, SensorPreset* preset);
 
 /// Applies "key=value" strings in order.
-Status ApplySensorOverrides(const std::vector<std::string>& key_equals_value,
-                            SensorPreset* preset);
+Status ApplySensorOverrides(const std::vector<std::string>& key_equals_value, SensorPreset* preset);
 
 /// Checks cross-field consistency (min < max range, valid intrinsics); the message names keys.
 Status ValidateSensorPreset(const SensorPreset& preset);
