@@ -12,6 +12,9 @@ namespace {
 
 constexpr const char* kSensorPrefix = "sensor.";
 
+// the config key of a preset key: "sensor.<key>"
+std::string SensorKey(const std::string& preset_key) { return kSensorPrefix + preset_key; }
+
 // the ABI's name of a preset key's value type
 const char* TypeName(SensorKeyType type) {
   switch (type) {
@@ -25,7 +28,7 @@ const char* TypeName(SensorKeyType type) {
 
 ConfigKey FromPresetKey(const SensorPresetKey& k) {
   ConfigKey c;
-  c.name = kSensorPrefix + k.key;
+  c.name = SensorKey(k.key);
   c.type = TypeName(k.type);
   c.unit = k.unit;
   c.default_value = "";  // the scenario sensor's preset value
@@ -57,20 +60,12 @@ Status KeyError(const std::string& key, const std::string& what) {
   return InvalidArgumentError("config key '" + key + "': " + what);
 }
 
-// adds the sensor.* overrides to every sensor, checking each against the sensor's preset (read
-// once per sensor, not once per key)
-Status ApplySensorKeys(const std::map<std::string, std::string>& overrides, Scenario* scenario) {
-  if (overrides.empty()) return Status::Ok();
+// adds the sensor.* overrides to every sensor; ResolveSensorPreset checks them, naming the key
+void ApplySensorKeys(const std::map<std::string, std::string>& overrides, Scenario* scenario) {
   for (ScenarioSensor& sensor : scenario->sensors) {
-    StatusOr<SensorPreset> preset = ResolveSensorPreset(*scenario, sensor);
-    if (!preset.ok()) return preset.status();
-    for (const auto& [key, value] : overrides) {
-      Status s = ApplySensorOverride(key, value, &*preset);
-      if (!s.ok()) return KeyError(kSensorPrefix + key, s.message());
-      sensor.overrides[key] = ScenarioValue{value, 0, 0};
-    }
+    for (const auto& [key, value] : overrides)
+      sensor.overrides[key] = ScenarioValue{value, 0, 0, "config key '" + SensorKey(key) + "'"};
   }
-  return Status::Ok();
 }
 
 }  // namespace
@@ -177,7 +172,7 @@ StatusOr<Configuration> ParseConfiguration(
       return KeyError("backend", "expected embree or osmesa, got '" + *v + "'");
     }
   }
-  POSECAST_RETURN_IF_ERROR(ApplySensorKeys(sensor, &c.scenario));
+  ApplySensorKeys(sensor, &c.scenario);
   return c;
 }
 

@@ -29,8 +29,10 @@ struct Configuration {
 };
 
 /// Parses key-value pairs: unknown or repeated keys, malformed or out-of-range values and
-/// scenario errors fail with a message that starts with the key at fault. The sequence index is
-/// checked later, against the Simulation's sequence count.
+/// scenario errors fail with a message that starts with the key at fault. Two checks come later,
+/// in Simulation::Create: the sensor.* values, when ResolveSensorPreset applies them to each
+/// sensor's preset (their messages, too, start with "config key 'sensor.<key>'"), and the
+/// sequence index, against the Simulation's sequence count.
 StatusOr<Configuration> ParseConfiguration(
     const std::vector<std::pair<std::string, std::string>>& pairs);
 

@@ -204,7 +204,7 @@ class Parser {
   StatusOr<ScenarioValue> Scalar(const YAML::Node& n, const std::string& key) const {
     if (!n.IsScalar()) return Error(n, key, std::string("must be a scalar, got ") + TypeName(n));
     const YAML::Mark m = n.Mark();
-    return ScenarioValue{n.Scalar(), m.line + 1, m.column + 1};
+    return ScenarioValue{n.Scalar(), m.line + 1, m.column + 1, ""};
   }
 
   // resolves a path against the scenario's folder, then the shipped data folder
@@ -681,13 +681,6 @@ Status Parser::ParseOutputs(const YAML::Node& n, Scenario* s) const {
 
 }  // namespace
 
-const std::vector<std::string>& ScenarioNoiseEffects() {
-  static const std::vector<std::string> effects = {"axial",          "mixed_pixels", "dropouts",
-                                                   "phase_wrapping", "range_limits", "quantisation",
-                                                   "wiggling",       "motion_blur",  "outliers"};
-  return effects;
-}
-
 StatusOr<Scenario> ParseScenario(const std::string& yaml_text, const std::string& source,
                                  const ScenarioParseOptions& options) {
   try {
@@ -720,33 +713,6 @@ StatusOr<Scenario> LoadScenario(const std::string& path) {
 
 StatusOr<Scenario> DefaultScenario() {
   return ParseScenario(DefaultScenarioYaml(), "default.yaml", ScenarioParseOptions{});
-}
-
-StatusOr<SensorPreset> ResolveSensorPreset(const Scenario& scenario, const ScenarioSensor& sensor) {
-  auto preset = LoadSensorPreset(sensor.preset);
-  if (!preset.ok()) {
-    return Status(preset.status().code(), scenario.source + ":" + std::to_string(sensor.line) +
-                                              ": sensor '" + sensor.name +
-                                              "': " + preset.status().message());
-  }
-  for (const auto& [key, v] : sensor.overrides) {
-    const Status s = ApplySensorOverride(key, v.value, &*preset);
-    if (!s.ok()) {
-      return InvalidArgumentError(scenario.source + ":" + std::to_string(v.line) + ":" +
-                                  std::to_string(v.column) + ": '" + key + "' of sensor '" +
-                                  sensor.name + "': " + s.message());
-    }
-  }
-  const Status valid = ValidateSensorPreset(*preset);
-  if (!valid.ok()) {
-    return InvalidArgumentError(scenario.source + ":" + std::to_string(sensor.line) + ": sensor '" +
-                                sensor.name + "' after overrides: " + valid.message());
-  }
-  return preset;
-}
-
-double ScenarioFps(const Scenario& scenario, const SensorPreset& preset) {
-  return scenario.fps ? *scenario.fps : preset.frame_rate_hz;
 }
 
 std::string ScenarioTextHash(std::string_view text) {

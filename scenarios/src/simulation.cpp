@@ -17,76 +17,6 @@
 namespace posecast {
 namespace {
 
-// scenario noise effect -> the preset switch it sets, and the parameter a bare number sets
-struct EffectKeys {
-  const char* effect;
-  const char* switch_key;   // nullptr: handled by the simulation (motion blur)
-  const char* number_key;
-};
-constexpr EffectKeys kEffects[] = {
-    {"axial", "noise.axial", "noise.sigma_ref_m"},
-    {"mixed_pixels", "noise.mixed_pixels", "noise.subsamples"},
-    {"dropouts", "noise.dropout", "noise.dropout_amplitude"},
-    {"phase_wrapping", "noise.phase_wrapping", nullptr},
-    {"range_limits", "noise.range_limits", nullptr},
-    {"quantisation", "noise.quantisation", "depth_step_m"},
-    {"wiggling", "noise.wiggling", "noise.wiggling_amplitude_m"},
-    {"outliers", "noise.outliers", "noise.outlier_probability"},
-    {"motion_blur", nullptr, nullptr},
-};
-
-bool IsFalse(const std::string& v) { return v == "false" || v == "False" || v == "FALSE"; }
-bool IsTrue(const std::string& v) { return v == "true" || v == "True" || v == "TRUE"; }
-
-// what the scenario's noise block does to a preset; also the number of motion-blur sub-frames
-Status ApplyNoise(const Scenario& scenario, SensorPreset* preset, int* subframes, bool* enabled) {
-  *enabled = scenario.noise.enabled;
-  *subframes = 1;
-  for (const auto& [key, v] : scenario.noise.effects) {
-    const std::string effect = key.substr(0, key.find('.'));
-    const bool is_param = key.find('.') != std::string::npos;
-    const EffectKeys* e = nullptr;
-    for (const EffectKeys& k : kEffects)
-      if (effect == k.effect) e = &k;
-    auto fail = [&](const Status& s) {
-      return InvalidArgumentError(scenario.source + ":" + std::to_string(v.line) + ":" +
-                                  std::to_string(v.column) + ": 'noise." + key + "': " + s.message());
-    };
-    if (!e) return fail(InvalidArgumentError("unknown noise effect"));
-    if (effect == "motion_blur") {
-      if (IsFalse(v.value)) {
-        *subframes = 1;
-      } else if (IsTrue(v.value)) {
-        *subframes = std::max(*subframes, 3);
-      } else if (!is_param || key == "motion_blur.subframes") {
-        char* end = nullptr;
-        const long n = std::strtol(v.value.c_str(), &end, 10);
-        if (*end || n < 1 || n > 16)
-          return fail(InvalidArgumentError("sub-frames must be an integer in [1, 16], got '" +
-                                           v.value + "'"));
-        *subframes = static_cast<int>(n);
-      } else {
-        return fail(InvalidArgumentError("motion_blur takes true, false or subframes"));
-      }
-      continue;
-    }
-    Status s;
-    if (is_param) {
-      s = ApplySensorOverride("noise." + key.substr(key.find('.') + 1), v.value, preset);
-      if (!s.ok()) s = ApplySensorOverride(key.substr(key.find('.') + 1), v.value, preset);
-    } else if (IsTrue(v.value) || IsFalse(v.value)) {
-      s = ApplySensorOverride(e->switch_key, IsTrue(v.value) ? "true" : "false", preset);
-    } else if (e->number_key) {
-      s = ApplySensorOverride(e->switch_key, "true", preset);
-      if (s.ok()) s = ApplySensorOverride(e->number_key, v.value, preset);
-    } else {
-      s = InvalidArgumentError("expected true or false, got '" + v.value + "'");
-    }
-    if (!s.ok()) return fail(s);
-  }
-  return Status::Ok();
-}
-
 std::string Stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
 SkeletonPose Interpolate(const SkeletonPose& a, const SkeletonPose& b, double t) {
@@ -111,17 +41,17 @@ struct Simulation::Impl {
   uint64_t seed = 0;
   std::vector<Body> bodies;
   std::vector<std::unique_ptr<LinearBlendSkinner>> skinners;
-  std::vector<SensorPreset> presets;          // per sensor
-  std::vector<ToFSensorModel> models;         // per sensor
-  std::vector<int> subframes;                 // per sensor
+  std::vector<SensorPreset> presets;   // per sensor
+  std::vector<ToFSensorModel> models;  // per sensor
+  std::vector<int> subframes;          // per sensor
   bool noise = true;
   std::map<std::pair<int, int>, RetargetedClip> clips;  // (body, clip) at the sequence rate
   std::vector<SequenceSpec> sequences;
   std::vector<const RetargetedClip*> sequence_clip;
   std::vector<std::vector<TriangleMesh>> occluders;  // per sequence
-  std::unique_ptr<DepthRenderer> renderer;     // body and occluders
-  std::unique_ptr<DepthRenderer> body_only;    // body alone, for the occluded fraction
-  int loaded_sequence = -1;                     // whose occluders the renderer holds
+  std::unique_ptr<DepthRenderer> renderer;           // body and occluders
+  std::unique_ptr<DepthRenderer> body_only;          // body alone, for the occluded fraction
+  int loaded_sequence = -1;                          // whose occluders the renderer holds
 
   Status Load();
   // the sensor pose of a sequence at time t: the trajectory, moved with the person when the
@@ -138,17 +68,15 @@ Status Simulation::Impl::Load() {
   for (const ScenarioBody& b : scenario.bodies) {
     auto body = LoadBody(b.file);
     if (!body.ok())
-      return body.status().WithContext(scenario.source + ":" + std::to_string(b.line) +
-                                       ": body '" + b.name + "'");
+      return body.status().WithContext(scenario.source + ":" + std::to_string(b.line) + ": body '" +
+                                       b.name + "'");
     bodies.push_back(std::move(body).value());
     skinners.push_back(std::make_unique<LinearBlendSkinner>(bodies.back().mesh));
   }
+  noise = scenario.noise.enabled;
+  POSECAST_ASSIGN_OR_RETURN(const int k, ScenarioMotionBlurSubframes(scenario));
   for (const ScenarioSensor& s : scenario.sensors) {
     POSECAST_ASSIGN_OR_RETURN(SensorPreset preset, ResolveSensorPreset(scenario, s));
-    int k = 1;
-    POSECAST_RETURN_IF_ERROR(ApplyNoise(scenario, &preset, &k, &noise));
-    POSECAST_RETURN_IF_ERROR(ValidateSensorPreset(preset).WithContext(
-        scenario.source + ":" + std::to_string(s.line) + ": sensor '" + s.name + "'"));
     POSECAST_ASSIGN_OR_RETURN(ToFSensorModel model, ToFSensorModel::Create(preset));
     presets.push_back(preset);
     models.push_back(std::move(model));
@@ -166,19 +94,24 @@ Status Simulation::Impl::Load() {
         spec.sensor = static_cast<int>(s);
         spec.action = clip.action;
         spec.fps = ScenarioFps(scenario, presets[s]);
-        spec.name = scenario.bodies[b].name + "_" + Stem(clip.file) + "_" + scenario.sensors[s].name;
+        spec.name =
+            scenario.bodies[b].name + "_" + Stem(clip.file) + "_" + scenario.sensors[s].name;
         // the fps is part of the key: sensors of different rates retarget separately
-        const auto key = std::make_pair(static_cast<int>(b), static_cast<int>(c) * 64 + static_cast<int>(s));
+        const auto key =
+            std::make_pair(static_cast<int>(b), static_cast<int>(c) * 64 + static_cast<int>(s));
         RetargetOptions ro;
         ro.fps = spec.fps;
         ro.start_s = clip.start_s;
         ro.end_s = clip.end_s ? *clip.end_s : -1;
         auto rc = RetargetFile(bodies[b], clip.file, ro);
         if (!rc.ok())
-          return rc.status().WithContext(scenario.source + ":" + std::to_string(clip.line) + ": clip");
+          return rc.status().WithContext(scenario.source + ":" + std::to_string(clip.line) +
+                                         ": clip");
         auto [it, inserted] = clips.emplace(key, std::move(rc).value());
         spec.frame_count = it->second.frame_count();
-        if (scenario.frames) spec.frame_count = static_cast<int>(std::min<int64_t>(spec.frame_count, *scenario.frames));
+        if (scenario.frames)
+          spec.frame_count =
+              static_cast<int>(std::min<int64_t>(spec.frame_count, *scenario.frames));
         sequences.push_back(spec);
         sequence_clip.push_back(&it->second);
       }
@@ -188,11 +121,13 @@ Status Simulation::Impl::Load() {
     for (size_t j = 0; j < i; ++j)
       if (sequences[i].name == sequences[j].name)
         return InvalidArgumentError(scenario.source + ": two sequences are both named '" +
-                                    sequences[i].name + "' (clips with the same file name on one body)");
+                                    sequences[i].name +
+                                    "' (clips with the same file name on one body)");
   POSECAST_ASSIGN_OR_RETURN(renderer, CreateRenderer(options.backend));
   POSECAST_ASSIGN_OR_RETURN(body_only, CreateRenderer(options.backend));
   occluders.resize(sequences.size());
-  for (size_t s = 0; s < sequences.size(); ++s) POSECAST_RETURN_IF_ERROR(MakeOccluders(static_cast<int>(s)));
+  for (size_t s = 0; s < sequences.size(); ++s)
+    POSECAST_RETURN_IF_ERROR(MakeOccluders(static_cast<int>(s)));
   return Status::Ok();
 }
 
@@ -219,8 +154,8 @@ CameraPose Simulation::Impl::SensorPose(int sequence, double t) const {
   SkeletonPose body_pose;
   JointPositions15 joints;
   PoseAt(sequence, t, &body_pose, &joints);
-  Eigen::Vector3d ground =
-      0.5 * (joints[static_cast<int>(Joint::kLeftHip)] + joints[static_cast<int>(Joint::kRightHip)]);
+  Eigen::Vector3d ground = 0.5 * (joints[static_cast<int>(Joint::kLeftHip)] +
+                                  joints[static_cast<int>(Joint::kRightHip)]);
   ground.z() = 0;
   pose.centre += ground;
   return pose;
@@ -238,11 +173,12 @@ Status Simulation::Impl::MakeOccluders(int sequence) {
         auto mesh = LoadTriangleMesh(o.file);
         if (!mesh.ok())
           return mesh.status().WithContext(scenario.source + ":" + std::to_string(o.line));
-        const Eigen::Matrix3f r = Eigen::AngleAxisf(static_cast<float>(o.yaw_deg * M_PI / 180),
-                                                    Eigen::Vector3f::UnitZ()).toRotationMatrix();
+        const Eigen::Matrix3f r =
+            Eigen::AngleAxisf(static_cast<float>(o.yaw_deg * M_PI / 180), Eigen::Vector3f::UnitZ())
+                .toRotationMatrix();
         for (Eigen::Index v = 0; v < mesh->vertices.cols(); ++v)
-          mesh->vertices.col(v) = r * (mesh->vertices.col(v) * static_cast<float>(o.scale)) +
-                                  o.position.cast<float>();
+          mesh->vertices.col(v) =
+              r * (mesh->vertices.col(v) * static_cast<float>(o.scale)) + o.position.cast<float>();
         out.push_back(std::move(mesh).value());
         break;
       }
@@ -365,7 +301,8 @@ StatusOr<SimulatedFrame> Simulation::RenderFrame(int sequence, int frame) {
   const SequenceSpec& spec = impl_->sequences[sequence];
   if (frame < 0 || frame >= spec.frame_count)
     return InvalidArgumentError("'frame' of sequence '" + spec.name + "' must be in [0, " +
-                                std::to_string(spec.frame_count) + "), got " + std::to_string(frame));
+                                std::to_string(spec.frame_count) + "), got " +
+                                std::to_string(frame));
   return RenderAt(sequence, frame / spec.fps, nullptr, frame);
 }
 
@@ -376,7 +313,8 @@ StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const
     return InvalidArgumentError("'sequence' must be in [0, " + std::to_string(m.sequences.size()) +
                                 "), got " + std::to_string(sequence));
   if (!std::isfinite(time_s) || time_s < 0)
-    return InvalidArgumentError("'time_s' must be a finite time >= 0, got " + std::to_string(time_s));
+    return InvalidArgumentError("'time_s' must be a finite time >= 0, got " +
+                                std::to_string(time_s));
   if (noise_index < 0) return InvalidArgumentError("'noise_index' must be >= 0");
   const SequenceSpec& spec = m.sequences[sequence];
   const SensorPreset& preset = m.presets[spec.sensor];
@@ -390,9 +328,11 @@ StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const
   out.camera.pose = pose ? *pose : m.SensorPose(sequence, time_s);
 
   // the noise stream of this sequence: independent of other sequences and of scheduling
-  const uint64_t noise_seed = Rng::Stream(m.seed, static_cast<uint64_t>(sequence) + 1, 0x70F).NextU64();
+  const uint64_t noise_seed =
+      Rng::Stream(m.seed, static_cast<uint64_t>(sequence) + 1, 0x70F).NextU64();
   const ToFSensorModel& model = m.models[spec.sensor];
-  const int subsamples = m.noise && preset.noise.mixed_pixels ? std::max(1, preset.noise.subsamples) : 1;
+  const int subsamples =
+      m.noise && preset.noise.mixed_pixels ? std::max(1, preset.noise.subsamples) : 1;
   const int k = m.subframes[spec.sensor];
   std::vector<GeometryFrame> samples;
   if (!m.noise) {
@@ -400,9 +340,10 @@ StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const
     out.ideal = std::move(samples[0]);
     out.depth = IdealDepthFrame(out.ideal);
   } else if (k == 1) {
-    POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, subsamples, &samples));
-    POSECAST_RETURN_IF_ERROR(model.ApplyInto(samples, noise_seed, static_cast<uint64_t>(noise_index),
-                                             &out.depth, m.options.threads));
+    POSECAST_RETURN_IF_ERROR(
+        m.RenderGeometry(sequence, time_s, out.camera.pose, subsamples, &samples));
+    POSECAST_RETURN_IF_ERROR(model.ApplyInto(
+        samples, noise_seed, static_cast<uint64_t>(noise_index), &out.depth, m.options.threads));
     if (subsamples % 2 == 1) {
       // the middle stratum is the pixel centre (tested by the renderer)
       out.ideal = std::move(samples[samples.size() / 2]);
@@ -420,9 +361,9 @@ StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const
       const CameraPose p = pose ? *pose : m.SensorPose(sequence, t);
       POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, t, p, subsamples, &sub[i]));
     }
-    POSECAST_ASSIGN_OR_RETURN(out.depth, model.ApplySubframes(sub, noise_seed,
-                                                              static_cast<uint64_t>(noise_index),
-                                                              m.options.threads));
+    POSECAST_ASSIGN_OR_RETURN(
+        out.depth, model.ApplySubframes(sub, noise_seed, static_cast<uint64_t>(noise_index),
+                                        m.options.threads));
     POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &samples));
     out.ideal = std::move(samples[0]);
   }
@@ -458,7 +399,8 @@ StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const
     ro.threads = m.options.threads;
     POSECAST_ASSIGN_OR_RETURN(GeometryFrame alone, m.body_only->Render(out.camera, ro));
     const size_t n_alone = CountBody(alone);
-    out.occluded_fraction = n_alone ? 1.0 - static_cast<double>(CountBody(out.ideal)) / n_alone : 0.0;
+    out.occluded_fraction =
+        n_alone ? 1.0 - static_cast<double>(CountBody(out.ideal)) / n_alone : 0.0;
   }
   return out;
 }

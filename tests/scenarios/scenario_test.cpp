@@ -341,6 +341,66 @@ TEST(ScenarioTest, ResolvesPresetOverridesAndFps) {
   EXPECT_FALSE(ResolveSensorPreset(*b, b->sensors[0]).ok());
 }
 
+TEST(ScenarioTest, ResolvesNoiseEffectsIntoPresetKeys) {
+  std::string text = kMinimal;
+  text += R"(    overrides: {noise.sigma_ref_m: 0.01, noise.wiggling_amplitude_m: 0.002}
+noise:
+  axial: 0.006
+  dropouts: {dropout_amplitude: 0.05}
+  quantisation: {depth_step_m: 0.002}
+  wiggling: false
+  motion_blur: 4
+)";
+  auto s = Parse(text);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  auto plain = LoadSensorPreset("sr4000");
+  ASSERT_TRUE(plain.ok());
+  auto p = ResolveSensorPreset(*s, s->sensors[0]);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  // the noise map comes after the overrides: its number sets the same key last
+  EXPECT_TRUE(p->noise.axial);
+  EXPECT_DOUBLE_EQ(p->noise.sigma_ref_m, 0.006);
+  EXPECT_DOUBLE_EQ(p->noise.wiggling_amplitude_m, 0.002);
+  EXPECT_FALSE(p->noise.wiggling);
+  // a parameter names noise.<name>, or a top-level key when there is no such noise key
+  EXPECT_DOUBLE_EQ(p->noise.dropout_amplitude, 0.05);
+  EXPECT_EQ(p->noise.dropout, plain->noise.dropout);
+  EXPECT_DOUBLE_EQ(p->depth_step_m, 0.002);
+  EXPECT_NE(plain->depth_step_m, 0.002);
+  auto k = ScenarioMotionBlurSubframes(*s);
+  ASSERT_TRUE(k.ok()) << k.status().ToString();
+  EXPECT_EQ(*k, 4);
+  auto none = ScenarioMotionBlurSubframes(*Parse(kMinimal));
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(*none, 1);
+
+  // a bad value names the noise entry where it was written and the preset key it sets
+  std::string bad = std::string(kMinimal) + "noise:\n  axial: {sigma_ref_m: 5}\n";
+  auto b = Parse(bad);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  auto q = ResolveSensorPreset(*b, b->sensors[0]);
+  ASSERT_FALSE(q.ok());
+  EXPECT_EQ(q.status().message(),
+            "test.yaml:15:11: 'noise.axial.sigma_ref_m': 'noise.sigma_ref_m' must be a number in "
+            "[0, 1] m, got '5'");
+  std::string blur = std::string(kMinimal) + "noise:\n  motion_blur: 40\n";
+  auto m = ScenarioMotionBlurSubframes(*Parse(blur));
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.status().message().rfind("test.yaml:15:3: 'noise.motion_blur': sub-frames", 0), 0u)
+      << m.status().message();
+}
+
+TEST(ScenarioTest, OverrideErrorsNameTheirOrigin) {
+  auto s = Parse(kMinimal);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  // a value set outside the scenario text (the plug-in's sensor.* keys) is named by its origin
+  s->sensors[0].overrides["width"] = ScenarioValue{"0", 0, 0, "config key 'sensor.width'"};
+  auto p = ResolveSensorPreset(*s, s->sensors[0]);
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.status().message(),
+            "config key 'sensor.width': 'width' must be an integer in [1, 16384] pixels, got '0'");
+}
+
 TEST(ScenarioTest, TextHashIsStableAndSensitive) {
   EXPECT_EQ(ScenarioTextHash(""), "cbf29ce484222325");   // the FNV-1a 64 offset basis
   EXPECT_EQ(ScenarioTextHash("a"), "af63dc4c8601ec8c");  // published FNV-1a test vector
@@ -371,7 +431,8 @@ sensors:
   EXPECT_TRUE(on->sensors[0].follow);
   auto bad = ParseScenario(base + "    follow: sometimes\n", "f.yaml");
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("f.yaml:9:13"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("f.yaml:9:13"), std::string::npos)
+      << bad.status().message();
 }
 
 }  // namespace

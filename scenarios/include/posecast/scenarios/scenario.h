@@ -90,6 +90,9 @@ struct ScenarioValue {
   std::string value;  ///< the scalar's text, e.g. "0.02", "true", "sr4000"
   int line = 0;
   int column = 0;
+  /// Who set the value when it is not in the scenario text, as messages name it (e.g. "config
+  /// key 'sensor.width'"); empty = the scenario, at line and column.
+  std::string origin;
 };
 
 /// A rigged body mesh.
@@ -112,8 +115,9 @@ struct ScenarioClip {
 /// One sensor: a preset, its overrides, and where it is over time.
 struct ScenarioSensor {
   std::string name;
-  std::string preset;                              ///< e.g. "sr4000"
-  std::map<std::string, ScenarioValue> overrides;  ///< preset key -> value, unchecked here
+  std::string preset;  ///< e.g. "sr4000"
+  /// preset key (a SensorPresetKeys() name) -> value; checked by ResolveSensorPreset
+  std::map<std::string, ScenarioValue> overrides;
   SensorTrajectory trajectory;
   /// When true, the pose or trajectory is relative to the person: it moves with the ground
   /// point under the person's hip joints (a robot that keeps its station around the person).
@@ -121,14 +125,20 @@ struct ScenarioSensor {
   int line = 0;
 };
 
-/// The ToF noise switches, as written; the renderer interprets the values.
+/// The ToF noise switches, as written. ResolveSensorPreset turns each effect into the preset keys
+/// it sets; ScenarioMotionBlurSubframes reads motion_blur.
 struct ScenarioNoise {
   bool enabled = true;  ///< master switch
   /// effect (or "effect.parameter") -> value; an absent effect keeps the preset's default.
   std::map<std::string, ScenarioValue> effects;
 };
 
-/// The ToF effects a noise map may name (besides "enabled").
+/// The ToF effects a noise map may name (besides "enabled"). Each but motion_blur is a preset
+/// switch: true / false sets it ("dropouts" sets noise.dropout), a number turns it on and sets
+/// its strength (axial: noise.sigma_ref_m, mixed_pixels: noise.subsamples, dropouts:
+/// noise.dropout_amplitude, quantisation: depth_step_m, wiggling: noise.wiggling_amplitude_m,
+/// outliers: noise.outlier_probability), and "effect.parameter" sets the preset key
+/// noise.parameter, or parameter when there is no such noise key.
 const std::vector<std::string>& ScenarioNoiseEffects();
 
 enum class OccluderType { kBox, kPlane, kMesh };
@@ -209,9 +219,17 @@ const char* DefaultScenarioYaml();
 /// DefaultScenarioYaml() parsed, with paths resolved against the shipped data folder.
 StatusOr<Scenario> DefaultScenario();
 
-/// The sensor's preset (LoadSensorPreset) with its scenario overrides applied and checked; an
-/// override error names the scenario file, the override's line and column, and its key.
+/// The preset a sensor renders with: LoadSensorPreset, then the sensor's overrides in key order,
+/// then the noise map's effects (ScenarioNoiseEffects()) in key order, each value set and checked
+/// by ApplySensorOverride. An override error names the scenario file, the override's line and
+/// column, and its key (or the override's origin); a noise error names the file, line, column and
+/// 'noise.<effect>'.
 StatusOr<SensorPreset> ResolveSensorPreset(const Scenario& scenario, const ScenarioSensor& sensor);
+
+/// Sub-frames per exposure that the noise map's motion_blur asks for: 1 without motion blur,
+/// 3 for `true`, or the number given (`motion_blur: 5`, `motion_blur: {subframes: 5}`) in
+/// [1, 16]. Errors name the file, line, column and key.
+StatusOr<int> ScenarioMotionBlurSubframes(const Scenario& scenario);
 
 /// Frames per second of a sequence: the scenario's `fps` when given, else the preset's rate.
 double ScenarioFps(const Scenario& scenario, const SensorPreset& preset);
