@@ -61,8 +61,16 @@ include(CMakePackageConfigHelpers)
 set(POSECAST_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/posecast)
 set(POSECAST_PLUGIN_INSTALL_SUBDIR ${CMAKE_INSTALL_LIBDIR}/posecast)
 set(POSECAST_DATA_INSTALL_SUBDIR ${CMAKE_INSTALL_DATADIR}/posecast)
-set(POSECAST_PLUGIN_ABI_MAJOR 1)
-set(POSECAST_PLUGIN_ABI_MINOR 0)
+# the plug-in ABI version has one source, the header's POSECAST_PLUGIN_ABI_MAJOR / _MINOR
+set(abi_header ${PROJECT_SOURCE_DIR}/plugin/include/posecast/plugin/posecast_plugin.h)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${abi_header})
+foreach(part MAJOR MINOR)
+  file(STRINGS ${abi_header} abi_define REGEX "^#define POSECAST_PLUGIN_ABI_${part} +[0-9]+ *$")
+  if(NOT abi_define MATCHES "^#define POSECAST_PLUGIN_ABI_${part} +([0-9]+) *$")
+    message(FATAL_ERROR "${abi_header}: no '#define POSECAST_PLUGIN_ABI_${part} <number>'")
+  endif()
+  set(POSECAST_PLUGIN_ABI_${part} ${CMAKE_MATCH_1})
+endforeach()
 configure_package_config_file(cmake/posecastConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/posecastConfig.cmake
   INSTALL_DESTINATION ${POSECAST_CMAKE_INSTALL_DIR}

@@ -1,6 +1,7 @@
 # ctest -P script: installs the build into a fresh prefix, configures and builds the external
-# host project against it with find_package(posecast), runs it with the package's plug-in path
-# and through POSECAST_PLUGIN_PATH, and runs the installed `posecast plugin info`.
+# host project against it with find_package(posecast), checks that the package reports the ABI
+# version of the installed header, runs the host with the package's plug-in path and through
+# POSECAST_PLUGIN_PATH, and runs the installed `posecast plugin info`.
 #   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DGENERATOR=... -P install_test.cmake
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -29,6 +30,25 @@ if(SANITIZE)
 endif()
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
   -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release ${host_flags})
+
+# posecastConfig.cmake's posecast_PLUGIN_ABI_VERSION is the installed header's major.minor
+set(header_version "")
+foreach(part MAJOR MINOR)
+  file(STRINGS ${prefix}/include/posecast/plugin/posecast_plugin.h line
+    REGEX "^#define POSECAST_PLUGIN_ABI_${part} ")
+  if(NOT line MATCHES "^#define POSECAST_PLUGIN_ABI_${part} +([0-9]+)")
+    message(FATAL_ERROR "the installed posecast_plugin.h defines no POSECAST_PLUGIN_ABI_${part}")
+  endif()
+  list(APPEND header_version ${CMAKE_MATCH_1})
+endforeach()
+list(JOIN header_version "." header_version)
+if(NOT last_output MATCHES "posecast_PLUGIN_ABI_VERSION: ([^\n]*)\n")
+  message(FATAL_ERROR "the host project did not report posecast_PLUGIN_ABI_VERSION: ${last_output}")
+endif()
+if(NOT CMAKE_MATCH_1 STREQUAL header_version)
+  message(FATAL_ERROR "posecastConfig.cmake reports ABI '${CMAKE_MATCH_1}', the installed "
+    "posecast_plugin.h is ABI ${header_version}")
+endif()
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 # the installed data, not the source tree's
 set(ENV{POSECAST_DATA_DIR} ${prefix}/share/posecast)
