@@ -13,6 +13,191 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+using SubframeList = std::vector<const std::vector<GeometryFrame>*>;
+
+// the subsamples per axis S of the sub-frames: each must hold S*S frames of the preset's size
+StatusOr<int> SubsamplesPerAxis(const SubframeList& subframes, const CameraIntrinsics& k) {
+  if (subframes.empty()) return InvalidArgumentError("ToF model: no sub-frames given");
+  const size_t per_subframe = subframes[0]->size();
+  const int s = static_cast<int>(std::lround(std::sqrt(static_cast<double>(per_subframe))));
+  if (per_subframe == 0 || static_cast<size_t>(s) * s != per_subframe)
+    return InvalidArgumentError("ToF model: expected S*S subsample frames per sub-frame, got " +
+                                std::to_string(per_subframe));
+  const size_t n = static_cast<size_t>(k.width) * k.height;
+  for (size_t f = 0; f < subframes.size(); ++f) {
+    if (subframes[f]->size() != per_subframe)
+      return InvalidArgumentError("ToF model: sub-frame " + std::to_string(f) + " has " +
+                                  std::to_string(subframes[f]->size()) +
+                                  " subsample frames, expected " + std::to_string(per_subframe));
+    for (const GeometryFrame& g : *subframes[f]) {
+      if (g.width != k.width || g.height != k.height || g.range_m.size() != n ||
+          g.depth_m.size() != n || g.hit_kind.size() != n || g.incidence_cos.size() != n ||
+          g.body_part.size() != n)
+        return InvalidArgumentError("ToF model: geometry of " + std::to_string(g.width) + "x" +
+                                    std::to_string(g.height) + " does not match the preset's " +
+                                    std::to_string(k.width) + "x" + std::to_string(k.height) +
+                                    " pixels");
+    }
+  }
+  return s;
+}
+
+// the frames whose returns each pixel sums: every subsample of every sub-frame, or with mixed
+// pixels off only the centre-most subsample of each sub-frame
+std::vector<const GeometryFrame*> SummedFrames(const SubframeList& subframes, int s,
+                                               bool mixed_pixels) {
+  std::vector<const GeometryFrame*> samples;
+  for (const std::vector<GeometryFrame>* sub_ptr : subframes) {
+    const std::vector<GeometryFrame>& sub = *sub_ptr;
+    if (mixed_pixels) {
+      for (const GeometryFrame& g : sub) samples.push_back(&g);
+    } else {
+      samples.push_back(&sub[(s / 2) * s + s / 2]);
+    }
+  }
+  return samples;
+}
+
+// one pixel on its way through the model's stages
+struct PixelReading {
+  double range_m = 0;             // radial range, metres
+  double amplitude = 0;           // |Z| of the phasor sum, relative
+  double measured_amplitude = 0;  // the amplitude as the sensor reads it (dropout's noise)
+  bool valid = true;
+};
+
+// the per-pixel stages of one exposure, in the order of tof_noise.h; each stage that draws
+// random numbers draws them from the pixel's row-block stream in that order
+class PixelStages {
+ public:
+  PixelStages(const ToFSensorModel& model, std::vector<const GeometryFrame*> samples)
+      : model_(model),
+        preset_(model.preset()),
+        p_(preset_.noise),
+        samples_(std::move(samples)),
+        wave_(4 * kPi * preset_.modulation_frequency_hz / kSpeedOfLight),
+        r_amb_(preset_.UnambiguousRange()),
+        inv_count_(1.0 / samples_.size()) {}
+
+  size_t sample_count() const { return samples_.size(); }
+
+  // pixel (x, y): every stage, written into `out`; `amp` is scratch of sample_count()
+  void Process(int x, int y, Rng* rng, std::vector<double>* amp, DepthFrame* out) const {
+    const size_t i = static_cast<size_t>(y) * preset_.intrinsics.width + x;
+    PixelReading px;
+    if (!SumPhasors(i, amp, &px)) return;
+    TakeLabels(i, px.range_m, out);
+    AddWiggling(&px);
+    AddAxialNoise(rng, &px);
+    ApplyDropout(rng, &px);
+    ApplyOutliers(rng, &px);
+    WrapPhase(&px);
+    ApplyRangeLimits(&px);
+    const double depth = DepthOf(x, y, &px);
+    out->amplitude[i] = static_cast<float>(px.measured_amplitude);
+    if (!px.valid) return;
+    out->valid[i] = 1;
+    out->depth_m[i] = static_cast<float>(depth);
+    out->range_m[i] = static_cast<float>(px.range_m);
+  }
+
+ private:
+  // the phasor sum Z of the pixel's returns: amplitude |Z| and range from the phase of Z; false
+  // when nothing returned. The amplitude-weighted mean range as the phase reference keeps the
+  // sum unwrapped.
+  bool SumPhasors(size_t i, std::vector<double>* amp_ptr, PixelReading* px) const {
+    std::vector<double>& amp = *amp_ptr;
+    double a_sum = 0, ar_sum = 0;
+    for (size_t j = 0; j < samples_.size(); ++j) {
+      const GeometryFrame* g = samples_[j];
+      const HitKind kind = static_cast<HitKind>(g->hit_kind[i]);
+      amp[j] = 0;
+      if (kind == HitKind::kNothing) continue;
+      const double r = g->range_m[i];
+      amp[j] = model_.ReturnAmplitude(kind, r, g->incidence_cos[i], g->depth_m[i] / r);
+      a_sum += amp[j];
+      ar_sum += amp[j] * r;
+    }
+    if (!(a_sum > 0)) return false;
+    const double r_ref = ar_sum / a_sum;
+    std::complex<double> z(0, 0);
+    for (size_t j = 0; j < samples_.size(); ++j) {
+      if (amp[j] == 0) continue;
+      z += amp[j] * std::polar(1.0, wave_ * (samples_[j]->range_m[i] - r_ref));
+    }
+    z *= inv_count_;
+    px->amplitude = std::abs(z);
+    if (!(px->amplitude > 0)) return false;
+    px->range_m = r_ref + std::arg(z) / wave_;
+    px->measured_amplitude = px->amplitude;
+    return true;
+  }
+
+  // labels from the return closest to the range the pixel reads
+  void TakeLabels(size_t i, double range_m, DepthFrame* out) const {
+    const GeometryFrame* best = nullptr;
+    double best_d = 0;
+    for (const GeometryFrame* g : samples_) {
+      if (g->hit_kind[i] == 0) continue;
+      const double d = std::abs(g->range_m[i] - range_m);
+      if (!best || d < best_d) best = g, best_d = d;
+    }
+    out->hit_kind[i] = best->hit_kind[i];
+    out->body_part[i] = best->body_part[i];
+  }
+
+  void AddWiggling(PixelReading* px) const {
+    if (p_.wiggling) px->range_m += model_.WigglingError(px->range_m);
+  }
+
+  void AddAxialNoise(Rng* rng, PixelReading* px) const {
+    if (p_.axial) px->range_m += rng->Normal(0.0, model_.AxialSigma(px->amplitude));
+  }
+
+  void ApplyDropout(Rng* rng, PixelReading* px) const {
+    if (!p_.dropout) return;
+    px->measured_amplitude = std::max(0.0, px->amplitude + rng->Normal(0.0, p_.amplitude_sigma));
+    if (px->measured_amplitude < p_.dropout_amplitude) px->valid = false;
+  }
+
+  void ApplyOutliers(Rng* rng, PixelReading* px) const {
+    if (px->valid && p_.outliers && rng->Uniform() < p_.outlier_probability)
+      px->range_m = rng->Uniform(preset_.min_range_m, preset_.max_range_m);
+  }
+
+  void WrapPhase(PixelReading* px) const {
+    if (!p_.phase_wrapping) return;
+    px->range_m = std::fmod(px->range_m, r_amb_);
+    if (px->range_m < 0) px->range_m += r_amb_;
+  }
+
+  void ApplyRangeLimits(PixelReading* px) const {
+    if (p_.range_limits && (px->range_m < preset_.min_range_m || px->range_m > preset_.max_range_m))
+      px->valid = false;
+  }
+
+  // depth z of the pixel-centre ray at the reading's range, quantised (and the range with it);
+  // a pixel without a positive depth is invalid
+  double DepthOf(int x, int y, PixelReading* px) const {
+    const double dir_norm = preset_.intrinsics.Unproject(x, y).norm();
+    double depth = px->range_m / dir_norm;
+    if (p_.quantisation && preset_.depth_step_m > 0) {
+      depth = std::round(depth / preset_.depth_step_m) * preset_.depth_step_m;
+      px->range_m = depth * dir_norm;
+    }
+    if (!(depth > 0)) px->valid = false;
+    return depth;
+  }
+
+  const ToFSensorModel& model_;
+  const SensorPreset& preset_;
+  const ToFNoiseParameters& p_;
+  const std::vector<const GeometryFrame*> samples_;
+  const double wave_;       // phase per metre of range, rad / m
+  const double r_amb_;      // unambiguous range, m
+  const double inv_count_;  // 1 / samples
+};
+
 }  // namespace
 
 StatusOr<ToFSensorModel> ToFSensorModel::Create(const SensorPreset& preset) {
@@ -57,8 +242,7 @@ std::vector<double> ToFSensorModel::SubframeTimes(int count) const {
 }
 
 StatusOr<DepthFrame> ToFSensorModel::Apply(const std::vector<GeometryFrame>& subsamples,
-                                           uint64_t seed, uint64_t frame_index,
-                                           int threads) const {
+                                           uint64_t seed, uint64_t frame_index, int threads) const {
   DepthFrame out;
   POSECAST_RETURN_IF_ERROR(ApplyImpl({&subsamples}, seed, frame_index, threads, &out));
   return out;
@@ -82,121 +266,20 @@ StatusOr<DepthFrame> ToFSensorModel::ApplySubframes(
 
 Status ToFSensorModel::ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes,
                                  uint64_t seed, uint64_t frame_index, int threads,
-                                 DepthFrame* out_frame) const {
+                                 DepthFrame* out) const {
   const CameraIntrinsics& k = preset_.intrinsics;
-  const ToFNoiseParameters& p = preset_.noise;
-  if (subframes.empty()) return InvalidArgumentError("ToF model: no sub-frames given");
-  const size_t per_subframe = subframes[0]->size();
-  const int s = static_cast<int>(std::lround(std::sqrt(static_cast<double>(per_subframe))));
-  if (per_subframe == 0 || static_cast<size_t>(s) * s != per_subframe)
-    return InvalidArgumentError("ToF model: expected S*S subsample frames per sub-frame, got " +
-                                std::to_string(per_subframe));
-  const size_t n = static_cast<size_t>(k.width) * k.height;
-  for (size_t f = 0; f < subframes.size(); ++f) {
-    if (subframes[f]->size() != per_subframe)
-      return InvalidArgumentError("ToF model: sub-frame " + std::to_string(f) + " has " +
-                                  std::to_string(subframes[f]->size()) +
-                                  " subsample frames, expected " + std::to_string(per_subframe));
-    for (const GeometryFrame& g : *subframes[f]) {
-      if (g.width != k.width || g.height != k.height || g.range_m.size() != n ||
-          g.depth_m.size() != n || g.hit_kind.size() != n || g.incidence_cos.size() != n ||
-          g.body_part.size() != n)
-        return InvalidArgumentError(
-            "ToF model: geometry of " + std::to_string(g.width) + "x" + std::to_string(g.height) +
-            " does not match the preset's " + std::to_string(k.width) + "x" +
-            std::to_string(k.height) + " pixels");
-    }
-  }
-
-  // with mixed pixels off, only the centre-most subsample of each sub-frame counts
-  std::vector<const GeometryFrame*> samples;
-  for (const std::vector<GeometryFrame>* sub_ptr : subframes) {
-    const std::vector<GeometryFrame>& sub = *sub_ptr;
-    if (p.mixed_pixels) {
-      for (const GeometryFrame& g : sub) samples.push_back(&g);
-    } else {
-      samples.push_back(&sub[(s / 2) * s + s / 2]);
-    }
-  }
-  const double wave = 4 * kPi * preset_.modulation_frequency_hz / kSpeedOfLight;  // rad / m
-  const double r_amb = preset_.UnambiguousRange();
-  const double inv_count = 1.0 / samples.size();
-
-  DepthFrame& out = *out_frame;
-  out.Resize(k.width, k.height);
-  const int blocks = (k.height + kToFRowBlock - 1) / kToFRowBlock;
+  POSECAST_ASSIGN_OR_RETURN(const int s, SubsamplesPerAxis(subframes, k));
+  const PixelStages stages(*this, SummedFrames(subframes, s, preset_.noise.mixed_pixels));
+  out->Resize(k.width, k.height);
+  // one random stream per block of rows: the frame does not depend on the thread count
   auto process_block = [&](int block) {
     Rng rng = Rng::Stream(seed, frame_index, static_cast<uint64_t>(block));
-    std::vector<double> amp(samples.size());
+    std::vector<double> amp(stages.sample_count());
     const int y1 = std::min(k.height, (block + 1) * kToFRowBlock);
-    for (int y = block * kToFRowBlock; y < y1; ++y) {
-      for (int x = 0; x < k.width; ++x) {
-        const size_t i = static_cast<size_t>(y) * k.width + x;
-        // amplitude-weighted mean range as the phase reference keeps the sum unwrapped
-        double a_sum = 0, ar_sum = 0;
-        for (size_t j = 0; j < samples.size(); ++j) {
-          const GeometryFrame* g = samples[j];
-          const HitKind kind = static_cast<HitKind>(g->hit_kind[i]);
-          amp[j] = 0;
-          if (kind == HitKind::kNothing) continue;
-          const double r = g->range_m[i];
-          amp[j] = ReturnAmplitude(kind, r, g->incidence_cos[i], g->depth_m[i] / r);
-          a_sum += amp[j];
-          ar_sum += amp[j] * r;
-        }
-        if (!(a_sum > 0)) continue;
-        const double r_ref = ar_sum / a_sum;
-        std::complex<double> z(0, 0);
-        for (size_t j = 0; j < samples.size(); ++j) {
-          if (amp[j] == 0) continue;
-          z += amp[j] * std::polar(1.0, wave * (samples[j]->range_m[i] - r_ref));
-        }
-        z *= inv_count;
-        const double amplitude = std::abs(z);
-        if (!(amplitude > 0)) continue;
-        double r = r_ref + std::arg(z) / wave;
-
-        // labels from the return closest to what the pixel reads
-        const GeometryFrame* best = nullptr;
-        double best_d = 0;
-        for (const GeometryFrame* g : samples) {
-          if (g->hit_kind[i] == 0) continue;
-          const double d = std::abs(g->range_m[i] - r);
-          if (!best || d < best_d) best = g, best_d = d;
-        }
-        out.hit_kind[i] = best->hit_kind[i];
-        out.body_part[i] = best->body_part[i];
-
-        if (p.wiggling) r += WigglingError(r);
-        if (p.axial) r += rng.Normal(0.0, AxialSigma(amplitude));
-        double measured_amplitude = amplitude;
-        bool valid = true;
-        if (p.dropout) {
-          measured_amplitude = std::max(0.0, amplitude + rng.Normal(0.0, p.amplitude_sigma));
-          if (measured_amplitude < p.dropout_amplitude) valid = false;
-        }
-        if (valid && p.outliers && rng.Uniform() < p.outlier_probability)
-          r = rng.Uniform(preset_.min_range_m, preset_.max_range_m);
-        if (p.phase_wrapping) {
-          r = std::fmod(r, r_amb);
-          if (r < 0) r += r_amb;
-        }
-        if (p.range_limits && (r < preset_.min_range_m || r > preset_.max_range_m)) valid = false;
-        const double dir_norm = k.Unproject(x, y).norm();
-        double depth = r / dir_norm;
-        if (p.quantisation && preset_.depth_step_m > 0) {
-          depth = std::round(depth / preset_.depth_step_m) * preset_.depth_step_m;
-          r = depth * dir_norm;
-        }
-        if (!(depth > 0)) valid = false;
-        out.amplitude[i] = static_cast<float>(measured_amplitude);
-        if (!valid) continue;
-        out.valid[i] = 1;
-        out.depth_m[i] = static_cast<float>(depth);
-        out.range_m[i] = static_cast<float>(r);
-      }
-    }
+    for (int y = block * kToFRowBlock; y < y1; ++y)
+      for (int x = 0; x < k.width; ++x) stages.Process(x, y, &rng, &amp, out);
   };
+  const int blocks = (k.height + kToFRowBlock - 1) / kToFRowBlock;
   ParallelFor(
       static_cast<size_t>(blocks),
       [&](size_t b0, size_t b1) {
