@@ -50,11 +50,11 @@ double TimeMs(int reps, const std::function<void()>& fn) {
   return Median(t);
 }
 
-DepthInput Frame() {
+DepthImage Frame() {
   testing::SyntheticScene s = testing::StickFigure(testing::StickPose::kLeftArmSide);
   s.floor = true;
   s.wall_y = 1.5;
-  DepthInput in = testing::RenderSynthetic(s, testing::Sr4000Camera(), 0.004, 7);
+  DepthImage in = testing::RenderSynthetic(s, testing::Sr4000Camera(), 0.004, 7);
   Rng rng(11);  // flying pixels between the figure and the wall
   for (int i = 0; i < 150; ++i) {
     in.depth_m[rng.UniformInt(in.depth_m.size())] = static_cast<float>(rng.Uniform(2.0, 3.9));
@@ -97,7 +97,7 @@ void NeighbourCounts(const PointCloud& c) {
 
 int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
-  const DepthInput in = Frame();
+  const DepthImage in = Frame();
   auto raw = DepthToPointCloud(in);
   if (!raw.ok()) {
     std::fprintf(stderr, "%s\n", raw.status().ToString().c_str());
@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
               t_agex, t_vish, t_agex / t_vish);
   const std::string region = "region=-1.5,-1,0.01,1.5,1.2,2.5";
   for (const char* name : {"VISH", "VFH", "AGEX"}) {
-    auto e = MakeFeatureExtractor(name, region);
+    auto e = MakeFeatureExtractor(std::string(name) + ":" + region);
     const double t = TimeMs(reps, [&] { (void)(*e)->Extract(in); });
     std::printf("  Extract(%s) end to end          %8.3f   vs pre-proc.  %6.3f   ratio %.3f\n",
                 name, t, t_pre, t / t_pre);

@@ -6,12 +6,6 @@ find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)
 target_include_directories(posecast_estimators PRIVATE ${LIBSVM_INCLUDE_DIR})
 target_link_libraries(posecast_estimators PRIVATE ${LIBSVM_LIBRARY})
 
-# HDF5's C API for reading ITOP-style prediction files (score.h), privately
-find_package(HDF5 REQUIRED COMPONENTS C)
-target_include_directories(posecast_estimators PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(posecast_estimators PRIVATE ${HDF5_C_DEFINITIONS} ${HDF5_DEFINITIONS})
-target_link_libraries(posecast_estimators PRIVATE ${HDF5_C_LIBRARIES})
-
 # PCL for normals, VFH, k-d trees and the statistical outlier filter, privately: PCL headers
 # appear only in src/preprocessing.cpp and src/vfh.cpp. Never add -march=native / -mavx2 to
 # this target: Debian's PCL is built for 16-byte alignment and mixed alignments crash in free().

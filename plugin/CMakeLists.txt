@@ -1,7 +1,4 @@
-find_package(CLI11 REQUIRED)
-
 # where an installed plug-in lives; the loader searches it last
-set(POSECAST_PLUGIN_INSTALL_SUBDIR ${CMAKE_INSTALL_LIBDIR}/posecast)
 set(POSECAST_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_PREFIX}/${POSECAST_PLUGIN_INSTALL_SUBDIR})
 
 # the host-side loader: plain C, static, usable by any C or C++ host
@@ -21,7 +18,7 @@ add_library(posecast_plugin SHARED
   ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/config.cpp)
 target_include_directories(posecast_plugin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(posecast_plugin PRIVATE posecast::scenarios)
+target_link_libraries(posecast_plugin PRIVATE posecast::scenarios posecast::estimators)
 target_compile_definitions(posecast_plugin PRIVATE POSECAST_VERSION="${PROJECT_VERSION}")
 set(plugin_version_script ${CMAKE_CURRENT_SOURCE_DIR}/src/posecast_plugin.map)
 set_target_properties(posecast_plugin PROPERTIES
@@ -30,19 +27,11 @@ set_target_properties(posecast_plugin PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON
   LINK_DEPENDS ${plugin_version_script}
-  # next to the CLI, which looks beside itself before the install directory
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  # beside the CLI (build/bin), which looks beside itself before the install directory
+  LIBRARY_OUTPUT_DIRECTORY ${POSECAST_BIN_DIR})
 target_link_options(posecast_plugin PRIVATE
   "LINKER:--version-script=${plugin_version_script}" "LINKER:--no-undefined"
   "LINKER:--exclude-libs,ALL")
-
-# the command-line host
-file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(posecast ${cli_sources})
-target_link_libraries(posecast PRIVATE posecast::scenarios posecast::plugin_loader CLI11::CLI11)
-target_compile_definitions(posecast PRIVATE
-  POSECAST_PLUGIN_INSTALL_SUBDIR="${POSECAST_PLUGIN_INSTALL_SUBDIR}")
-add_dependencies(posecast posecast_plugin)
 
 # the example host in plain C
 add_executable(posecast_c_host ${CMAKE_CURRENT_SOURCE_DIR}/examples/c_host.c)
@@ -50,7 +39,6 @@ set_target_properties(posecast_c_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIR
   C_EXTENSIONS OFF)
 target_link_libraries(posecast_c_host PRIVATE posecast::plugin_loader m)
 
-install(TARGETS posecast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS posecast_plugin LIBRARY DESTINATION ${POSECAST_PLUGIN_INSTALL_SUBDIR})
 install(TARGETS posecast_plugin_loader EXPORT posecastTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

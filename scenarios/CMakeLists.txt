@@ -1,14 +1,6 @@
+# the scenario schema, sensor trajectories, occluders and Simulation
 find_package(yaml-cpp REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(PNG REQUIRED)
-posecast_module(scenarios DEPS posecast::bodies posecast::renderer posecast::estimators
-  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json PNG::PNG)
-
-# HDF5's C API, privately: no HDF5 type appears in a public header
-target_include_directories(posecast_scenarios PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(posecast_scenarios PRIVATE ${HDF5_C_DEFINITIONS} ${HDF5_DEFINITIONS})
-target_link_libraries(posecast_scenarios PRIVATE ${HDF5_C_LIBRARIES})
+posecast_module(scenarios DEPS posecast::bodies posecast::renderer PRIVATE_DEPS yaml-cpp)
 
 # embed default.yaml as a C++ raw string literal; editing the YAML re-runs CMake
 set(default_yaml ${CMAKE_CURRENT_SOURCE_DIR}/default.yaml)

@@ -226,14 +226,9 @@ class AgexExtractor final : public FeatureExtractor {
   AgexParams params_;
 };
 
-std::string Upper(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return s;
-}
-
 }  // namespace
 
-StatusOr<Eigen::VectorXf> FeatureExtractor::Extract(const DepthInput& input) const {
+StatusOr<Eigen::VectorXf> FeatureExtractor::Extract(const DepthImage& input) const {
   POSECAST_ASSIGN_OR_RETURN(PointCloud cloud, DepthToPointCloud(input));
   POSECAST_ASSIGN_OR_RETURN(PointCloud pre, Preprocess(cloud, preprocess_));
   POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf f, ExtractFromCloud(pre, input.camera));
@@ -284,15 +279,48 @@ StatusOr<std::unique_ptr<FeatureExtractor>> MakeAgexExtractor(const PreprocessPa
   return std::unique_ptr<FeatureExtractor>(new AgexExtractor(pre, params));
 }
 
-StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const std::string& name,
-                                                                 const std::string& params) {
-  const std::string upper = Upper(name);
+const char* FeatureName(FeatureKind kind) {
+  switch (kind) {
+    case FeatureKind::kVish: return "VISH";
+    case FeatureKind::kVfh: return "VFH";
+    case FeatureKind::kAgex: return "AGEX";
+  }
+  return "?";
+}
+
+StatusOr<FeatureSpec> FeatureSpec::FromName(const std::string& name, std::string params) {
+  std::string upper = name;
+  for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  for (FeatureKind kind : {FeatureKind::kVish, FeatureKind::kVfh, FeatureKind::kAgex}) {
+    if (upper == FeatureName(kind)) return FeatureSpec{kind, std::move(params)};
+  }
+  return InvalidArgumentError("unknown feature '" + name + "', expected VISH, VFH or AGEX");
+}
+
+StatusOr<FeatureSpec> FeatureSpec::Parse(const std::string& text) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) return FromName(text);
+  return FromName(text.substr(0, colon), text.substr(colon + 1));
+}
+
+std::string FeatureSpec::ToString() const {
+  return params.empty() ? std::string(name()) : std::string(name()) + ":" + params;
+}
+
+FeatureSpec FeatureExtractor::feature_spec() const {
+  StatusOr<FeatureSpec> s = FeatureSpec::Parse(spec());
+  return s.ok() ? *s : FeatureSpec{};
+}
+
+StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const FeatureSpec& spec) {
+  const std::string upper = spec.name();
+  const std::string& params = spec.params;
   POSECAST_ASSIGN_OR_RETURN(KeyValues kv, SplitParams(upper, params));
   Params p(upper, std::move(kv));
   PreprocessParams pre;
   POSECAST_RETURN_IF_ERROR(ParsePreprocess(&p, &pre));
   const std::string common = "region, outlier_k, outlier_sigma, outlier_rule, ";
-  if (upper == "VISH") {
+  if (spec.kind == FeatureKind::kVish) {
     VishParams v;
     if (const std::string* splits = p.Text("splits")) {
       auto parsed = HierarchyParams::Parse(*splits);
@@ -304,13 +332,13 @@ StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const std::stri
     POSECAST_RETURN_IF_ERROR(p.Finish(common + "splits, normals, vfh_f4, shape_w"));
     return MakeVishExtractor(pre, v);
   }
-  if (upper == "VFH") {
+  if (spec.kind == FeatureKind::kVfh) {
     VfhParams v;
     POSECAST_RETURN_IF_ERROR(ParseVfh(&p, &v));
     POSECAST_RETURN_IF_ERROR(p.Finish(common + "normals, vfh_f4"));
     return MakeVfhExtractor(pre, v);
   }
-  if (upper == "AGEX") {
+  if (spec.kind == FeatureKind::kAgex) {
     AgexParams a;
     POSECAST_RETURN_IF_ERROR(p.Int("extrema", 1, 1000, &a.num_extrema));
     double edge = a.edge_max_m;
@@ -319,13 +347,12 @@ StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const std::stri
     POSECAST_RETURN_IF_ERROR(p.Finish(common + "extrema, edge_m"));
     return MakeAgexExtractor(pre, a);
   }
-  return InvalidArgumentError("unknown feature '" + name + "', expected VISH, VFH or AGEX");
+  return InvalidArgumentError("feature '" + upper + "': unknown kind");
 }
 
 StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const std::string& spec) {
-  const size_t colon = spec.find(':');
-  if (colon == std::string::npos) return MakeFeatureExtractor(spec, "");
-  return MakeFeatureExtractor(spec.substr(0, colon), spec.substr(colon + 1));
+  POSECAST_ASSIGN_OR_RETURN(FeatureSpec parsed, FeatureSpec::Parse(spec));
+  return MakeFeatureExtractor(parsed);
 }
 
 }  // namespace posecast

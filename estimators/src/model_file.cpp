@@ -1,132 +1,33 @@
 #include "posecast/estimators/model_file.h"
 
-#include <array>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
-#include "posecast/core/atomic_text.h"
+#include "posecast/core/atomic_file.h"
+#include "posecast/core/byte_io.h"
+#include "posecast/core/hash.h"
 
 namespace posecast {
 namespace {
 
-std::array<uint32_t, 256> MakeCrcTable() {
-  std::array<uint32_t, 256> t{};
-  for (uint32_t i = 0; i < 256; ++i) {
-    uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
-  }
-  return t;
+void PutPoses(ByteWriter& w, const std::vector<Pose15>& poses) {
+  for (const Pose15& p : poses)
+    for (const Eigen::Vector3d& j : p)
+      for (int k = 0; k < 3; ++k) w.F64(j[k]);
 }
 
-class Writer {
- public:
-  void U8(uint8_t v) { out_.push_back(static_cast<char>(v)); }
-  void U32(uint32_t v) {
-    for (int i = 0; i < 4; ++i) U8(static_cast<uint8_t>(v >> (8 * i)));
-  }
-  void U64(uint64_t v) {
-    for (int i = 0; i < 8; ++i) U8(static_cast<uint8_t>(v >> (8 * i)));
-  }
-  void F32(float v) {
-    uint32_t u;
-    std::memcpy(&u, &v, 4);
-    U32(u);
-  }
-  void F64(double v) {
-    uint64_t u;
-    std::memcpy(&u, &v, 8);
-    U64(u);
-  }
-  void Str(const std::string& s) {
-    U32(static_cast<uint32_t>(s.size()));
-    out_ += s;
-  }
-  void Poses(const std::vector<Pose15>& poses) {
-    for (const Pose15& p : poses)
-      for (const Eigen::Vector3d& j : p)
-        for (int k = 0; k < 3; ++k) F64(j[k]);
-  }
-  std::string& bytes() { return out_; }
-
- private:
-  std::string out_;
-};
-
-// bounds-checked reading; the first failure sticks and names the field
-class Reader {
- public:
-  Reader(const std::string& bytes, size_t begin, std::string name)
-      : b_(bytes), pos_(begin), name_(std::move(name)) {}
-
-  bool Need(uint64_t n, const char* what) {
-    if (!error_.empty()) return false;
-    if (n > b_.size() - pos_) {
-      error_ = name_ + ": payload ends inside " + what + " at byte " + std::to_string(pos_) +
-               " (needs " + std::to_string(n) + " more bytes, " +
-               std::to_string(b_.size() - pos_) + " left)";
-      return false;
-    }
-    return true;
-  }
-  uint64_t UInt(int bytes, const char* what) {
-    if (!Need(bytes, what)) return 0;
-    uint64_t v = 0;
-    for (int i = 0; i < bytes; ++i) v |= static_cast<uint64_t>(static_cast<uint8_t>(b_[pos_ + i])) << (8 * i);
-    pos_ += bytes;
-    return v;
-  }
-  float F32(const char* what) {
-    const uint32_t u = static_cast<uint32_t>(UInt(4, what));
-    float v;
-    std::memcpy(&v, &u, 4);
-    return v;
-  }
-  double F64(const char* what) {
-    const uint64_t u = UInt(8, what);
-    double v;
-    std::memcpy(&v, &u, 8);
-    return v;
-  }
-  std::string Str(uint64_t n, const char* what) {
-    if (!Need(n, what)) return {};
-    std::string s = b_.substr(pos_, n);
-    pos_ += n;
-    return s;
-  }
-  std::vector<Pose15> Poses(uint64_t n, const char* what) {
-    std::vector<Pose15> out;
-    if (!Need(n * 45 * 8, what)) return out;
-    out.resize(n);
-    for (Pose15& p : out)
-      for (Eigen::Vector3d& j : p)
-        for (int k = 0; k < 3; ++k) j[k] = F64(what);
-    return out;
-  }
-  void Fail(const std::string& message) {
-    if (error_.empty()) error_ = name_ + ": " + message;
-  }
-  bool at_end() const { return pos_ == b_.size(); }
-  size_t pos() const { return pos_; }
-  const std::string& error() const { return error_; }
-
- private:
-  const std::string& b_;
-  size_t pos_;
-  std::string name_;
-  std::string error_;
-};
+std::vector<Pose15> GetPoses(ByteReader& r, uint64_t n, const char* what) {
+  std::vector<Pose15> out;
+  if (!r.Need(n * 45 * 8, what)) return out;
+  out.resize(n);
+  for (Pose15& p : out)
+    for (Eigen::Vector3d& j : p)
+      for (int k = 0; k < 3; ++k) j[k] = r.F64(what);
+  return out;
+}
 
 }  // namespace
-
-uint32_t Crc32(const void* data, size_t size) {
-  static const std::array<uint32_t, 256> table = MakeCrcTable();
-  const auto* p = static_cast<const uint8_t*>(data);
-  uint32_t c = 0xFFFFFFFFu;
-  for (size_t i = 0; i < size; ++i) c = table[(c ^ p[i]) & 0xFF] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
 
 StatusOr<std::vector<Pose15>> PoseModel::Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
                                                   int threads) const {
@@ -139,7 +40,7 @@ StatusOr<std::vector<Pose15>> PoseModel::Estimate(const Eigen::Ref<const Feature
 }
 
 StatusOr<std::string> SerializeModel(const PoseModel& model) {
-  Writer p;
+  ByteWriter p;
   p.Str(model.feature_name);
   p.Str(model.feature_params);
   p.U8(static_cast<uint8_t>(model.kind));
@@ -150,24 +51,24 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
     p.U32(static_cast<uint32_t>(f.cols()));
     p.U32(kJointCount);
     p.U64(f.rows());
-    for (Eigen::Index i = 0; i < f.size(); ++i) p.F32(f.data()[i]);  // row-major: row by row
-    p.Poses(model.knn.poses());
+    p.F32Array(f.data(), static_cast<size_t>(f.size()));  // row-major: row by row
+    PutPoses(p, model.knn.poses());
   } else if (model.kind == ModelKind::kSvm) {
     if (model.svm.dimension() == 0) return InvalidArgumentError("model file: the SVM model is not trained");
     p.U32(0);
     p.U32(static_cast<uint32_t>(model.svm.dimension()));
     p.U32(kJointCount);
     p.U64(model.svm.prototypes().size());
-    p.Poses(model.svm.prototypes());
+    PutPoses(p, model.svm.prototypes());
     for (Eigen::Index d = 0; d < model.svm.offset().size(); ++d) p.F64(model.svm.offset()[d]);
     for (Eigen::Index d = 0; d < model.svm.scale().size(); ++d) p.F64(model.svm.scale()[d]);
     p.U64(model.svm.libsvm_model_text().size());
-    p.bytes() += model.svm.libsvm_model_text();
+    p.Raw(model.svm.libsvm_model_text());
   } else {
     return InvalidArgumentError("model file: unknown model kind");
   }
   const std::string& payload = p.bytes();
-  Writer h;
+  ByteWriter h;
   for (char c : kModelFileMagic) h.U8(static_cast<uint8_t>(c));
   h.U32(kModelFileVersion);
   h.U64(payload.size());
@@ -184,11 +85,11 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
   }
   if (std::memcmp(bytes.data(), kModelFileMagic, sizeof kModelFileMagic) != 0)
     return bad("not a posecast model file (bad magic; expected \"POSECASTMDL\")");
-  Reader h(bytes, sizeof kModelFileMagic, name);
-  const uint64_t version = h.UInt(4, "the header");
-  const uint64_t payload_size = h.UInt(8, "the header");
-  const uint32_t crc = static_cast<uint32_t>(h.UInt(4, "the header"));
-  const uint64_t reserved = h.UInt(4, "the header");
+  ByteReader h(bytes, sizeof kModelFileMagic, name);
+  const uint64_t version = h.U32("the header");
+  const uint64_t payload_size = h.U64("the header");
+  const uint32_t crc = h.U32("the header");
+  const uint64_t reserved = h.U32("the header");
   if (version > kModelFileVersion) {
     return UnsupportedError(name + ": format version " + std::to_string(version) +
                             " is newer than this build reads (up to " +
@@ -213,15 +114,15 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     return bad(msg);
   }
 
-  Reader r(bytes, kModelFileHeaderBytes, name);
+  ByteReader r(bytes, kModelFileHeaderBytes, name);
   PoseModel m;
-  m.feature_name = r.Str(r.UInt(4, "the feature name length"), "the feature name");
-  m.feature_params = r.Str(r.UInt(4, "the feature parameter length"), "the feature parameters");
-  const uint64_t kind = r.UInt(1, "the model kind");
-  const uint64_t k = r.UInt(4, "k");
-  const uint64_t dim = r.UInt(4, "the feature dimension");
-  const uint64_t joints = r.UInt(4, "the joint count");
-  const uint64_t n = r.UInt(8, "the row count");
+  m.feature_name = r.Raw(r.U32("the feature name length"), "the feature name");
+  m.feature_params = r.Raw(r.U32("the feature parameter length"), "the feature parameters");
+  const uint64_t kind = r.U8("the model kind");
+  const uint64_t k = r.U32("k");
+  const uint64_t dim = r.U32("the feature dimension");
+  const uint64_t joints = r.U32("the joint count");
+  const uint64_t n = r.U64("the row count");
   if (!r.error().empty()) return InvalidArgumentError(r.error());
   if (n == 0 || n > bytes.size()) return bad("row count " + std::to_string(n) + " is out of range");
   if (joints != kJointCount)
@@ -231,8 +132,8 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     m.kind = ModelKind::kKnn;
     if (!r.Need(n * dim * 4, "the k-NN features")) return InvalidArgumentError(r.error());
     FeatureMatrix f(n, dim);
-    for (Eigen::Index i = 0; i < f.size(); ++i) f.data()[i] = r.F32("the k-NN features");
-    std::vector<Pose15> poses = r.Poses(n, "the k-NN poses");
+    r.F32Array(f.data(), static_cast<uint64_t>(f.size()), "the k-NN features");
+    std::vector<Pose15> poses = GetPoses(r, n, "the k-NN poses");
     if (!r.error().empty()) return InvalidArgumentError(r.error());
     if (!r.at_end()) return bad("unexpected bytes after the k-NN poses");
     auto knn = KnnPoseEstimator::Train(f, poses, static_cast<int>(k));
@@ -240,12 +141,12 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     m.knn = std::move(knn).value();
   } else if (kind == static_cast<uint64_t>(ModelKind::kSvm)) {
     m.kind = ModelKind::kSvm;
-    std::vector<Pose15> prototypes = r.Poses(n, "the SVM prototypes");
+    std::vector<Pose15> prototypes = GetPoses(r, n, "the SVM prototypes");
     if (!r.Need(dim * 16, "the feature scaling")) return InvalidArgumentError(r.error());
     Eigen::VectorXd offset(dim), scale(dim);
     for (uint64_t d = 0; d < dim; ++d) offset[d] = r.F64("the feature scaling");
     for (uint64_t d = 0; d < dim; ++d) scale[d] = r.F64("the feature scaling");
-    const std::string text = r.Str(r.UInt(8, "the libsvm model length"), "the libsvm model");
+    const std::string text = r.Raw(r.U64("the libsvm model length"), "the libsvm model");
     if (!r.error().empty()) return InvalidArgumentError(r.error());
     if (!r.at_end()) return bad("unexpected bytes after the libsvm model");
     auto svm = SvmPoseEstimator::FromParts(std::move(prototypes), offset, scale, text);
@@ -259,7 +160,7 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
 
 Status SaveModel(const std::string& path, const PoseModel& model) {
   POSECAST_ASSIGN_OR_RETURN(std::string bytes, SerializeModel(model));
-  return WriteFileAtomically(path, bytes);
+  return AtomicFile::WriteAll(path, bytes);
 }
 
 StatusOr<PoseModel> LoadModel(const std::string& path) {

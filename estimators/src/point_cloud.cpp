@@ -5,31 +5,7 @@
 
 namespace posecast {
 
-Status DepthInput::Validate() const {
-  if (width <= 0 || height <= 0) {
-    return InvalidArgumentError("depth input: width and height must be positive, got " +
-                                std::to_string(width) + " x " + std::to_string(height));
-  }
-  const size_t n = static_cast<size_t>(width) * height;
-  if (depth_m.size() != n) {
-    return InvalidArgumentError("depth input: 'depth_m' has " + std::to_string(depth_m.size()) +
-                                " values, expected width * height = " + std::to_string(n));
-  }
-  if (!labels.empty() && labels.size() != n) {
-    return InvalidArgumentError("depth input: 'labels' has " + std::to_string(labels.size()) +
-                                " values, expected 0 or width * height = " + std::to_string(n));
-  }
-  POSECAST_RETURN_IF_ERROR(camera.intrinsics.Validate().WithContext("depth input: camera"));
-  if (camera.intrinsics.width != width || camera.intrinsics.height != height) {
-    return InvalidArgumentError("depth input: camera intrinsics are " +
-                                std::to_string(camera.intrinsics.width) + " x " +
-                                std::to_string(camera.intrinsics.height) + " but the image is " +
-                                std::to_string(width) + " x " + std::to_string(height));
-  }
-  return Status::Ok();
-}
-
-StatusOr<PointCloud> DepthToPointCloud(const DepthInput& input) {
+StatusOr<PointCloud> DepthToPointCloud(const DepthImage& input) {
   POSECAST_RETURN_IF_ERROR(input.Validate());
   const CameraIntrinsics& k = input.camera.intrinsics;
   const Eigen::Matrix3d rt = input.camera.pose.R.transpose();

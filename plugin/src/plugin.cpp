@@ -15,7 +15,7 @@
 #include "config.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/estimators/model_file.h"
-#include "posecast/scenarios/experiment.h"
+#include "posecast/estimators/pose_model.h"
 #include "posecast/scenarios/simulation.h"
 
 using posecast::CameraPose;
@@ -33,7 +33,7 @@ struct posecast_instance {
   bool on_frame = true;            // set_frame(): render exactly frame `frame` of the sequence
   std::optional<CameraPose> pose;  // set_sensor_pose(); empty = the trajectory
   std::string error;
-  std::string sequence_name, action;  // storage for get_info()'s strings
+  std::string sequence_name, action, sensor_preset;  // storage for get_info()'s strings
   // ABI 1.1: the loaded model and the extractor it was trained with (both or neither)
   std::unique_ptr<posecast::PoseModel> model;
   std::unique_ptr<posecast::FeatureExtractor> extractor;
@@ -87,15 +87,24 @@ posecast_status Guard(posecast_instance* instance, const char* function, Body&& 
   return f.code;
 }
 
-// a struct_size check: the host's struct must hold every field of ABI 1.0
+// the size of each host-filled struct in ABI 1.0: a host's struct must hold at least these
+// fields; fields appended by later minors are read or written only when they lie inside it
+template <typename T>
+constexpr size_t Abi10Size() {
+  return sizeof(T);
+}
+template <>
+constexpr size_t Abi10Size<posecast_instance_info>() {
+  return offsetof(posecast_instance_info, body_index);
+}
 template <typename T>
 bool SizeOk(const T* p) {
-  return p->struct_size >= sizeof(T);
+  return p->struct_size >= Abi10Size<T>();
 }
 template <typename T>
 std::string SizeMessage(const char* type, const T* p) {
   return std::string("'") + type + "' struct_size is " + std::to_string(p->struct_size) +
-         ", expected at least " + std::to_string(sizeof(T)) + " (ABI 1.0)";
+         ", expected at least " + std::to_string(Abi10Size<T>()) + " (ABI 1.0)";
 }
 
 void WriteMessage(char* buffer, size_t size, const std::string& message) {
@@ -242,6 +251,14 @@ posecast_status GetInfo(posecast_instance* instance, posecast_instance_info* out
     out->seed = sim.seed();
     out->sequence_name = instance->sequence_name.c_str();
     out->action = instance->action.c_str();
+    // ABI 1.2
+    if (POSECAST_HAS_FIELD(out, posecast_instance_info, sensor_preset)) {
+      instance->sensor_preset = sim.preset(instance->sequence).name;
+      out->body_index = spec.body;
+      out->clip_index = spec.clip;
+      out->sensor_index = spec.sensor;
+      out->sensor_preset = instance->sensor_preset.c_str();
+    }
     return {};
   });
 }
@@ -414,7 +431,7 @@ posecast_status Estimate(posecast_instance* instance, const float* depth_m, uint
               "pixel_count " + std::to_string(pixel_count) + " is less than the sensor's " +
                   std::to_string(k.width) + " x " + std::to_string(k.height) + " = " +
                   std::to_string(pixels) + " pixels"};
-    posecast::DepthInput input;
+    posecast::DepthImage input;
     input.width = k.width;
     input.height = k.height;
     input.camera.intrinsics = k;

@@ -1,15 +1,15 @@
 #include "posecast/renderer/png_io.h"
 
 #include <png.h>
-#include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
 #include <string>
+
+#include "posecast/core/atomic_file.h"
 
 namespace posecast {
 namespace {
@@ -66,34 +66,14 @@ std::string EncodePng(FILE* file, const EncodedImage& image,
   return std::string();
 }
 
-std::string TempNameFor(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  return path + ".partial-" + std::to_string(static_cast<long>(getpid())) + "-" +
-         std::to_string(counter.fetch_add(1));
-}
-
 Status WritePng(const std::string& path, EncodedImage image) {
   std::vector<png_bytep> rows(image.height);
   for (int r = 0; r < image.height; ++r) rows[r] = image.bytes.data() + r * image.rowbytes;
-  const std::string temp = TempNameFor(path);
-  FILE* file = std::fopen(temp.c_str(), "wb");
-  if (file == nullptr) {
-    return IoError(path + ": cannot create '" + temp + "': " + std::strerror(errno));
-  }
-  const std::string error = EncodePng(file, image, &rows);
-  const bool flushed = std::fflush(file) == 0;
-  const bool closed = std::fclose(file) == 0;
-  if (!error.empty() || !flushed || !closed) {
-    std::remove(temp.c_str());
-    return IoError(path + ": writing the PNG failed: " +
-                   (error.empty() ? std::string(std::strerror(errno)) : error));
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(temp.c_str());
-    return IoError(path + ": cannot rename the finished PNG into place: " + why);
-  }
-  return Status::Ok();
+  AtomicFile file(path);
+  POSECAST_RETURN_IF_ERROR(file.Open());
+  const std::string error = EncodePng(file.file(), image, &rows);
+  if (!error.empty()) return IoError(path + ": writing the PNG failed: " + error);
+  return file.Commit();
 }
 
 Status CheckSize(const std::string& path, int width, int height, size_t values, size_t per_px) {
@@ -118,7 +98,7 @@ struct DecodedImage {
   size_t rowbytes = 0;
 };
 
-enum class Want { kRgb8, kGray16 };
+enum class Want { kRgb8, kGray16, kGray8 };
 
 // the largest image ReadPng* decodes: 16384 x 16384, the largest sensor preset's frame
 constexpr uint64_t kMaxReadPixels = uint64_t{1} << 28;
@@ -159,6 +139,12 @@ std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_
       return "expected a 16-bit grayscale PNG, found bit depth " + std::to_string(depth) +
              " colour type " + std::to_string(type);
     }
+  } else if (want == Want::kGray8) {
+    if (depth != 8 || type != PNG_COLOR_TYPE_GRAY) {
+      png_destroy_read_struct(&png, &info, nullptr);
+      return "expected an 8-bit grayscale PNG, found bit depth " + std::to_string(depth) +
+             " colour type " + std::to_string(type);
+    }
   } else {
     if (depth == 16) {
       png_destroy_read_struct(&png, &info, nullptr);
@@ -174,7 +160,8 @@ std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_
   if (interlace != PNG_INTERLACE_NONE) png_set_interlace_handling(png);
   png_read_update_info(png, info);
   out->rowbytes = png_get_rowbytes(png, info);
-  const size_t expected = (want == Want::kGray16 ? 2 : 3) * static_cast<size_t>(out->width);
+  const size_t channels = want == Want::kGray16 ? 2 : want == Want::kGray8 ? 1 : 3;
+  const size_t expected = channels * static_cast<size_t>(out->width);
   if (out->rowbytes != expected) {
     png_destroy_read_struct(&png, &info, nullptr);
     return "unexpected row size " + std::to_string(out->rowbytes) + " after conversion";
@@ -294,6 +281,15 @@ StatusOr<Gray16Image> ReadPngGray16(const std::string& path) {
     image.pixels[i] =
         static_cast<uint16_t>((decoded.bytes[2 * i] << 8) | decoded.bytes[2 * i + 1]);
   }
+  return image;
+}
+
+StatusOr<Gray8Image> ReadPngGray8(const std::string& path) {
+  POSECAST_ASSIGN_OR_RETURN(DecodedImage decoded, ReadPng(path, Want::kGray8));
+  Gray8Image image;
+  image.width = static_cast<int>(decoded.width);
+  image.height = static_cast<int>(decoded.height);
+  image.pixels = std::move(decoded.bytes);
   return image;
 }
 

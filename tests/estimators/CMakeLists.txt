@@ -14,8 +14,4 @@ posecast_test(estimators shape_feature LIBS posecast::estimators posecast::testi
 posecast_test(estimators vish LIBS posecast::estimators posecast::testing)
 posecast_test(estimators agex LIBS posecast::estimators posecast::testing)
 posecast_test(estimators feature LIBS posecast::estimators posecast::testing)
-posecast_test(estimators score LIBS posecast::estimators)
-# score_test writes ITOP-style HDF5 fixtures with HDF5's C API
-find_package(HDF5 REQUIRED COMPONENTS C)
-target_include_directories(estimators_score_test PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(estimators_score_test PRIVATE ${HDF5_C_LIBRARIES})
+posecast_test(estimators pose_model LIBS posecast::estimators)

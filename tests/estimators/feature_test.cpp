@@ -20,9 +20,33 @@ TEST(FeatureFactory, DefaultsAndDimensions) {
   EXPECT_EQ((*vish)->spec(),
             "VISH:region=none;outlier_k=50;outlier_sigma=1;outlier_rule=upper;splits=3x2;"
             "normals=k16;vfh_f4=1;shape_w=8");
-  auto other = MakeFeatureExtractor("VISH", "splits=3x2/2x2;shape_w=4");
+  auto other = MakeFeatureExtractor("VISH:splits=3x2/2x2;shape_w=4");
   ASSERT_TRUE(other.ok());
   EXPECT_EQ((*other)->dimension(), 31 * (308 + 81));
+}
+
+TEST(FeatureSpec, ParsesOnceCaseInsensitiveAndRoundTrips) {
+  auto a = FeatureSpec::Parse("vish:splits=3x2;shape_w=8");
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  EXPECT_EQ(a->kind, FeatureKind::kVish);
+  EXPECT_EQ(a->params, "splits=3x2;shape_w=8");
+  EXPECT_EQ(a->ToString(), "VISH:splits=3x2;shape_w=8");
+  auto b = FeatureSpec::Parse(a->ToString());
+  ASSERT_TRUE(b.ok());
+  EXPECT_EQ(b->kind, a->kind);
+  EXPECT_EQ(b->params, a->params);
+  auto agex = FeatureSpec::Parse("Agex");
+  ASSERT_TRUE(agex.ok());
+  EXPECT_EQ(agex->kind, FeatureKind::kAgex);
+  EXPECT_EQ(agex->ToString(), "AGEX");
+  auto bad = FeatureSpec::Parse("HOG:bins=9");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().message(), "unknown feature 'HOG', expected VISH, VFH or AGEX");
+  // the canonical spec of an extractor parses back to its kind
+  auto vfh = MakeFeatureExtractor("vfh");
+  ASSERT_TRUE(vfh.ok());
+  EXPECT_EQ((*vfh)->feature_spec().kind, FeatureKind::kVfh);
+  EXPECT_EQ((*vfh)->feature_spec().ToString(), (*vfh)->spec());
 }
 
 TEST(FeatureFactory, SpecsRoundTrip) {
@@ -72,19 +96,19 @@ TEST(FeatureFactory, ErrorsNameTheKey) {
 TEST(FeatureExtractor, ExtractGivesTheDimensionAndTheRegionRemovesTheRoom) {
   const Camera cam = testing::Sr4000Camera();
   testing::SyntheticScene room = testing::StickFigure(testing::StickPose::kLeftArmSide);
-  const DepthInput alone = testing::RenderSynthetic(room, cam);
+  const DepthImage alone = testing::RenderSynthetic(room, cam);
   room.floor = true;
   room.wall_y = 1.2;
   // the room fills only the pixels that miss the figure, so the figure's readings are the same
   // bytes in both frames
-  DepthInput with_room = testing::RenderSynthetic(room, cam);
+  DepthImage with_room = testing::RenderSynthetic(room, cam);
   for (size_t i = 0; i < alone.depth_m.size(); ++i) {
     if (alone.depth_m[i] > 0) with_room.depth_m[i] = alone.depth_m[i];
   }
   const std::string region = "region=-1.5,-1,0.005,1.5,0.8,2.5";
   for (const std::string name : {"VISH", "VFH", "AGEX"}) {
-    auto cropped = MakeFeatureExtractor(name, region);
-    auto plain = MakeFeatureExtractor(name, "");
+    auto cropped = MakeFeatureExtractor(std::string(name) + ":" + region);
+    auto plain = MakeFeatureExtractor(std::string(name));
     ASSERT_TRUE(cropped.ok() && plain.ok());
     auto a = (*cropped)->Extract(with_room);
     auto b = (*plain)->Extract(alone);
@@ -96,7 +120,7 @@ TEST(FeatureExtractor, ExtractGivesTheDimensionAndTheRegionRemovesTheRoom) {
     EXPECT_EQ((*a - *b).cwiseAbs().maxCoeff(), 0.f) << name;
     EXPECT_GT((*c - *b).norm(), 0.05 * b->norm()) << name;
   }
-  DepthInput bad = alone;
+  DepthImage bad = alone;
   bad.depth_m.pop_back();
   auto r = (*MakeFeatureExtractor("VISH"))->Extract(bad);
   ASSERT_FALSE(r.ok());

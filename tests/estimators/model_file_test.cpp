@@ -57,11 +57,6 @@ std::string TempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("posecast_model_test_" + name)).string();
 }
 
-TEST(ModelFile, Crc32MatchesTheStandardCheckValue) {
-  EXPECT_EQ(Crc32("123456789", 9), 0xCBF43926u);
-  EXPECT_EQ(Crc32("", 0), 0u);
-}
-
 TEST(ModelFile, HeaderLayout) {
   const std::string bytes = *SerializeModel(KnnModel());
   EXPECT_EQ(bytes.substr(0, 12), std::string("POSECASTMDL\0", 12));

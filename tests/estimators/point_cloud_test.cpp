@@ -12,7 +12,7 @@ namespace {
 TEST(DepthToPointCloud, PointsReprojectToTheirPixelAtTheirDepth) {
   const Camera cam =
       testing::Sr4000Camera(Eigen::Vector3d(0.3, -2.4, 1.2), Eigen::Vector3d(0, 0, 0.9));
-  const DepthInput in =
+  const DepthImage in =
       testing::RenderSynthetic(testing::StickFigure(testing::StickPose::kLeftArmUp), cam);
   auto cloud = DepthToPointCloud(in);
   ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
@@ -36,7 +36,7 @@ TEST(DepthToPointCloud, PointsReprojectToTheirPixelAtTheirDepth) {
 }
 
 TEST(DepthToPointCloud, SkipsInvalidPixels) {
-  DepthInput in;
+  DepthImage in;
   in.width = 3;
   in.height = 2;
   in.camera.intrinsics = CameraIntrinsics::FromFov(3, 2, 60, 40);
@@ -52,7 +52,7 @@ TEST(DepthToPointCloud, SkipsInvalidPixels) {
 }
 
 TEST(DepthToPointCloud, BadSizesNameTheField) {
-  DepthInput in;
+  DepthImage in;
   in.width = 4;
   in.height = 2;
   in.camera.intrinsics = CameraIntrinsics::FromFov(4, 2, 60, 40);

@@ -60,7 +60,7 @@ TEST(ShapeFeature, WindowFollowsTheRoundedCentroidAndClipsAtTheImage) {
 TEST(ShapeFeature, MatchesTheRangeImageOfARenderedFrame) {
   const Camera cam =
       testing::Sr4000Camera(Eigen::Vector3d(0.4, -2.5, 1.3), Eigen::Vector3d(0, 0, 1));
-  const DepthInput in =
+  const DepthImage in =
       testing::RenderSynthetic(testing::StickFigure(testing::StickPose::kLeftArmUp), cam);
   auto cloud = DepthToPointCloud(in);
   ASSERT_TRUE(cloud.ok());

@@ -33,12 +33,12 @@ add_dependencies(plugin_abi_test posecast_plugin fake_major2 fake_minor9 fake_sh
   fake_no_symbol)
 
 # ABI 1.1: load_model() and estimate() against EstimateWorldPose, and 1.0-sized tables
-posecast_test(plugin estimate_abi LIBS posecast::plugin_loader posecast::scenarios)
+posecast_test(plugin estimate_abi LIBS posecast::plugin_loader posecast::experiments)
 target_compile_definitions(plugin_estimate_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
   FAKE_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fakes")
 add_dependencies(plugin_estimate_abi_test posecast_plugin fake_v10 fake_v11_short)
 
-posecast_test(plugin c_host LIBS posecast::scenarios)
+posecast_test(plugin c_host LIBS posecast::experiments)
 target_compile_definitions(plugin_c_host_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
   C_HOST="$<TARGET_FILE:posecast_c_host>" C_HOST_ENV="${c_host_env}")
 add_dependencies(plugin_c_host_test posecast_plugin posecast_c_host)
@@ -70,7 +70,7 @@ add_test(NAME plugin.exports_only_query COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM
 # `posecast plugin info` prints the table
 add_test(NAME plugin.cli_info COMMAND posecast plugin info ${plugin_file})
 set_tests_properties(plugin.cli_info PROPERTIES
-  PASS_REGULAR_EXPRESSION "abi: +1\\.1.*sensor\\.fov_x_deg +number")
+  PASS_REGULAR_EXPRESSION "abi: +1\\.2.*sensor\\.fov_x_deg +number")
 add_test(NAME plugin.cli_info_refuses COMMAND posecast plugin info
   ${CMAKE_CURRENT_BINARY_DIR}/fakes/libfake_major2.so)
 set_tests_properties(plugin.cli_info_refuses PROPERTIES WILL_FAIL ON)
@@ -84,8 +84,3 @@ add_test(NAME plugin.install_and_find_package COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(plugin.install_and_find_package PROPERTIES TIMEOUT 300)
 
-# `posecast generate` takes its frames through the ABI and writes the library's bytes
-posecast_test(plugin generate_cli LIBS posecast::scenarios)
-target_compile_definitions(plugin_generate_cli_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
-  POSECAST_CLI="$<TARGET_FILE:posecast>")
-add_dependencies(plugin_generate_cli_test posecast posecast_plugin)

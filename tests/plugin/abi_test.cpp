@@ -262,6 +262,44 @@ TEST_F(Plugin, InstanceEntryPointsRejectBadArguments) {
 }
 
 // renders frames of a sequence through the ABI and directly; the bytes must agree
+// ABI 1.2 appends each sequence's body, clip and sensor indices and its preset to the info; a
+// host of ABI 1.0 / 1.1 passes the shorter struct and nothing is written past it
+TEST_F(Plugin, InfoNamesEachSequencesScenarioEntriesAndSparesOlderHostsStructs) {
+  posecast_instance* sim = Create({{"scenario_yaml", kYaml}});
+  ASSERT_NE(sim, nullptr);
+  auto scenario = ParseScenario(kYaml, "scenario_yaml");
+  ASSERT_TRUE(scenario.ok());
+  auto direct = Simulation::Create(*scenario);
+  ASSERT_TRUE(direct.ok()) << direct.status().ToString();
+  const auto& sequences = (*direct)->sequences();
+  ASSERT_EQ(sequences.size(), 2u);
+  for (int q = 0; q < 2; ++q) {
+    ASSERT_EQ(api_->set_sequence(sim, q), POSECAST_OK);
+    posecast_instance_info info;
+    std::memset(&info, 0, sizeof info);
+    info.struct_size = sizeof info;
+    ASSERT_EQ(api_->get_info(sim, &info), POSECAST_OK) << api_->last_error(sim);
+    EXPECT_EQ(info.body_index, sequences[q].body);
+    EXPECT_EQ(info.clip_index, sequences[q].clip);
+    EXPECT_EQ(info.sensor_index, sequences[q].sensor);
+    EXPECT_STREQ(info.sensor_preset, (*direct)->preset(q).name.c_str());
+    EXPECT_STREQ(info.sequence_name, sequences[q].name.c_str());
+  }
+  EXPECT_EQ(sequences[1].sensor, 1);  // one clip seen by two sensors
+  // an ABI 1.1 host's struct ends at `action`
+  const size_t old_size = offsetof(posecast_instance_info, body_index);
+  std::vector<unsigned char> bytes(sizeof(posecast_instance_info) + 16, 0xAB);
+  auto* old = reinterpret_cast<posecast_instance_info*>(bytes.data());
+  old->struct_size = static_cast<uint32_t>(old_size);
+  ASSERT_EQ(api_->get_info(sim, old), POSECAST_OK) << api_->last_error(sim);
+  EXPECT_EQ(old->width, 176);
+  for (size_t i = old_size; i < bytes.size(); ++i) ASSERT_EQ(bytes[i], 0xAB) << "byte " << i;
+  // shorter than ABI 1.0 is refused
+  old->struct_size = static_cast<uint32_t>(old_size - 1);
+  EXPECT_EQ(api_->get_info(sim, old), POSECAST_ERROR_INVALID_ARGUMENT);
+  api_->destroy(sim);
+}
+
 TEST_F(Plugin, FramesAreByteIdenticalToTheSimulation) {
   posecast_instance* sim = Create({{"scenario_yaml", kYaml}, {"sequence", "1"}, {"seed", "99"}});
   ASSERT_NE(sim, nullptr);
@@ -406,7 +444,7 @@ TEST(Loader, SearchesTheEnvironmentThenRefusesMismatchedAbis) {
     const char* file;
     const char* expected;
   } cases[] = {{"libfake_major2.so", "another major version"},
-               {"libfake_minor9.so", "is newer than the host's 1.1"},
+               {"libfake_minor9.so", "is newer than the host's 1.2"},
                {"libfake_short.so", "shorter than ABI 1.0"}};
   for (const Case& c : cases) {
     const std::string file = std::string(FAKE_PLUGIN_DIR) + "/" + c.file;

@@ -13,8 +13,9 @@
 #include "posecast/estimators/feature.h"
 #include "posecast/estimators/model_file.h"
 #include "posecast/renderer/png_io.h"
-#include "posecast/scenarios/experiment.h"
-#include "posecast/scenarios/generator.h"
+#include "posecast/estimators/pose_model.h"
+#include "posecast/experiments/extraction.h"
+#include "posecast/datasets/generator.h"
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
 
@@ -133,15 +134,15 @@ TEST(CHost, PrintsTheJointErrorsOfALoadedModel) {
   ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
   auto sim = Simulation::Create(*scenario);
   ASSERT_TRUE(sim.ok()) << sim.status().ToString();
-  auto spec = ParseModelSpec("VISH:knn", 1);
+  auto spec = ModelSpec::Parse("VISH:knn", 1);
   ASSERT_TRUE(spec.ok());
-  auto extractor = MakeFeatureExtractor(spec->feature_spec);
+  auto extractor = MakeFeatureExtractor(spec->feature);
   ASSERT_TRUE(extractor.ok());
   ExtractionOptions eo;
   eo.selection.max_per_sequence = 3;
-  auto sets = ExtractScenarioFeatures(**sim, {(*extractor)->spec()}, eo);
+  auto sets = ExtractScenarioFeatures(**sim, {(*extractor)->feature_spec()}, eo);
   ASSERT_TRUE(sets.ok()) << sets.status().ToString();
-  auto model = TrainPoseModel((*sets)[0], *spec, (*extractor)->spec());
+  auto model = TrainPoseModel((*sets)[0], *spec, (*extractor)->feature_spec());
   ASSERT_TRUE(model.ok()) << model.status().ToString();
   const std::string model_file = (out / "vish.model").string();
   ASSERT_TRUE(SaveModel(model_file, *model).ok());

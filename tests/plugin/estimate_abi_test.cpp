@@ -20,7 +20,8 @@
 #include "posecast/estimators/feature.h"
 #include "posecast/estimators/model_file.h"
 #include "posecast/plugin/loader.h"
-#include "posecast/scenarios/experiment.h"
+#include "posecast/estimators/pose_model.h"
+#include "posecast/experiments/extraction.h"
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
 
@@ -69,16 +70,16 @@ class Estimate : public ::testing::Test {
     ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
     auto sim = Simulation::Create(*scenario);
     ASSERT_TRUE(sim.ok()) << sim.status().ToString();
-    auto spec = ParseModelSpec("VISH:knn", 1);
+    auto spec = ModelSpec::Parse("VISH:knn", 1);
     ASSERT_TRUE(spec.ok()) << spec.status().ToString();
-    auto extractor = MakeFeatureExtractor(spec->feature_spec);
+    auto extractor = MakeFeatureExtractor(spec->feature);
     ASSERT_TRUE(extractor.ok()) << extractor.status().ToString();
     ExtractionOptions eo;
     eo.threads = 2;
-    auto sets = ExtractScenarioFeatures(**sim, {(*extractor)->spec()}, eo);
+    auto sets = ExtractScenarioFeatures(**sim, {(*extractor)->feature_spec()}, eo);
     ASSERT_TRUE(sets.ok()) << sets.status().ToString();
     ASSERT_EQ((*sets)[0].size(), 4u);
-    auto model = TrainPoseModel((*sets)[0], *spec, (*extractor)->spec());
+    auto model = TrainPoseModel((*sets)[0], *spec, (*extractor)->feature_spec());
     ASSERT_TRUE(model.ok()) << model.status().ToString();
     // one file per process: ctest runs each test of this suite as its own process, in parallel,
     // and each removes its file when done
@@ -139,7 +140,7 @@ std::string* Estimate::model_path_ = nullptr;
 
 TEST_F(Estimate, MatchesEstimateWorldPoseExactly) {
   EXPECT_TRUE(api_->capabilities & POSECAST_CAP_ESTIMATE);
-  EXPECT_EQ(POSECAST_ABI_MINOR_OF(api_->abi_version), 1u);
+  EXPECT_GE(POSECAST_ABI_MINOR_OF(api_->abi_version), 1u);  // 1.1 added the model entry points
   ASSERT_EQ(api_->load_model(sim_, model_path_->c_str()), POSECAST_OK) << Error();
   EXPECT_EQ(Error(), "");
 
@@ -160,7 +161,7 @@ TEST_F(Estimate, MatchesEstimateWorldPoseExactly) {
         << Error();
     auto rendered = (*sim)->RenderFrame(0, f);
     ASSERT_TRUE(rendered.ok());
-    auto direct = EstimateWorldPose(*model, **extractor, ToDepthInput(*rendered));
+    auto direct = EstimateWorldPose(*model, **extractor, ToDepthImage(*rendered));
     ASSERT_TRUE(direct.ok()) << direct.status().ToString();
     double error = 0;
     for (int j = 0; j < POSECAST_JOINT_COUNT; ++j) {

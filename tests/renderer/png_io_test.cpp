@@ -59,6 +59,23 @@ TEST_F(PngIoTest, Gray16RoundTripIsExact) {
   EXPECT_EQ(back->pixels, image.pixels);
 }
 
+TEST_F(PngIoTest, Gray8RoundTripIsExactAndOtherKindsAreRefused) {
+  std::vector<uint8_t> labels(7 * 5);
+  for (size_t i = 0; i < labels.size(); ++i) labels[i] = static_cast<uint8_t>(i * 37 % 15);
+  ASSERT_TRUE(WritePngGray8(Path("labels.png"), 7, 5, labels).ok());
+  auto back = ReadPngGray8(Path("labels.png"));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->width, 7);
+  EXPECT_EQ(back->height, 5);
+  EXPECT_EQ(back->pixels, labels);
+  ASSERT_TRUE(WritePngGray16(Path("depth.png"), Ramp16(7, 5)).ok());
+  auto wrong = ReadPngGray8(Path("depth.png"));
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.status().message().find("expected an 8-bit grayscale PNG, found bit depth 16"),
+            std::string::npos)
+      << wrong.status().message();
+}
+
 TEST_F(PngIoTest, RgbRoundTripAndDeterministicBytes) {
   RgbImage image(37, 11);
   for (size_t i = 0; i < image.rgb.size(); ++i) image.rgb[i] = static_cast<uint8_t>(i * 7 + 3);

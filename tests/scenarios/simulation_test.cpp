@@ -8,8 +8,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "posecast/scenarios/generator.h"
-
 namespace posecast {
 namespace {
 
@@ -181,73 +179,6 @@ TEST(SimulationTest, BadRequestsAreErrors) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("bad.yaml:"), std::string::npos) << bad.status().message();
   EXPECT_NE(bad.status().message().find("no_such_parameter"), std::string::npos);
-}
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-TEST(GeneratorTest, WritesDatasetsResumesAndRepeatsBytes) {
-  const fs::path dir = fs::temp_directory_path() / ("posecast_gen_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  auto sim = Make(WalkYaml(R"(outputs: {previews: true}
-)"));
-  ASSERT_TRUE(sim);
-  GenerateOptions o;
-  o.out_dir = (dir / "a").string();
-  o.frames = 4;
-  o.preview_every = 2;
-  auto r = Generate(*sim, o);
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_EQ(r->frames_written, 4);
-  EXPECT_EQ(r->previews, 2);
-  const fs::path seq = dir / "a" / "male_131_01_cam";
-  for (const char* f : {"depth/000000.png", "depth/000003.png", "labels/000003.png", "joints.csv",
-                        "camera.json", "meta.json", "previews/000002.png"})
-    EXPECT_TRUE(fs::exists(seq / f)) << f;
-  EXPECT_TRUE(fs::exists(dir / "a" / "itop" / "test-walk_depth_map.h5"));
-  EXPECT_TRUE(fs::exists(dir / "a" / "itop" / "test-walk_labels.h5"));
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
-
-  // a second run into the same folder finds everything done and changes no byte
-  const std::string depth3 = ReadAll(seq / "depth/000003.png");
-  auto again = Generate(*sim, o);
-  ASSERT_TRUE(again.ok()) << again.status().ToString();
-  EXPECT_EQ(again->frames_written, 0);
-  EXPECT_EQ(again->frames_resumed, 4);
-  EXPECT_EQ(ReadAll(seq / "depth/000003.png"), depth3);
-
-  // a fresh simulation with the same seed writes the same bytes elsewhere; another seed differs
-  auto same = Make(WalkYaml(R"(outputs: {previews: true}
-)"));
-  o.out_dir = (dir / "b").string();
-  ASSERT_TRUE(Generate(*same, o).ok());
-  EXPECT_EQ(ReadAll(dir / "b" / "male_131_01_cam" / "depth/000003.png"), depth3);
-  EXPECT_EQ(ReadAll(dir / "b" / "itop" / "test-walk_depth_map.h5").size(),
-            ReadAll(dir / "a" / "itop" / "test-walk_depth_map.h5").size());
-  auto other = Make(WalkYaml(R"(outputs: {previews: true}
-)"), uint64_t{99});
-  o.out_dir = (dir / "c").string();
-  ASSERT_TRUE(Generate(*other, o).ok());
-  EXPECT_NE(ReadAll(dir / "c" / "male_131_01_cam" / "depth/000003.png"), depth3);
-
-  // the ITOP pair opens with h5py (Debian's python3-h5py) with the documented shapes
-  const std::string py = "/usr/bin/python3";
-  if (std::system((py + " -c 'import h5py' 2>/dev/null").c_str()) == 0) {
-    const std::string check = py + " -c \"import h5py,sys; d=h5py.File(sys.argv[1]); l=h5py.File(sys.argv[2]); "
-        "assert d['data'].shape==(4,144,176) and d['data'].dtype=='float32'; "
-        "assert l['real_world_coordinates'].shape==(4,15,3); assert l['image_coordinates'].shape==(4,15,2); "
-        "assert l['visible_joints'].shape==(4,15); assert l['segmentation'].shape==(4,144,176); "
-        "assert len(l['is_valid'])==4 and len(d['id'])==4\" " +
-        (dir / "a" / "itop" / "test-walk_depth_map.h5").string() + " " +
-        (dir / "a" / "itop" / "test-walk_labels.h5").string();
-    EXPECT_EQ(std::system(check.c_str()), 0);
-  }
-  fs::remove_all(dir);
 }
 
 }  // namespace

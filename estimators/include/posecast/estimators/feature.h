@@ -31,6 +31,27 @@
 
 namespace posecast {
 
+/// The features MakeFeatureExtractor knows.
+enum class FeatureKind { kVish, kVfh, kAgex };
+/// "VISH", "VFH" or "AGEX".
+const char* FeatureName(FeatureKind kind);
+
+/// A feature named by its spec text, parsed once: the kind, and its "key=value;..." parameters
+/// as given (checked when an extractor is made from it).
+struct FeatureSpec {
+  FeatureKind kind = FeatureKind::kVish;
+  std::string params;  ///< "" = every key at its default
+
+  /// Parses "NAME" or "NAME:key=value;..." (NAME case-insensitive: "VISH", "vfh").
+  static StatusOr<FeatureSpec> Parse(const std::string& text);
+  /// The same from the name and the parameters apart (a model file keeps them apart).
+  static StatusOr<FeatureSpec> FromName(const std::string& name, std::string params = "");
+  /// "VISH", "VFH" or "AGEX".
+  const char* name() const { return FeatureName(kind); }
+  /// "NAME" or "NAME:params"; Parse(ToString()) gives this spec back.
+  std::string ToString() const;
+};
+
 /// A fixed-length feature of one depth frame.
 class FeatureExtractor {
  public:
@@ -42,12 +63,14 @@ class FeatureExtractor {
   virtual int dimension() const = 0;
   /// The canonical spec (see the file comment); MakeFeatureExtractor(spec()) is equivalent.
   virtual std::string spec() const = 0;
+  /// spec() parsed: the kind and every parameter, canonical.
+  FeatureSpec feature_spec() const;
 
   /// The pre-processing this extractor applies before its feature.
   const PreprocessParams& preprocess() const { return preprocess_; }
 
   /// Depth frame -> world point cloud -> pre-processing (Sec. 2.2.1) -> feature.
-  StatusOr<Eigen::VectorXf> Extract(const DepthInput& input) const;
+  StatusOr<Eigen::VectorXf> Extract(const DepthImage& input) const;
   /// The feature of an already pre-processed world-frame cloud seen by `camera`.
   virtual StatusOr<Eigen::VectorXf> ExtractFromCloud(const PointCloud& cloud,
                                                      const Camera& camera) const = 0;
@@ -64,13 +87,11 @@ class FeatureExtractor {
 /// The names MakeFeatureExtractor knows: {"VISH", "VFH", "AGEX"}.
 std::vector<std::string> FeatureExtractorNames();
 
-/// An extractor from a spec "NAME" or "NAME:key=value;..." (names case-insensitive). Unknown
-/// names, unknown keys and bad values are errors naming the key and what was expected.
+/// An extractor from a spec; unknown keys and bad values are errors naming the key and what
+/// was expected.
+StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const FeatureSpec& spec);
+/// FeatureSpec::Parse ("NAME" or "NAME:key=value;...", names case-insensitive), then the above.
 StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const std::string& spec);
-
-/// The same with the name and the "key=value;..." parameters apart.
-StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const std::string& name,
-                                                                 const std::string& params);
 
 /// Typed constructors; fail on invalid parameters.
 StatusOr<std::unique_ptr<FeatureExtractor>> MakeVishExtractor(const PreprocessParams& pre,

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "posecast/core/hash.h"  // Crc32, the payload checksum
 #include "posecast/core/status.h"
 #include "posecast/estimators/knn.h"
 #include "posecast/estimators/svm.h"
@@ -56,8 +57,6 @@ struct PoseModel {
                                          int threads = 0) const;
 };
 
-/// CRC-32 (IEEE 802.3 polynomial, reflected, as zlib's crc32) of `size` bytes.
-uint32_t Crc32(const void* data, size_t size);
 
 /// The file's bytes for a model. Fails when the model is untrained.
 StatusOr<std::string> SerializeModel(const PoseModel& model);

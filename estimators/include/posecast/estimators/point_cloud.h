@@ -10,27 +10,10 @@
 #include <vector>
 
 #include "posecast/core/camera.h"
+#include "posecast/core/depth_image.h"
 #include "posecast/core/status.h"
 
 namespace posecast {
-
-/// One depth frame as plain arrays plus the camera that took it. This is what the estimators
-/// take instead of a renderer type; a renderer DepthFrame maps onto it field by field.
-struct DepthInput {
-  int width = 0;   ///< image columns; must equal camera.intrinsics.width
-  int height = 0;  ///< image rows; must equal camera.intrinsics.height
-  /// Camera-frame z of each pixel's reading in metres, 0 (or non-finite) = invalid;
-  /// width * height values, i = row * width + col.
-  std::vector<float> depth_m;
-  /// Optional per-pixel labels (e.g. the BodyPart of the return, 0 = none); empty or
-  /// width * height values. Carried into the point cloud, not used by the features.
-  std::vector<uint8_t> labels;
-  /// Intrinsics K and pose R, C of Eq. (2.8)-(2.9).
-  Camera camera;
-
-  /// Checks sizes against each other and the camera; the message names the field.
-  Status Validate() const;
-};
 
 /// A set of 3D points, one per valid depth pixel, in the WORLD frame (metres, Z up).
 /// Column i of `points` came from depth pixel `pixel_index[i]` of a width x height image
@@ -49,7 +32,7 @@ struct PointCloud {
 /// Back-projects every valid pixel through K^-1 (Eq. 2.8) to the camera frame, X_c =
 /// depth * (K^-1 (u, v, 1)), and then to the world frame, X = R^T X_c + C (Eq. 2.9).
 /// Points keep the image's row-major order. Fails (naming the field) on inconsistent sizes.
-StatusOr<PointCloud> DepthToPointCloud(const DepthInput& input);
+StatusOr<PointCloud> DepthToPointCloud(const DepthImage& input);
 
 /// The points with the given column indices, in the given order, with their pixel indices and
 /// labels. Indices must lie in [0, cloud.size()) (checked precondition).

@@ -5,8 +5,9 @@
  * key-value configuration, poses the sensor, and renders synthetic time-of-flight depth frames
  * with their ground truth. The header is C99 and C++; nothing C++ crosses it.
  *
- * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.1 (1.0
- * plus load_model() and estimate()). A new major breaks the layout; a new minor only appends
+ * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.2 (1.0
+ * plus load_model() and estimate() in 1.1, plus the sequence's scenario indices and preset in
+ * posecast_instance_info in 1.2). A new major breaks the layout; a new minor only appends
  * fields at the end of the structs below. Every struct starts
  * with struct_size: the side that fills it (the plug-in for posecast_plugin, the host for the
  * others) sets it to the sizeof() it was compiled with, and the reader uses a field only when
@@ -35,7 +36,7 @@ extern "C" {
 #endif
 
 #define POSECAST_PLUGIN_ABI_MAJOR 1
-#define POSECAST_PLUGIN_ABI_MINOR 1
+#define POSECAST_PLUGIN_ABI_MINOR 2
 #define POSECAST_PLUGIN_ABI_VERSION \
   ((uint32_t)(((uint32_t)POSECAST_PLUGIN_ABI_MAJOR << 16) | (uint32_t)POSECAST_PLUGIN_ABI_MINOR))
 #define POSECAST_ABI_MAJOR_OF(v) ((uint32_t)(v) >> 16)
@@ -117,6 +118,11 @@ typedef struct posecast_instance_info {
   uint64_t seed;               /* the run's seed */
   const char* sequence_name;   /* "<body>_<clip>_<sensor>"; valid until the next call */
   const char* action;          /* the clip's action label; valid until the next call */
+  /* ---- ABI 1.2: appended; written only when they lie inside struct_size ---- */
+  int32_t body_index;          /* the sequence's body: index into the scenario's bodies list */
+  int32_t clip_index;          /* its clip: index into the scenario's clips list */
+  int32_t sensor_index;        /* its sensor: index into the scenario's sensors list */
+  const char* sensor_preset;   /* the sensor's preset name, e.g. "sr4000"; valid until next call */
 } posecast_instance_info;
 
 /* One rendered frame. The host sets struct_size, the buffer pointers and pixel_capacity; the

@@ -39,6 +39,12 @@ struct Gray16Image {
   size_t pixel_count() const { return static_cast<size_t>(width) * height; }
 };
 
+/// An 8-bit single-channel image (e.g. body-part labels), row-major, i = row * width + col.
+struct Gray8Image {
+  int width = 0, height = 0;
+  std::vector<uint8_t> pixels;
+};
+
 /// Converts metric depth (row-major, `width * height` values, metres, 0 or non-finite = none) to
 /// millimetres rounded to nearest. Depths that do not fit 16 bits (above 65.535 m) or are
 /// negative become 0 (no measurement) rather than a wrong saturated value.
@@ -62,5 +68,8 @@ StatusOr<RgbImage> ReadPngRgb8(const std::string& path);
 /// Reads a 16-bit grayscale PNG exactly; any other format is refused with a message naming the
 /// file and the format found.
 StatusOr<Gray16Image> ReadPngGray16(const std::string& path);
+/// Reads an 8-bit grayscale PNG (a label image written by WritePngGray8); other kinds are an
+/// error naming the file and what it found.
+StatusOr<Gray8Image> ReadPngGray8(const std::string& path);
 
 }  // namespace posecast

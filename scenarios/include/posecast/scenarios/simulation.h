@@ -4,7 +4,7 @@
 // A scenario expands into sequences: every clip on every body it names (all bodies when it
 // names none), seen by every sensor. Sequence s, frame f is a pure function of the scenario
 // and its seed: rendering it twice, in any order, on any number of threads, gives the same
-// bytes. This is what `posecast generate`, the plug-in and the estimators' experiments share.
+// bytes. This is what `posecast generate`, the plug-in and the experiments share.
 #pragma once
 
 #include <array>

@@ -9,7 +9,7 @@
 
 #include "posecast/core/camera.h"
 #include "posecast/core/rng.h"
-#include "posecast/estimators/point_cloud.h"
+#include "posecast/core/depth_image.h"
 
 namespace posecast::testing {
 
@@ -45,9 +45,9 @@ inline Camera Sr4000Camera(const Eigen::Vector3d& eye = Eigen::Vector3d(0, -2.5,
 /// Sphere-traces the scene; depth = camera-frame z of the first hit, 0 where nothing is hit
 /// within 8 m. Gaussian depth noise of `noise_m` (seeded) when positive. Labels: the capsule's
 /// label, 0 for floor, wall and misses.
-inline DepthInput RenderSynthetic(const SyntheticScene& scene, const Camera& cam,
+inline DepthImage RenderSynthetic(const SyntheticScene& scene, const Camera& cam,
                                   double noise_m = 0.0, uint64_t seed = 1) {
-  DepthInput in;
+  DepthImage in;
   in.width = cam.intrinsics.width;
   in.height = cam.intrinsics.height;
   in.camera = cam;

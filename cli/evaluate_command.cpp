@@ -1,0 +1,105 @@
+// `posecast evaluate [SCENARIO] --out DIR`: the chapter-2 experiment (Tables 2.2 / 2.3,
+// Figs. 2.11-2.13) on a scenario's frames; also registers train and estimate.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "cli_commands.h"
+#include "posecast/experiments/experiment.h"
+#include "posecast/experiments/results.h"
+#include "posecast/scenarios/scenario.h"
+#include "posecast/scenarios/simulation.h"
+
+namespace posecast::cli {
+
+void AddTrainCommand(CLI::App& app, CommandRegistry& registry);
+void AddEstimateCommand(CLI::App& app, CommandRegistry& registry);
+
+namespace {
+
+struct EvaluateArgs {
+  std::string scenario, out, experiment = "chapter2";
+  int every = 1, frames = 0, k = 3, threads = 0;
+  bool no_svm = false, no_cv = false;
+  std::optional<uint64_t> seed;
+};
+
+Status Run(const EvaluateArgs& a) {
+  // a wrong name fails before the scenario is loaded
+  POSECAST_RETURN_IF_ERROR(FindExperiment(a.experiment).status());
+  StatusOr<Scenario> scenario =
+      a.scenario.empty() ? DefaultScenario() : LoadScenario(ResolveInput(a.scenario));
+  if (!scenario.ok()) return scenario.status();
+  SimulationOptions so;
+  so.seed = a.seed;
+  so.threads = a.threads;
+  POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> sim, Simulation::Create(*scenario, so));
+  ExperimentOptions o;
+  o.experiment = a.experiment;
+  o.out_dir = a.out;
+  o.selection.every = a.every;
+  o.selection.max_per_sequence = a.frames;
+  o.k = a.k;
+  o.svm = !a.no_svm;
+  o.cross_validation = !a.no_cv;
+  o.threads = a.threads;
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const bool tty = ::isatty(STDERR_FILENO);
+  o.progress = [&](int64_t done, int64_t total) {
+    if (tty || done == total || done % 256 < 32)
+      std::fprintf(stderr, "%srendered and extracted %lld/%lld frames (%.0f s)%s",
+                   tty ? "\r" : "", static_cast<long long>(done), static_cast<long long>(total),
+                   elapsed(), tty && done != total ? "" : "\n");
+  };
+  o.log = [&](const std::string& line) { std::fprintf(stderr, "[%6.1f s] %s\n", elapsed(), line.c_str()); };
+  POSECAST_ASSIGN_OR_RETURN(ExperimentResult r, RunExperiment(*sim, o));
+  std::printf("%d frames of scenario '%s' (%s)\n\n", r.frames, scenario->name.c_str(),
+              o.selection.ToString().c_str());
+  for (const ProtocolResult& p : r.protocols) std::printf("%s", FormatProtocolTables(p, o.k).c_str());
+  std::printf("wrote:\n");
+  for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
+  std::printf("total %.1f s\n", elapsed());
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
+  AddTrainCommand(app, registry);
+  AddEstimateCommand(app, registry);
+  CLI::App* cmd = app.add_subcommand(
+      "evaluate", "Run an experiment (default chapter2: VISH / VFH / AGEX x k-NN / SVM under four "
+                  "protocols)");
+  static EvaluateArgs args;
+  static uint64_t seed = 0;
+  cmd->add_option("SCENARIO", args.scenario,
+                  "Scenario YAML (default: the embedded default scenario; the benchmark is "
+                  "scenarios/examples/benchmark.yaml)");
+  cmd->add_option("--out", args.out, "Output folder (results.json, PNG figures, cache/)")
+      ->required();
+  std::string names;
+  for (const ExperimentInfo& e : Experiments())
+    names += std::string(names.empty() ? "" : "; ") + e.name + ": " + e.description;
+  cmd->add_option("--experiment", args.experiment, "Experiment to run (default chapter2). " + names);
+  cmd->add_option("--every", args.every, "Use every N-th frame of each sequence (default 1)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--frames", args.frames, "At most N frames per sequence (0 = all)")
+      ->check(CLI::Range(0, 10000000));
+  cmd->add_option("--k", args.k, "k of the k-NN tables (default 3)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--threads", args.threads, "Threads (0 = all cores)")->check(CLI::Range(0, 256));
+  cmd->add_flag("--no-svm", args.no_svm, "Skip the SVM models");
+  cmd->add_flag("--no-cv", args.no_cv, "Skip 5-fold cross-validation");
+  CLI::Option* seed_opt = cmd->add_option("--seed", seed, "Seed (default: the scenario's)");
+  registry.Bind(cmd, [seed_opt] {
+    if (seed_opt->count()) args.seed = seed;
+    return Run(args);
+  });
+}
+
+}  // namespace posecast::cli

@@ -1,0 +1,107 @@
+// `posecast generate [SCENARIO] --out DIR`: render a scenario into datasets.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "abi_frame_source.h"
+#include "cli_commands.h"
+#include "plugin_host.h"
+#include "posecast/datasets/generator.h"
+#include "posecast/scenarios/scenario.h"
+
+namespace posecast::cli {
+namespace {
+
+struct GenerateArgs {
+  std::string scenario;
+  std::string out;
+  int frames = 0;
+  std::optional<uint64_t> seed;
+  bool force = false;
+  int previews = 0;
+  std::string plugin;  // empty = the CLI's own plug-in, found as plugin_host.h says
+};
+
+std::string Clock(double seconds) {
+  const int s = static_cast<int>(seconds + 0.5);
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", s / 3600, s / 60 % 60);
+  else std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
+  return buf;
+}
+
+Status Run(const GenerateArgs& a) {
+  StatusOr<Scenario> scenario = a.scenario.empty() ? DefaultScenario() : LoadScenario(ResolveInput(a.scenario));
+  if (!scenario.ok()) return scenario.status();
+  // the sequences and frames come through the plug-in ABI, like any host's; the plug-in
+  // instance holds the run's one Simulation
+  POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<LoadedPlugin> plugin, LoadedPlugin::Load(a.plugin));
+  POSECAST_ASSIGN_OR_RETURN(
+      std::unique_ptr<AbiFrameSource> frames,
+      AbiFrameSource::Create(std::move(plugin), std::move(scenario).value(),
+                             a.scenario.empty() ? std::string() : ResolveInput(a.scenario), a.seed));
+  GenerateOptions go;
+  go.out_dir = a.out;
+  if (a.frames > 0) go.frames = a.frames;
+  go.force = a.force;
+  go.preview_every = a.previews;
+  const bool tty = ::isatty(STDERR_FILENO);
+  const auto start = std::chrono::steady_clock::now();
+  int64_t first_done = -1;
+  go.progress = [&](int64_t done, int64_t total) {
+    if (!tty) return;
+    if (first_done < 0) first_done = done - 1;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = elapsed > 0 ? (done - first_done) / elapsed : 0;
+    const int width = 30;
+    const int filled = total ? static_cast<int>(width * done / total) : width;
+    std::fprintf(stderr, "\r[%.*s%.*s] %lld/%lld frames  %.1f frames/s  ETA %s   ", filled,
+                 "##############################", width - filled,
+                 "..............................", static_cast<long long>(done),
+                 static_cast<long long>(total), rate,
+                 rate > 0 ? Clock((total - done) / rate).c_str() : "--");
+    std::fflush(stderr);
+  };
+  POSECAST_ASSIGN_OR_RETURN(GenerateReport report, Generate(*frames, go));
+  if (tty) std::fprintf(stderr, "\n");
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("generated %d sequences into %s: %lld frames written, %lld already complete, "
+              "%lld previews, mean occluded fraction %.3f, %.1f s\n",
+              report.sequences, a.out.c_str(), static_cast<long long>(report.frames_written),
+              static_cast<long long>(report.frames_resumed), static_cast<long long>(report.previews),
+              report.mean_occluded_fraction, elapsed);
+  std::printf("frames rendered through %s\n", frames->plugin().report().c_str());
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddGenerateCommands(CLI::App& app, CommandRegistry& registry) {
+  CLI::App* gen = app.add_subcommand(
+      "generate", "Render a scenario's sequences into depth, label, joint and ITOP files");
+  static GenerateArgs args;
+  static uint64_t seed = 0;
+  gen->add_option("SCENARIO", args.scenario,
+                  "Scenario YAML (default: the embedded default scenario)");
+  gen->add_option("--out", args.out, "Output folder")->required();
+  gen->add_option("--frames", args.frames, "At most this many frames per sequence (0 = all)")
+      ->check(CLI::Range(0, 10000000));
+  CLI::Option* seed_opt = gen->add_option("--seed", seed, "Seed of the run (default: the scenario's)");
+  gen->add_flag("--force", args.force, "Overwrite sequences generated from another scenario");
+  gen->add_option("--plugin", args.plugin,
+                  "Plug-in to render with (default: POSECAST_PLUGIN_PATH, then the CLI's own)");
+  gen->add_option("--previews", args.previews,
+                  "Write a preview montage every N frames (0 = as the scenario says)")
+      ->check(CLI::Range(0, 1000000));
+  registry.Bind(gen, [seed_opt] {
+    if (seed_opt->count()) args.seed = seed;
+    return Run(args);
+  });
+}
+
+}  // namespace posecast::cli

@@ -1,0 +1,100 @@
+// `posecast train [SCENARIO|DATASET] --model FEATURE:MODEL --out FILE`: features of a scenario's
+// rendered frames (or of a generated dataset folder) and one trained pose model file.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "cli_commands.h"
+#include "posecast/datasets/dataset.h"
+#include "posecast/estimators/model_file.h"
+#include "posecast/estimators/pose_model.h"
+#include "posecast/experiments/extraction.h"
+#include "posecast/scenarios/scenario.h"
+#include "posecast/scenarios/simulation.h"
+
+namespace posecast::cli {
+namespace {
+
+struct TrainArgs {
+  std::string input;
+  std::string model;
+  std::string out;
+  int k = 3;
+  int every = 1;
+  int frames = 0;
+  int threads = 0;
+  std::optional<uint64_t> seed;
+};
+
+Status Run(const TrainArgs& a) {
+  POSECAST_ASSIGN_OR_RETURN(ModelSpec spec, ModelSpec::Parse(a.model, a.k));
+  POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<FeatureExtractor> extractor,
+                            MakeFeatureExtractor(spec.feature));
+  ExtractionOptions eo;
+  eo.selection.every = a.every;
+  eo.selection.max_per_sequence = a.frames;
+  eo.threads = a.threads;
+  const auto start = std::chrono::steady_clock::now();
+  TrainingSet set;
+  const std::string input = a.input.empty() ? std::string() : ResolveInput(a.input);
+  if (!input.empty() && std::filesystem::is_directory(input)) {
+    POSECAST_ASSIGN_OR_RETURN(Dataset dataset, Dataset::Open(input));
+    POSECAST_ASSIGN_OR_RETURN(set, ExtractDatasetFeatures(dataset, extractor->feature_spec(), eo));
+  } else {
+    StatusOr<Scenario> scenario = input.empty() ? DefaultScenario() : LoadScenario(input);
+    if (!scenario.ok()) return scenario.status();
+    SimulationOptions so;
+    so.seed = a.seed;
+    so.threads = a.threads;
+    POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> sim, Simulation::Create(*scenario, so));
+    eo.progress = [](int64_t done, int64_t total) {
+      std::fprintf(stderr, "\rrendered and extracted %lld/%lld frames", static_cast<long long>(done),
+                   static_cast<long long>(total));
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+    POSECAST_ASSIGN_OR_RETURN(std::vector<TrainingSet> sets,
+                              ExtractScenarioFeatures(*sim, {extractor->feature_spec()}, eo));
+    set = std::move(sets[0]);
+  }
+  if (spec.kind == ModelKind::kKnn && spec.k > static_cast<int>(set.size()))
+    return InvalidArgumentError("--k " + std::to_string(spec.k) + " exceeds the " +
+                                std::to_string(set.size()) + " training frames");
+  POSECAST_ASSIGN_OR_RETURN(PoseModel model, TrainPoseModel(set, spec, extractor->feature_spec()));
+  POSECAST_RETURN_IF_ERROR(SaveModel(a.out, model));
+  const double s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("trained %s on %zu frames (%d values per frame) into %s in %.1f s\n",
+              a.model.c_str(), set.size(), set.dimension(), a.out.c_str(), s);
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
+  CLI::App* cmd = app.add_subcommand(
+      "train", "Train a pose model (VISH/VFH/AGEX features, k-NN or SVM) on a scenario's frames");
+  static TrainArgs args;
+  static uint64_t seed = 0;
+  cmd->add_option("SCENARIO", args.input,
+                  "Scenario YAML, or a folder written by `posecast generate` (default: the "
+                  "embedded default scenario)");
+  cmd->add_option("--model", args.model, "FEATURE:MODEL, FEATURE in VISH, VFH, AGEX; MODEL in "
+                                         "knn, svm (e.g. VISH:knn)")
+      ->required();
+  cmd->add_option("--out", args.out, "Model file to write")->required();
+  cmd->add_option("--k", args.k, "k of k-NN (default 3)")->check(CLI::Range(1, 100000));
+  cmd->add_option("--every", args.every, "Use every N-th frame of each sequence (default 1)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--frames", args.frames, "At most N frames per sequence (0 = all)")
+      ->check(CLI::Range(0, 10000000));
+  cmd->add_option("--threads", args.threads, "Threads (0 = all cores)")->check(CLI::Range(0, 256));
+  CLI::Option* seed_opt = cmd->add_option("--seed", seed, "Seed (default: the scenario's)");
+  registry.Bind(cmd, [seed_opt] {
+    if (seed_opt->count()) args.seed = seed;
+    return Run(args);
+  });
+}
+
+}  // namespace posecast::cli

@@ -1,0 +1,104 @@
+#include "posecast/core/atomic_file.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <utility>
+
+namespace posecast {
+namespace {
+
+// "<path>.tmp-<pid>-<n>": unique per process and per guard, so two threads writing the same
+// path never share a temporary
+std::string TempPathFor(const std::string& path) {
+  static std::atomic<unsigned long long> counter{0};
+  return path + ".tmp-" + std::to_string(static_cast<long long>(::getpid())) + "-" +
+         std::to_string(counter.fetch_add(1));
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(std::string path)
+    : path_(std::move(path)), temp_path_(path_.empty() ? std::string() : TempPathFor(path_)) {}
+
+AtomicFile::AtomicFile(AtomicFile&& other) noexcept
+    : path_(std::move(other.path_)),
+      temp_path_(std::move(other.temp_path_)),
+      file_(std::exchange(other.file_, nullptr)),
+      write_failed_(other.write_failed_),
+      // the moved-from object must not remove the temporary it no longer owns
+      committed_(std::exchange(other.committed_, true)) {}
+
+AtomicFile& AtomicFile::operator=(AtomicFile&& other) noexcept {
+  if (this != &other) {
+    Discard();
+    path_ = std::move(other.path_);
+    temp_path_ = std::move(other.temp_path_);
+    file_ = std::exchange(other.file_, nullptr);
+    write_failed_ = other.write_failed_;
+    committed_ = std::exchange(other.committed_, true);
+  }
+  return *this;
+}
+
+AtomicFile::~AtomicFile() { Discard(); }
+
+Status AtomicFile::Open() {
+  if (file_) return Status::Ok();
+  file_ = std::fopen(temp_path_.c_str(), "wb");
+  if (!file_) {
+    return IoError(temp_path_ + ": cannot create (" + std::strerror(errno) + ")");
+  }
+  committed_ = false;
+  write_failed_ = false;
+  return Status::Ok();
+}
+
+Status AtomicFile::Write(const void* data, size_t size) {
+  if (!file_) return InternalError(temp_path_ + ": Write() before Open()");
+  if (size > 0 && std::fwrite(data, 1, size, file_) != size) {
+    write_failed_ = true;
+    return IoError(temp_path_ + ": write failed (" + std::strerror(errno) + ")");
+  }
+  return Status::Ok();
+}
+
+Status AtomicFile::Commit() {
+  if (committed_) return Status::Ok();
+  if (file_) {
+    const bool flush_failed = std::fflush(file_) != 0 || std::ferror(file_) != 0;
+    const bool close_failed = std::fclose(file_) != 0;
+    file_ = nullptr;
+    if (write_failed_ || flush_failed || close_failed) {
+      Discard();
+      return IoError(temp_path_ + ": writing failed; " + path_ + " was left unchanged");
+    }
+  }
+  if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    Discard();
+    return IoError(path_ + ": cannot rename the temporary into place (" + why + ")");
+  }
+  committed_ = true;
+  return Status::Ok();
+}
+
+void AtomicFile::Discard() {
+  if (file_) {
+    std::fclose(file_);
+    file_ = nullptr;
+  }
+  if (!committed_ && !temp_path_.empty()) std::remove(temp_path_.c_str());
+  committed_ = true;
+}
+
+Status AtomicFile::WriteAll(const std::string& path, std::string_view contents) {
+  AtomicFile file(path);
+  POSECAST_RETURN_IF_ERROR(file.Open());
+  POSECAST_RETURN_IF_ERROR(file.Write(contents));
+  return file.Commit();
+}
+
+}  // namespace posecast

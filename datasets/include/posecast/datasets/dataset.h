@@ -1,0 +1,76 @@
+// Reading what `posecast generate` writes (dataset_writer.h): one Dataset type for every
+// consumer (scoring, training, experiments, hosts).
+//
+// A dataset is a sequence folder (joints.csv, camera.json, meta.json, depth/, labels/) or a
+// folder of such sequence folders, taken in name order. joints.csv is required (header row
+// frame,time_s,joint,world_x,world_y,world_z,camera_x,camera_y,camera_z,u,v,visible, columns
+// found by name; at least frame, joint and world_x..z); a joint whose world (or camera)
+// coordinates are empty or not finite has no ground truth there. meta.json gives the action
+// label when present. camera.json and the images are read when a frame asks for them.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "posecast/bodies/body.h"
+#include "posecast/core/camera.h"
+#include "posecast/core/depth_image.h"
+#include "posecast/core/joints.h"
+#include "posecast/core/status.h"
+
+namespace posecast {
+
+/// The ground truth and files of one generated sequence, frames ascending.
+struct DatasetSequence {
+  std::string name;        ///< the sequence folder's name, e.g. "male_131_01_front"
+  std::string folder;      ///< the sequence folder
+  std::string joints_csv;  ///< its joints.csv
+  std::string action;      ///< meta.json's "action", "" when the file or the key is absent
+  std::vector<int> frames;                   ///< frame numbers in joints.csv, ascending
+  std::vector<JointPositions15> world;       ///< world metres, NaN = no ground truth
+  std::vector<JointPositions15> camera;      ///< camera frame (x right, y down, z forward), m
+  std::vector<std::array<bool, kJointCount>> world_valid, camera_valid;
+
+  /// "<folder>/depth/NNNNNN.png" and "<folder>/labels/NNNNNN.png".
+  std::string DepthPath(int frame) const;
+  std::string LabelsPath(int frame) const;
+};
+
+/// A generated dataset: its sequences' ground truth, and their frames on demand. Reading
+/// frames is safe from several threads at once.
+class Dataset {
+ public:
+  /// Opens `dir` (a sequence folder, or a folder of them). NotFound when it holds no
+  /// joints.csv; errors name the file, the line and the column.
+  static StatusOr<Dataset> Open(const std::string& dir);
+  Dataset(Dataset&&) noexcept;
+  Dataset& operator=(Dataset&&) noexcept;
+  ~Dataset();
+
+  const std::string& root() const;
+  const std::vector<DatasetSequence>& sequences() const;
+  /// Frames in all sequences.
+  size_t frame_count() const;
+
+  /// The camera (intrinsics and the frame's pose) of frame `frame` of sequence `sequence`,
+  /// from its camera.json, which is parsed once.
+  StatusOr<Camera> FrameCamera(int sequence, int frame) const;
+  /// The depth image of a frame: its 16-bit depth PNG in metres (0 = no reading) with its
+  /// camera; with its body-part labels when `labels` is true (labels/ must then exist).
+  StatusOr<DepthImage> ReadFrame(int sequence, int frame, bool labels = false) const;
+
+ private:
+  struct Impl;
+  explicit Dataset(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A camera.json of a generated sequence (dataset_writer.h): the intrinsics and the pose of
+/// frame `frame`. Errors name the file and the key.
+StatusOr<Camera> LoadSequenceCamera(const std::string& camera_json, int frame);
+/// A 16-bit depth PNG (millimetres, 0 = none) with its camera, as a DepthImage in metres.
+StatusOr<DepthImage> LoadDepthImage(const std::string& depth_png, const Camera& camera);
+
+}  // namespace posecast

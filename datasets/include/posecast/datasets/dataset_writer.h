@@ -1,0 +1,115 @@
+// Writing one sequence (one body, one clip, one sensor) of a dataset to a folder:
+//
+//   depth/NNNNNN.png    16-bit gray, camera-frame depth z in millimetres, 0 = no measurement
+//   labels/NNNNNN.png   8-bit gray, BodyPart values (posecast/core/joints.h), 0 = no body
+//   cloud/NNNNNN.pcd    optional: PCD v0.7 binary, FIELDS x y z (float32, camera frame, metres),
+//                       one point per valid depth pixel, VIEWPOINT the camera (identity)
+//   joints.csv          frame,time_s,joint,world_x..z,camera_x..z,u,v,visible (ITOP joint order)
+//   camera.json         intrinsics and per-frame extrinsics: R (world to camera, row-major) and
+//                       the centre C in world metres (Eq. 2.9)
+//   meta.json           scenario name and text hash, seed, posecast version, noise settings as
+//                       written, per-frame occluded fraction
+//   progress.json       the resume record, rewritten atomically after every frame
+//   frames.jsonl        one JSON line per finished frame, from which Finish() builds the
+//                       joints, camera and meta files (kept, so a finished sequence can grow)
+//
+// NNNNNN is the zero-based frame index, six digits. Every file is written atomically
+// (posecast/core/atomic_file.h). Frames are written in order, so "the frames done" is
+// the count recorded in progress.json: reopening a folder whose progress.json carries the same
+// scenario hash resumes after the last complete frame.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "posecast/core/camera.h"
+#include "posecast/core/depth_image.h"
+#include "posecast/core/joints.h"
+#include "posecast/core/status.h"
+
+namespace posecast {
+
+/// Everything written about one frame: its depth image (depth, labels, camera: the intrinsics
+/// are constant in a sequence, the pose is this frame's) and its ground truth.
+struct FrameRecord : DepthImage {
+  std::array<Eigen::Vector3d, kJointCount> joints_world;  ///< ITOP order, world metres
+  std::array<bool, kJointCount> joint_visible{};          ///< joint seen (not occluded)
+  double occluded_fraction = 0;  ///< fraction of the body's pixels hidden by occluders, [0, 1]
+  double time_s = 0;             ///< time of the frame in the sequence, seconds
+
+  /// DepthImage::Validate(), then the joints, the occluded fraction and the time are finite and
+  /// in range; the message names the field.
+  Status Validate() const;
+};
+
+/// What identifies a sequence; recorded in meta.json and progress.json.
+struct SequenceInfo {
+  std::string scenario_name;
+  std::string scenario_hash;  ///< ScenarioTextHash of the scenario text
+  uint64_t seed = 0;
+  std::string sequence_name;  ///< e.g. "male_131_01_front"
+  std::string sensor_preset;  ///< e.g. "sr4000"
+  std::string action;         ///< the clip's action label
+  /// Noise settings as written in the scenario (effect or effect.parameter -> text), plus
+  /// "enabled".
+  std::map<std::string, std::string> noise;
+};
+
+/// Which files a SequenceWriter produces.
+struct SequenceWriterOptions {
+  bool depth_png = true;
+  bool labels_png = true;
+  bool cloud_pcd = false;
+  bool joints_csv = true;
+  bool camera_json = true;
+  bool meta_json = true;
+  /// Start over when the folder holds a sequence of another scenario hash (the command line's
+  /// --force); its frame files and records are removed first.
+  bool force = false;
+};
+
+/// Writes the frames of one sequence folder, resumably.
+class SequenceWriter {
+ public:
+  /// Opens (creating as needed) `folder`. When folder/progress.json exists with the same
+  /// scenario hash, the writer resumes: frames_done() frames are kept and the next WriteFrame()
+  /// writes frame frames_done(). A different hash is an InvalidArgument error naming both
+  /// hashes unless options.force.
+  static StatusOr<std::unique_ptr<SequenceWriter>> Open(const std::string& folder,
+                                                        const SequenceInfo& info,
+                                                        const SequenceWriterOptions& options = {});
+  ~SequenceWriter();
+  SequenceWriter(const SequenceWriter&) = delete;
+  SequenceWriter& operator=(const SequenceWriter&) = delete;
+
+  /// Frames complete on disk; the index the next WriteFrame() writes.
+  int frames_done() const;
+  /// True when Open() found earlier frames of the same scenario.
+  bool resumed() const;
+  const std::string& folder() const;
+
+  /// Writes frame frames_done(): its images, then its record, then progress.json. The
+  /// intrinsics must equal the first frame's.
+  Status WriteFrame(const FrameRecord& frame);
+
+  /// Writes joints.csv, camera.json and meta.json for every frame done, and marks the sequence
+  /// finished in progress.json. May be called again after more frames.
+  Status Finish();
+
+ private:
+  struct Impl;
+  explicit SequenceWriter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes `frame`'s valid depth pixels as a PCD v0.7 binary cloud of camera-frame points
+/// (x = (u - cx) z / fx ..., float32 metres), unorganised (HEIGHT 1).
+Status WriteDepthPcd(const std::string& path, const FrameRecord& frame);
+
+}  // namespace posecast

@@ -1,0 +1,38 @@
+// Reading an ITOP pair (itop_writer.h has the layout): what `posecast generate` wrote, or the
+// ITOP dataset itself, or any HDF5 file of ITOP-style joint rows (prediction files).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "posecast/bodies/body.h"
+#include "posecast/core/status.h"
+
+namespace posecast {
+
+/// Every dataset of an ITOP pair, N frames of width x height, in file order.
+struct ItopPair {
+  int frames = 0, width = 0, height = 0;
+  std::vector<std::string> ids;        ///< N ids, "SS_FFFFF"
+  std::vector<float> depth_m;          ///< N x H x W, camera z, metres, 0 = none
+  std::vector<uint8_t> is_valid;       ///< N
+  std::vector<int32_t> visible_joints;     ///< N x 15
+  std::vector<int32_t> image_coordinates;  ///< N x 15 x 2, (u, v)
+  /// N x 15 x 3 in ITOP's frame (x right, y up, z forward, metres)
+  std::vector<float> real_world_coordinates;
+  std::vector<int8_t> segmentation;    ///< N x H x W, -1 = no body, else BodyPart - 1
+};
+
+/// Reads "<name>_depth_map.h5" and "<name>_labels.h5". Fails, naming the file and dataset,
+/// when a dataset is missing, has another shape or cannot be read as its type, or the two files
+/// disagree on the frame count or ids.
+StatusOr<ItopPair> ReadItopPair(const std::string& depth_map_h5, const std::string& labels_h5);
+
+/// The rows of an HDF5 file's 'real_world_coordinates' dataset (N x 15 x 3, ITOP's frame).
+StatusOr<std::vector<JointPositions15>> ReadItopJointRows(const std::string& h5_path);
+
+/// True when the file starts with HDF5's signature.
+bool IsHdf5File(const std::string& path);
+
+}  // namespace posecast

@@ -1,0 +1,66 @@
+// Writing frames as an ITOP-compatible pair of HDF5 files (Haque et al., "Towards Viewpoint
+// Invariant 3D Human Pose Estimation", ECCV 2016), so ITOP tools read posecast data unchanged:
+//
+//   <name>_depth_map.h5
+//     data                    N x H x W  float32   camera-frame depth z, metres, 0 = none
+//     id                      N          string    "SS_FFFFF": subject, frame (8 bytes)
+//   <name>_labels.h5
+//     id                      N          string    as above
+//     is_valid                N          uint8     1 when the frame's labels are usable
+//     visible_joints          N x 15     int32     1 when the joint is visible
+//     image_coordinates       N x 15 x 2 int32     (u, v) pixel rounded to nearest; -1 behind
+//                                                  the camera
+//     real_world_coordinates  N x 15 x 3 float32   ITOP's frame: x right, y up, z forward,
+//                                                  metres, i.e. the camera frame with y negated
+//     segmentation            N x H x W  int8      -1 = no body, else BodyPart value - 1
+//                                                  (0 torso ... 13 right lower leg, Fig. 3.10)
+//
+// Joints are in ITOP order (posecast/core/joints.h). Datasets are chunked one frame per chunk
+// and extendable along N, so frames stream in; both files are written under temporary names
+// and renamed into place by Close(). A writer destroyed before Close() leaves no file behind.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "posecast/core/status.h"
+#include "posecast/datasets/dataset_writer.h"
+
+namespace posecast {
+
+struct ItopWriterOptions {
+  int subject_id = 0;     ///< the "SS" of every id, [0, 99]
+  int deflate_level = 0;  ///< gzip level of the image datasets, 0 (none) to 9
+};
+
+/// Streams frames into an ITOP pair.
+class ItopWriter {
+ public:
+  /// Creates "<folder>/<name>_depth_map.h5" and "<folder>/<name>_labels.h5" (as temporaries)
+  /// for width x height frames.
+  static StatusOr<std::unique_ptr<ItopWriter>> Create(const std::string& folder,
+                                                      const std::string& name, int width,
+                                                      int height,
+                                                      const ItopWriterOptions& options = {});
+  ~ItopWriter();
+  ItopWriter(const ItopWriter&) = delete;
+  ItopWriter& operator=(const ItopWriter&) = delete;
+
+  /// Appends one frame: its id is "SS_FFFFF" with FFFFF = frame_count() before the call (at
+  /// most 100000 frames per file). The frame's size must be the writer's.
+  Status Append(const FrameRecord& frame, bool is_valid = true);
+  /// Flushes, closes and renames both files into place. Appending afterwards is an error.
+  Status Close();
+
+  int frame_count() const;
+  /// Final paths of the two files.
+  const std::string& depth_path() const;
+  const std::string& labels_path() const;
+
+ private:
+  struct Impl;
+  explicit ItopWriter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace posecast

@@ -1,0 +1,185 @@
+#include "posecast/datasets/itop_reader.h"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <fstream>
+
+namespace posecast {
+namespace {
+
+// HDF5 prints its error stack to stderr by default; errors come back as statuses here
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+// one open HDF5 file, closed on scope exit
+class H5File {
+ public:
+  explicit H5File(const std::string& path)
+      : path_(path), id_(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)) {}
+  ~H5File() {
+    if (id_ >= 0) H5Fclose(id_);
+  }
+  H5File(const H5File&) = delete;
+  H5File& operator=(const H5File&) = delete;
+  Status Check() const {
+    if (id_ < 0) return InvalidArgumentError(path_ + ": HDF5 cannot open the file");
+    return Status::Ok();
+  }
+
+  // reads dataset `name`, whose shape must be (N, inner...), as `mem_type` into *out; *n = N
+  template <typename T>
+  Status Read(const char* name, hid_t mem_type, const std::vector<hsize_t>& inner, hsize_t* n,
+              std::vector<T>* out) const {
+    const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
+    if (ds < 0) return InvalidArgumentError(path_ + ": no dataset '" + name + "'");
+    const hid_t space = H5Dget_space(ds);
+    const int rank = H5Sget_simple_extent_ndims(space);
+    std::vector<hsize_t> dims(rank > 0 ? rank : 0);
+    Status status = Status::Ok();
+    if (rank != static_cast<int>(inner.size()) + 1 ||
+        H5Sget_simple_extent_dims(space, dims.data(), nullptr) != rank ||
+        !std::equal(inner.begin(), inner.end(), dims.begin() + 1)) {
+      std::string want = "N", got;
+      for (hsize_t d : inner) want += " x " + std::to_string(d);
+      for (size_t i = 0; i < dims.size(); ++i) got += (i ? " x " : "") + std::to_string(dims[i]);
+      status = InvalidArgumentError(path_ + ": '" + name + "' must be " + want + ", got " +
+                                    (got.empty() ? "a scalar" : got));
+    } else {
+      hsize_t count = 1;
+      for (hsize_t d : dims) count *= d;
+      out->resize(count);
+      *n = dims[0];
+      if (count > 0 && H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out->data()) < 0)
+        status = InvalidArgumentError(path_ + ": cannot read '" + name + "' as its ITOP type");
+    }
+    H5Sclose(space);
+    H5Dclose(ds);
+    return status;
+  }
+
+  // the shape of dataset `name`; false when it is missing
+  bool Dims(const char* name, std::vector<hsize_t>* dims) const {
+    const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
+    if (ds < 0) return false;
+    const hid_t space = H5Dget_space(ds);
+    const int rank = H5Sget_simple_extent_ndims(space);
+    dims->assign(rank > 0 ? rank : 0, 0);
+    if (rank > 0) H5Sget_simple_extent_dims(space, dims->data(), nullptr);
+    H5Sclose(space);
+    H5Dclose(ds);
+    return true;
+  }
+
+  // the N fixed-length 8-byte id strings of dataset `name`
+  Status ReadIds(const char* name, hsize_t* n, std::vector<std::string>* ids) const {
+    std::vector<hsize_t> dims;
+    if (!Dims(name, &dims)) return InvalidArgumentError(path_ + ": no dataset '" + name + "'");
+    if (dims.size() != 1)
+      return InvalidArgumentError(path_ + ": '" + name + "' must be a list of N ids");
+    *n = dims[0];
+    std::vector<char> bytes(*n * 8);
+    const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, 8);
+    H5Tset_strpad(type, H5T_STR_NULLPAD);
+    const herr_t rc = *n ? H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) : 0;
+    H5Tclose(type);
+    H5Dclose(ds);
+    if (rc < 0) return InvalidArgumentError(path_ + ": cannot read '" + name + "' as strings");
+    ids->clear();
+    for (hsize_t i = 0; i < *n; ++i) {
+      std::string id(bytes.data() + 8 * i, 8);
+      const size_t nul = id.find('\0');
+      if (nul != std::string::npos) id.resize(nul);
+      ids->push_back(id);
+    }
+    return Status::Ok();
+  }
+
+ private:
+  std::string path_;
+  hid_t id_;
+};
+
+Status SameCount(const std::string& path, const char* name, hsize_t n, hsize_t frames) {
+  if (n == frames) return Status::Ok();
+  return InvalidArgumentError(path + ": '" + name + "' holds " + std::to_string(n) +
+                              " frames, 'id' " + std::to_string(frames));
+}
+
+}  // namespace
+
+bool IsHdf5File(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char sig[8] = {0};
+  in.read(sig, 8);
+  return in.gcount() == 8 && std::string(sig, 8) == std::string("\x89HDF\r\n\x1a\n", 8);
+}
+
+StatusOr<ItopPair> ReadItopPair(const std::string& depth_map_h5, const std::string& labels_h5) {
+  QuietHdf5 quiet;
+  const H5File depth(depth_map_h5), labels(labels_h5);
+  POSECAST_RETURN_IF_ERROR(depth.Check());
+  POSECAST_RETURN_IF_ERROR(labels.Check());
+  ItopPair p;
+  hsize_t n = 0, m = 0;
+  POSECAST_RETURN_IF_ERROR(depth.ReadIds("id", &n, &p.ids));
+  std::vector<std::string> label_ids;
+  POSECAST_RETURN_IF_ERROR(labels.ReadIds("id", &m, &label_ids));
+  if (label_ids != p.ids)
+    return InvalidArgumentError(labels_h5 + ": its 'id' list differs from " + depth_map_h5 + "'s");
+  // the image size comes from the data's own shape
+  std::vector<hsize_t> dims;
+  if (!depth.Dims("data", &dims)) return InvalidArgumentError(depth_map_h5 + ": no dataset 'data'");
+  if (dims.size() != 3) return InvalidArgumentError(depth_map_h5 + ": 'data' must be N x H x W");
+  const hsize_t h = dims[1], w = dims[2], j = 15;
+  POSECAST_RETURN_IF_ERROR(depth.Read("data", H5T_NATIVE_FLOAT, {h, w}, &m, &p.depth_m));
+  POSECAST_RETURN_IF_ERROR(SameCount(depth_map_h5, "data", m, n));
+  POSECAST_RETURN_IF_ERROR(labels.Read("is_valid", H5T_NATIVE_UINT8, {}, &m, &p.is_valid));
+  POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "is_valid", m, n));
+  POSECAST_RETURN_IF_ERROR(
+      labels.Read("visible_joints", H5T_NATIVE_INT32, {j}, &m, &p.visible_joints));
+  POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "visible_joints", m, n));
+  POSECAST_RETURN_IF_ERROR(
+      labels.Read("image_coordinates", H5T_NATIVE_INT32, {j, 2}, &m, &p.image_coordinates));
+  POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "image_coordinates", m, n));
+  POSECAST_RETURN_IF_ERROR(labels.Read("real_world_coordinates", H5T_NATIVE_FLOAT, {j, 3}, &m,
+                                       &p.real_world_coordinates));
+  POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "real_world_coordinates", m, n));
+  POSECAST_RETURN_IF_ERROR(labels.Read("segmentation", H5T_NATIVE_INT8, {h, w}, &m, &p.segmentation));
+  POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "segmentation", m, n));
+  p.frames = static_cast<int>(n);
+  p.height = static_cast<int>(h);
+  p.width = static_cast<int>(w);
+  return p;
+}
+
+StatusOr<std::vector<JointPositions15>> ReadItopJointRows(const std::string& h5_path) {
+  QuietHdf5 quiet;
+  const H5File file(h5_path);
+  POSECAST_RETURN_IF_ERROR(file.Check());
+  std::vector<float> v;
+  hsize_t n = 0;
+  Status s = file.Read("real_world_coordinates", H5T_NATIVE_FLOAT, {15, 3}, &n, &v);
+  if (!s.ok() && s.message().find("no dataset") != std::string::npos)
+    return InvalidArgumentError(h5_path + ": no dataset 'real_world_coordinates' (ITOP labels)");
+  POSECAST_RETURN_IF_ERROR(s);
+  std::vector<JointPositions15> rows(n);
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (int j = 0; j < 15; ++j)
+      for (int k = 0; k < 3; ++k) rows[r][j][k] = v[r * 45 + j * 3 + k];
+  return rows;
+}
+
+}  // namespace posecast

@@ -1,0 +1,285 @@
+#include "posecast/datasets/itop_writer.h"
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+#include "posecast/core/atomic_file.h"
+
+namespace posecast {
+namespace {
+
+constexpr int kIdBytes = 8;  // "SS_FFFFF"
+constexpr int kMaxFrames = 100000;
+
+// silences HDF5's error printing while posecast turns failures into statuses, then restores
+// whatever handler the process had
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+// one dataset growing along its first axis
+struct Stream {
+  hid_t dataset = -1;
+  hid_t mem_type = -1;
+  std::vector<hsize_t> inner;  // the dimensions after N
+  hsize_t rows = 0;
+
+  void Close() {
+    if (dataset >= 0) H5Dclose(dataset);
+    dataset = -1;
+  }
+};
+
+hid_t IdType() {
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, kIdBytes);
+  H5Tset_strpad(t, H5T_STR_NULLPAD);
+  return t;
+}
+
+Status CreateStream(hid_t file, const char* name, hid_t file_type, hid_t mem_type,
+                    std::vector<hsize_t> inner, int deflate, const std::string& where,
+                    Stream* out) {
+  std::vector<hsize_t> dims = {0}, max = {H5S_UNLIMITED}, chunk = {1};
+  hsize_t per_row = 1;
+  for (hsize_t d : inner) per_row *= d;
+  const bool per_frame_image = per_row >= 1024;
+  for (hsize_t d : inner) {
+    dims.push_back(d);
+    max.push_back(d);
+    chunk.push_back(d);
+  }
+  // small per-frame rows share a chunk; images take one chunk each
+  if (!per_frame_image) chunk[0] = 256;
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max.data());
+  const hid_t props = H5Pcreate(H5P_DATASET_CREATE);
+  // no creation or modification times in the object headers: the same frames give the same bytes
+  H5Pset_obj_track_times(props, false);
+  H5Pset_chunk(props, static_cast<int>(chunk.size()), chunk.data());
+  if (deflate > 0 && per_frame_image) H5Pset_deflate(props, static_cast<unsigned>(deflate));
+  out->dataset = H5Dcreate2(file, name, file_type, space, H5P_DEFAULT, props, H5P_DEFAULT);
+  H5Pclose(props);
+  H5Sclose(space);
+  if (out->dataset < 0) return InternalError(where + ": HDF5 could not create '" + name + "'");
+  out->mem_type = mem_type;
+  out->inner = std::move(inner);
+  return Status::Ok();
+}
+
+// writes one row (a frame's worth of values) at index rows
+Status AppendRow(Stream* s, const void* values, const std::string& where) {
+  std::vector<hsize_t> size = {s->rows + 1}, start = {s->rows}, count = {1};
+  for (hsize_t d : s->inner) {
+    size.push_back(d);
+    start.push_back(0);
+    count.push_back(d);
+  }
+  if (H5Dset_extent(s->dataset, size.data()) < 0) {
+    return InternalError(where + ": HDF5 could not extend a dataset");
+  }
+  const hid_t file_space = H5Dget_space(s->dataset);
+  H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  const hid_t mem_space = H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr);
+  const herr_t rc = H5Dwrite(s->dataset, s->mem_type, mem_space, file_space, H5P_DEFAULT, values);
+  H5Sclose(mem_space);
+  H5Sclose(file_space);
+  if (rc < 0) return InternalError(where + ": HDF5 could not write a frame");
+  ++s->rows;
+  return Status::Ok();
+}
+
+}  // namespace
+
+struct ItopWriter::Impl {
+  std::string depth_path, labels_path;
+  AtomicFile depth_file{""}, labels_file{""};
+  hid_t depth_h5 = -1, labels_h5 = -1, id_type = -1;
+  Stream data, depth_id, labels_id, is_valid, visible, image_coords, world_coords, segmentation;
+  int width = 0, height = 0;
+  ItopWriterOptions options;
+  int frames = 0;
+  bool closed = false;
+
+  // closes every HDF5 handle; true when all closed cleanly
+  bool CloseHandles() {
+    bool ok = true;
+    for (Stream* s : {&data, &depth_id, &labels_id, &is_valid, &visible, &image_coords,
+                      &world_coords, &segmentation}) {
+      s->Close();
+    }
+    if (id_type >= 0) H5Tclose(id_type);
+    id_type = -1;
+    if (depth_h5 >= 0) ok = H5Fclose(depth_h5) >= 0 && ok;
+    if (labels_h5 >= 0) ok = H5Fclose(labels_h5) >= 0 && ok;
+    depth_h5 = labels_h5 = -1;
+    return ok;
+  }
+
+  ~Impl() {
+    QuietHdf5 quiet;
+    CloseHandles();
+    // the AtomicFile members remove the temporaries unless Close() committed them
+  }
+};
+
+ItopWriter::ItopWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ItopWriter::~ItopWriter() = default;
+
+StatusOr<std::unique_ptr<ItopWriter>> ItopWriter::Create(const std::string& folder,
+                                                         const std::string& name, int width,
+                                                         int height,
+                                                         const ItopWriterOptions& options) {
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384) {
+    return InvalidArgumentError("ITOP writer: frame size " + std::to_string(width) + " x " +
+                                std::to_string(height) + " must be in [1, 16384] pixels");
+  }
+  if (options.subject_id < 0 || options.subject_id > 99) {
+    return InvalidArgumentError("ITOP writer: 'subject_id' must be in [0, 99], got " +
+                                std::to_string(options.subject_id));
+  }
+  if (options.deflate_level < 0 || options.deflate_level > 9) {
+    return InvalidArgumentError("ITOP writer: 'deflate_level' must be in [0, 9], got " +
+                                std::to_string(options.deflate_level));
+  }
+  if (name.empty() || name.find('/') != std::string::npos) {
+    return InvalidArgumentError("ITOP writer: name '" + name + "' must be a non-empty file stem");
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) {
+    return NotFoundError("ITOP writer: folder " + folder + " does not exist");
+  }
+  QuietHdf5 quiet;
+  auto impl = std::make_unique<Impl>();
+  impl->width = width;
+  impl->height = height;
+  impl->options = options;
+  impl->depth_path = (std::filesystem::path(folder) / (name + "_depth_map.h5")).string();
+  impl->labels_path = (std::filesystem::path(folder) / (name + "_labels.h5")).string();
+  impl->depth_file = AtomicFile(impl->depth_path);
+  impl->labels_file = AtomicFile(impl->labels_path);
+  impl->depth_h5 =
+      H5Fcreate(impl->depth_file.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (impl->depth_h5 < 0) return IoError(impl->depth_file.temp_path() + ": HDF5 cannot create");
+  impl->labels_h5 =
+      H5Fcreate(impl->labels_file.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (impl->labels_h5 < 0) return IoError(impl->labels_file.temp_path() + ": HDF5 cannot create");
+  impl->id_type = IdType();
+
+  const hsize_t h = height, w = width, j = kJointCount;
+  const int z = options.deflate_level;
+  const std::string& dp = impl->depth_path;
+  const std::string& lp = impl->labels_path;
+  Impl& m = *impl;
+  POSECAST_RETURN_IF_ERROR(
+      CreateStream(m.depth_h5, "data", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {h, w}, z, dp, &m.data));
+  POSECAST_RETURN_IF_ERROR(
+      CreateStream(m.depth_h5, "id", m.id_type, m.id_type, {}, 0, dp, &m.depth_id));
+  POSECAST_RETURN_IF_ERROR(
+      CreateStream(m.labels_h5, "id", m.id_type, m.id_type, {}, 0, lp, &m.labels_id));
+  POSECAST_RETURN_IF_ERROR(CreateStream(m.labels_h5, "is_valid", H5T_STD_U8LE, H5T_NATIVE_UINT8, {},
+                                        0, lp, &m.is_valid));
+  POSECAST_RETURN_IF_ERROR(CreateStream(m.labels_h5, "visible_joints", H5T_STD_I32LE,
+                                        H5T_NATIVE_INT32, {j}, 0, lp, &m.visible));
+  POSECAST_RETURN_IF_ERROR(CreateStream(m.labels_h5, "image_coordinates", H5T_STD_I32LE,
+                                        H5T_NATIVE_INT32, {j, 2}, 0, lp, &m.image_coords));
+  POSECAST_RETURN_IF_ERROR(CreateStream(m.labels_h5, "real_world_coordinates", H5T_IEEE_F32LE,
+                                        H5T_NATIVE_FLOAT, {j, 3}, 0, lp, &m.world_coords));
+  POSECAST_RETURN_IF_ERROR(CreateStream(m.labels_h5, "segmentation", H5T_STD_I8LE, H5T_NATIVE_INT8,
+                                        {h, w}, z, lp, &m.segmentation));
+  return std::unique_ptr<ItopWriter>(new ItopWriter(std::move(impl)));
+}
+
+Status ItopWriter::Append(const FrameRecord& frame, bool is_valid) {
+  Impl& m = *impl_;
+  if (m.closed) return InvalidArgumentError(m.depth_path + ": Append() after Close()");
+  POSECAST_RETURN_IF_ERROR(frame.Validate().WithContext(m.depth_path));
+  if (frame.width != m.width || frame.height != m.height) {
+    return InvalidArgumentError(m.depth_path + ": frame is " + std::to_string(frame.width) + " x " +
+                                std::to_string(frame.height) + ", the file holds " +
+                                std::to_string(m.width) + " x " + std::to_string(m.height));
+  }
+  if (m.frames >= kMaxFrames) {
+    return InvalidArgumentError(m.depth_path + ": ITOP ids hold at most " +
+                                std::to_string(kMaxFrames) + " frames per file");
+  }
+  char id[32] = {0};  // the first kIdBytes are stored
+  std::snprintf(id, sizeof(id), "%02d_%05d", m.options.subject_id, m.frames);
+
+  const size_t n = frame.depth_m.size();
+  std::vector<float> depth(n);
+  for (size_t i = 0; i < n; ++i) {
+    const float d = frame.depth_m[i];
+    depth[i] = (d > 0 && std::isfinite(d)) ? d : 0.0f;
+  }
+  std::vector<int8_t> seg(n, -1);
+  for (size_t i = 0; i < frame.labels.size(); ++i) {
+    if (frame.labels[i] != 0) seg[i] = static_cast<int8_t>(frame.labels[i] - 1);
+  }
+  int32_t visible[kJointCount], uv[kJointCount][2];
+  float xyz[kJointCount][3];
+  for (int j = 0; j < kJointCount; ++j) {
+    visible[j] = frame.joint_visible[j] ? 1 : 0;
+    const Eigen::Vector3d c = frame.camera.pose.WorldToCamera(frame.joints_world[j]);
+    xyz[j][0] = static_cast<float>(c.x());
+    xyz[j][1] = static_cast<float>(-c.y());
+    xyz[j][2] = static_cast<float>(c.z());
+    if (c.z() > 0) {
+      const Eigen::Vector2d p = frame.camera.intrinsics.Project(c);
+      uv[j][0] = static_cast<int32_t>(std::lround(p.x()));
+      uv[j][1] = static_cast<int32_t>(std::lround(p.y()));
+    } else {
+      uv[j][0] = uv[j][1] = -1;
+    }
+  }
+  const uint8_t valid = is_valid ? 1 : 0;
+
+  QuietHdf5 quiet;
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.data, depth.data(), m.depth_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.depth_id, id, m.depth_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.labels_id, id, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.is_valid, &valid, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.visible, visible, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.image_coords, uv, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.world_coords, xyz, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.segmentation, seg.data(), m.labels_path));
+  ++m.frames;
+  return Status::Ok();
+}
+
+Status ItopWriter::Close() {
+  Impl& m = *impl_;
+  if (m.closed) return Status::Ok();
+  m.closed = true;
+  bool ok;
+  {
+    QuietHdf5 quiet;
+    ok = m.CloseHandles();
+  }
+  if (!ok) {
+    m.depth_file.Discard();
+    m.labels_file.Discard();
+    return IoError(m.depth_path + ": HDF5 could not finish the files");
+  }
+  POSECAST_RETURN_IF_ERROR(m.depth_file.Commit());
+  POSECAST_RETURN_IF_ERROR(m.labels_file.Commit());
+  return Status::Ok();
+}
+
+int ItopWriter::frame_count() const { return impl_->frames; }
+const std::string& ItopWriter::depth_path() const { return impl_->depth_path; }
+const std::string& ItopWriter::labels_path() const { return impl_->labels_path; }
+
+}  // namespace posecast

@@ -1,0 +1,47 @@
+// Training a pose model on a feature and estimating with it: what `posecast train`,
+// `posecast estimate`, the plug-in's estimate() and the experiments share.
+//
+// A model learns camera-frame joints (x right, y down, z forward, metres): the features
+// describe the body as the sensor sees it and do not know where in the world the person
+// stands, so an estimate is mapped to the world with the frame's camera pose,
+// X = R^T X_c + C (Eq. (2.9)).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "posecast/core/depth_image.h"
+#include "posecast/core/status.h"
+#include "posecast/estimators/feature.h"
+#include "posecast/estimators/model_file.h"
+#include "posecast/estimators/pose.h"
+
+namespace posecast {
+
+/// A model choice "FEATURE:MODEL", parsed once: FEATURE a feature spec (VISH, VFH, AGEX, or
+/// "VISH:key=value;..."), MODEL knn or svm (case-insensitive).
+struct ModelSpec {
+  FeatureSpec feature;
+  ModelKind kind = ModelKind::kKnn;
+  int k = 3;  ///< k-NN's k
+
+  /// Parses "VISH:knn", "vfh:svm", "VISH:splits=3x2:knn"; the feature's parameters are checked
+  /// too. The message names the part that is wrong.
+  static StatusOr<ModelSpec> Parse(const std::string& text, int k = 3);
+  /// "knn" or "svm".
+  const char* model_name() const;
+};
+
+/// Trains one model on a training set of the feature `feature` (an extractor's canonical
+/// feature_spec(), which the model file records).
+StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec,
+                                   const FeatureSpec& feature, const SvmOptions& svm = {});
+/// The feature a model was trained with, as recorded in its file.
+StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model);
+/// The extractor a model was trained with.
+StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseModel& model);
+/// The model's camera-frame estimate for one frame, mapped to the world with the frame's camera.
+StatusOr<Pose15> EstimateWorldPose(const PoseModel& model, const FeatureExtractor& extractor,
+                                   const DepthImage& input);
+
+}  // namespace posecast

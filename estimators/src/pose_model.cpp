@@ -1,0 +1,76 @@
+#include "posecast/estimators/pose_model.h"
+
+#include <cctype>
+
+namespace posecast {
+
+const char* ModelSpec::model_name() const { return kind == ModelKind::kKnn ? "knn" : "svm"; }
+
+StatusOr<ModelSpec> ModelSpec::Parse(const std::string& text, int k) {
+  const size_t colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+    return InvalidArgumentError("--model '" + text +
+                                "': expected FEATURE:MODEL, e.g. VISH:knn (FEATURE in VISH, VFH, "
+                                "AGEX; MODEL in knn, svm)");
+  ModelSpec spec;
+  std::string model = text.substr(colon + 1);
+  for (char& c : model) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (model == "knn") {
+    spec.kind = ModelKind::kKnn;
+  } else if (model == "svm") {
+    spec.kind = ModelKind::kSvm;
+  } else {
+    return InvalidArgumentError("--model '" + text + "': model '" + text.substr(colon + 1) +
+                                "' must be knn or svm");
+  }
+  StatusOr<FeatureSpec> feature = FeatureSpec::Parse(text.substr(0, colon));
+  if (!feature.ok()) return feature.status().WithContext("--model '" + text + "'");
+  // the parameters are checked by making the extractor once
+  StatusOr<std::unique_ptr<FeatureExtractor>> extractor = MakeFeatureExtractor(*feature);
+  if (!extractor.ok()) return extractor.status().WithContext("--model '" + text + "'");
+  if (k < 1) return InvalidArgumentError("--k must be >= 1, got " + std::to_string(k));
+  spec.feature = std::move(feature).value();
+  spec.k = k;
+  return spec;
+}
+
+StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec,
+                                   const FeatureSpec& feature, const SvmOptions& svm) {
+  PoseModel model;
+  // model files name the feature in lower case ("vish"), its parameters apart
+  model.feature_name = feature.name();
+  for (char& c : model.feature_name)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  model.feature_params = feature.params;
+  model.kind = spec.kind;
+  if (spec.kind == ModelKind::kKnn) {
+    POSECAST_ASSIGN_OR_RETURN(model.knn, KnnPoseEstimator::Train(set.features, set.poses, spec.k));
+  } else {
+    POSECAST_ASSIGN_OR_RETURN(model.svm, SvmPoseEstimator::Train(set.features, set.poses, svm));
+  }
+  return model;
+}
+
+StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model) {
+  return FeatureSpec::FromName(model.feature_name, model.feature_params);
+}
+
+StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseModel& model) {
+  POSECAST_ASSIGN_OR_RETURN(FeatureSpec spec, ModelFeatureSpec(model));
+  return MakeFeatureExtractor(spec);
+}
+
+StatusOr<Pose15> EstimateWorldPose(const PoseModel& model, const FeatureExtractor& extractor,
+                                   const DepthImage& input) {
+  POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf f, extractor.Extract(input));
+  if (f.size() != model.dimension())
+    return InvalidArgumentError("feature of " + std::to_string(f.size()) +
+                                " values, the model expects " + std::to_string(model.dimension()));
+  FeatureMatrix q = f.transpose();
+  POSECAST_ASSIGN_OR_RETURN(std::vector<Pose15> est, model.Estimate(q, 1));
+  Pose15 world;
+  for (int j = 0; j < kJointCount; ++j) world[j] = input.camera.pose.CameraToWorld(est[0][j]);
+  return world;
+}
+
+}  // namespace posecast

@@ -1,0 +1,84 @@
+// Experiments over a scenario's frames: each one is a file in experiments/src/ (chapter2.cpp:
+// Sec. 2.3, Tables 2.2 / 2.3, Figs. 2.11-2.13) and one line in registry.cpp, and `posecast
+// evaluate --experiment NAME` runs it. An experiment extracts features (extraction.h, cached
+// in out_dir/cache), trains and tests models under protocols (protocol_runner.h), and writes
+// out_dir/results.json and PNG figures (results.h).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "posecast/core/status.h"
+#include "posecast/estimators/feature.h"
+#include "posecast/estimators/metrics.h"
+#include "posecast/experiments/extraction.h"
+#include "posecast/scenarios/simulation.h"
+
+namespace posecast {
+
+/// What `posecast evaluate` runs.
+struct ExperimentOptions {
+  std::string experiment = "chapter2";  ///< a registered name (Experiments())
+  std::string out_dir;
+  FrameSelection selection;
+  std::vector<FeatureSpec> features = {{FeatureKind::kVish, ""}, {FeatureKind::kVfh, ""},
+                                       {FeatureKind::kAgex, ""}};
+  int k = 3;                            ///< the tables' k (dissertation: 3)
+  std::vector<int> k_sweep = {1, 2, 4, 8, 16};  ///< Fig. 2.12
+  bool svm = true;                      ///< also train SVMs (Table 2.3)
+  bool cross_validation = true;         ///< also run 5-fold CV
+  uint64_t split_seed = 2016;
+  int threads = 0;
+  std::function<void(int64_t, int64_t)> progress;
+  std::function<void(const std::string&)> log;  ///< one line of progress text
+};
+
+/// One feature x model under one protocol.
+struct ExperimentRow {
+  std::string feature;  ///< "VISH"
+  std::string model;    ///< "knn" or "svm"
+  int k = 0;            ///< k-NN's k, 0 for SVM
+  PoseErrorReport report;
+};
+
+/// One protocol's rows.
+struct ProtocolResult {
+  std::string name;         ///< "random-80-20", "cv5", "cross-body", "held-out-clips"
+  std::string description;  ///< how it splits
+  int train_frames = 0, test_frames = 0;
+  std::vector<ExperimentRow> rows;  ///< k-NN at options.k, the k sweep, SVM
+};
+
+struct ExperimentResult {
+  std::string experiment;  ///< the registered name that produced it
+  int frames = 0;
+  std::vector<ProtocolResult> protocols;
+  ExtractionReport extraction;
+  std::vector<std::string> files;  ///< results.json and the PNGs written
+};
+
+/// An experiment as registered: a name for the command line, a line of help, and its runner.
+struct ExperimentInfo {
+  const char* name;
+  const char* description;
+  StatusOr<ExperimentResult> (*run)(Simulation& simulation, const ExperimentOptions& options);
+};
+
+/// Every registered experiment, in registration order (registry.cpp).
+const std::vector<ExperimentInfo>& Experiments();
+/// The experiment of that name; the message lists the names there are.
+StatusOr<const ExperimentInfo*> FindExperiment(const std::string& name);
+
+/// Checks the options every experiment shares (out folder, k, the k sweep) and creates the
+/// out folder.
+Status PrepareExperiment(const ExperimentOptions& options);
+/// Runs options.experiment.
+StatusOr<ExperimentResult> RunExperiment(Simulation& simulation, const ExperimentOptions& options);
+
+/// The chapter-2 experiment (chapter2.cpp): VISH, VFH and AGEX x k-NN (with the k sweep) and SVM
+/// under random 80/20, 5-fold CV, cross-body and held-out clips.
+StatusOr<ExperimentResult> RunChapter2(Simulation& simulation, const ExperimentOptions& options);
+
+}  // namespace posecast

@@ -1,0 +1,6 @@
+# tests of the posecast command line
+# `posecast generate` takes its frames through the ABI and writes the library's bytes
+posecast_test(cli generate LIBS posecast::datasets)
+target_compile_definitions(cli_generate_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
+  POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_generate_test posecast posecast_plugin)

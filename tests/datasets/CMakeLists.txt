@@ -1,0 +1,10 @@
+# tests of posecast::datasets
+find_package(PNG REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+posecast_test(datasets dataset_writer LIBS posecast::datasets PNG::PNG)
+posecast_test(datasets itop_writer LIBS posecast::datasets)
+# itop_writer_test reads the files back with HDF5's C API
+target_include_directories(datasets_itop_writer_test PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(datasets_itop_writer_test PRIVATE ${HDF5_C_LIBRARIES})
+posecast_test(datasets dataset LIBS posecast::datasets)
+posecast_test(datasets generator LIBS posecast::datasets)

@@ -1,0 +1,8 @@
+# tests of posecast::experiments
+find_package(nlohmann_json 3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+posecast_test(experiments experiment LIBS posecast::experiments nlohmann_json::nlohmann_json)
+posecast_test(experiments score LIBS posecast::experiments)
+# score_test writes ITOP-style HDF5 fixtures with HDF5's C API
+target_include_directories(experiments_score_test PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(experiments_score_test PRIVATE ${HDF5_C_LIBRARIES})
