@@ -62,8 +62,8 @@ int main(int argc, char** argv) {
   Fill(&q, 2);
   std::printf("k-NN query time, D = %d, k = %d, %d queries batched, %d brute-force, median of %d\n",
               dim, k, queries, brute_queries, repeats);
-  std::printf("%8s %12s %12s %12s %10s %10s %6s\n", "N", "brute ms/q", "1 thr ms/q",
-              "2 thr ms/q", "1thr/brute", "2thr/1thr", "exact");
+  std::printf("%8s %12s %12s %12s %10s %10s %6s\n", "N", "brute ms/q", "1 thr ms/q", "2 thr ms/q",
+              "1thr/brute", "2thr/1thr", "exact");
   std::vector<double> ns, t1s, t2s, tbs;
   for (int n = 1024; n <= max_n; n *= 4) {
     FeatureMatrix db(n, dim);
@@ -96,9 +96,10 @@ int main(int argc, char** argv) {
     ns.push_back(n), tbs.push_back(tb), t1s.push_back(t1), t2s.push_back(t2);
   }
   if (ns.size() >= 2) {
-    std::printf("log-log slope of time per query against N: brute %.2f, batched 1 thread %.2f, "
-                "2 threads %.2f (1.00 = linear)\n",
-                Slope(ns, tbs), Slope(ns, t1s), Slope(ns, t2s));
+    std::printf(
+        "log-log slope of time per query against N: brute %.2f, batched 1 thread %.2f, "
+        "2 threads %.2f (1.00 = linear)\n",
+        Slope(ns, tbs), Slope(ns, t1s), Slope(ns, t2s));
   }
   return 0;
 }

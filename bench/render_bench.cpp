@@ -139,12 +139,10 @@ struct RawEmbree {
   void Add(const TriangleMesh& m) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                          RTC_FORMAT_FLOAT3, 12,
-                                                          m.vertex_count()));
+                                                          RTC_FORMAT_FLOAT3, 12, m.vertex_count()));
     std::memcpy(v, m.vertices.data(), 12 * m.vertex_count());
-    auto* t = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0,
-                                                             RTC_FORMAT_UINT3, 12,
-                                                             m.triangle_count()));
+    auto* t = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangle_count()));
     std::memcpy(t, m.triangles.data(), 12 * m.triangle_count());
     rtcCommitGeometry(g);
     rtcAttachGeometry(scene, g);
@@ -260,9 +258,8 @@ double BodyUpdateMs(const TriangleMesh& rest, const std::vector<TriangleMesh>& s
   }
   RTCGeometry body = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetGeometryBuildQuality(body, quality);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(body, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                        RTC_FORMAT_FLOAT3, 12,
-                                                        rest.vertex_count()));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+      body, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, rest.vertex_count()));
   std::memcpy(v, rest.vertices.data(), 12 * rest.vertex_count());
   std::memcpy(rtcSetNewGeometryBuffer(body, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12,
                                       rest.triangle_count()),
@@ -291,8 +288,8 @@ int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(3, std::atoi(argv[1])) : 15;
   const TriangleMesh body = Mannequin();
   const std::vector<TriangleMesh> room = {
-      Quad({-1, -4, 0}, {6, -4, 0}, {-1, 4, 0}, {6, 4, 0}),   // floor
-      Quad({4, -4, 0}, {4, 4, 0}, {4, -4, 3}, {4, 4, 3})};    // back wall
+      Quad({-1, -4, 0}, {6, -4, 0}, {-1, 4, 0}, {6, 4, 0}),  // floor
+      Quad({4, -4, 0}, {4, 4, 0}, {4, -4, 3}, {4, 4, 3})};   // back wall
   std::printf("scene: body-like mesh of %d triangles (%d vertices), floor and wall; %d reps\n",
               body.triangle_count(), body.vertex_count(), reps);
 
@@ -367,8 +364,9 @@ int main(int argc, char** argv) {
                   1 / gl, gl / ideal);
     }
   }
-  std::printf("\nideal/ray8: renderer frames/s over raw rtcIntersect8 frames/s on the same rays "
-              "(1.0 = no per-pixel overhead); ToF uses S = noise.subsamples per axis;\n"
-              "Embree/GL: Embree ideal frames/s over OSMesa frames/s on the same scene\n");
+  std::printf(
+      "\nideal/ray8: renderer frames/s over raw rtcIntersect8 frames/s on the same rays "
+      "(1.0 = no per-pixel overhead); ToF uses S = noise.subsamples per axis;\n"
+      "Embree/GL: Embree ideal frames/s over OSMesa frames/s on the same scene\n");
   return 0;
 }

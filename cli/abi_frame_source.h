@@ -15,8 +15,8 @@ namespace posecast::cli {
 
 /// A FrameSource that renders through a loaded posecast plug-in instance. The instance builds
 /// the one Simulation of the run; the sequence list comes from its get_info() (ABI 1.2 names
-/// each sequence's body, clip and sensor), the presets from the scenario the host parsed (ResolveSensorPreset, as the Simulation
-/// resolves them).
+/// each sequence's body, clip and sensor), the presets from the scenario the host parsed
+/// (ResolveSensorPreset, as the Simulation resolves them).
 class AbiFrameSource : public FrameSource {
  public:
   /// Creates an instance of `plugin` from the scenario (`scenario` parsed from `scenario_path`,

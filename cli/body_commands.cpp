@@ -8,10 +8,10 @@
 #include "posecast/bodies/retarget.h"
 #include "posecast/bodies/skinning.h"
 #include "posecast/bodies/static_mesh.h"
+#include "posecast/core/data_paths.h"
 #include "posecast/renderer/png_io.h"
 #include "posecast/renderer/preview.h"
 #include "posecast/renderer/renderer.h"
-#include "posecast/core/data_paths.h"
 
 namespace posecast::cli {
 namespace {
@@ -53,8 +53,8 @@ struct PoseArgs {
 Status PreviewMeshFile(const std::string& mesh_path, const std::string& png_path) {
   // .glb is written Y up for glTF viewers; .ply in posecast's own Z-up frame
   const bool ply = mesh_path.size() > 4 && mesh_path.compare(mesh_path.size() - 4, 4, ".ply") == 0;
-  POSECAST_ASSIGN_OR_RETURN(TriangleMesh mesh,
-                            LoadTriangleMesh(mesh_path, ply ? MeshUpAxis::kZ : MeshUpAxis::kFromFile));
+  POSECAST_ASSIGN_OR_RETURN(
+      TriangleMesh mesh, LoadTriangleMesh(mesh_path, ply ? MeshUpAxis::kZ : MeshUpAxis::kFromFile));
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<DepthRenderer> renderer,
                             CreateRenderer(RendererBackend::kEmbree));
   POSECAST_RETURN_IF_ERROR(renderer->SetBody(mesh));
@@ -68,7 +68,8 @@ Status PreviewMeshFile(const std::string& mesh_path, const std::string& png_path
     double near = 1e9, far = 0;
     for (float z : g.depth_m)
       if (z > 0) near = std::min<double>(near, z), far = std::max<double>(far, z);
-    POSECAST_ASSIGN_OR_RETURN(RgbImage img, DepthPreview(g.width, g.height, g.depth_m, near, far, 1));
+    POSECAST_ASSIGN_OR_RETURN(RgbImage img,
+                              DepthPreview(g.width, g.height, g.depth_m, near, far, 1));
     tiles.push_back(std::move(img));
   }
   return WritePngRgb8(png_path, Montage(tiles));
@@ -80,9 +81,9 @@ Status BodyPose(const PoseArgs& a) {
   options.fps = a.fps;
   POSECAST_ASSIGN_OR_RETURN(RetargetedClip clip, RetargetFile(body, ResolveInput(a.clip), options));
   if (a.frame < 0 || a.frame >= clip.frame_count())
-    return InvalidArgumentError("'--frame' must be in [0, " + std::to_string(clip.frame_count() - 1) +
-                                "] for this clip at " + std::to_string(clip.fps) + " fps, got " +
-                                std::to_string(a.frame));
+    return InvalidArgumentError("'--frame' must be in [0, " +
+                                std::to_string(clip.frame_count() - 1) + "] for this clip at " +
+                                std::to_string(clip.fps) + " fps, got " + std::to_string(a.frame));
   LinearBlendSkinner skinner(body.mesh);
   TriangleMesh posed;
   skinner.Skin(clip.poses[a.frame], &posed);
@@ -99,22 +100,26 @@ void AddBodyCommands(CLI::App& app, CommandRegistry& registry) {
   CLI::App* body = app.add_subcommand("body", "Inspect and pose rigged body meshes");
   body->require_subcommand(1);
 
-  CLI::App* info = body->add_subcommand("info", "Counts, height, rest pose and ground-truth joints of a rigged mesh");
+  CLI::App* info = body->add_subcommand(
+      "info", "Counts, height, rest pose and ground-truth joints of a rigged mesh");
   static std::string info_path;
   info->add_option("FILE", info_path, "Rigged mesh (.glb, .gltf, .fbx, .dae)")->required();
   registry.Bind(info, [] { return BodyInfo(ResolveInput(info_path)); });
 
   CLI::App* pose = body->add_subcommand("pose", "Write the mesh posed at one frame of a clip");
   static PoseArgs args;
-  pose->add_option("--body", args.body, "Rigged mesh; relative paths also resolve in the shipped data")
+  pose->add_option("--body", args.body,
+                   "Rigged mesh; relative paths also resolve in the shipped data")
       ->capture_default_str();
   pose->add_option("--clip", args.clip, "BVH clip")->capture_default_str();
   pose->add_option("--frame", args.frame, "Frame index at the output rate")->capture_default_str();
   pose->add_option("--fps", args.fps, "Output rate in frames/s (0 = the clip's rate)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1000.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   pose->add_option("--out", args.out, "Output mesh, .glb or .ply")->required();
-  pose->add_option("--preview", args.preview,
-                   "Also write a PNG of the written file read back, seen from the front and the side");
+  pose->add_option(
+      "--preview", args.preview,
+      "Also write a PNG of the written file read back, seen from the front and the side");
   registry.Bind(pose, [] { return BodyPose(args); });
 }
 

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <string>
 
-#include "cli_commands.h"
 #include <nlohmann/json.hpp>
+#include "cli_commands.h"
 
 #include "posecast/datasets/dataset.h"
 #include "posecast/estimators/model_file.h"

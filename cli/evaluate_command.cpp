@@ -53,15 +53,18 @@ Status Run(const EvaluateArgs& a) {
   const bool tty = ::isatty(STDERR_FILENO);
   o.progress = [&](int64_t done, int64_t total) {
     if (tty || done == total || done % 256 < 32)
-      std::fprintf(stderr, "%srendered and extracted %lld/%lld frames (%.0f s)%s",
-                   tty ? "\r" : "", static_cast<long long>(done), static_cast<long long>(total),
-                   elapsed(), tty && done != total ? "" : "\n");
+      std::fprintf(stderr, "%srendered and extracted %lld/%lld frames (%.0f s)%s", tty ? "\r" : "",
+                   static_cast<long long>(done), static_cast<long long>(total), elapsed(),
+                   tty && done != total ? "" : "\n");
   };
-  o.log = [&](const std::string& line) { std::fprintf(stderr, "[%6.1f s] %s\n", elapsed(), line.c_str()); };
+  o.log = [&](const std::string& line) {
+    std::fprintf(stderr, "[%6.1f s] %s\n", elapsed(), line.c_str());
+  };
   POSECAST_ASSIGN_OR_RETURN(ExperimentResult r, RunExperiment(*sim, o));
   std::printf("%d frames of scenario '%s' (%s)\n\n", r.frames, scenario->name.c_str(),
               o.selection.ToString().c_str());
-  for (const ProtocolResult& p : r.protocols) std::printf("%s", FormatProtocolTables(p, o.k).c_str());
+  for (const ProtocolResult& p : r.protocols)
+    std::printf("%s", FormatProtocolTables(p, o.k).c_str());
   std::printf("wrote:\n");
   for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
   std::printf("total %.1f s\n", elapsed());
@@ -74,8 +77,9 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
   AddTrainCommand(app, registry);
   AddEstimateCommand(app, registry);
   CLI::App* cmd = app.add_subcommand(
-      "evaluate", "Run an experiment (default chapter2: VISH / VFH / AGEX x k-NN / SVM under four "
-                  "protocols)");
+      "evaluate",
+      "Run an experiment (default chapter2: VISH / VFH / AGEX x k-NN / SVM under four "
+      "protocols)");
   static EvaluateArgs args;
   static uint64_t seed = 0;
   cmd->add_option("SCENARIO", args.scenario,
@@ -86,7 +90,8 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
   std::string names;
   for (const ExperimentInfo& e : Experiments())
     names += std::string(names.empty() ? "" : "; ") + e.name + ": " + e.description;
-  cmd->add_option("--experiment", args.experiment, "Experiment to run (default chapter2). " + names);
+  cmd->add_option("--experiment", args.experiment,
+                  "Experiment to run (default chapter2). " + names);
   cmd->add_option("--every", args.every, "Use every N-th frame of each sequence (default 1)")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--frames", args.frames, "At most N frames per sequence (0 = all)")

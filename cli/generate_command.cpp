@@ -28,13 +28,16 @@ struct GenerateArgs {
 std::string Clock(double seconds) {
   const int s = static_cast<int>(seconds + 0.5);
   char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", s / 3600, s / 60 % 60);
-  else std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%dh%02dm", s / 3600, s / 60 % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
   return buf;
 }
 
 Status Run(const GenerateArgs& a) {
-  StatusOr<Scenario> scenario = a.scenario.empty() ? DefaultScenario() : LoadScenario(ResolveInput(a.scenario));
+  StatusOr<Scenario> scenario =
+      a.scenario.empty() ? DefaultScenario() : LoadScenario(ResolveInput(a.scenario));
   if (!scenario.ok()) return scenario.status();
   // the sequences and frames come through the plug-in ABI, like any host's; the plug-in
   // instance holds the run's one Simulation
@@ -42,7 +45,8 @@ Status Run(const GenerateArgs& a) {
   POSECAST_ASSIGN_OR_RETURN(
       std::unique_ptr<AbiFrameSource> frames,
       AbiFrameSource::Create(std::move(plugin), std::move(scenario).value(),
-                             a.scenario.empty() ? std::string() : ResolveInput(a.scenario), a.seed));
+                             a.scenario.empty() ? std::string() : ResolveInput(a.scenario),
+                             a.seed));
   GenerateOptions go;
   go.out_dir = a.out;
   if (a.frames > 0) go.frames = a.frames;
@@ -60,9 +64,8 @@ Status Run(const GenerateArgs& a) {
     const int width = 30;
     const int filled = total ? static_cast<int>(width * done / total) : width;
     std::fprintf(stderr, "\r[%.*s%.*s] %lld/%lld frames  %.1f frames/s  ETA %s   ", filled,
-                 "##############################", width - filled,
-                 "..............................", static_cast<long long>(done),
-                 static_cast<long long>(total), rate,
+                 "##############################", width - filled, "..............................",
+                 static_cast<long long>(done), static_cast<long long>(total), rate,
                  rate > 0 ? Clock((total - done) / rate).c_str() : "--");
     std::fflush(stderr);
   };
@@ -70,11 +73,12 @@ Status Run(const GenerateArgs& a) {
   if (tty) std::fprintf(stderr, "\n");
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("generated %d sequences into %s: %lld frames written, %lld already complete, "
-              "%lld previews, mean occluded fraction %.3f, %.1f s\n",
-              report.sequences, a.out.c_str(), static_cast<long long>(report.frames_written),
-              static_cast<long long>(report.frames_resumed), static_cast<long long>(report.previews),
-              report.mean_occluded_fraction, elapsed);
+  std::printf(
+      "generated %d sequences into %s: %lld frames written, %lld already complete, "
+      "%lld previews, mean occluded fraction %.3f, %.1f s\n",
+      report.sequences, a.out.c_str(), static_cast<long long>(report.frames_written),
+      static_cast<long long>(report.frames_resumed), static_cast<long long>(report.previews),
+      report.mean_occluded_fraction, elapsed);
   std::printf("frames rendered through %s\n", frames->plugin().report().c_str());
   return Status::Ok();
 }
@@ -91,7 +95,8 @@ void AddGenerateCommands(CLI::App& app, CommandRegistry& registry) {
   gen->add_option("--out", args.out, "Output folder")->required();
   gen->add_option("--frames", args.frames, "At most this many frames per sequence (0 = all)")
       ->check(CLI::Range(0, 10000000));
-  CLI::Option* seed_opt = gen->add_option("--seed", seed, "Seed of the run (default: the scenario's)");
+  CLI::Option* seed_opt =
+      gen->add_option("--seed", seed, "Seed of the run (default: the scenario's)");
   gen->add_flag("--force", args.force, "Overwrite sequences generated from another scenario");
   gen->add_option("--plugin", args.plugin,
                   "Plug-in to render with (default: POSECAST_PLUGIN_PATH, then the CLI's own)");

@@ -70,19 +70,24 @@ void AddMocapCommands(CLI::App& app, CommandRegistry& registry) {
   CLI::App* mocap = app.add_subcommand("mocap", "Inspect motion capture and export joints");
   mocap->require_subcommand(1);
 
-  CLI::App* info = mocap->add_subcommand("info", "Naming, joints, frames, rate and duration of a BVH clip");
+  CLI::App* info =
+      mocap->add_subcommand("info", "Naming, joints, frames, rate and duration of a BVH clip");
   static std::string info_path;
   info->add_option("FILE", info_path, "BVH clip")->required();
   registry.Bind(info, [] { return MocapInfo(ResolveInput(info_path)); });
 
   CLI::App* joints = mocap->add_subcommand(
-      "joints", "Retarget a clip onto a body and write its 15 ground-truth joints per frame as CSV");
+      "joints",
+      "Retarget a clip onto a body and write its 15 ground-truth joints per frame as CSV");
   static JointsArgs args;
-  joints->add_option("--body", args.body, "Rigged mesh; relative paths also resolve in the shipped data")
+  joints
+      ->add_option("--body", args.body,
+                   "Rigged mesh; relative paths also resolve in the shipped data")
       ->capture_default_str();
   joints->add_option("--clip", args.clip, "BVH clip")->capture_default_str();
   joints->add_option("--fps", args.fps, "Output rate in frames/s (0 = the clip's rate)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1000.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   joints->add_option("--out", args.out, "Output CSV: frame,time_s,joint,x,y,z (world metres)")
       ->required();
   registry.Bind(joints, [] { return MocapJoints(args); });

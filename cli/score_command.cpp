@@ -42,8 +42,9 @@ void AddScoreCommands(CLI::App& app, CommandRegistry& registry) {
   static ScoreArgs args;
   score->add_option("--truth", args.truth, "Sequence folder with joints.csv, or a folder of them")
       ->required();
-  score->add_option("--predictions", args.predictions,
-                    "Predictions: CSV (frame, joint, world_x/y/z[, sequence]) or ITOP HDF5")
+  score
+      ->add_option("--predictions", args.predictions,
+                   "Predictions: CSV (frame, joint, world_x/y/z[, sequence]) or ITOP HDF5")
       ->required();
   score->add_option("--max-zeta1", args.max_zeta1_m,
                     "Exit non-zero when the overall zeta_1 exceeds this many metres");

@@ -50,8 +50,8 @@ Status Run(const TrainArgs& a) {
     so.threads = a.threads;
     POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> sim, Simulation::Create(*scenario, so));
     eo.progress = [](int64_t done, int64_t total) {
-      std::fprintf(stderr, "\rrendered and extracted %lld/%lld frames", static_cast<long long>(done),
-                   static_cast<long long>(total));
+      std::fprintf(stderr, "\rrendered and extracted %lld/%lld frames",
+                   static_cast<long long>(done), static_cast<long long>(total));
       if (done == total) std::fprintf(stderr, "\n");
     };
     POSECAST_ASSIGN_OR_RETURN(std::vector<TrainingSet> sets,
@@ -63,10 +63,9 @@ Status Run(const TrainArgs& a) {
                                 std::to_string(set.size()) + " training frames");
   POSECAST_ASSIGN_OR_RETURN(PoseModel model, TrainPoseModel(set, spec, extractor->feature_spec()));
   POSECAST_RETURN_IF_ERROR(SaveModel(a.out, model));
-  const double s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("trained %s on %zu frames (%d values per frame) into %s in %.1f s\n",
-              a.model.c_str(), set.size(), set.dimension(), a.out.c_str(), s);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("trained %s on %zu frames (%d values per frame) into %s in %.1f s\n", a.model.c_str(),
+              set.size(), set.dimension(), a.out.c_str(), s);
   return Status::Ok();
 }
 
@@ -80,8 +79,9 @@ void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
   cmd->add_option("SCENARIO", args.input,
                   "Scenario YAML, or a folder written by `posecast generate` (default: the "
                   "embedded default scenario)");
-  cmd->add_option("--model", args.model, "FEATURE:MODEL, FEATURE in VISH, VFH, AGEX; MODEL in "
-                                         "knn, svm (e.g. VISH:knn)")
+  cmd->add_option("--model", args.model,
+                  "FEATURE:MODEL, FEATURE in VISH, VFH, AGEX; MODEL in "
+                  "knn, svm (e.g. VISH:knn)")
       ->required();
   cmd->add_option("--out", args.out, "Model file to write")->required();
   cmd->add_option("--k", args.k, "k of k-NN (default 3)")->check(CLI::Range(1, 100000));

@@ -27,7 +27,8 @@ bool ValidLabel(const std::string& s) {
 StatusOr<std::string> ActionManifest::LabelFor(const std::string& clip_path) const {
   namespace fs = std::filesystem;
   std::error_code ec;
-  fs::path rel = fs::relative(fs::weakly_canonical(clip_path, ec), fs::weakly_canonical(folder, ec), ec);
+  fs::path rel =
+      fs::relative(fs::weakly_canonical(clip_path, ec), fs::weakly_canonical(folder, ec), ec);
   const std::string key = ec ? clip_path : rel.generic_string();
   const auto it = labels.find(key);
   if (it == labels.end())
@@ -35,8 +36,8 @@ StatusOr<std::string> ActionManifest::LabelFor(const std::string& clip_path) con
   return it->second;
 }
 
-StatusOr<ActionManifest> ParseActionManifest(const std::string& yaml_text, const std::string& source,
-                                             const std::string& folder) {
+StatusOr<ActionManifest> ParseActionManifest(const std::string& yaml_text,
+                                             const std::string& source, const std::string& folder) {
   ActionManifest manifest;
   manifest.folder = folder;
   try {

@@ -24,7 +24,8 @@ std::vector<uint8_t> BodyPartsForMesh(const SkinnedMesh& mesh,
     if (canonical[c] >= 0) canonical_of[canonical[c]] = c;
   std::vector<int> owner(sk.joint_count(), -1);
   for (int j = 0; j < sk.joint_count(); ++j)
-    owner[j] = canonical_of[j] >= 0 ? canonical_of[j] : (sk.parents[j] >= 0 ? owner[sk.parents[j]] : -1);
+    owner[j] =
+        canonical_of[j] >= 0 ? canonical_of[j] : (sk.parents[j] >= 0 ? owner[sk.parents[j]] : -1);
 
   const std::vector<Eigen::Affine3d> rest = sk.GlobalTransforms(sk.RestPose());
   const int hips = canonical[static_cast<int>(CanonicalJoint::kHips)];
@@ -47,8 +48,8 @@ std::vector<uint8_t> BodyPartsForMesh(const SkinnedMesh& mesh,
     BodyPart part = BodyPartForCanonical(static_cast<CanonicalJoint>(c));
     if (c == static_cast<int>(CanonicalJoint::kHips)) {
       // the bind vertex in world: every joint's G(rest) * inverse_bind is the same normalisation
-      const Eigen::Vector3d x =
-          rest[dominant[v]] * (mesh.inverse_bind[dominant[v]] * mesh.bind_vertices.col(v).cast<double>());
+      const Eigen::Vector3d x = rest[dominant[v]] * (mesh.inverse_bind[dominant[v]] *
+                                                     mesh.bind_vertices.col(v).cast<double>());
       if (x.z() < hip_z)
         part = (x - hip_centre).dot(lateral) >= 0 ? BodyPart::kLeftHip : BodyPart::kRightHip;
     }
@@ -58,12 +59,14 @@ std::vector<uint8_t> BodyPartsForMesh(const SkinnedMesh& mesh,
 }
 
 double RestHeight(const SkinnedMesh& mesh) {
-  const std::vector<Eigen::Affine3d> rest = mesh.skeleton.GlobalTransforms(mesh.skeleton.RestPose());
+  const std::vector<Eigen::Affine3d> rest =
+      mesh.skeleton.GlobalTransforms(mesh.skeleton.RestPose());
   const std::vector<int> dominant = mesh.DominantJoint();
   double lo = INFINITY, hi = -INFINITY;
   for (int v = 0; v < mesh.vertex_count(); ++v) {
     const int j = dominant[v];
-    const double z = (rest[j] * (mesh.inverse_bind[j] * mesh.bind_vertices.col(v).cast<double>())).z();
+    const double z =
+        (rest[j] * (mesh.inverse_bind[j] * mesh.bind_vertices.col(v).cast<double>())).z();
     lo = std::min(lo, z);
     hi = std::max(hi, z);
   }
@@ -75,8 +78,9 @@ RestPoseKind ClassifyRestPose(const Body& body) {
   const std::vector<Eigen::Vector3d> p = sk.JointPositions(sk.RestPose());
   double sum = 0;
   int n = 0;
-  for (auto [upper, fore] : {std::pair{CanonicalJoint::kLeftUpperArm, CanonicalJoint::kLeftForearm},
-                             std::pair{CanonicalJoint::kRightUpperArm, CanonicalJoint::kRightForearm}}) {
+  for (auto [upper, fore] :
+       {std::pair{CanonicalJoint::kLeftUpperArm, CanonicalJoint::kLeftForearm},
+        std::pair{CanonicalJoint::kRightUpperArm, CanonicalJoint::kRightForearm}}) {
     const int a = body.canonical[static_cast<int>(upper)];
     const int b = body.canonical[static_cast<int>(fore)];
     if (a < 0 || b < 0) continue;

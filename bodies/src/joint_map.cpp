@@ -140,19 +140,25 @@ StatusOr<JointMap> ParseJointMap(const std::string& yaml_text, const std::string
       const YAML::Node& v = kv.second;
       if (key == "schema") {
         if (v.as<std::string>() != "posecast.joint_map/1")
-          return InvalidArgumentError(At(source, v) + ": 'schema' must be posecast.joint_map/1, got '" +
+          return InvalidArgumentError(At(source, v) +
+                                      ": 'schema' must be posecast.joint_map/1, got '" +
                                       v.as<std::string>() + "'");
       } else if (key == "name") {
         map.name = v.as<std::string>();
       } else if (key == "kind") {
         const std::string kind = v.as<std::string>();
-        if (kind == "mocap") map.kind = JointMap::Kind::kMocap;
-        else if (kind == "rig") map.kind = JointMap::Kind::kRig;
-        else return InvalidArgumentError(At(source, v) + ": 'kind' must be mocap or rig, got '" + kind + "'");
+        if (kind == "mocap")
+          map.kind = JointMap::Kind::kMocap;
+        else if (kind == "rig")
+          map.kind = JointMap::Kind::kRig;
+        else
+          return InvalidArgumentError(At(source, v) + ": 'kind' must be mocap or rig, got '" +
+                                      kind + "'");
       } else if (key == "up_axis") {
         const std::string axis = v.as<std::string>();
         if (axis != "y" && axis != "z")
-          return InvalidArgumentError(At(source, v) + ": 'up_axis' must be y or z, got '" + axis + "'");
+          return InvalidArgumentError(At(source, v) + ": 'up_axis' must be y or z, got '" + axis +
+                                      "'");
         map.up_axis = axis[0];
       } else if (key == "detect") {
         if (!v.IsSequence())
@@ -160,12 +166,14 @@ StatusOr<JointMap> ParseJointMap(const std::string& yaml_text, const std::string
         for (const auto& d : v) map.detect.push_back(d.as<std::string>());
       } else if (key == "joints") {
         if (!v.IsMap())
-          return InvalidArgumentError(At(source, v) + ": 'joints' must map canonical joints to names");
+          return InvalidArgumentError(At(source, v) +
+                                      ": 'joints' must map canonical joints to names");
         for (const auto& j : v) {
           const std::string cname = j.first.as<std::string>();
           const auto cj = CanonicalFromName(cname);
           if (!cj)
-            return InvalidArgumentError(At(source, j.first) + ": unknown canonical joint '" + cname +
+            return InvalidArgumentError(At(source, j.first) + ": unknown canonical joint '" +
+                                        cname +
                                         "' (expected one of hips, spine, chest, neck, head, "
                                         "left_/right_ clavicle, upper_arm, forearm, hand, thigh, "
                                         "shin, foot, toe)");

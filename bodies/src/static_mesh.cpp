@@ -1,8 +1,8 @@
 #include "posecast/bodies/static_mesh.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include <cctype>
 #include <filesystem>
@@ -13,23 +13,25 @@ namespace posecast {
 
 StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path, MeshUpAxis up) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(path + ": no such mesh file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    return NotFoundError(path + ": no such mesh file");
   Assimp::Importer importer;
   // PreTransformVertices bakes every node transform into the vertices
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                  aiProcess_PreTransformVertices);
   if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
     return InvalidArgumentError(path + ": cannot read mesh: " + importer.GetErrorString());
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const bool gltf = ext == ".gltf" || ext == ".glb";
-  Eigen::Matrix3d to_z_up =
-      gltf ? YUpToZUp().toRotationMatrix() : assimp_frames::FileToZUp(scene);
+  Eigen::Matrix3d to_z_up = gltf ? YUpToZUp().toRotationMatrix() : assimp_frames::FileToZUp(scene);
   if (up == MeshUpAxis::kY) to_z_up = YUpToZUp().toRotationMatrix();
   if (up == MeshUpAxis::kZ) to_z_up = Eigen::Matrix3d::Identity();
   double unit = 1.0;
   double fbx_unit = 0;
-  if (ext == ".fbx" && assimp_frames::MetadataNumber(scene, "UnitScaleFactor", &fbx_unit) && fbx_unit > 0)
+  if (ext == ".fbx" && assimp_frames::MetadataNumber(scene, "UnitScaleFactor", &fbx_unit) &&
+      fbx_unit > 0)
     unit = fbx_unit * 0.01;
 
   size_t vertices = 0, triangles = 0;
@@ -55,7 +57,8 @@ StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path, MeshUpAxis up) 
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;  // points and lines are not surfaces
       for (int k = 0; k < 3; ++k)
-        out.triangles(k, static_cast<Eigen::Index>(t)) = static_cast<uint32_t>(v0 + face.mIndices[k]);
+        out.triangles(k, static_cast<Eigen::Index>(t)) =
+            static_cast<uint32_t>(v0 + face.mIndices[k]);
       ++t;
     }
     v0 += mesh->mNumVertices;

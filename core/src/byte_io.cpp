@@ -6,7 +6,8 @@
 namespace posecast {
 
 void ByteWriter::UInt(uint64_t v, int size) {
-  for (int i = 0; i < size; ++i) out_.push_back(static_cast<char>(static_cast<uint8_t>(v >> (8 * i))));
+  for (int i = 0; i < size; ++i)
+    out_.push_back(static_cast<char>(static_cast<uint8_t>(v >> (8 * i))));
 }
 
 void ByteWriter::F32(float v) {

@@ -64,8 +64,8 @@ CameraPose CameraPose::LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d&
   pose.centre = eye;
   Eigen::Vector3d z = (target - eye).normalized();
   Eigen::Vector3d up = world_up.normalized();
-  if (std::abs(z.dot(up)) > 0.999) up = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX()
-                                                                 : Eigen::Vector3d::UnitY();
+  if (std::abs(z.dot(up)) > 0.999)
+    up = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   // x right = forward x up, y down = forward x right: a right-handed frame with z forward
   const Eigen::Vector3d x = z.cross(up).normalized();
   const Eigen::Vector3d y = z.cross(x);

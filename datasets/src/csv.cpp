@@ -45,8 +45,8 @@ StatusOr<int> CsvTable::Int(size_t r, int col) const {
   char* end = nullptr;
   const long v = std::strtol(s.c_str(), &end, 10);
   if (s.empty() || *end != '\0')
-    return InvalidArgumentError(path + ":" + std::to_string(lines[r]) + ": column '" +
-                                header[col] + "': expected an integer, got '" + s + "'");
+    return InvalidArgumentError(path + ":" + std::to_string(lines[r]) + ": column '" + header[col] +
+                                "': expected an integer, got '" + s + "'");
   return static_cast<int>(v);
 }
 
@@ -56,8 +56,8 @@ StatusOr<double> CsvTable::Real(size_t r, int col) const {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   if (*end != '\0')
-    return InvalidArgumentError(path + ":" + std::to_string(lines[r]) + ": column '" +
-                                header[col] + "': expected a number, got '" + s + "'");
+    return InvalidArgumentError(path + ":" + std::to_string(lines[r]) + ": column '" + header[col] +
+                                "': expected a number, got '" + s + "'");
   return v;
 }
 

@@ -41,9 +41,9 @@ Status ReadJoints(DatasetSequence* t) {
     POSECAST_ASSIGN_OR_RETURN(int frame, csv.Int(r, fcol));
     POSECAST_ASSIGN_OR_RETURN(int joint, csv.Joint(r, jcol));
     if (!seen.emplace(std::make_pair(frame, joint), csv.lines[r]).second)
-      return InvalidArgumentError(t->joints_csv + ":" + std::to_string(csv.lines[r]) +
-                                  ": frame " + std::to_string(frame) + " joint '" +
-                                  csv.rows[r][jcol] + "' appears twice");
+      return InvalidArgumentError(t->joints_csv + ":" + std::to_string(csv.lines[r]) + ": frame " +
+                                  std::to_string(frame) + " joint '" + csv.rows[r][jcol] +
+                                  "' appears twice");
     auto [it, added] = slot.emplace(frame, frames.size());
     if (added) {
       frames.push_back(frame);
@@ -174,7 +174,9 @@ StatusOr<Camera> CameraOf(const std::string& file, const SequenceCameras& cams, 
 
 }  // namespace
 
-std::string DatasetSequence::DepthPath(int frame) const { return FrameFile(folder, "depth", frame); }
+std::string DatasetSequence::DepthPath(int frame) const {
+  return FrameFile(folder, "depth", frame);
+}
 std::string DatasetSequence::LabelsPath(int frame) const {
   return FrameFile(folder, "labels", frame);
 }

@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "posecast/core/atomic_file.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/renderer/png_io.h"
-#include "posecast/core/atomic_file.h"
 
 namespace posecast {
 namespace {
@@ -388,9 +388,9 @@ Status SequenceWriter::WriteFrame(const FrameRecord& frame) {
   }
   if (o.labels_png) {
     const std::vector<uint8_t> none(frame.labels.empty() ? frame.depth_m.size() : 0, 0);
-    POSECAST_RETURN_IF_ERROR(
-        WritePngGray8(impl_->Path("labels/" + FrameName(index, "png")), frame.width,
-                                frame.height, frame.labels.empty() ? none : frame.labels));
+    POSECAST_RETURN_IF_ERROR(WritePngGray8(impl_->Path("labels/" + FrameName(index, "png")),
+                                           frame.width, frame.height,
+                                           frame.labels.empty() ? none : frame.labels));
   }
   if (o.cloud_pcd) {
     POSECAST_RETURN_IF_ERROR(WriteDepthPcd(impl_->Path("cloud/" + FrameName(index, "pcd")), frame));

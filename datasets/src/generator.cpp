@@ -6,9 +6,9 @@
 #include <map>
 
 #include "posecast/core/data_paths.h"
-#include "posecast/renderer/preview.h"
 #include "posecast/datasets/dataset_writer.h"
 #include "posecast/datasets/itop_writer.h"
+#include "posecast/renderer/preview.h"
 
 namespace posecast {
 namespace {
@@ -89,13 +89,13 @@ StatusOr<RgbImage> FramePreview(const SimulatedFrame& f) {
   const Eigen::Vector3d target = f.joints_world[static_cast<int>(Joint::kHipCentre)];
   const Eigen::Vector3d from_sensor = f.camera.pose.centre - target;
   const double azimuth = std::atan2(-from_sensor.x(), -from_sensor.y()) * 180.0 / M_PI;
-  const Camera observer = OrbitObserver(target, 4.0, azimuth + 55.0, 20.0, depth.height * 4 / 3,
-                                        depth.height);
+  const Camera observer =
+      OrbitObserver(target, 4.0, azimuth + 55.0, 20.0, depth.height * 4 / 3, depth.height);
   PointCloudViewOptions view;
   view.near_m = lo;
   view.far_m = hi;
-  POSECAST_ASSIGN_OR_RETURN(RgbImage cloud,
-                            PointCloudView(w, h, f.depth.depth_m, f.camera, joints, observer, view));
+  POSECAST_ASSIGN_OR_RETURN(
+      RgbImage cloud, PointCloudView(w, h, f.depth.depth_m, f.camera, joints, observer, view));
   return Montage({depth, parts, cloud});
 }
 
@@ -129,8 +129,9 @@ class ItopPairs {
     if (mk) return IoError(out_dir_ + "/itop: cannot create folder: " + mk.message());
     std::string name = name_;
     if (resolutions_ > 1) name += "_" + std::to_string(w) + "x" + std::to_string(h);
-    POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<ItopWriter> wr,
-                              ItopWriter::Create((fs::path(out_dir_) / "itop").string(), name, w, h));
+    POSECAST_ASSIGN_OR_RETURN(
+        std::unique_ptr<ItopWriter> wr,
+        ItopWriter::Create((fs::path(out_dir_) / "itop").string(), name, w, h));
     ItopWriter* raw = wr.get();
     writers_.emplace(std::make_pair(w, h), std::move(wr));
     return raw;
@@ -154,9 +155,9 @@ SequenceInfo InfoOf(const FrameSource& source, int s) {
   const SensorPreset& preset = source.preset(s);
   SequenceInfo info;
   info.scenario_name = scenario.name;
-  info.scenario_hash = scenario.text_hash + (source.seed() == scenario.seed
-                                                 ? ""
-                                                 : "-seed" + std::to_string(source.seed()));
+  info.scenario_hash =
+      scenario.text_hash +
+      (source.seed() == scenario.seed ? "" : "-seed" + std::to_string(source.seed()));
   info.seed = source.seed();
   info.sequence_name = spec.name;
   info.sensor_preset = preset.name;
@@ -245,7 +246,8 @@ StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& op
     POSECAST_RETURN_IF_ERROR(writer->Finish());
   }
   POSECAST_RETURN_IF_ERROR(itop.CloseAll());
-  const int64_t rendered = done - report.frames_resumed + (itop.empty() ? 0 : report.frames_resumed);
+  const int64_t rendered =
+      done - report.frames_resumed + (itop.empty() ? 0 : report.frames_resumed);
   report.mean_occluded_fraction = rendered > 0 ? occluded_sum / rendered : 0;
   return report;
 }

@@ -157,7 +157,8 @@ StatusOr<ItopPair> ReadItopPair(const std::string& depth_map_h5, const std::stri
   POSECAST_RETURN_IF_ERROR(labels.Read("real_world_coordinates", H5T_NATIVE_FLOAT, {j, 3}, &m,
                                        &p.real_world_coordinates));
   POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "real_world_coordinates", m, n));
-  POSECAST_RETURN_IF_ERROR(labels.Read("segmentation", H5T_NATIVE_INT8, {h, w}, &m, &p.segmentation));
+  POSECAST_RETURN_IF_ERROR(
+      labels.Read("segmentation", H5T_NATIVE_INT8, {h, w}, &m, &p.segmentation));
   POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "segmentation", m, n));
   p.frames = static_cast<int>(n);
   p.height = static_cast<int>(h);

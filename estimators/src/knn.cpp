@@ -110,7 +110,8 @@ std::vector<std::vector<Neighbour>> NearestNeighboursBruteForce(
   for (Eigen::Index r = 0; r < queries.rows(); ++r) {
     std::vector<Neighbour> all(database.rows());
     for (Eigen::Index i = 0; i < database.rows(); ++i)
-      all[i] = {static_cast<int>(i), ExactDistanceSq(queries.row(r).data(), database.row(i).data(), dim)};
+      all[i] = {static_cast<int>(i),
+                ExactDistanceSq(queries.row(r).data(), database.row(i).data(), dim)};
     result[r] = TakeBest(std::move(all), k);
   }
   return result;

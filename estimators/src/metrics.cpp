@@ -50,7 +50,8 @@ struct Accumulator {
     out.zeta1_std_m = std::sqrt(std::max(0.0, joint_sq / out.joints - jm * jm));
     out.frame_error_std_m =
         std::sqrt(std::max(0.0, frame_sq / out.frames - out.zeta1_m * out.zeta1_m));
-    for (int i = 0; i < kZeta2Steps; ++i) out.zeta2[i] = static_cast<double>(within[i]) / out.frames;
+    for (int i = 0; i < kZeta2Steps; ++i)
+      out.zeta2[i] = static_cast<double>(within[i]) / out.frames;
     for (int j = 0; j < kJointCount; ++j)
       out.joint_error_m[j] = out.joint_frames[j] ? per_joint[j] / out.joint_frames[j] : nan;
     return out;
@@ -106,8 +107,8 @@ std::string FormatReport(const PoseErrorReport& r, bool curve) {
   std::snprintf(line, sizeof line, "frames scored: %d (skipped without ground truth: %d)\n",
                 o.frames, o.skipped_frames);
   out += line;
-  std::snprintf(line, sizeof line, "zeta_1: %.4f m (std %.4f m over %ld joint errors)\n",
-                o.zeta1_m, o.zeta1_std_m, o.joints);
+  std::snprintf(line, sizeof line, "zeta_1: %.4f m (std %.4f m over %ld joint errors)\n", o.zeta1_m,
+                o.zeta1_std_m, o.joints);
   out += line;
   std::snprintf(line, sizeof line, "zeta_2 at d = 0.20 m: %.4f\n", o.zeta2_at_20cm());
   out += line;

@@ -45,7 +45,8 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
   p.Str(model.feature_params);
   p.U8(static_cast<uint8_t>(model.kind));
   if (model.kind == ModelKind::kKnn) {
-    if (model.knn.k() == 0) return InvalidArgumentError("model file: the k-NN model is not trained");
+    if (model.knn.k() == 0)
+      return InvalidArgumentError("model file: the k-NN model is not trained");
     const FeatureMatrix& f = model.knn.features();
     p.U32(static_cast<uint32_t>(model.knn.k()));
     p.U32(static_cast<uint32_t>(f.cols()));
@@ -54,7 +55,8 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
     p.F32Array(f.data(), static_cast<size_t>(f.size()));  // row-major: row by row
     PutPoses(p, model.knn.poses());
   } else if (model.kind == ModelKind::kSvm) {
-    if (model.svm.dimension() == 0) return InvalidArgumentError("model file: the SVM model is not trained");
+    if (model.svm.dimension() == 0)
+      return InvalidArgumentError("model file: the SVM model is not trained");
     p.U32(0);
     p.U32(static_cast<uint32_t>(model.svm.dimension()));
     p.U32(kJointCount);
@@ -96,7 +98,8 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
                             std::to_string(kModelFileVersion) + "); update posecast");
   }
   if (version == 0) return bad("format version 0 is not a valid version");
-  if (reserved != 0) return bad("header's reserved field is " + std::to_string(reserved) + ", expected 0");
+  if (reserved != 0)
+    return bad("header's reserved field is " + std::to_string(reserved) + ", expected 0");
   const uint64_t actual = bytes.size() - kModelFileHeaderBytes;
   if (actual < payload_size) {
     return bad("truncated: the header announces " + std::to_string(payload_size) +
@@ -109,8 +112,10 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
   const uint32_t computed = Crc32(bytes.data() + kModelFileHeaderBytes, payload_size);
   if (computed != crc) {
     char msg[128];
-    std::snprintf(msg, sizeof msg, "checksum mismatch (stored CRC-32 %08x, payload gives %08x): "
-                  "the file is corrupt", crc, computed);
+    std::snprintf(msg, sizeof msg,
+                  "checksum mismatch (stored CRC-32 %08x, payload gives %08x): "
+                  "the file is corrupt",
+                  crc, computed);
     return bad(msg);
   }
 
@@ -127,7 +132,8 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
   if (n == 0 || n > bytes.size()) return bad("row count " + std::to_string(n) + " is out of range");
   if (joints != kJointCount)
     return bad("poses have " + std::to_string(joints) + " joints, expected 15");
-  if (dim == 0 || dim > (1u << 24)) return bad("feature dimension " + std::to_string(dim) + " is out of range");
+  if (dim == 0 || dim > (1u << 24))
+    return bad("feature dimension " + std::to_string(dim) + " is out of range");
   if (kind == static_cast<uint64_t>(ModelKind::kKnn)) {
     m.kind = ModelKind::kKnn;
     if (!r.Need(n * dim * 4, "the k-NN features")) return InvalidArgumentError(r.error());

@@ -60,14 +60,17 @@ StatusOr<DataSplit> RandomFrameSplit(size_t n, double train_fraction, uint64_t s
 StatusOr<DataSplit> CrossBodySplit(const std::vector<FrameMetadata>& meta,
                                    const std::string& train_body, const std::string& test_body) {
   if (train_body == test_body)
-    return InvalidArgumentError("cross-body split: train and test body are both '" + train_body + "'");
+    return InvalidArgumentError("cross-body split: train and test body are both '" + train_body +
+                                "'");
   DataSplit s;
   for (size_t i = 0; i < meta.size(); ++i) {
     if (meta[i].body == train_body) s.train.push_back(static_cast<int>(i));
     if (meta[i].body == test_body) s.test.push_back(static_cast<int>(i));
   }
-  if (s.train.empty()) return NotFoundError("cross-body split: no frame of body '" + train_body + "'");
-  if (s.test.empty()) return NotFoundError("cross-body split: no frame of body '" + test_body + "'");
+  if (s.train.empty())
+    return NotFoundError("cross-body split: no frame of body '" + train_body + "'");
+  if (s.test.empty())
+    return NotFoundError("cross-body split: no frame of body '" + test_body + "'");
   return s;
 }
 

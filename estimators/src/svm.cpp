@@ -28,8 +28,7 @@ using ModelPtr = std::unique_ptr<svm_model, ModelDeleter>;
 class TempFile {
  public:
   TempFile() {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "posecast-svm-XXXXXX").string();
+    std::string pattern = (std::filesystem::temp_directory_path() / "posecast-svm-XXXXXX").string();
     std::vector<char> buf(pattern.begin(), pattern.end());
     buf.push_back('\0');
     const int fd = mkstemp(buf.data());
@@ -106,13 +105,15 @@ StatusOr<SvmPoseEstimator> SvmPoseEstimator::Train(const FeatureMatrix& features
                                                    const std::vector<Pose15>& poses,
                                                    const SvmOptions& options) {
   const size_t n = poses.size();
-  if (n < 2) return InvalidArgumentError("SVM training: need at least 2 frames, got " + std::to_string(n));
+  if (n < 2)
+    return InvalidArgumentError("SVM training: need at least 2 frames, got " + std::to_string(n));
   if (static_cast<size_t>(features.rows()) != n) {
     return InvalidArgumentError("SVM training: " + std::to_string(features.rows()) +
                                 " feature rows but " + std::to_string(n) + " poses");
   }
   if (features.cols() == 0) return InvalidArgumentError("SVM training: features have no columns");
-  if (!features.allFinite()) return InvalidArgumentError("SVM training: a feature value is not finite");
+  if (!features.allFinite())
+    return InvalidArgumentError("SVM training: a feature value is not finite");
   const int k = options.prototypes > 0 ? options.prototypes : DefaultPrototypeCount(n);
   if (static_cast<size_t>(k) > n) {
     return InvalidArgumentError("SVM training: 'prototypes' must be at most the " +
@@ -126,7 +127,8 @@ StatusOr<SvmPoseEstimator> SvmPoseEstimator::Train(const FeatureMatrix& features
 
   SvmPoseEstimator e;
   Impl& m = *e.impl_;
-  for (int c = 0; c < k; ++c) m.prototypes.push_back(UnflattenPose(clusters.centres.row(c).transpose()));
+  for (int c = 0; c < k; ++c)
+    m.prototypes.push_back(UnflattenPose(clusters.centres.row(c).transpose()));
   const Eigen::Index dim = features.cols();
   m.offset.resize(dim);
   m.scale.resize(dim);
@@ -201,7 +203,8 @@ StatusOr<std::vector<int>> SvmPoseEstimator::Classify(
                                 std::to_string(queries.cols()) + " values, the model expects " +
                                 std::to_string(dimension()));
   }
-  if (!queries.allFinite()) return InvalidArgumentError("SVM estimate: a query value is not finite");
+  if (!queries.allFinite())
+    return InvalidArgumentError("SVM estimate: a query value is not finite");
   std::vector<int> out(queries.rows());
   ParallelFor(
       out.size(),

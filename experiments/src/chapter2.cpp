@@ -27,8 +27,9 @@ StatusOr<ExperimentResult> RunChapter2(Simulation& simulation, const ExperimentO
   eo.cache_dir = (fs::path(o.out_dir) / "cache").string();
   eo.progress = o.progress;
   auto t0 = now();
-  POSECAST_ASSIGN_OR_RETURN(std::vector<TrainingSet> sets,
-                            ExtractScenarioFeatures(simulation, o.features, eo, &result.extraction));
+  POSECAST_ASSIGN_OR_RETURN(
+      std::vector<TrainingSet> sets,
+      ExtractScenarioFeatures(simulation, o.features, eo, &result.extraction));
   for (size_t s = 0; s < o.features.size(); ++s)
     log("feature " + o.features[s].ToString() + ": " + std::to_string(sets[s].size()) +
         " frames x " + std::to_string(sets[s].dimension()) + " values, " +

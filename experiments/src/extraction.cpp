@@ -43,8 +43,7 @@ Status ExtractBatch(const std::vector<DepthImage>& inputs, const std::vector<Fea
             for (int s : todo) {
               StatusOr<Eigen::VectorXf> f = ex[s]->Extract(inputs[i]);
               if (!f.ok()) {
-                status[w] =
-                    f.status().WithContext(names[i] + ": feature " + specs[s].ToString());
+                status[w] = f.status().WithContext(names[i] + ": feature " + specs[s].ToString());
                 return;
               }
               (*out)[s][i] = std::move(f).value();
@@ -76,10 +75,10 @@ std::vector<int> ReadCached(const std::vector<std::string>& paths,
         rep->from_cache[s] = true;
         continue;
       }
-      rep->notes.push_back("cache " + paths[s] + " not used (" +
-                           (cached.ok() ? std::string("frame count differs")
-                                        : cached.status().message()) +
-                           "): recomputed");
+      rep->notes.push_back(
+          "cache " + paths[s] + " not used (" +
+          (cached.ok() ? std::string("frame count differs") : cached.status().message()) +
+          "): recomputed");
     }
     todo.push_back(static_cast<int>(s));
   }
@@ -119,9 +118,10 @@ std::vector<int> SelectedFrames(int frame_count, const FrameSelection& s) {
   return out;
 }
 
-StatusOr<std::vector<TrainingSet>> ExtractScenarioFeatures(
-    Simulation& simulation, const std::vector<FeatureSpec>& features,
-    const ExtractionOptions& options, ExtractionReport* report) {
+StatusOr<std::vector<TrainingSet>> ExtractScenarioFeatures(Simulation& simulation,
+                                                           const std::vector<FeatureSpec>& features,
+                                                           const ExtractionOptions& options,
+                                                           ExtractionReport* report) {
   ExtractionReport local;
   ExtractionReport& rep = report ? *report : local;
   rep = ExtractionReport{};
@@ -136,7 +136,8 @@ StatusOr<std::vector<TrainingSet>> ExtractScenarioFeatures(
     POSECAST_ASSIGN_OR_RETURN(specs[s], Canonical(features[s]));
     keys[s] = FeatureCacheKey(simulation.scenario(), simulation.seed(), options.selection,
                               specs[s].ToString());
-    if (!options.cache_dir.empty()) paths[s] = FeatureCachePath(options.cache_dir, specs[s], keys[s]);
+    if (!options.cache_dir.empty())
+      paths[s] = FeatureCachePath(options.cache_dir, specs[s], keys[s]);
   }
   rep.cache_files = paths;
   rep.from_cache.assign(nf, false);

@@ -23,10 +23,10 @@ std::string FrameSelection::ToString() const {
   return "every=" + std::to_string(every) + ";max=" + std::to_string(max_per_sequence);
 }
 
-std::string FeatureCacheKey(const Scenario& scenario, uint64_t seed, const FrameSelection& selection,
-                            const std::string& feature_spec) {
-  return "scenario=" + scenario.text_hash + "|seed=" + std::to_string(seed) + "|frames=" +
-         selection.ToString() + "|poses=camera|feature=" + feature_spec;
+std::string FeatureCacheKey(const Scenario& scenario, uint64_t seed,
+                            const FrameSelection& selection, const std::string& feature_spec) {
+  return "scenario=" + scenario.text_hash + "|seed=" + std::to_string(seed) +
+         "|frames=" + selection.ToString() + "|poses=camera|feature=" + feature_spec;
 }
 
 std::string FeatureCachePath(const std::string& cache_dir, const FeatureSpec& feature,

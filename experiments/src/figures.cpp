@@ -32,15 +32,15 @@ Status WriteProtocolFigures(const ProtocolResult& p, const ExperimentOptions& o,
       series.push_back(s);
     }
     if (series.empty()) continue;
-    const std::string title =
-        model == std::string("knn")
-            ? "FIG. 2.11: K-NN (K=" + std::to_string(o.k) + "), " + p.name
-            : "FIG. 2.13: SVM, " + p.name;
+    const std::string title = model == std::string("knn")
+                                  ? "FIG. 2.11: K-NN (K=" + std::to_string(o.k) + "), " + p.name
+                                  : "FIG. 2.13: SVM, " + p.name;
     POSECAST_ASSIGN_OR_RETURN(RgbImage im,
                               plot::BarChart(title, "ERROR (M) PER TEST SEQUENCE", cats, series));
-    const std::string path = (fs::path(o.out_dir) / ((model == std::string("knn") ? "fig2_11_knn_"
-                                                                                  : "fig2_13_svm_") +
-                                                     p.name + ".png")).string();
+    const std::string path =
+        (fs::path(o.out_dir) /
+         ((model == std::string("knn") ? "fig2_11_knn_" : "fig2_13_svm_") + p.name + ".png"))
+            .string();
     POSECAST_RETURN_IF_ERROR(WritePngRgb8(path, im));
     files->push_back(path);
   }
@@ -59,7 +59,8 @@ Status WriteProtocolFigures(const ProtocolResult& p, const ExperimentOptions& o,
     if (x.size() >= 2) {
       POSECAST_ASSIGN_OR_RETURN(RgbImage im, plot::LineChart("FIG. 2.12: K SWEEP, " + p.name, "K",
                                                              "OVERALL ERROR (M)", x, series, true));
-      const std::string path = (fs::path(o.out_dir) / ("fig2_12_k_sweep_" + p.name + ".png")).string();
+      const std::string path =
+          (fs::path(o.out_dir) / ("fig2_12_k_sweep_" + p.name + ".png")).string();
       POSECAST_RETURN_IF_ERROR(WritePngRgb8(path, im));
       files->push_back(path);
     }
@@ -81,10 +82,9 @@ Status WriteProtocolFigures(const ProtocolResult& p, const ExperimentOptions& o,
         series.push_back(s);
       }
     }
-    POSECAST_ASSIGN_OR_RETURN(RgbImage im,
-                              plot::LineChart("ZETA_2 (POSE ACCURACY), " + p.name,
-                                              "THRESHOLD D (M)", "FRACTION OF JOINTS < D", x,
-                                              series, false));
+    POSECAST_ASSIGN_OR_RETURN(
+        RgbImage im, plot::LineChart("ZETA_2 (POSE ACCURACY), " + p.name, "THRESHOLD D (M)",
+                                     "FRACTION OF JOINTS < D", x, series, false));
     const std::string path = (fs::path(o.out_dir) / ("zeta2_" + p.name + ".png")).string();
     POSECAST_RETURN_IF_ERROR(WritePngRgb8(path, im));
     files->push_back(path);

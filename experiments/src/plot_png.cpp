@@ -90,8 +90,14 @@ void Line(RgbImage* im, int x0, int y0, int x1, int y1, Colour c, int thick = 1)
     FillRect(im, x0 - thick / 2, y0 - thick / 2, x0 + (thick - 1) / 2, y0 + (thick - 1) / 2, c);
     if (x0 == x1 && y0 == y1) break;
     const int e2 = 2 * err;
-    if (e2 >= dy) { err += dy; x0 += sx; }
-    if (e2 <= dx) { err += dx; y0 += sy; }
+    if (e2 >= dy) {
+      err += dy;
+      x0 += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y0 += sy;
+    }
   }
 }
 
@@ -168,7 +174,7 @@ void DrawLegend(RgbImage* im, const Frame& f, const std::vector<Series>& series)
 }  // namespace
 
 std::array<uint8_t, 3> SeriesColour(int index) {
-  static const Colour colours[] = {{31, 90, 200}, {210, 40, 40}, {40, 160, 60},
+  static const Colour colours[] = {{31, 90, 200},   {210, 40, 40},  {40, 160, 60},
                                    {130, 130, 130}, {200, 140, 20}, {140, 60, 170}};
   return colours[index % 6];
 }
@@ -218,7 +224,8 @@ StatusOr<RgbImage> BarChart(const std::string& title, const std::string& y_label
       const double v = series[s].y[g];
       if (!std::isfinite(v)) continue;
       const int xa = static_cast<int>(gx + s * bar), xb = static_cast<int>(gx + (s + 1) * bar) - 1;
-      const int yt = f.y0() - static_cast<int>(std::lround(std::min(v, top) / top * (f.y0() - f.y1())));
+      const int yt =
+          f.y0() - static_cast<int>(std::lround(std::min(v, top) / top * (f.y0() - f.y1())));
       FillRect(&im, xa, yt, std::max(xa, xb), f.y0() - 1, series[s].colour);
     }
     const int cx = static_cast<int>(f.x0() + (g + 0.5) * group);
@@ -266,9 +273,12 @@ StatusOr<RgbImage> LineChart(const std::string& title, const std::string& x_labe
   for (const Series& s : series) {
     int prev_x = -1, prev_y = -1;
     for (size_t i = 0; i < x.size(); ++i) {
-      if (!std::isfinite(s.y[i])) { prev_x = -1; continue; }
-      const int y = f.y0() - static_cast<int>(std::lround(std::min(s.y[i], top) / top *
-                                                          (f.y0() - f.y1())));
+      if (!std::isfinite(s.y[i])) {
+        prev_x = -1;
+        continue;
+      }
+      const int y =
+          f.y0() - static_cast<int>(std::lround(std::min(s.y[i], top) / top * (f.y0() - f.y1())));
       if (prev_x >= 0) Line(&im, prev_x, prev_y, px[i], y, s.colour, 3);
       if (x_ticks_at_points) FillRect(&im, px[i] - 4, y - 4, px[i] + 4, y + 4, s.colour);
       prev_x = px[i];

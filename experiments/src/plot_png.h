@@ -24,8 +24,8 @@ struct Series {
 std::array<uint8_t, 3> SeriesColour(int index);
 
 /// Draws `text` with its top-left corner at (x, y), `scale` pixels per font pixel.
-void DrawText(RgbImage* image, int x, int y, const std::string& text,
-              std::array<uint8_t, 3> colour, int scale = 2);
+void DrawText(RgbImage* image, int x, int y, const std::string& text, std::array<uint8_t, 3> colour,
+              int scale = 2);
 /// Width in pixels of DrawText's output.
 int TextWidth(const std::string& text, int scale = 2);
 

@@ -33,13 +33,14 @@ StatusOr<std::vector<Protocol>> StandardProtocols(const TrainingSet& set, const 
   const size_t n = set.size();
   {
     POSECAST_ASSIGN_OR_RETURN(DataSplit s, RandomFrameSplit(n, 0.8, o.split_seed));
-    out.push_back({"random-80-20", "the dissertation's: 80% of the frames at random train, 20% test",
-                   {s}});
+    out.push_back(
+        {"random-80-20", "the dissertation's: 80% of the frames at random train, 20% test", {s}});
   }
   if (o.cross_validation) {
-    POSECAST_ASSIGN_OR_RETURN(std::vector<DataSplit> folds, CrossValidationFolds(n, 5, o.split_seed));
-    out.push_back({"cv5", "5-fold cross-validation over random frames; every frame tested once",
-                   folds});
+    POSECAST_ASSIGN_OR_RETURN(std::vector<DataSplit> folds,
+                              CrossValidationFolds(n, 5, o.split_seed));
+    out.push_back(
+        {"cv5", "5-fold cross-validation over random frames; every frame tested once", folds});
   }
   if (scenario.bodies.size() >= 2) {
     const std::string a = scenario.bodies[0].name, b = scenario.bodies[1].name;
@@ -55,9 +56,10 @@ StatusOr<std::vector<Protocol>> StandardProtocols(const TrainingSet& set, const 
     for (int i : h->test) clips.insert(set.meta[i].clip);
     std::string list;
     for (const std::string& c : clips) list += (list.empty() ? "" : ", ") + c;
-    out.push_back({"held-out-clips", "whole clips held out for test (" + list +
-                                         "), another clip of each tested action trains",
-                   {*h}});
+    out.push_back(
+        {"held-out-clips",
+         "whole clips held out for test (" + list + "), another clip of each tested action trains",
+         {*h}});
   } else {
     notes->push_back("held-out-clips protocol skipped: " + h.status().message());
   }
@@ -77,7 +79,8 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
     const FeatureMatrix train = Rows(set.features, split.train);
     const FeatureMatrix test = Rows(set.features, split.test);
     const int kk = std::min<int>(kmax, static_cast<int>(split.train.size()));
-    POSECAST_ASSIGN_OR_RETURN(KnnPoseEstimator est, KnnPoseEstimator::Train(train, train_poses, kk));
+    POSECAST_ASSIGN_OR_RETURN(KnnPoseEstimator est,
+                              KnnPoseEstimator::Train(train, train_poses, kk));
     KnnSearchOptions so;
     so.threads = o.threads;
     POSECAST_ASSIGN_OR_RETURN(auto nbrs, est.Neighbours(test, so));

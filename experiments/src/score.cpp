@@ -139,8 +139,8 @@ StatusOr<std::vector<ScoredFrame>> MatchPredictions(const Dataset& dataset,
         extra.push_back((key.first.empty() ? "" : key.first + " ") + "frame " +
                         std::to_string(key.second));
     }
-    return InvalidArgumentError(pred.path + ": predictions for frames the truth does not have: " +
-                                Listed(extra));
+    return InvalidArgumentError(
+        pred.path + ": predictions for frames the truth does not have: " + Listed(extra));
   }
   return out;
 }

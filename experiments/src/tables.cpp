@@ -18,7 +18,6 @@ std::string Cell(const ErrorSummary& s) {
 
 }  // namespace
 
-
 std::string FormatProtocolTables(const ProtocolResult& p, int k) {
   const std::vector<std::string> features = FeaturesOf(p);
   std::ostringstream out;
@@ -28,8 +27,8 @@ std::string FormatProtocolTables(const ProtocolResult& p, int k) {
     if (std::find(rows.begin(), rows.end(), nullptr) != rows.end() || rows.empty()) continue;
     out << (model == std::string("knn") ? "Table 2.2 (k-NN, k = " + std::to_string(k) + ")"
                                         : std::string("Table 2.3 (SVM)"))
-        << ", protocol " << p.name << ": " << p.description << "; " << p.train_frames
-        << " train / " << p.test_frames << " test frames; error (std) in metres\n";
+        << ", protocol " << p.name << ": " << p.description << "; " << p.train_frames << " train / "
+        << p.test_frames << " test frames; error (std) in metres\n";
     char buf[160];
     std::snprintf(buf, sizeof buf, "%-4s %-36s", "case", "test sequence");
     out << buf;
@@ -39,7 +38,8 @@ std::string FormatProtocolTables(const ProtocolResult& p, int k) {
     }
     out << "\n";
     for (size_t q = 0; q < rows[0]->report.sequences.size(); ++q) {
-      std::snprintf(buf, sizeof buf, "%-4zu %-36s", q, rows[0]->report.sequences[q].sequence.c_str());
+      std::snprintf(buf, sizeof buf, "%-4zu %-36s", q,
+                    rows[0]->report.sequences[q].sequence.c_str());
       out << buf;
       for (const ExperimentRow* r : rows) {
         std::snprintf(buf, sizeof buf, " %15s",

@@ -424,7 +424,8 @@ posecast_status Estimate(posecast_instance* instance, const float* depth_m, uint
       return Failure::Invalid("no model is loaded; call load_model() with a model file first");
     if (depth_m == nullptr) return Failure::Invalid("'depth_m' is NULL");
     if (joints_world_m == nullptr) return Failure::Invalid("'joints_world_m' is NULL");
-    const posecast::CameraIntrinsics& k = instance->simulation->preset(instance->sequence).intrinsics;
+    const posecast::CameraIntrinsics& k =
+        instance->simulation->preset(instance->sequence).intrinsics;
     const uint64_t pixels = static_cast<uint64_t>(k.width) * k.height;
     if (pixel_count < pixels)
       return {POSECAST_ERROR_BUFFER_TOO_SMALL,

@@ -25,7 +25,7 @@ namespace {
 // refit 0.81-0.87 ms, rebuild 1.67-2.06 ms, i.e. rebuild/refit 2.0-2.4. Refit is kept.
 constexpr RTCBuildQuality kBodyBuildQuality = RTC_BUILD_QUALITY_REFIT;
 
-constexpr int kTile = 8;                 // tile edge, pixels
+constexpr int kTile = 8;                   // tile edge, pixels
 constexpr int kPacketW = 4, kPacketH = 2;  // one rtcIntersect8 packet
 
 const char* ErrorName(RTCError code) {
@@ -241,8 +241,8 @@ class EmbreeRenderer final : public DepthRenderer {
       // Embree reads vertices with 16-byte loads: one float of padding past the last vertex
       shared->assign(3 * nv + 1, 0.f);
       std::memcpy(shared->data(), mesh.vertices.data(), sizeof(float) * 3 * nv);
-      rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, shared->data(),
-                                 0, 3 * sizeof(float), nv);
+      rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, shared->data(), 0,
+                                 3 * sizeof(float), nv);
     } else {
       auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
           g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
@@ -331,7 +331,8 @@ class EmbreeRenderer final : public DepthRenderer {
           f.depth_m[i] = static_cast<float>(range / norm);
           f.hit_kind[i] = static_cast<uint8_t>(tag.kind);
           if (tag.kind == HitKind::kOccluder) f.occluder_id[i] = tag.occluder_index;
-          if (tag.kind == HitKind::kBody) f.body_part[i] = PartAt(rh.hit.primID[j], rh.hit.u[j], rh.hit.v[j]);
+          if (tag.kind == HitKind::kBody)
+            f.body_part[i] = PartAt(rh.hit.primID[j], rh.hit.u[j], rh.hit.v[j]);
           Eigen::Vector3d n = R * Eigen::Vector3d(rh.hit.Ng_x[j], rh.hit.Ng_y[j], rh.hit.Ng_z[j]);
           const double nn = n.norm();
           const Eigen::Vector3d d = dir_camera[j] / norm;

@@ -10,13 +10,22 @@ namespace osmesa {
 StatusOr<std::unique_ptr<OffscreenContext>> OffscreenContext::Create() {
   std::unique_ptr<OffscreenContext> self(new OffscreenContext());
   // the window-system buffer stays 1x1: everything is drawn into a framebuffer object
-  const int attributes[] = {OSMESA_FORMAT,      OSMESA_RGBA, OSMESA_DEPTH_BITS,     0,
-                            OSMESA_STENCIL_BITS, 0,           OSMESA_ACCUM_BITS,     0,
-                            OSMESA_PROFILE,     OSMESA_COMPAT_PROFILE, 0};
+  const int attributes[] = {OSMESA_FORMAT,
+                            OSMESA_RGBA,
+                            OSMESA_DEPTH_BITS,
+                            0,
+                            OSMESA_STENCIL_BITS,
+                            0,
+                            OSMESA_ACCUM_BITS,
+                            0,
+                            OSMESA_PROFILE,
+                            OSMESA_COMPAT_PROFILE,
+                            0};
   self->context_ = OSMesaCreateContextAttribs(attributes, nullptr);
   if (self->context_ == nullptr) {
-    return InternalError("OSMesa: OSMesaCreateContextAttribs failed to create an RGBA "
-                         "compatibility-profile context");
+    return InternalError(
+        "OSMesa: OSMesaCreateContextAttribs failed to create an RGBA "
+        "compatibility-profile context");
   }
   self->default_buffer_.assign(4, 0);
   if (!OSMesaMakeCurrent(self->context_, self->default_buffer_.data(), GL_UNSIGNED_BYTE, 1, 1)) {
@@ -24,8 +33,8 @@ StatusOr<std::unique_ptr<OffscreenContext>> OffscreenContext::Create() {
   }
   GlApi& gl = self->gl_;
   std::string missing;
-#define POSECAST_GL_LOAD(name)                                                    \
-  gl.name = reinterpret_cast<decltype(gl.name)>(OSMesaGetProcAddress(#name));   \
+#define POSECAST_GL_LOAD(name)                                                \
+  gl.name = reinterpret_cast<decltype(gl.name)>(OSMesaGetProcAddress(#name)); \
   if (gl.name == nullptr) missing += std::string(missing.empty() ? "" : ", ") + #name;
   POSECAST_GL_FUNCTIONS(POSECAST_GL_LOAD)
 #undef POSECAST_GL_LOAD
@@ -40,8 +49,10 @@ StatusOr<std::unique_ptr<OffscreenContext>> OffscreenContext::Create() {
   const int minor = self->version_.size() > 2 ? self->version_[2] - '0' : 0;
   if (major < 4 || (major == 4 && minor < 5)) {
     self->End();
-    return UnsupportedError("OSMesa: OpenGL 4.5 is required (framebuffer objects and "
-                            "glClipControl), the context reports '" + self->version_ + "'");
+    return UnsupportedError(
+        "OSMesa: OpenGL 4.5 is required (framebuffer objects and "
+        "glClipControl), the context reports '" +
+        self->version_ + "'");
   }
   self->End();
   return self;

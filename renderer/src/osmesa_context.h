@@ -32,15 +32,46 @@ namespace osmesa {
 
 /// The GL functions posecast uses, resolved through OSMesa.
 struct GlApi {
-#define POSECAST_GL_FUNCTIONS(X)                                                          \
-  X(glGetString) X(glGetError) X(glViewport) X(glClearColor) X(glClearDepth) X(glClear)   \
-  X(glEnable) X(glDisable) X(glDepthFunc) X(glDepthMask) X(glShadeModel) X(glMatrixMode)  \
-  X(glLoadMatrixd) X(glLoadIdentity) X(glEnableClientState) X(glDisableClientState)       \
-  X(glVertexPointer) X(glColorPointer) X(glDrawArrays) X(glReadPixels) X(glPixelStorei)   \
-  X(glFinish) X(glPointSize) X(glLineWidth) X(glGenFramebuffers) X(glBindFramebuffer)     \
-  X(glDeleteFramebuffers) X(glGenRenderbuffers) X(glBindRenderbuffer)                     \
-  X(glDeleteRenderbuffers) X(glRenderbufferStorage) X(glFramebufferRenderbuffer)          \
-  X(glCheckFramebufferStatus) X(glClipControl) X(glReadBuffer) X(glDrawBuffer)
+// one function per line; clang-format re-indents X-macro lists differently on every run
+// clang-format off
+#define POSECAST_GL_FUNCTIONS(X) \
+  X(glGetString)                 \
+  X(glGetError)                  \
+  X(glViewport)                  \
+  X(glClearColor)                \
+  X(glClearDepth)                \
+  X(glClear)                     \
+  X(glEnable)                    \
+  X(glDisable)                   \
+  X(glDepthFunc)                 \
+  X(glDepthMask)                 \
+  X(glShadeModel)                \
+  X(glMatrixMode)                \
+  X(glLoadMatrixd)               \
+  X(glLoadIdentity)              \
+  X(glEnableClientState)         \
+  X(glDisableClientState)        \
+  X(glVertexPointer)             \
+  X(glColorPointer)              \
+  X(glDrawArrays)                \
+  X(glReadPixels)                \
+  X(glPixelStorei)               \
+  X(glFinish)                    \
+  X(glPointSize)                 \
+  X(glLineWidth)                 \
+  X(glGenFramebuffers)           \
+  X(glBindFramebuffer)           \
+  X(glDeleteFramebuffers)        \
+  X(glGenRenderbuffers)          \
+  X(glBindRenderbuffer)          \
+  X(glDeleteRenderbuffers)       \
+  X(glRenderbufferStorage)       \
+  X(glFramebufferRenderbuffer)   \
+  X(glCheckFramebufferStatus)    \
+  X(glClipControl)               \
+  X(glReadBuffer)                \
+  X(glDrawBuffer)
+// clang-format on
 #define POSECAST_GL_DECLARE(name) decltype(&::name) name = nullptr;
   POSECAST_GL_FUNCTIONS(POSECAST_GL_DECLARE)
 #undef POSECAST_GL_DECLARE

@@ -31,14 +31,16 @@ Status ValidateMesh(const TriangleMesh& mesh, const std::string& what) {
     }
   }
   if (!mesh.vertex_part.empty() && mesh.vertex_part.size() != static_cast<size_t>(n)) {
-    return InvalidArgumentError(what + ": 'vertex_part' must be empty or have one entry per "
-                                "vertex (" + std::to_string(n) + "), got " +
+    return InvalidArgumentError(what +
+                                ": 'vertex_part' must be empty or have one entry per "
+                                "vertex (" +
+                                std::to_string(n) + "), got " +
                                 std::to_string(mesh.vertex_part.size()));
   }
   for (size_t i = 0; i < mesh.vertex_part.size(); ++i) {
     if (mesh.vertex_part[i] >= kBodyPartCount) {
-      return InvalidArgumentError(what + ": vertex_part[" + std::to_string(i) + "] = " +
-                                  std::to_string(mesh.vertex_part[i]) +
+      return InvalidArgumentError(what + ": vertex_part[" + std::to_string(i) +
+                                  "] = " + std::to_string(mesh.vertex_part[i]) +
                                   " is not a BodyPart value (0.." +
                                   std::to_string(kBodyPartCount - 1) + ")");
     }
@@ -82,8 +84,8 @@ class OsMesaRenderer final : public DepthRenderer {
   StatusOr<GeometryFrame> Render(const Camera& camera, const RenderOptions& options) override;
 
  private:
-  void Collect(const TriangleMesh& mesh, HitKind kind, uint16_t occluder_id,
-               const CameraPose& pose, std::vector<CameraTriangle>* out) const;
+  void Collect(const TriangleMesh& mesh, HitKind kind, uint16_t occluder_id, const CameraPose& pose,
+               std::vector<CameraTriangle>* out) const;
 
   std::unique_ptr<osmesa::OffscreenContext> context_;
   TriangleMesh body_;
@@ -135,8 +137,7 @@ void ShadePixel(const CameraIntrinsics& k, int u, int v, const CameraTriangle& t
   Eigen::Vector3d normal = n.normalized();
   if (normal.dot(ray) > 0) normal = -normal;  // facing the camera
   for (int c = 0; c < 3; ++c) frame->normal_camera[3 * i + c] = static_cast<float>(normal[c]);
-  frame->incidence_cos[i] =
-      static_cast<float>(std::clamp(-normal.dot(ray) / ray_length, 0.0, 1.0));
+  frame->incidence_cos[i] = static_cast<float>(std::clamp(-normal.dot(ray) / ray_length, 0.0, 1.0));
   if (tri.kind == HitKind::kOccluder) {
     frame->occluder_id[i] = tri.occluder_id;
     return;
@@ -180,9 +181,8 @@ StatusOr<GeometryFrame> OsMesaRenderer::Render(const Camera& camera, const Rende
     Collect(occluders_[o], HitKind::kOccluder, static_cast<uint16_t>(o), camera.pose, &triangles);
   }
   if (triangles.size() > kMaxTriangles) {
-    return UnsupportedError("the OSMesa renderer handles at most " +
-                            std::to_string(kMaxTriangles) + " triangles, the scene has " +
-                            std::to_string(triangles.size()));
+    return UnsupportedError("the OSMesa renderer handles at most " + std::to_string(kMaxTriangles) +
+                            " triangles, the scene has " + std::to_string(triangles.size()));
   }
   // near plane from the scene bounds: a tiny fraction of the farthest vertex; with float
   // reversed z the near plane costs no precision, it only has to be in front of all geometry
@@ -200,7 +200,8 @@ StatusOr<GeometryFrame> OsMesaRenderer::Render(const Camera& camera, const Rende
     const Eigen::Vector3d* corners[3] = {&triangles[t].a, &triangles[t].b, &triangles[t].c};
     const uint32_t id = static_cast<uint32_t>(t) + 1;
     for (int c = 0; c < 3; ++c) {
-      for (int d = 0; d < 3; ++d) positions[9 * t + 3 * c + d] = static_cast<float>((*corners[c])[d]);
+      for (int d = 0; d < 3; ++d)
+        positions[9 * t + 3 * c + d] = static_cast<float>((*corners[c])[d]);
       uint8_t* colour = &colours[12 * t + 4 * c];
       colour[0] = id & 0xff;
       colour[1] = (id >> 8) & 0xff;

@@ -38,11 +38,10 @@ struct EncodedImage {
 
 // Encodes `image` into `file`; returns an empty string on success, else libpng's message.
 // Only trivially destructible objects live between setjmp and a possible longjmp.
-std::string EncodePng(FILE* file, const EncodedImage& image,
-                      std::vector<png_bytep>* rows) {
+std::string EncodePng(FILE* file, const EncodedImage& image, std::vector<png_bytep>* rows) {
   PngErrorState state;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError,
-                                            OnPngWarning);
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
   if (png == nullptr) return "libpng could not allocate a writer";
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -108,8 +107,7 @@ constexpr uint64_t kMaxReadPixels = uint64_t{1} << 28;
 // destructor.
 std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_bytep>* rows) {
   PngErrorState state;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError,
-                                           OnPngWarning);
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
   if (png == nullptr) return "libpng could not allocate a reader";
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -124,8 +122,8 @@ std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_
   png_set_sig_bytes(png, 8);
   png_read_info(png, info);
   int interlace = 0;
-  png_get_IHDR(png, info, &out->width, &out->height, &out->bit_depth, &out->color_type,
-               &interlace, nullptr, nullptr);
+  png_get_IHDR(png, info, &out->width, &out->height, &out->bit_depth, &out->color_type, &interlace,
+               nullptr, nullptr);
   // the header alone must not make us allocate without bound: a few bytes can claim 10^12 pixels
   if (static_cast<uint64_t>(out->width) * out->height > kMaxReadPixels) {
     png_destroy_read_struct(&png, &info, nullptr);
@@ -206,8 +204,7 @@ RgbImage::RgbImage(int w, int h, uint8_t r, uint8_t g, uint8_t b)
   }
 }
 
-StatusOr<Gray16Image> DepthToMillimetres(int width, int height,
-                                         const std::vector<float>& depth_m) {
+StatusOr<Gray16Image> DepthToMillimetres(int width, int height, const std::vector<float>& depth_m) {
   POSECAST_RETURN_IF_ERROR(CheckSize("depth image", width, height, depth_m.size(), 1));
   Gray16Image image;
   image.width = width;
@@ -278,8 +275,7 @@ StatusOr<Gray16Image> ReadPngGray16(const std::string& path) {
   image.height = static_cast<int>(decoded.height);
   image.pixels.resize(static_cast<size_t>(image.width) * image.height);
   for (size_t i = 0; i < image.pixels.size(); ++i) {
-    image.pixels[i] =
-        static_cast<uint16_t>((decoded.bytes[2 * i] << 8) | decoded.bytes[2 * i + 1]);
+    image.pixels[i] = static_cast<uint16_t>((decoded.bytes[2 * i] << 8) | decoded.bytes[2 * i + 1]);
   }
   return image;
 }

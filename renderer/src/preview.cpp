@@ -52,15 +52,23 @@ bool ValidDepth(float z) { return std::isfinite(z) && z > 0; }
 
 bool IsRight(Joint j) {
   switch (j) {
-    case Joint::kRightShoulder: case Joint::kRightElbow: case Joint::kRightWrist:
-    case Joint::kRightHip: case Joint::kRightKnee: case Joint::kRightAnkle: return true;
+    case Joint::kRightShoulder:
+    case Joint::kRightElbow:
+    case Joint::kRightWrist:
+    case Joint::kRightHip:
+    case Joint::kRightKnee:
+    case Joint::kRightAnkle: return true;
     default: return false;
   }
 }
 bool IsLeft(Joint j) {
   switch (j) {
-    case Joint::kLeftShoulder: case Joint::kLeftElbow: case Joint::kLeftWrist:
-    case Joint::kLeftHip: case Joint::kLeftKnee: case Joint::kLeftAnkle: return true;
+    case Joint::kLeftShoulder:
+    case Joint::kLeftElbow:
+    case Joint::kLeftWrist:
+    case Joint::kLeftHip:
+    case Joint::kLeftKnee:
+    case Joint::kLeftAnkle: return true;
     default: return false;
   }
 }
@@ -70,8 +78,8 @@ struct DrawList {
   std::vector<float> xyz;
   std::vector<uint8_t> rgba;
   void Add(const Eigen::Vector3d& p, const Rgb& c) {
-    xyz.insert(xyz.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
-                           static_cast<float>(p.z())});
+    xyz.insert(xyz.end(),
+               {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
     rgba.insert(rgba.end(), {c[0], c[1], c[2], 255});
   }
   void Draw(const osmesa::GlApi& gl, GLenum mode) const {
@@ -94,12 +102,17 @@ Rgb DepthColour(double z, double near_m, double far_m) {
 Rgb TurboColour(double t) {
   t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0);
   // the sixth-order polynomial fit published with the colormap
-  const double r = 0.13572138 + t * (4.61539260 + t * (-42.66032258 + t * (132.13108234 +
-                   t * (-152.94239396 + t * 59.28637943))));
-  const double g = 0.09140261 + t * (2.19418839 + t * (4.84296658 + t * (-14.18503333 +
-                   t * (4.27729857 + t * 2.82956604))));
-  const double b = 0.10667330 + t * (12.64194608 + t * (-60.58204836 + t * (110.36276771 +
-                   t * (-89.90310912 + t * 27.34824973))));
+  const double r =
+      0.13572138 +
+      t * (4.61539260 +
+           t * (-42.66032258 + t * (132.13108234 + t * (-152.94239396 + t * 59.28637943))));
+  const double g =
+      0.09140261 +
+      t * (2.19418839 + t * (4.84296658 + t * (-14.18503333 + t * (4.27729857 + t * 2.82956604))));
+  const double b =
+      0.10667330 +
+      t * (12.64194608 +
+           t * (-60.58204836 + t * (110.36276771 + t * (-89.90310912 + t * 27.34824973))));
   auto byte = [](double x) {
     return static_cast<uint8_t>(std::lround(255.0 * std::clamp(x, 0.0, 1.0)));
   };

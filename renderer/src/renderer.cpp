@@ -38,8 +38,8 @@ StatusOr<std::unique_ptr<DepthRenderer>> CreateRenderer(RendererBackend backend)
                               std::to_string(static_cast<int>(backend)));
 }
 
-StatusOr<std::vector<GeometryFrame>> DepthRenderer::RenderSubsamples(
-    const Camera& camera, const RenderOptions& options) {
+StatusOr<std::vector<GeometryFrame>> DepthRenderer::RenderSubsamples(const Camera& camera,
+                                                                     const RenderOptions& options) {
   const int n = options.subsamples;
   if (n < 1 || n > 16)
     return InvalidArgumentError("'subsamples' must be in [1, 16], got " + std::to_string(n));

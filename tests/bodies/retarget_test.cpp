@@ -5,8 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -43,20 +43,26 @@ RetargetedClip RetargetOrDie(const Body& body, const std::string& clip, double f
 }
 
 // the bones of the 15-joint skeleton that are single bones of the rig
-const std::vector<std::pair<Joint, Joint>> kBones = {
-    {Joint::kHead, Joint::kNeck},
-    {Joint::kRightShoulder, Joint::kRightElbow}, {Joint::kLeftShoulder, Joint::kLeftElbow},
-    {Joint::kRightElbow, Joint::kRightWrist},    {Joint::kLeftElbow, Joint::kLeftWrist},
-    {Joint::kHipCentre, Joint::kRightHip},       {Joint::kHipCentre, Joint::kLeftHip},
-    {Joint::kRightHip, Joint::kRightKnee},       {Joint::kLeftHip, Joint::kLeftKnee},
-    {Joint::kRightKnee, Joint::kRightAnkle},     {Joint::kLeftKnee, Joint::kLeftAnkle}};
+const std::vector<std::pair<Joint, Joint>> kBones = {{Joint::kHead, Joint::kNeck},
+                                                     {Joint::kRightShoulder, Joint::kRightElbow},
+                                                     {Joint::kLeftShoulder, Joint::kLeftElbow},
+                                                     {Joint::kRightElbow, Joint::kRightWrist},
+                                                     {Joint::kLeftElbow, Joint::kLeftWrist},
+                                                     {Joint::kHipCentre, Joint::kRightHip},
+                                                     {Joint::kHipCentre, Joint::kLeftHip},
+                                                     {Joint::kRightHip, Joint::kRightKnee},
+                                                     {Joint::kLeftHip, Joint::kLeftKnee},
+                                                     {Joint::kRightKnee, Joint::kRightAnkle},
+                                                     {Joint::kLeftKnee, Joint::kLeftAnkle}};
 
 TEST(JointMapTest, EveryShippedClipAndBodyHasExactlyOneNaming) {
   auto maps = LoadJointMaps(kData + "/maps");
   ASSERT_TRUE(maps.ok()) << maps.status().ToString();
   const std::map<std::string, std::string> expected_prefix = {
-      {"cmu-motionbuilder", "cmu-motionbuilder"}, {"cmu-daz", "cmu-daz"},
-      {"cmu-3dsmax", "cmu-3dsmax"}, {"cmu-iclone", "cmu-iclone"}};
+      {"cmu-motionbuilder", "cmu-motionbuilder"},
+      {"cmu-daz", "cmu-daz"},
+      {"cmu-3dsmax", "cmu-3dsmax"},
+      {"cmu-iclone", "cmu-iclone"}};
   for (const std::string& path : ShippedClips()) {
     auto clip = LoadBvh(path);
     ASSERT_TRUE(clip.ok()) << clip.status().ToString();
@@ -78,13 +84,17 @@ TEST(JointMapTest, EveryShippedClipAndBodyHasExactlyOneNaming) {
 }
 
 TEST(JointMapTest, ErrorsNameFileLineAndKey) {
-  auto bad_key = ParseJointMap("schema: posecast.joint_map/1\nname: x\nkind: mocap\njoints:\n  hipz: Hips\n", "m.yaml");
+  auto bad_key = ParseJointMap(
+      "schema: posecast.joint_map/1\nname: x\nkind: mocap\njoints:\n  hipz: Hips\n", "m.yaml");
   ASSERT_FALSE(bad_key.ok());
-  EXPECT_NE(bad_key.status().message().find("m.yaml:5:3: unknown canonical joint 'hipz'"), std::string::npos)
+  EXPECT_NE(bad_key.status().message().find("m.yaml:5:3: unknown canonical joint 'hipz'"),
+            std::string::npos)
       << bad_key.status().message();
-  auto missing = ParseJointMap("schema: posecast.joint_map/1\nname: x\njoints:\n  hips: Hips\n", "m.yaml");
+  auto missing =
+      ParseJointMap("schema: posecast.joint_map/1\nname: x\njoints:\n  hips: Hips\n", "m.yaml");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.status().message().find("lacks required canonical joint 'spine'"), std::string::npos);
+  EXPECT_NE(missing.status().message().find("lacks required canonical joint 'spine'"),
+            std::string::npos);
   auto unknown = ParseJointMap("schema: posecast.joint_map/1\nnme: x\n", "m.yaml");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.status().message().find("m.yaml:2:1: unknown key 'nme'"), std::string::npos);
@@ -102,9 +112,11 @@ TEST(ActionManifestTest, LabelsEveryShippedClip) {
   }
   EXPECT_EQ(*manifest->LabelFor(kData + "/mocap/cmu-3dsmax/131_03.bvh"), "hop");
   EXPECT_FALSE(manifest->LabelFor(kData + "/mocap/nope.bvh").ok());
-  auto bad = ParseActionManifest("schema: posecast.actions/1\nclips:\n  a.bvh: Walk Fast\n", "x.yaml", ".");
+  auto bad = ParseActionManifest("schema: posecast.actions/1\nclips:\n  a.bvh: Walk Fast\n",
+                                 "x.yaml", ".");
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("x.yaml:3:10"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("x.yaml:3:10"), std::string::npos)
+      << bad.status().message();
 }
 
 TEST(RetargetTest, TwoNamingsOfOneCaptureGiveTheSamePose) {
@@ -123,14 +135,16 @@ TEST(RetargetTest, TwoNamingsOfOneCaptureGiveTheSamePose) {
   std::array<double, kJointCount> rel{}, abs{};
   for (int f = 0; f < mb.frame_count(); ++f)
     for (int j = 0; j < kJointCount; ++j) {
-      rel[j] += ((mb.joints[f][j] - mb.joints[f][hip]) - (daz.joints[f][j] - daz.joints[f][hip])).norm();
+      rel[j] +=
+          ((mb.joints[f][j] - mb.joints[f][hip]) - (daz.joints[f][j] - daz.joints[f][hip])).norm();
       abs[j] += (mb.joints[f][j] - daz.joints[f][j]).norm();
     }
   double rel_mean = 0, abs_mean = 0;
   for (int j = 0; j < kJointCount; ++j) {
     rel[j] /= mb.frame_count();
     abs[j] /= mb.frame_count();
-    std::printf("  %-15s pose %.4f m  world %.4f m\n", std::string(kJointNames[j]).c_str(), rel[j], abs[j]);
+    std::printf("  %-15s pose %.4f m  world %.4f m\n", std::string(kJointNames[j]).c_str(), rel[j],
+                abs[j]);
     if (j == static_cast<int>(Joint::kLeftWrist)) continue;
     EXPECT_LT(rel[j], 0.08) << kJointNames[j];
     rel_mean += rel[j] / (kJointCount - 1);
@@ -177,7 +191,8 @@ TEST(RetargetTest, RenamedJointsGiveIdenticalJoints) {
   const RetargetedClip b = RetargetOrDie(Male(), kData + "/mocap/cmu-motionbuilder/01_01.bvh");
   ASSERT_EQ(a->frame_count(), b.frame_count());
   for (int f = 0; f < b.frame_count(); f += 7)
-    for (int j = 0; j < kJointCount; ++j) EXPECT_LT((a->joints[f][j] - b.joints[f][j]).norm(), 1e-9);
+    for (int j = 0; j < kJointCount; ++j)
+      EXPECT_LT((a->joints[f][j] - b.joints[f][j]).norm(), 1e-9);
 }
 
 TEST(RetargetTest, BoneLengthsAreConstantOnEveryShippedClip) {
@@ -217,7 +232,8 @@ TEST(RetargetTest, BoneLengthsAreConstantOnEveryShippedClip) {
         m2 += l * l;
       }
       m /= n;
-      EXPECT_LT(std::sqrt(std::max(0.0, m2 / n - m * m)), 1e-3) << JointName(a) << "-" << JointName(b);
+      EXPECT_LT(std::sqrt(std::max(0.0, m2 / n - m * m)), 1e-3)
+          << JointName(a) << "-" << JointName(b);
     }
     EXPECT_GT(lowest, -0.03);  // ankles (about 0.1 m above the floor standing) never sink far
   }
@@ -228,7 +244,7 @@ TEST(RetargetTest, WalkingFeetTouchTheFloor) {
   const auto& sk = body.mesh.skeleton;
   const std::vector<Eigen::Vector3d> rest = sk.JointPositions(sk.RestPose());
   for (const char* clip_name : {"cmu-3dsmax/131_01.bvh", "cmu-3dsmax/131_02.bvh",
-                                      "cmu-iclone/002_01.bvh", "cmu-iclone/007_01.bvh"}) {
+                                "cmu-iclone/002_01.bvh", "cmu-iclone/007_01.bvh"}) {
     SCOPED_TRACE(clip_name);
     const RetargetedClip clip = RetargetOrDie(body, kData + "/mocap/" + clip_name);
     int planted = 0, sunk = 0;
@@ -246,8 +262,8 @@ TEST(RetargetTest, WalkingFeetTouchTheFloor) {
       contacts.push_back(contact);
     }
     std::sort(contacts.begin(), contacts.end());
-    std::printf("  %s: lowest foot above its rest height: 5%% %.3f, 50%% %.3f, 95%% %.3f m\n", clip_name,
-                contacts[contacts.size() / 20], contacts[contacts.size() / 2],
+    std::printf("  %s: lowest foot above its rest height: 5%% %.3f, 50%% %.3f, 95%% %.3f m\n",
+                clip_name, contacts[contacts.size() / 20], contacts[contacts.size() / 2],
                 contacts[contacts.size() * 19 / 20]);
     // the lowest foot stays within a few centimetres of its standing height: the median frame
     // within 4 cm, 95% of frames within 8 cm, and it sinks more than 3 cm in under 5% of frames
@@ -301,7 +317,8 @@ TEST(RetargetTest, OtherRigsTakeTheSameMotion) {
   // the midpoint of the hip joints is the point retargeting anchors: on the ground plane it
   // follows the source exactly, scaled by leg length
   auto mid = [](const JointPositions15& p) -> Eigen::Vector2d {
-    return 0.5 * (p[static_cast<int>(Joint::kLeftHip)] + p[static_cast<int>(Joint::kRightHip)]).head<2>();
+    return 0.5 *
+           (p[static_cast<int>(Joint::kLeftHip)] + p[static_cast<int>(Joint::kRightHip)]).head<2>();
   };
   for (int f = 0; f < male.frame_count(); f += 10)
     EXPECT_LT((mid(male.joints[f]) * ratio - mid(small.joints[f])).norm(), 1e-6) << "frame " << f;

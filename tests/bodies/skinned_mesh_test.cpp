@@ -6,10 +6,10 @@
 #include <memory>
 #include <string>
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 
 #include "posecast/bodies/skinning.h"
 

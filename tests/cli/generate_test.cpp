@@ -24,7 +24,8 @@ std::string ReadAll(const fs::path& p) {
 }
 
 TEST(GenerateCliTest, FramesThroughTheAbiEqualTheLibrarysBytes) {
-  const fs::path dir = fs::temp_directory_path() / ("posecast_gencli_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("posecast_gencli_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string yaml = R"(schema_version: 1
@@ -58,8 +59,8 @@ occluders:
   o.out_dir = (dir / "lib").string();
   ASSERT_TRUE(Generate(**sim, o).ok());
   const fs::path a = dir / "cli" / "female_002_01_cam", b = dir / "lib" / "female_002_01_cam";
-  for (const char* f : {"depth/000000.png", "depth/000002.png", "labels/000001.png", "joints.csv",
-                        "camera.json"}) {
+  for (const char* f :
+       {"depth/000000.png", "depth/000002.png", "labels/000001.png", "joints.csv", "camera.json"}) {
     const std::string x = ReadAll(a / f);
     EXPECT_FALSE(x.empty()) << f;
     EXPECT_EQ(x, ReadAll(b / f)) << f;

@@ -22,8 +22,8 @@ TEST(ByteIo, IntegersAreLittleEndianWhateverTheHost) {
 
 TEST(ByteIo, FloatsAreTheirIeeeBitPatternLittleEndian) {
   ByteWriter w;
-  w.F32(1.0f);    // 0x3f800000
-  w.F64(-2.0);    // 0xc000000000000000
+  w.F32(1.0f);  // 0x3f800000
+  w.F64(-2.0);  // 0xc000000000000000
   EXPECT_EQ(w.bytes(), std::string("\x00\x00\x80\x3f\x00\x00\x00\x00\x00\x00\x00\xc0", 12));
 }
 
@@ -58,8 +58,9 @@ TEST(ByteIo, ReadingPastTheEndFailsOnceAndNamesTheField) {
   ByteReader r(w.bytes(), 0, "model.bin");
   EXPECT_EQ(r.Str("the feature name"), "");
   EXPECT_FALSE(r.ok());
-  EXPECT_EQ(r.error(),
-            "model.bin: payload ends inside the feature name at byte 4 (needs 5 more bytes, 2 left)");
+  EXPECT_EQ(
+      r.error(),
+      "model.bin: payload ends inside the feature name at byte 4 (needs 5 more bytes, 2 left)");
   // later reads return zeros and keep the first error
   EXPECT_EQ(r.U64("later"), 0u);
   EXPECT_NE(r.error().find("the feature name"), std::string::npos);

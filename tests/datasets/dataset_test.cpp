@@ -86,8 +86,7 @@ TEST_F(DatasetTest, ReadsBackWhatTheWriterWrote) {
   auto image = d->ReadFrame(1, 2, /*labels=*/true);
   ASSERT_TRUE(image.ok()) << image.status().ToString();
   ASSERT_TRUE(image->Validate().ok()) << image->Validate().ToString();
-  for (int i = 0; i < 12; ++i)
-    EXPECT_NEAR(image->depth_m[i], two.depth_m[i], 0.0005 + 1e-7) << i;
+  for (int i = 0; i < 12; ++i) EXPECT_NEAR(image->depth_m[i], two.depth_m[i], 0.0005 + 1e-7) << i;
   EXPECT_EQ(image->depth_m[0], 0.0f);
   EXPECT_EQ(image->labels, two.labels);
   EXPECT_NEAR((image->camera.pose.centre - two.camera.pose.centre).norm(), 0, 1e-9);
@@ -105,8 +104,7 @@ TEST_F(DatasetTest, ErrorsNameTheFileAndWhatIsWrong) {
   ASSERT_TRUE(d.ok());
   auto missing = d->ReadFrame(0, 7);
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.status().message().find("camera.json: no entry for frame 7"),
-            std::string::npos)
+  EXPECT_NE(missing.status().message().find("camera.json: no entry for frame 7"), std::string::npos)
       << missing.status().message();
   EXPECT_FALSE(d->ReadFrame(3, 0).ok());
   // a damaged camera.json is an error naming it, on every read
@@ -120,11 +118,15 @@ TEST_F(DatasetTest, ErrorsNameTheFileAndWhatIsWrong) {
         << bad.status().message();
   }
   // a joints.csv row with a bad number names the line and the column
-  { std::ofstream(dir_ / "s" / "joints.csv") << "frame,joint,world_x,world_y,world_z\n0,head,1,x,3\n"; }
+  {
+    std::ofstream(dir_ / "s" / "joints.csv")
+        << "frame,joint,world_x,world_y,world_z\n0,head,1,x,3\n";
+  }
   auto csv = Dataset::Open(dir_.string());
   ASSERT_FALSE(csv.ok());
-  EXPECT_NE(csv.status().message().find("joints.csv:2: column 'world_y': expected a number, got 'x'"),
-            std::string::npos)
+  EXPECT_NE(
+      csv.status().message().find("joints.csv:2: column 'world_y': expected a number, got 'x'"),
+      std::string::npos)
       << csv.status().message();
   EXPECT_EQ(Dataset::Open((dir_ / "nowhere").string()).status().code(), StatusCode::kNotFound);
 }

@@ -34,7 +34,8 @@ sensors:
     follow: true
     pose: {position: [0.0, -3.0, 1.0], look_at: [0.0, 0.0, 0.95]}
 noise:
-  enabled: )") + (noise ? "true" : "false") + "\n" + extra;
+  enabled: )") +
+         (noise ? "true" : "false") + "\n" + extra;
 }
 
 std::unique_ptr<Simulation> Make(const std::string& yaml, std::optional<uint64_t> seed = {}) {
@@ -98,7 +99,8 @@ TEST(GeneratorTest, WritesDatasetsResumesAndRepeatsBytes) {
   EXPECT_EQ(ReadAll(dir / "b" / "itop" / "test-walk_labels.h5"),
             ReadAll(dir / "a" / "itop" / "test-walk_labels.h5"));
   auto other = Make(WalkYaml(R"(outputs: {previews: true}
-)"), uint64_t{99});
+)"),
+                    uint64_t{99});
   o.out_dir = (dir / "c").string();
   ASSERT_TRUE(Generate(*other, o).ok());
   EXPECT_NE(ReadAll(dir / "c" / "male_131_01_cam" / "depth/000003.png"), depth3);

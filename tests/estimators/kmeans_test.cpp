@@ -47,7 +47,8 @@ TEST(KMeans, SameSeedSameBytesOnAnyThreadCount) {
   auto a = KMeans(p, 25, o1), b = KMeans(p, 25, o2);
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->assignment, b->assignment);
-  EXPECT_EQ(0, std::memcmp(a->centres.data(), b->centres.data(), sizeof(double) * a->centres.size()));
+  EXPECT_EQ(0,
+            std::memcmp(a->centres.data(), b->centres.data(), sizeof(double) * a->centres.size()));
   KMeansOptions o3;
   o3.seed = 99;
   auto c = KMeans(p, 25, o3);

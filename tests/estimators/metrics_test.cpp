@@ -64,7 +64,7 @@ TEST(Metrics, Zeta2CurveIsStrictAndStepsByCentimetres) {
   EXPECT_DOUBLE_EQ(Zeta2Threshold(20), 0.2);
   EXPECT_DOUBLE_EQ(Zeta2Threshold(50), 0.5);
   EXPECT_EQ(z[0], 0.0);
-  EXPECT_EQ(z[5], 0.0);          // 0.05 < 0.05 is false
+  EXPECT_EQ(z[5], 0.0);  // 0.05 < 0.05 is false
   EXPECT_NEAR(z[6], 1 / 3.0, 1e-12);
   EXPECT_NEAR(z[20], 1 / 3.0, 1e-12);
   EXPECT_NEAR(r->overall.zeta2_at_20cm(), 1 / 3.0, 1e-12);
@@ -82,7 +82,7 @@ TEST(Metrics, InvalidGroundTruthIsSkipped) {
   frames[2].truth_valid.fill(false);
   frames[2].truth_valid[0] = frames[2].truth_valid[1] = true;
   frames[2].estimate[1].x() = 0.4;
-  frames[2].estimate[5].x() = std::nan("");  // not measured: ignored
+  frames[2].estimate[5].x() = std::nan("");                          // not measured: ignored
   frames[0].truth[2].y() = std::numeric_limits<double>::infinity();  // non-finite truth: skipped
   auto r = EvaluatePoses(frames);
   ASSERT_TRUE(r.ok()) << r.status().ToString();

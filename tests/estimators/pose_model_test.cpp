@@ -21,7 +21,8 @@ TEST(ModelSpec, ParsesFeatureAndModelOnceAndNamesWhatIsWrong) {
   EXPECT_EQ(c->feature.params, "splits=3x2;shape_w=8");
   auto bad_key = ModelSpec::Parse("VISH:colour=red:knn");
   ASSERT_FALSE(bad_key.ok());
-  EXPECT_NE(bad_key.status().message().find("colour"), std::string::npos) << bad_key.status().message();
+  EXPECT_NE(bad_key.status().message().find("colour"), std::string::npos)
+      << bad_key.status().message();
   auto bad_model = ModelSpec::Parse("VFH:forest");
   ASSERT_FALSE(bad_model.ok());
   EXPECT_NE(bad_model.status().message().find("'forest' must be knn or svm"), std::string::npos);

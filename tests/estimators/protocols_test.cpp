@@ -25,8 +25,9 @@ void ExpectPartition(const DataSplit& s, size_t n, bool must_cover = true) {
 
 // 2 bodies x 6 clips (actions: walk x3, jump x2, wave x1) x 10 frames
 std::vector<FrameMetadata> Meta() {
-  const std::vector<std::pair<std::string, std::string>> clips = {
-      {"c1", "walk"}, {"c2", "walk"}, {"c3", "walk"}, {"c4", "jump"}, {"c5", "jump"}, {"c6", "wave"}};
+  const std::vector<std::pair<std::string, std::string>> clips = {{"c1", "walk"}, {"c2", "walk"},
+                                                                  {"c3", "walk"}, {"c4", "jump"},
+                                                                  {"c5", "jump"}, {"c6", "wave"}};
   std::vector<FrameMetadata> meta;
   for (const std::string body : {"male", "female"})
     for (const auto& [clip, action] : clips)

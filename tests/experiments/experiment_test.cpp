@@ -14,9 +14,10 @@
 #include "posecast/bodies/body.h"
 #include "posecast/bodies/skinning.h"
 #include "posecast/core/data_paths.h"
+#include "posecast/datasets/dataset.h"
+#include "posecast/datasets/generator.h"
 #include "posecast/estimators/knn.h"
 #include "posecast/estimators/model_file.h"
-#include "posecast/datasets/dataset.h"
 #include "posecast/estimators/pose_model.h"
 #include "posecast/experiments/extraction.h"
 #include "posecast/experiments/feature_cache.h"
@@ -25,7 +26,6 @@
 #include "posecast/renderer/renderer.h"
 #include "posecast/renderer/sensor_preset.h"
 #include "posecast/renderer/tof_noise.h"
-#include "posecast/datasets/generator.h"
 
 namespace posecast {
 namespace {
@@ -127,7 +127,8 @@ TEST(ExperimentTest, TrainSaveLoadEstimateGivesTheSameEstimatesAndRecoversTraini
     ASSERT_TRUE(before.ok() && after.ok());
     EXPECT_EQ(MaxJointDistance(*before, *after), 0.0);
     // joints.csv has the world truth to 6 decimals
-    EXPECT_LT(MaxJointDistance(*after, truth->sequences()[0].world[frame]), 2e-6) << "frame " << frame;
+    EXPECT_LT(MaxJointDistance(*after, truth->sequences()[0].world[frame]), 2e-6)
+        << "frame " << frame;
     // the Dataset reads the same frame as the single-file readers
     auto same = truth->ReadFrame(0, frame);
     ASSERT_TRUE(same.ok()) << same.status().ToString();
@@ -158,8 +159,8 @@ TEST(ExperimentTest, KnnFindsTrainingFramesThemselvesAndModelsRoundTrip) {
   ExtractionOptions eo;
   eo.selection.every = 2;  // frames 0, 2, 4 of each clip
   ExtractionReport report;
-  auto sets = ExtractScenarioFeatures(
-      *sim, {{FeatureKind::kVfh, ""}, {FeatureKind::kAgex, ""}}, eo, &report);
+  auto sets = ExtractScenarioFeatures(*sim, {{FeatureKind::kVfh, ""}, {FeatureKind::kAgex, ""}}, eo,
+                                      &report);
   ASSERT_TRUE(sets.ok()) << sets.status().ToString();
   ASSERT_EQ(sets->size(), 2u);
   EXPECT_EQ(report.frames, 6);
@@ -304,7 +305,7 @@ TEST(ExperimentTest, RunExperimentWritesResultsJsonRowsAndFigures) {
   // cv5 tests every frame once
   EXPECT_EQ(j.at("protocols")[1].at("test_frames"), 12);
   for (const char* png : {"fig2_11_knn_random-80-20.png", "fig2_13_svm_cv5.png",
-                                 "fig2_12_k_sweep_held-out-clips.png", "zeta2_random-80-20.png"}) {
+                          "fig2_12_k_sweep_held-out-clips.png", "zeta2_random-80-20.png"}) {
     auto im = ReadPngRgb8(dir + "/" + png);
     ASSERT_TRUE(im.ok()) << png << ": " << im.status().ToString();
     EXPECT_GT(im->width, 100);
@@ -353,7 +354,8 @@ class SymmetricPoseTest : public ::testing::Test {
     // a world rotation at the joint: local' = parent^-1 * world * parent * local
     const double a = angle_deg * M_PI / 180 * (left ? 1 : -1) * sign_;
     const Eigen::Quaterniond world(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()));
-    pose.rotation[joint] = (parent_rot.inverse() * world * parent_rot * pose.rotation[joint]).normalized();
+    pose.rotation[joint] =
+        (parent_rot.inverse() * world * parent_rot * pose.rotation[joint]).normalized();
     return pose;
   }
 
@@ -395,7 +397,8 @@ double SymmetricPoseTest::sign_ = 1;
 
 TEST_F(SymmetricPoseTest, VfhBarelySeparatesMirroredArmsWhereVishTellsThemApart) {
   ASSERT_TRUE(body_);
-  const int lhand = static_cast<int>(Joint::kLeftWrist), rhand = static_cast<int>(Joint::kRightWrist);
+  const int lhand = static_cast<int>(Joint::kLeftWrist),
+            rhand = static_cast<int>(Joint::kRightWrist);
   // choose the rotation sense that raises the hands
   const double rest_z = body_->GroundTruth(body_->mesh.skeleton.RestPose())[lhand].z();
   sign_ = 1;
@@ -426,7 +429,8 @@ TEST_F(SymmetricPoseTest, VfhBarelySeparatesMirroredArmsWhereVishTellsThemApart)
     // mirrored distance against the distance to the nearest same-side training frame
     const double cross = (ql - qr).norm();
     double within = 1e30;
-    for (int r = 0; r < 4; ++r) within = std::min<double>(within, (ql - train.row(r).transpose()).norm());
+    for (int r = 0; r < 4; ++r)
+      within = std::min<double>(within, (ql - train.row(r).transpose()).norm());
     FeatureMatrix q(2, train.cols());
     q.row(0) = ql.transpose();
     q.row(1) = qr.transpose();
@@ -435,11 +439,12 @@ TEST_F(SymmetricPoseTest, VfhBarelySeparatesMirroredArmsWhereVishTellsThemApart)
     auto nb = knn->Neighbours(q);
     ASSERT_TRUE(nb.ok());
     const int left_side = side[(*nb)[0][0].index], right_side = side[(*nb)[1][0].index];
-    std::printf("%s: |left(60) - right(60)| = %.3f, to the nearest left training frame %.3f, "
-                "ratio %.2f; nearest "
-                "neighbour of the left query is a %s frame, of the right query a %s frame\n",
-                spec.c_str(), cross, within, cross / within, left_side == 0 ? "left" : "right",
-                right_side == 0 ? "left" : "right");
+    std::printf(
+        "%s: |left(60) - right(60)| = %.3f, to the nearest left training frame %.3f, "
+        "ratio %.2f; nearest "
+        "neighbour of the left query is a %s frame, of the right query a %s frame\n",
+        spec.c_str(), cross, within, cross / within, left_side == 0 ? "left" : "right",
+        right_side == 0 ? "left" : "right");
     if (spec == "VISH") {
       // the mirrored pose is far, relative to the pose change, only for VISH
       EXPECT_GT(cross / within, 3 * vfh_ratio);

@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 
 // camera = world shifted by (0, 0, 3) with y flipped: camera_y = -world_y
 std::string JointsCsv(int frames, bool hole = false) {
-  std::string s = "frame,time_s,joint,world_x,world_y,world_z,camera_x,camera_y,camera_z,u,v,visible\n";
+  std::string s =
+      "frame,time_s,joint,world_x,world_y,world_z,camera_x,camera_y,camera_z,u,v,visible\n";
   for (int f = 0; f < frames; ++f)
     for (int j = 0; j < kJointCount; ++j) {
       const double x = 0.1 * j, y = 0.05 * f, z = 1.0;
@@ -31,8 +32,8 @@ std::string JointsCsv(int frames, bool hole = false) {
 }
 
 // predictions off by `dx` metres along x; `columns` reorders the header
-std::string PredCsv(int frames, double dx, const std::string& sequence = "",
-                    int skip_frame = -1, int skip_joint = -1) {
+std::string PredCsv(int frames, double dx, const std::string& sequence = "", int skip_frame = -1,
+                    int skip_joint = -1) {
   std::string s = sequence.empty() ? "joint,world_z,world_y,world_x,frame\n"
                                    : "sequence,joint,world_z,world_y,world_x,frame\n";
   for (int f = 0; f < frames; ++f)
@@ -51,7 +52,8 @@ class ScoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
     root_ = fs::temp_directory_path() /
-            ("posecast_score_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+            ("posecast_score_test_" +
+             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(root_);
     fs::create_directories(root_);
   }
@@ -114,9 +116,11 @@ TEST_F(ScoreTest, MalformedCsvNamesLineAndColumn) {
   EXPECT_NE(r.status().message().find("p.csv:2: column 'world_z': expected a number, got 'one'"),
             std::string::npos)
       << r.status().message();
-  auto nojoint = ScorePredictions((root_ / "seq").string(), Write("q.csv", "frame,joint,world_x\n"));
+  auto nojoint =
+      ScorePredictions((root_ / "seq").string(), Write("q.csv", "frame,joint,world_x\n"));
   EXPECT_NE(nojoint.status().message().find("missing column 'world_y'"), std::string::npos);
-  auto badjoint = LoadPredictions(Write("r.csv", "frame,joint,world_x,world_y,world_z\n0,nose,1,2,3\n"));
+  auto badjoint =
+      LoadPredictions(Write("r.csv", "frame,joint,world_x,world_y,world_z\n0,nose,1,2,3\n"));
   EXPECT_NE(badjoint.status().message().find("r.csv:2: unknown joint 'nose'"), std::string::npos);
 }
 

@@ -10,12 +10,12 @@
 #include <sstream>
 #include <string>
 
+#include "posecast/datasets/generator.h"
 #include "posecast/estimators/feature.h"
 #include "posecast/estimators/model_file.h"
-#include "posecast/renderer/png_io.h"
 #include "posecast/estimators/pose_model.h"
 #include "posecast/experiments/extraction.h"
-#include "posecast/datasets/generator.h"
+#include "posecast/renderer/png_io.h"
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
 
@@ -147,8 +147,8 @@ TEST(CHost, PrintsTheJointErrorsOfALoadedModel) {
   const std::string model_file = (out / "vish.model").string();
   ASSERT_TRUE(SaveModel(model_file, *model).ok());
 
-  const std::string log = RunAndCapture(
-      host + " --frames 6 --out " + out.string() + " --model " + model_file, &code);
+  const std::string log =
+      RunAndCapture(host + " --frames 6 --out " + out.string() + " --model " + model_file, &code);
   ASSERT_EQ(code, 0) << log;
   std::istringstream lines(log);
   std::string line;
@@ -172,8 +172,7 @@ TEST(CHost, PrintsTheJointErrorsOfALoadedModel) {
   EXPECT_LT(later / 3, 0.5) << log;
 
   // a missing model file is an error naming it
-  RunAndCapture(host + " --frames 1 --out " + out.string() + " --model no/such.model 2>&1",
-                &code);
+  RunAndCapture(host + " --frames 1 --out " + out.string() + " --model no/such.model 2>&1", &code);
   EXPECT_NE(code, 0);
   fs::remove_all(out);
 }

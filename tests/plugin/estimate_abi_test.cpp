@@ -19,9 +19,9 @@
 
 #include "posecast/estimators/feature.h"
 #include "posecast/estimators/model_file.h"
-#include "posecast/plugin/loader.h"
 #include "posecast/estimators/pose_model.h"
 #include "posecast/experiments/extraction.h"
+#include "posecast/plugin/loader.h"
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
 
@@ -213,8 +213,8 @@ TEST_F(Estimate, BadArgumentsAndFilesFailWithMessages) {
   // a damaged payload and a newer format version
   const std::string bytes = ReadBytes(*model_path_);
   ASSERT_GT(bytes.size(), kModelFileHeaderBytes + 64);
-  const std::string corrupt_path = ::testing::TempDir() + "/estimate_abi_test_corrupt_" +
-                                   std::to_string(::getpid()) + ".model";
+  const std::string corrupt_path =
+      ::testing::TempDir() + "/estimate_abi_test_corrupt_" + std::to_string(::getpid()) + ".model";
   std::string corrupt = bytes;
   corrupt[bytes.size() - 20] ^= 0x5a;
   WriteBytes(corrupt_path, corrupt);

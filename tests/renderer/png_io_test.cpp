@@ -161,11 +161,12 @@ TEST_F(PngIoTest, HugeHeaderIsAnErrorNotAnAllocation) {
   // a valid 1000000 x 1000000 16-bit grey header (libpng's own size limit) over a few bytes
   // of image data: decoding it would need 2 TB
   const std::string ihdr = {0, 0x0F, 0x42, 0x40, 0, 0x0F, 0x42, 0x40, 16, 0, 0, 0, 0};
-  const std::string idat = {0x78, 0x01, 0x01, 0x01, 0x00, static_cast<char>(0xFE),
-                            static_cast<char>(0xFF), 0x00, 0x00, 0x01, 0x00, 0x01};
+  const std::string idat = {
+      0x78, 0x01, 0x01, 0x01, 0x00, static_cast<char>(0xFE), static_cast<char>(0xFF),
+      0x00, 0x00, 0x01, 0x00, 0x01};
   std::ofstream(Path("huge.png"), std::ios::binary)
-      << std::string("\x89PNG\r\n\x1a\n", 8) << PngChunk("IHDR", ihdr)
-      << PngChunk("IDAT", idat) << PngChunk("IEND", "");
+      << std::string("\x89PNG\r\n\x1a\n", 8) << PngChunk("IHDR", ihdr) << PngChunk("IDAT", idat)
+      << PngChunk("IEND", "");
   auto huge = ReadPngGray16(Path("huge.png"));
   ASSERT_FALSE(huge.ok());
   EXPECT_EQ(huge.status().code(), StatusCode::kInvalidArgument);
@@ -176,8 +177,8 @@ TEST_F(PngIoTest, HugeHeaderIsAnErrorNotAnAllocation) {
 }
 
 TEST(DepthToMillimetresTest, RoundsAndRejectsWhatDoesNotFit) {
-  const std::vector<float> depth = {0.f, 2.0f, 1.2344f, 1.2346f, -1.f, 70.f, std::nanf(""),
-                                    65.535f};
+  const std::vector<float> depth = {0.f,  2.0f, 1.2344f,       1.2346f,
+                                    -1.f, 70.f, std::nanf(""), 65.535f};
   auto mm = DepthToMillimetres(4, 2, depth);
   ASSERT_TRUE(mm.ok());
   EXPECT_EQ(mm->pixels, (std::vector<uint16_t>{0, 2000, 1234, 1235, 0, 0, 0, 65535}));

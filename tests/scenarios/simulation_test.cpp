@@ -29,7 +29,8 @@ sensors:
     follow: true
     pose: {position: [0.0, -3.0, 1.0], look_at: [0.0, 0.0, 0.95]}
 noise:
-  enabled: )") + (noise ? "true" : "false") + "\n" + extra;
+  enabled: )") +
+         (noise ? "true" : "false") + "\n" + extra;
 }
 
 std::unique_ptr<Simulation> Make(const std::string& yaml, std::optional<uint64_t> seed = {}) {
@@ -77,7 +78,8 @@ TEST(SimulationTest, NoiseFreeFramesMatchTheGeometryAndTheGroundTruth) {
     EXPECT_GE(gap, -0.02) << JointName(static_cast<Joint>(j));
     EXPECT_LE(gap, kVisibleSurfaceDepthM);
     // camera and world coordinates agree
-    EXPECT_LT((f->camera.pose.CameraToWorld(f->joints_camera[j]) - f->joints_world[j]).norm(), 1e-9);
+    EXPECT_LT((f->camera.pose.CameraToWorld(f->joints_camera[j]) - f->joints_world[j]).norm(),
+              1e-9);
   }
   EXPECT_GE(visible, 10);  // a person facing the sensor shows most joints
 }
@@ -110,7 +112,8 @@ TEST(SimulationTest, AnOccluderHidesTheBodyAndTheFractionIsMeasured) {
   // a wall panel 1.5 m in front of the person, covering the legs
   auto sim = Make(WalkYaml(R"(occluders:
   - {type: box, position: [0.0, -1.5, 0.4], size_m: [0.1, 1.2, 0.8]}
-)", false));
+)",
+                           false));
   ASSERT_TRUE(sim);
   auto f = sim->RenderFrame(0, 0);
   ASSERT_TRUE(f.ok()) << f.status().ToString();
@@ -154,8 +157,10 @@ TEST(SimulationTest, AnOccluderHidesTheBodyAndTheFractionIsMeasured) {
 }
 
 TEST(SimulationTest, RandomOccludersApproachTheTargetFraction) {
-  auto sim = Make(WalkYaml(R"(random_occluders: {count: 3, target_fraction: 0.4, size_range_m: [0.3, 0.6]}
-)", false));
+  auto sim =
+      Make(WalkYaml(R"(random_occluders: {count: 3, target_fraction: 0.4, size_range_m: [0.3, 0.6]}
+)",
+                    false));
   ASSERT_TRUE(sim);
   EXPECT_GE(sim->occluders(0).size(), 1u);
   EXPECT_LE(sim->occluders(0).size(), 3u);
@@ -193,7 +198,8 @@ TEST(ShippedScenariosTest, DefaultAndExamplesLoadAndRender) {
   // the shipped data folder's sibling: the source tree's scenarios/examples
   for (const auto& e : fs::directory_iterator(fs::path(POSECAST_TEST_DATA_DIR).parent_path() /
                                               "scenarios" / "examples"))
-    if (e.path().extension() == ".yaml") all.emplace_back(e.path().string(), LoadScenario(e.path().string()));
+    if (e.path().extension() == ".yaml")
+      all.emplace_back(e.path().string(), LoadScenario(e.path().string()));
   ASSERT_GE(all.size(), 2u);
   for (auto& [name, scenario] : all) {
     SCOPED_TRACE(name);

@@ -36,8 +36,8 @@ struct Body {
 /// How the rest pose holds the arms: the angle of the upper arms below horizontal decides
 /// (T-pose under 20 degrees, A-pose 20-65 degrees, arms-down beyond).
 struct RestPoseKind {
-  std::string name;             ///< "T-pose", "A-pose" or "arms-down"
-  double arm_angle_deg = 0;     ///< mean angle of the upper arms below horizontal
+  std::string name;          ///< "T-pose", "A-pose" or "arms-down"
+  double arm_angle_deg = 0;  ///< mean angle of the upper arms below horizontal
 };
 
 /// Loads a rigged mesh and its joint map: `map_path` when given, else the map among

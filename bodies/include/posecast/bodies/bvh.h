@@ -17,13 +17,13 @@ enum class BvhChannel { kXposition, kYposition, kZposition, kXrotation, kYrotati
 /// A joint of the BVH hierarchy (End Sites are not joints: they are stored on their parent).
 struct BvhJoint {
   std::string name;
-  int parent = -1;                       ///< -1 for the root; parent < own index
+  int parent = -1;                                   ///< -1 for the root; parent < own index
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< file units, parent frame
-  std::vector<BvhChannel> channels;      ///< in file order
-  int first_channel = 0;                 ///< column of channels[0] in a motion row
+  std::vector<BvhChannel> channels;                  ///< in file order
+  int first_channel = 0;                             ///< column of channels[0] in a motion row
   bool has_end_site = false;
   Eigen::Vector3d end_site = Eigen::Vector3d::Zero();  ///< End Site offset, file units
-  int line = 0;                          ///< line of the JOINT/ROOT keyword
+  int line = 0;                                        ///< line of the JOINT/ROOT keyword
 };
 
 /// Local transforms of every joint at one instant, in file units and the file's axes.
@@ -48,8 +48,8 @@ struct BvhClip {
   std::string source;            ///< file name used in messages
   std::vector<BvhJoint> joints;  ///< parents first
   int channel_count = 0;
-  double frame_time_s = 0;       ///< seconds per frame, > 0
-  Eigen::MatrixXd motion;        ///< frames x channel_count, degrees and file units
+  double frame_time_s = 0;  ///< seconds per frame, > 0
+  Eigen::MatrixXd motion;   ///< frames x channel_count, degrees and file units
   /// True when frame 0 is an added reference pose (the cgspeed conversions' T-pose) rather than
   /// part of the capture. first_frame() skips it.
   bool has_reference_frame = false;

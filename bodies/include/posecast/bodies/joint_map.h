@@ -26,20 +26,37 @@ namespace posecast {
 
 /// posecast's canonical skeleton: the joints retargeting transfers between namings.
 enum class CanonicalJoint : uint8_t {
-  kHips, kSpine, kChest, kNeck, kHead,
-  kLeftClavicle, kLeftUpperArm, kLeftForearm, kLeftHand,
-  kRightClavicle, kRightUpperArm, kRightForearm, kRightHand,
-  kLeftThigh, kLeftShin, kLeftFoot, kLeftToe,
-  kRightThigh, kRightShin, kRightFoot, kRightToe,
+  kHips,
+  kSpine,
+  kChest,
+  kNeck,
+  kHead,
+  kLeftClavicle,
+  kLeftUpperArm,
+  kLeftForearm,
+  kLeftHand,
+  kRightClavicle,
+  kRightUpperArm,
+  kRightForearm,
+  kRightHand,
+  kLeftThigh,
+  kLeftShin,
+  kLeftFoot,
+  kLeftToe,
+  kRightThigh,
+  kRightShin,
+  kRightFoot,
+  kRightToe,
 };
 inline constexpr int kCanonicalJointCount = 21;
 
 /// snake_case names of the canonical joints, indexed by CanonicalJoint.
 inline constexpr std::array<std::string_view, kCanonicalJointCount> kCanonicalJointNames = {
-    "hips",           "spine",           "chest",          "neck",          "head",
-    "left_clavicle",  "left_upper_arm",  "left_forearm",   "left_hand",     "right_clavicle",
-    "right_upper_arm", "right_forearm",  "right_hand",     "left_thigh",    "left_shin",
-    "left_foot",      "left_toe",        "right_thigh",    "right_shin",    "right_foot",
+    "hips",       "spine",          "chest",           "neck",
+    "head",       "left_clavicle",  "left_upper_arm",  "left_forearm",
+    "left_hand",  "right_clavicle", "right_upper_arm", "right_forearm",
+    "right_hand", "left_thigh",     "left_shin",       "left_foot",
+    "left_toe",   "right_thigh",    "right_shin",      "right_foot",
     "right_toe"};
 
 /// The canonical parent of a canonical joint (hips has none). Clavicles are optional: when a
@@ -60,9 +77,9 @@ std::optional<CanonicalJoint> CanonicalFromName(std::string_view name);
 /// A naming's map.
 struct JointMap {
   std::string name;
-  std::string source;           ///< the file it was read from
+  std::string source;  ///< the file it was read from
   enum class Kind { kMocap, kRig } kind = Kind::kMocap;
-  char up_axis = 'y';           ///< 'y' or 'z'
+  char up_axis = 'y';  ///< 'y' or 'z'
   std::vector<std::string> detect;
   /// This naming's joint name per canonical joint; empty when the naming lacks it.
   std::array<std::string, kCanonicalJointCount> joints;

@@ -25,7 +25,7 @@ struct SkeletonPose {
 /// A rig's joints, their rest pose and the transform that places the root in the world.
 struct Skeleton {
   std::vector<std::string> joint_names;
-  std::vector<int> parents;                     ///< -1 for a root; parents[i] < i
+  std::vector<int> parents;                       ///< -1 for a root; parents[i] < i
   std::vector<Eigen::Quaterniond> rest_rotation;  ///< local rest rotation
   std::vector<Eigen::Vector3d> rest_translation;  ///< local rest translation, file units
   std::vector<Eigen::Vector3d> rest_scale;        ///< local rest scale (usually 1)

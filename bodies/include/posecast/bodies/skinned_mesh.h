@@ -36,11 +36,11 @@ struct AnimationClip {
 /// A posed vertex in the world is  sum_k w_k * (G_{j_k}(pose) * inverse_bind[j_k]) * v,
 /// where G is Skeleton::GlobalTransforms (which includes root_parent).
 struct SkinnedMesh {
-  std::string source;                  ///< the file it came from
-  Eigen::Matrix3Xf bind_vertices;      ///< 3 x N, bind (mesh) space
-  Eigen::Matrix<uint32_t, 3, Eigen::Dynamic> triangles;  ///< 3 x M, counter-clockwise
+  std::string source;                                        ///< the file it came from
+  Eigen::Matrix3Xf bind_vertices;                            ///< 3 x N, bind (mesh) space
+  Eigen::Matrix<uint32_t, 3, Eigen::Dynamic> triangles;      ///< 3 x M, counter-clockwise
   Eigen::Matrix<uint16_t, 4, Eigen::Dynamic> joint_indices;  ///< 4 x N
-  Eigen::Matrix4Xf joint_weights;      ///< 4 x N, each column sums to 1
+  Eigen::Matrix4Xf joint_weights;                            ///< 4 x N, each column sums to 1
   Skeleton skeleton;
   /// Per joint: the file's inverse bind matrix (bind space -> joint space at bind time). For a
   /// mesh authored in its rest pose, G(rest) * inverse_bind is the normalisation into the

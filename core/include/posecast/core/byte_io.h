@@ -45,7 +45,9 @@ class ByteReader {
 
   uint8_t U8(const char* what) { return static_cast<uint8_t>(UInt(1, what)); }
   uint32_t U32(const char* what) { return static_cast<uint32_t>(UInt(4, what)); }
-  int32_t I32(const char* what) { return static_cast<int32_t>(static_cast<uint32_t>(UInt(4, what))); }
+  int32_t I32(const char* what) {
+    return static_cast<int32_t>(static_cast<uint32_t>(UInt(4, what)));
+  }
   uint64_t U64(const char* what) { return UInt(8, what); }
   float F32(const char* what);
   double F64(const char* what);

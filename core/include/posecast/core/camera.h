@@ -17,8 +17,8 @@ namespace posecast {
 
 /// Intrinsics of Eq. (2.8): fx = c_f m_x, fy = c_f m_y, (cx, cy) = (m_x p_x, m_y p_y), in pixels.
 struct CameraIntrinsics {
-  int width = 0;   ///< image columns
-  int height = 0;  ///< image rows
+  int width = 0;          ///< image columns
+  int height = 0;         ///< image rows
   double fx = 0, fy = 0;  ///< focal lengths, pixels
   double cx = 0, cy = 0;  ///< principal point, pixels
   double skew = 0;        ///< the s of Eq. (2.8), pixels
@@ -44,7 +44,7 @@ struct CameraIntrinsics {
 
 /// Extrinsics: R (world to camera) and the camera centre C in world coordinates (Eq. 2.9).
 struct CameraPose {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< rows are the camera axes in world
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();   ///< rows are the camera axes in world
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< metres, world frame
 
   /// A camera at `eye` looking at `target`, image up as close to `world_up` as possible.

@@ -35,9 +35,9 @@ inline constexpr int kJointCount = 15;
 
 /// snake_case names in ITOP order: "head", "neck", "right_shoulder", ..., "left_ankle".
 inline constexpr std::array<std::string_view, kJointCount> kJointNames = {
-    "head",        "neck",       "right_shoulder", "left_shoulder", "right_elbow",
-    "left_elbow",  "right_wrist", "left_wrist",    "hip_centre",    "right_hip",
-    "left_hip",    "right_knee", "left_knee",      "right_ankle",   "left_ankle"};
+    "head",       "neck",        "right_shoulder", "left_shoulder", "right_elbow",
+    "left_elbow", "right_wrist", "left_wrist",     "hip_centre",    "right_hip",
+    "left_hip",   "right_knee",  "left_knee",      "right_ankle",   "left_ankle"};
 
 inline std::string_view JointName(Joint j) { return kJointNames[static_cast<int>(j)]; }
 
@@ -71,9 +71,10 @@ inline constexpr int kBodyPartCount = 15;  ///< including kNone
 
 /// snake_case names indexed by BodyPart value: "none", "torso", "head", ...
 inline constexpr std::array<std::string_view, kBodyPartCount> kBodyPartNames = {
-    "none",           "torso",           "head",           "left_shoulder",
-    "left_upper_arm", "left_lower_arm",  "right_shoulder", "right_upper_arm",
-    "right_lower_arm", "left_hip",       "left_upper_leg", "left_lower_leg",
+    "none",           "torso",           "head",
+    "left_shoulder",  "left_upper_arm",  "left_lower_arm",
+    "right_shoulder", "right_upper_arm", "right_lower_arm",
+    "left_hip",       "left_upper_leg",  "left_lower_leg",
     "right_hip",      "right_upper_leg", "right_lower_leg"};
 
 /// Looks a body part up by its snake_case name.

@@ -106,9 +106,9 @@ class [[nodiscard]] StatusOr {
 }  // namespace posecast
 
 /// Returns the status from the enclosing function when it is not OK.
-#define POSECAST_RETURN_IF_ERROR(expr)            \
-  do {                                            \
-    ::posecast::Status posecast_status_ = (expr); \
+#define POSECAST_RETURN_IF_ERROR(expr)                   \
+  do {                                                   \
+    ::posecast::Status posecast_status_ = (expr);        \
     if (!posecast_status_.ok()) return posecast_status_; \
   } while (0)
 
@@ -124,11 +124,10 @@ class [[nodiscard]] StatusOr {
   lhs = std::move(tmp).value()
 
 /// A precondition: a programmer error when false. Aborts with file and line.
-#define POSECAST_CHECK(cond)                                                          \
-  do {                                                                                \
-    if (!(cond)) {                                                                    \
-      std::fprintf(stderr, "posecast: check failed at %s:%d: %s\n", __FILE__, __LINE__, \
-                   #cond);                                                            \
-      std::abort();                                                                   \
-    }                                                                                 \
+#define POSECAST_CHECK(cond)                                                                    \
+  do {                                                                                          \
+    if (!(cond)) {                                                                              \
+      std::fprintf(stderr, "posecast: check failed at %s:%d: %s\n", __FILE__, __LINE__, #cond); \
+      std::abort();                                                                             \
+    }                                                                                           \
   } while (0)

@@ -24,13 +24,13 @@ namespace posecast {
 
 /// The ground truth and files of one generated sequence, frames ascending.
 struct DatasetSequence {
-  std::string name;        ///< the sequence folder's name, e.g. "male_131_01_front"
-  std::string folder;      ///< the sequence folder
-  std::string joints_csv;  ///< its joints.csv
-  std::string action;      ///< meta.json's "action", "" when the file or the key is absent
-  std::vector<int> frames;                   ///< frame numbers in joints.csv, ascending
-  std::vector<JointPositions15> world;       ///< world metres, NaN = no ground truth
-  std::vector<JointPositions15> camera;      ///< camera frame (x right, y down, z forward), m
+  std::string name;         ///< the sequence folder's name, e.g. "male_131_01_front"
+  std::string folder;       ///< the sequence folder
+  std::string joints_csv;   ///< its joints.csv
+  std::string action;       ///< meta.json's "action", "" when the file or the key is absent
+  std::vector<int> frames;  ///< frame numbers in joints.csv, ascending
+  std::vector<JointPositions15> world;   ///< world metres, NaN = no ground truth
+  std::vector<JointPositions15> camera;  ///< camera frame (x right, y down, z forward), m
   std::vector<std::array<bool, kJointCount>> world_valid, camera_valid;
 
   /// "<folder>/depth/NNNNNN.png" and "<folder>/labels/NNNNNN.png".

@@ -70,8 +70,8 @@ struct GenerateOptions {
 /// What a run did.
 struct GenerateReport {
   int sequences = 0;
-  int64_t frames_written = 0;   ///< new frames
-  int64_t frames_resumed = 0;   ///< frames found complete on disk
+  int64_t frames_written = 0;  ///< new frames
+  int64_t frames_resumed = 0;  ///< frames found complete on disk
   int64_t previews = 0;
   double mean_occluded_fraction = 0;
 };

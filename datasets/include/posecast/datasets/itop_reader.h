@@ -14,14 +14,14 @@ namespace posecast {
 /// Every dataset of an ITOP pair, N frames of width x height, in file order.
 struct ItopPair {
   int frames = 0, width = 0, height = 0;
-  std::vector<std::string> ids;        ///< N ids, "SS_FFFFF"
-  std::vector<float> depth_m;          ///< N x H x W, camera z, metres, 0 = none
-  std::vector<uint8_t> is_valid;       ///< N
+  std::vector<std::string> ids;            ///< N ids, "SS_FFFFF"
+  std::vector<float> depth_m;              ///< N x H x W, camera z, metres, 0 = none
+  std::vector<uint8_t> is_valid;           ///< N
   std::vector<int32_t> visible_joints;     ///< N x 15
   std::vector<int32_t> image_coordinates;  ///< N x 15 x 2, (u, v)
   /// N x 15 x 3 in ITOP's frame (x right, y up, z forward, metres)
   std::vector<float> real_world_coordinates;
-  std::vector<int8_t> segmentation;    ///< N x H x W, -1 = no body, else BodyPart - 1
+  std::vector<int8_t> segmentation;  ///< N x H x W, -1 = no body, else BodyPart - 1
 };
 
 /// Reads "<name>_depth_map.h5" and "<name>_labels.h5". Fails, naming the file and dataset,

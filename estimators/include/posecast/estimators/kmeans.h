@@ -19,18 +19,18 @@ namespace posecast {
 using PointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 struct KMeansOptions {
-  uint64_t seed = 2016;       ///< drives the k-means++ seeding
-  int max_iterations = 100;   ///< Lloyd iterations at most
-  int threads = 0;            ///< for the assignment step, 0 = DefaultThreadCount()
+  uint64_t seed = 2016;      ///< drives the k-means++ seeding
+  int max_iterations = 100;  ///< Lloyd iterations at most
+  int threads = 0;           ///< for the assignment step, 0 = DefaultThreadCount()
 };
 
 struct KMeansResult {
   PointMatrix centres;          ///< k x P
   std::vector<int> assignment;  ///< per point, the index of its nearest centre
-  std::vector<int> counts;      ///< points per centre (a centre may end up empty: it keeps its seed)
-  int iterations = 0;           ///< Lloyd iterations run
-  bool converged = false;       ///< true when an iteration changed no assignment
-  double inertia = 0;           ///< sum of squared distances of points to their centres
+  std::vector<int> counts;  ///< points per centre (a centre may end up empty: it keeps its seed)
+  int iterations = 0;       ///< Lloyd iterations run
+  bool converged = false;   ///< true when an iteration changed no assignment
+  double inertia = 0;       ///< sum of squared distances of points to their centres
 };
 
 /// Clusters the rows of `points` into k groups. Fails when there are no points, k is not in

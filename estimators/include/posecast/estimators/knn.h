@@ -26,8 +26,8 @@ struct Neighbour {
 
 /// Tuning of the batched search; none of these change results.
 struct KnnSearchOptions {
-  int threads = 0;          ///< worker threads, 0 = DefaultThreadCount()
-  int query_block = 64;     ///< queries per distance-matrix block (memory: block x N floats)
+  int threads = 0;            ///< worker threads, 0 = DefaultThreadCount()
+  int query_block = 64;       ///< queries per distance-matrix block (memory: block x N floats)
   int database_chunk = 2048;  ///< minimum database rows per parallel task
 };
 
@@ -40,7 +40,8 @@ double ExactDistanceSq(const float* a, const float* b, int dimension);
 /// equal and the queries finite (checked preconditions).
 std::vector<std::vector<Neighbour>> NearestNeighbours(
     const Eigen::Ref<const FeatureMatrix>& database, const Eigen::Ref<const FeatureMatrix>& queries,
-    int k, const KnnSearchOptions& options = {}, const Eigen::VectorXf* database_norms_sq = nullptr);
+    int k, const KnnSearchOptions& options = {},
+    const Eigen::VectorXf* database_norms_sq = nullptr);
 
 /// The reference: a per-pair loop over all (query, row) pairs with ExactDistanceSq, one thread.
 std::vector<std::vector<Neighbour>> NearestNeighboursBruteForce(

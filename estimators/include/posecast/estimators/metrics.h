@@ -41,14 +41,14 @@ struct ScoredFrame {
 
 /// The metrics over a set of frames (one sequence, or all of them).
 struct ErrorSummary {
-  std::string sequence;     ///< the sequence, "" for the overall summary
-  int frames = 0;           ///< frames scored (N_f)
-  int skipped_frames = 0;   ///< frames without any valid ground-truth joint
-  long joints = 0;          ///< joint errors pooled (sum of N_s)
-  double zeta1_m = 0;       ///< Eq. (2.12)/(4.5): mean over frames of the mean joint error
-  double zeta1_std_m = 0;   ///< population std of the pooled joint errors (see above)
+  std::string sequence;          ///< the sequence, "" for the overall summary
+  int frames = 0;                ///< frames scored (N_f)
+  int skipped_frames = 0;        ///< frames without any valid ground-truth joint
+  long joints = 0;               ///< joint errors pooled (sum of N_s)
+  double zeta1_m = 0;            ///< Eq. (2.12)/(4.5): mean over frames of the mean joint error
+  double zeta1_std_m = 0;        ///< population std of the pooled joint errors (see above)
   double frame_error_std_m = 0;  ///< population std of the per-frame mean joint errors
-  std::array<double, kZeta2Steps> zeta2{};  ///< Eq. (4.6) at Zeta2Threshold(i), in [0, 1]
+  std::array<double, kZeta2Steps> zeta2{};          ///< Eq. (4.6) at Zeta2Threshold(i), in [0, 1]
   std::array<double, kJointCount> joint_error_m{};  ///< mean error per joint (NaN: never valid)
   std::array<int, kJointCount> joint_frames{};      ///< frames in which the joint was valid
 

@@ -57,7 +57,6 @@ struct PoseModel {
                                          int threads = 0) const;
 };
 
-
 /// The file's bytes for a model. Fails when the model is untrained.
 StatusOr<std::string> SerializeModel(const PoseModel& model);
 /// Parses a model from file bytes; `name` (the file's path) prefixes every error.

@@ -32,12 +32,12 @@ inline constexpr int kDissertationPrototypeCount = 1500;
 int DefaultPrototypeCount(size_t training_frames);
 
 struct SvmOptions {
-  int prototypes = 0;     ///< k-means clusters, 0 = DefaultPrototypeCount(N)
-  double c = 10;          ///< C-SVC penalty
-  double gamma = 0;       ///< RBF width on scaled features, 0 = 1 / D
+  int prototypes = 0;       ///< k-means clusters, 0 = DefaultPrototypeCount(N)
+  double c = 10;            ///< C-SVC penalty
+  double gamma = 0;         ///< RBF width on scaled features, 0 = 1 / D
   double tolerance = 1e-3;  ///< libsvm's stopping tolerance eps
-  double cache_mb = 200;  ///< libsvm's kernel cache
-  KMeansOptions kmeans;   ///< seed and iterations of the prototype clustering
+  double cache_mb = 200;    ///< libsvm's kernel cache
+  KMeansOptions kmeans;     ///< seed and iterations of the prototype clustering
 };
 
 /// A trained SVM pose model.

@@ -23,12 +23,12 @@ struct ExperimentOptions {
   std::string experiment = "chapter2";  ///< a registered name (Experiments())
   std::string out_dir;
   FrameSelection selection;
-  std::vector<FeatureSpec> features = {{FeatureKind::kVish, ""}, {FeatureKind::kVfh, ""},
-                                       {FeatureKind::kAgex, ""}};
-  int k = 3;                            ///< the tables' k (dissertation: 3)
+  std::vector<FeatureSpec> features = {
+      {FeatureKind::kVish, ""}, {FeatureKind::kVfh, ""}, {FeatureKind::kAgex, ""}};
+  int k = 3;                                    ///< the tables' k (dissertation: 3)
   std::vector<int> k_sweep = {1, 2, 4, 8, 16};  ///< Fig. 2.12
-  bool svm = true;                      ///< also train SVMs (Table 2.3)
-  bool cross_validation = true;         ///< also run 5-fold CV
+  bool svm = true;                              ///< also train SVMs (Table 2.3)
+  bool cross_validation = true;                 ///< also run 5-fold CV
   uint64_t split_seed = 2016;
   int threads = 0;
   std::function<void(int64_t, int64_t)> progress;

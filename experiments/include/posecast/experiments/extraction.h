@@ -35,8 +35,8 @@ struct ExtractionOptions {
 struct ExtractionReport {
   std::vector<bool> from_cache;  ///< per feature spec: read from a valid cache file
   std::vector<std::string> cache_files;
-  int64_t frames = 0;            ///< frames per feature
-  int64_t frames_rendered = 0;   ///< 0 when every feature came from the cache
+  int64_t frames = 0;              ///< frames per feature
+  int64_t frames_rendered = 0;     ///< 0 when every feature came from the cache
   std::vector<std::string> notes;  ///< e.g. "cache file X is corrupt (...): recomputed"
 };
 
@@ -52,9 +52,10 @@ std::vector<int> SelectedFrames(int frame_count, const FrameSelection& selection
 /// meta filled (body = the scenario's body name, clip = the clip file's stem). With a cache
 /// folder, valid cache files are read instead and new results written. A frame whose
 /// extraction fails fails the run, naming the sequence, frame and feature.
-StatusOr<std::vector<TrainingSet>> ExtractScenarioFeatures(
-    Simulation& simulation, const std::vector<FeatureSpec>& features,
-    const ExtractionOptions& options, ExtractionReport* report = nullptr);
+StatusOr<std::vector<TrainingSet>> ExtractScenarioFeatures(Simulation& simulation,
+                                                           const std::vector<FeatureSpec>& features,
+                                                           const ExtractionOptions& options,
+                                                           ExtractionReport* report = nullptr);
 
 /// The features of a generated dataset's selected frames (the selection applies per
 /// sequence); meta: sequence = clip = the sequence name, body = its text before the first '_',

@@ -6,7 +6,8 @@
 //   0   12  magic "POSECASTFEA\0"   12  u32 version (kFeatureCacheVersion)
 //   16  8   u64 payload bytes       24  u32 CRC-32 of the payload (core/hash.h)  28 u32 0
 //   32  payload: str key, u64 N, u32 D, N x D f32 features, N x 45 f64 poses (camera metres),
-//       N x (str sequence, i32 frame, str action, str body, str clip)      (str = u32 length + bytes)
+//       N x (str sequence, i32 frame, str action, str body, str clip)      (str = u32 length +
+//       bytes)
 // A file whose size, magic, version, checksum, key or lengths do not match is not used.
 #pragma once
 
@@ -32,8 +33,8 @@ struct FrameSelection {
 };
 
 /// The cache key of a feature (its canonical spec) over a scenario's frames.
-std::string FeatureCacheKey(const Scenario& scenario, uint64_t seed, const FrameSelection& selection,
-                            const std::string& feature_spec);
+std::string FeatureCacheKey(const Scenario& scenario, uint64_t seed,
+                            const FrameSelection& selection, const std::string& feature_spec);
 /// The cache file of a key in `cache_dir`: "<cache_dir>/<NAME>-<hash of key>.feat".
 std::string FeatureCachePath(const std::string& cache_dir, const FeatureSpec& feature,
                              const std::string& key);

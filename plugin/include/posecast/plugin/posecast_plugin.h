@@ -119,10 +119,10 @@ typedef struct posecast_instance_info {
   const char* sequence_name;   /* "<body>_<clip>_<sensor>"; valid until the next call */
   const char* action;          /* the clip's action label; valid until the next call */
   /* ---- ABI 1.2: appended; written only when they lie inside struct_size ---- */
-  int32_t body_index;          /* the sequence's body: index into the scenario's bodies list */
-  int32_t clip_index;          /* its clip: index into the scenario's clips list */
-  int32_t sensor_index;        /* its sensor: index into the scenario's sensors list */
-  const char* sensor_preset;   /* the sensor's preset name, e.g. "sr4000"; valid until next call */
+  int32_t body_index;        /* the sequence's body: index into the scenario's bodies list */
+  int32_t clip_index;        /* its clip: index into the scenario's clips list */
+  int32_t sensor_index;      /* its sensor: index into the scenario's sensors list */
+  const char* sensor_preset; /* the sensor's preset name, e.g. "sr4000"; valid until next call */
 } posecast_instance_info;
 
 /* One rendered frame. The host sets struct_size, the buffer pointers and pixel_capacity; the

@@ -80,10 +80,10 @@ StatusOr<RgbImage> BodyPartPreview(int width, int height, const std::vector<uint
 struct PointCloudViewOptions {
   /// Depth range that maps to the turbo colours of the points; 0, 0 = the data's range.
   double near_m = 0, far_m = 0;
-  float point_size_px = 2;  ///< side of each point's square, pixels
-  float bone_width_px = 3;  ///< width of bone lines, pixels
-  bool draw_floor = true;   ///< a grid on the world floor z = 0
-  double grid_step_m = 0.5; ///< spacing of the floor grid, metres
+  float point_size_px = 2;   ///< side of each point's square, pixels
+  float bone_width_px = 3;   ///< width of bone lines, pixels
+  bool draw_floor = true;    ///< a grid on the world floor z = 0
+  double grid_step_m = 0.5;  ///< spacing of the floor grid, metres
   Rgb background = {20, 20, 28};
 };
 
@@ -96,7 +96,8 @@ struct PointCloudViewOptions {
 StatusOr<RgbImage> PointCloudView(int width, int height, const std::vector<float>& depth_m,
                                   const Camera& sensor,
                                   const std::vector<Eigen::Vector3d>& joints_world,
-                                  const Camera& observer, const PointCloudViewOptions& options = {});
+                                  const Camera& observer,
+                                  const PointCloudViewOptions& options = {});
 
 /// An observer camera of width x height pixels and horizontal field of view fov_x_deg that
 /// looks at `target` (world, metres) from `distance_m` away and `elevation_deg` above the

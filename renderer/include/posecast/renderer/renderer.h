@@ -27,13 +27,14 @@ enum class HitKind : uint8_t { kNothing = 0, kBody = 1, kOccluder = 2 };
 /// Per-pixel ideal geometry of one rendered frame.
 struct GeometryFrame {
   int width = 0, height = 0;
-  std::vector<float> range_m;       ///< radial distance camera centre -> hit; 0 = no hit
-  std::vector<float> depth_m;       ///< camera-frame z of the hit; 0 = no hit
-  std::vector<uint8_t> hit_kind;    ///< HitKind values
+  std::vector<float> range_m;         ///< radial distance camera centre -> hit; 0 = no hit
+  std::vector<float> depth_m;         ///< camera-frame z of the hit; 0 = no hit
+  std::vector<uint8_t> hit_kind;      ///< HitKind values
   std::vector<uint16_t> occluder_id;  ///< index into Scene occluders when kOccluder, else 0
-  std::vector<uint8_t> body_part;   ///< BodyPart value when kBody (dominant skin bone), else 0
-  std::vector<float> normal_camera; ///< 3 per pixel: unit surface normal, camera frame, facing the camera
-  std::vector<float> incidence_cos; ///< cos of the angle between ray and normal, in [0, 1]
+  std::vector<uint8_t> body_part;     ///< BodyPart value when kBody (dominant skin bone), else 0
+  std::vector<float>
+      normal_camera;  ///< 3 per pixel: unit surface normal, camera frame, facing the camera
+  std::vector<float> incidence_cos;  ///< cos of the angle between ray and normal, in [0, 1]
 
   size_t pixel_count() const { return static_cast<size_t>(width) * height; }
 };
@@ -65,7 +66,8 @@ class DepthRenderer {
   virtual Status SetBody(const TriangleMesh& body) = 0;
 
   /// Renders the ideal geometry seen by `camera`: one ray through each pixel centre.
-  virtual StatusOr<GeometryFrame> Render(const Camera& camera, const RenderOptions& options = {}) = 0;
+  virtual StatusOr<GeometryFrame> Render(const Camera& camera,
+                                         const RenderOptions& options = {}) = 0;
 
   /// Renders options.subsamples^2 stratified sub-pixel samples per pixel. Returns S*S frames of
   /// the camera's size; frame s = sy * S + sx samples every pixel (u, v) at

@@ -45,8 +45,7 @@ class ToFSensorModel {
   /// the radial distance, `incidence_cos` the cosine between ray and normal, and
   /// `axis_cos` = dir_z / |dir| the cosine of the ray's angle to the optical axis. 0 for
   /// HitKind::kNothing.
-  double ReturnAmplitude(HitKind kind, double range_m, double incidence_cos,
-                         double axis_cos) const;
+  double ReturnAmplitude(HitKind kind, double range_m, double incidence_cos, double axis_cos) const;
   /// Axial 1-sigma range noise in metres for an amplitude: sigma_ref / A (A_ref = 1).
   double AxialSigma(double amplitude) const;
   /// The systematic wiggling error in metres at a range.
@@ -73,8 +72,8 @@ class ToFSensorModel {
 
  private:
   explicit ToFSensorModel(const SensorPreset& preset) : preset_(preset) {}
-  Status ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes,
-                   uint64_t seed, uint64_t frame_index, int threads, DepthFrame* out) const;
+  Status ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes, uint64_t seed,
+                   uint64_t frame_index, int threads, DepthFrame* out) const;
   SensorPreset preset_;
 };
 

@@ -27,10 +27,10 @@ TriangleMesh MakeRectangleMesh(const Eigen::Vector3d& centre, double width_m, do
 
 /// Options of the random occluder generator.
 struct RandomOccluderOptions {
-  int max_count = 3;               ///< boxes at most
-  double target_fraction = 0.3;    ///< fraction of the body's pixels to hide, (0, 1]
+  int max_count = 3;                          ///< boxes at most
+  double target_fraction = 0.3;               ///< fraction of the body's pixels to hide, (0, 1]
   double size_min_m = 0.2, size_max_m = 0.6;  ///< box width and height range, metres
-  int tries_per_box = 8;           ///< candidates drawn per box; the closest to target wins
+  int tries_per_box = 8;  ///< candidates drawn per box; the closest to target wins
 };
 
 /// Measures the occluded fraction of the body for a candidate set of occluders.

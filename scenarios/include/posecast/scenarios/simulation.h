@@ -39,11 +39,11 @@ struct SequenceSpec {
 /// Everything one simulated frame produces.
 struct SimulatedFrame {
   int sequence = 0, frame = 0;
-  double time_s = 0;           ///< seconds since the sequence's first frame
-  Camera camera;               ///< the sensor's intrinsics and pose at time_s
-  DepthFrame depth;            ///< what the sensor reports: noisy z, range, validity, labels
-  GeometryFrame ideal;         ///< the noise-free geometry of the frame (pixel centres)
-  JointPositions15 joints_world;               ///< ground truth, world metres
+  double time_s = 0;              ///< seconds since the sequence's first frame
+  Camera camera;                  ///< the sensor's intrinsics and pose at time_s
+  DepthFrame depth;               ///< what the sensor reports: noisy z, range, validity, labels
+  GeometryFrame ideal;            ///< the noise-free geometry of the frame (pixel centres)
+  JointPositions15 joints_world;  ///< ground truth, world metres
   std::array<Eigen::Vector3d, kJointCount> joints_camera;  ///< camera frame, metres
   std::array<Eigen::Vector2d, kJointCount> joints_pixel;   ///< (u, v); NaN behind the camera
   /// A joint is visible when it projects into the image onto a body pixel of the ideal frame
@@ -59,8 +59,8 @@ inline constexpr double kVisibleSurfaceDepthM = 0.15;
 
 /// Options of a simulation.
 struct SimulationOptions {
-  int threads = 0;                                   ///< 0 = DefaultThreadCount()
-  std::optional<uint64_t> seed;                      ///< overrides the scenario's seed
+  int threads = 0;               ///< 0 = DefaultThreadCount()
+  std::optional<uint64_t> seed;  ///< overrides the scenario's seed
   RendererBackend backend = RendererBackend::kEmbree;
 };
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "posecast/core/camera.h"
-#include "posecast/core/rng.h"
 #include "posecast/core/depth_image.h"
+#include "posecast/core/rng.h"
 
 namespace posecast::testing {
 
