@@ -17,6 +17,8 @@
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
 
+#include "bench_json.h"
+
 using namespace posecast;
 
 namespace {
@@ -143,6 +145,13 @@ int main(int argc, char** argv) {
   std::printf("ABI overhead: %+.2f %% of the direct frame time (time ratio %.4f)\n",
               100.0 * (Median(t_abi) / Median(t_direct) - 1.0), Median(t_abi) / Median(t_direct));
   std::printf("(checksum %.3f)\n", checksum);
+  posecast::bench::JsonLine("abi")
+      .Add("width", info.width)
+      .Add("height", info.height)
+      .Add("direct_fps", fps_direct)
+      .Add("abi_fps", fps_abi)
+      .Add("abi_over_direct_time", Median(t_abi) / Median(t_direct))
+      .Print();
   api->destroy(instance);
   posecast_plugin_unload(&loaded);
   return 0;

@@ -28,6 +28,8 @@
 #include "posecast/estimators/vish.h"
 #include "posecast/testing/synthetic_depth.h"
 
+#include "bench_json.h"
+
 namespace {
 
 using namespace posecast;
@@ -170,11 +172,27 @@ int main(int argc, char** argv) {
   std::printf("  AGEX, K = 5 (given P_H)           %8.3f   vs VISH       %6.3f   ratio %.3f\n",
               t_agex, t_vish, t_agex / t_vish);
   const std::string region = "region=-1.5,-1,0.01,1.5,1.2,2.5";
+  posecast::bench::JsonLine json("features");
+  json.Add("points", cloud.size())
+      .Add("cloud_ms", t_cloud)
+      .Add("preprocess_pcl_ms", t_pre)
+      .Add("preprocess_brute_ms", t_brute)
+      .Add("preprocess_pcl_over_brute", t_pre / t_brute)
+      .Add("normals_k16_ms", t_normals)
+      .Add("vfh_given_normals_ms", t_hist)
+      .Add("vish_given_cloud_ms", t_vish)
+      .Add("vish_parts_normals_ms", parts_normals)
+      .Add("global_vfh_ms", t_gvfh)
+      .Add("agex_ms", t_agex);
   for (const char* name : {"VISH", "VFH", "AGEX"}) {
     auto e = MakeFeatureExtractor(std::string(name) + ":" + region);
     const double t = TimeMs(reps, [&] { (void)(*e)->Extract(in); });
     std::printf("  Extract(%s) end to end          %8.3f   vs pre-proc.  %6.3f   ratio %.3f\n",
                 name, t, t_pre, t / t_pre);
+    std::string key = name;
+    for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    json.Add(key + "_end_to_end_ms", t);
   }
+  json.Print();
   return 0;
 }

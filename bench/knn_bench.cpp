@@ -18,6 +18,8 @@
 #include "posecast/core/rng.h"
 #include "posecast/estimators/knn.h"
 
+#include "bench_json.h"
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -65,6 +67,7 @@ int main(int argc, char** argv) {
   std::printf("%8s %12s %12s %12s %10s %10s %6s\n", "N", "brute ms/q", "1 thr ms/q", "2 thr ms/q",
               "1thr/brute", "2thr/1thr", "exact");
   std::vector<double> ns, t1s, t2s, tbs;
+  bool all_exact = true;
   for (int n = 1024; n <= max_n; n *= 4) {
     FeatureMatrix db(n, dim);
     Fill(&db, 1);
@@ -94,6 +97,7 @@ int main(int argc, char** argv) {
     std::printf("%8d %12.3f %12.3f %12.3f %10.1fx %10.2fx %6s\n", n, tb, t1, t2, tb / t1, t1 / t2,
                 exact ? "yes" : "NO");
     ns.push_back(n), tbs.push_back(tb), t1s.push_back(t1), t2s.push_back(t2);
+    all_exact = all_exact && exact;
   }
   if (ns.size() >= 2) {
     std::printf(
@@ -101,5 +105,18 @@ int main(int argc, char** argv) {
         "2 threads %.2f (1.00 = linear)\n",
         Slope(ns, tbs), Slope(ns, t1s), Slope(ns, t2s));
   }
+  std::vector<double> speedup;
+  for (size_t i = 0; i < ns.size(); ++i) speedup.push_back(tbs[i] / t1s[i]);
+  posecast::bench::JsonLine("knn")
+      .Add("dim", dim)
+      .Add("k", k)
+      .Add("n", ns)
+      .Add("brute_ms_per_query", tbs)
+      .Add("batched_1thr_ms_per_query", t1s)
+      .Add("batched_2thr_ms_per_query", t2s)
+      .Add("brute_over_batched_1thr", speedup)
+      .Add("slope_batched_1thr", ns.size() >= 2 ? Slope(ns, t1s) : NAN)
+      .Add("exact", all_exact)
+      .Print();
   return 0;
 }

@@ -23,6 +23,8 @@
 #include "posecast/renderer/sensor_preset.h"
 #include "posecast/renderer/tof_noise.h"
 
+#include "bench_json.h"
+
 using namespace posecast;
 
 namespace {
@@ -298,6 +300,8 @@ int main(int argc, char** argv) {
   std::printf("body update + commit: refit %.3f ms, rebuild (LOW) %.3f ms, rebuild/refit %.2f\n\n",
               refit_ms, rebuild_ms, rebuild_ms / refit_ms);
 
+  posecast::bench::JsonLine json("render");
+  json.Add("refit_ms", refit_ms).Add("rebuild_ms", rebuild_ms);
   std::printf("%-18s %3s %10s %10s %11s %11s %11s %9s %10s %10s\n", "sensor", "thr", "ray1 Mr/s",
               "ray8 Mr/s", "ideal fps", "ToF S^2 fps", "ideal/ray8", "2thr/1thr", "OSMesa fps",
               "Embree/GL");
@@ -362,11 +366,22 @@ int main(int argc, char** argv) {
                   rays / t1 * 1e-6, rays / t8 * 1e-6, 1 / ideal, 1 / tof, (1 / ideal) / (1 / t8),
                   threads == 1 ? "-" : std::to_string(1 / ideal / ideal_fps_1).substr(0, 4).c_str(),
                   1 / gl, gl / ideal);
+      // e.g. "sr4000_2thr_ideal_fps"
+      std::string key = std::string(name) + "_" + std::to_string(threads) + "thr_";
+      for (char& c : key)
+        if (c == '-') c = '_';
+      json.Add(key + "ray1_mrays_s", rays / t1 * 1e-6)
+          .Add(key + "ray8_mrays_s", rays / t8 * 1e-6)
+          .Add(key + "ideal_fps", 1 / ideal)
+          .Add(key + "tof_fps", 1 / tof)
+          .Add(key + "ideal_over_ray8", (1 / ideal) / (1 / t8))
+          .Add(key + "osmesa_fps", 1 / gl);
     }
   }
   std::printf(
       "\nideal/ray8: renderer frames/s over raw rtcIntersect8 frames/s on the same rays "
       "(1.0 = no per-pixel overhead); ToF uses S = noise.subsamples per axis;\n"
       "Embree/GL: Embree ideal frames/s over OSMesa frames/s on the same scene\n");
+  json.Print();
   return 0;
 }

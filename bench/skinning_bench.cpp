@@ -17,6 +17,8 @@
 #include "posecast/core/data_paths.h"
 #include "posecast/core/rng.h"
 
+#include "bench_json.h"
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -89,5 +91,14 @@ int main(int argc, char** argv) {
       "1 thread / 2 threads %.2f\n",
       mref / m1, mref / m2, m1 / m2);
   std::printf("max |skinner - reference| %.2g m (checksum %.3f)\n", worst, checksum);
+  posecast::bench::JsonLine("skinning")
+      .Add("vertices", mesh->vertex_count())
+      .Add("frames", frames)
+      .Add("skinner_1thr_us", m1)
+      .Add("skinner_2thr_us", m2)
+      .Add("reference_us", mref)
+      .Add("reference_over_1thr", mref / m1)
+      .Add("max_error_m", worst)
+      .Print();
   return 0;
 }
