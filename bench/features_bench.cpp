@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <iterator>
 #include <vector>
 
 #include "posecast/core/rng.h"
@@ -171,8 +172,42 @@ int main(int argc, char** argv) {
               t_gvfh, t_vish, t_gvfh / t_vish);
   std::printf("  AGEX, K = 5 (given P_H)           %8.3f   vs VISH       %6.3f   ratio %.3f\n",
               t_agex, t_vish, t_agex / t_vish);
+  // the organised-image path: outliers from a pixel window, normals once per frame
+  OutlierRemovalParams window = pre.outliers;
+  window.search = NeighbourSearch::kImageWindow;
+  const double t_pre_window = TimeMs(reps, [&] {
+    (void)RemoveOutliers(CropToRegion(*DepthToPointCloud(in), *pre.region), window);
+  });
+  const PointCloud cloud_w = *RemoveOutliers(cropped, window);
+  std::vector<int> kept_a(cloud.pixel_index.begin(), cloud.pixel_index.end());
+  std::vector<int> kept_b(cloud_w.pixel_index.begin(), cloud_w.pixel_index.end());
+  std::vector<int> both;
+  std::set_intersection(kept_a.begin(), kept_a.end(), kept_b.begin(), kept_b.end(),
+                        std::back_inserter(both));
+  const double same_points =
+      1.0 - static_cast<double>(kept_a.size() + kept_b.size() - 2 * both.size()) / cropped.size();
+  const double t_normals_w =
+      TimeMs(reps, [&] { (void)EstimateNormalsImageWindow(cloud, vp, vish.vfh.normals, 3); });
+  VishParams fast_vish = vish;
+  fast_vish.frame_normals = true;
+  const double t_vish_w = TimeMs(reps, [&] { (void)ComputeVish(cloud, cam, fast_vish); });
+  std::printf("\norganised-image path (pixel windows, no k-d tree):\n");
+  std::printf("  pre-processing (11 x 11 window)   %8.3f   PCL filter    %6.3f   ratio %.3f\n",
+              t_pre_window, t_pre, t_pre_window / t_pre);
+  std::printf("    same keep/drop decision as PCL's filter for %.2f %% of the %d points\n",
+              100 * same_points, cropped.size());
+  std::printf("  normals, k = 16 (7 x 7 window)    %8.3f   k-d tree      %6.3f   ratio %.3f\n",
+              t_normals_w, t_normals, t_normals_w / t_normals);
+  std::printf("  VISH, normals once per frame      %8.3f   per node      %6.3f   ratio %.3f\n",
+              t_vish_w, t_vish, t_vish_w / t_vish);
+
   const std::string region = "region=-1.5,-1,0.01,1.5,1.2,2.5";
   posecast::bench::JsonLine json("features");
+  json.Add("preprocess_window_ms", t_pre_window)
+      .Add("preprocess_window_same_points", same_points)
+      .Add("normals_window_ms", t_normals_w)
+      .Add("vish_frame_normals_ms", t_vish_w)
+      .Add("vish_frame_over_node_normals", t_vish_w / t_vish);
   json.Add("points", cloud.size())
       .Add("cloud_ms", t_cloud)
       .Add("preprocess_pcl_ms", t_pre)
@@ -193,6 +228,16 @@ int main(int argc, char** argv) {
     for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     json.Add(key + "_end_to_end_ms", t);
   }
+  // the whole organised path as an extractor, against the k-d tree VISH of the same frame
+  auto old_vish = MakeFeatureExtractor("VISH:" + region);
+  auto new_vish = MakeFeatureExtractor("VISH:" + region + ";outlier_search=window;frame_normals=1");
+  const double t_old = TimeMs(reps, [&] { (void)(*old_vish)->Extract(in); });
+  const double t_new = TimeMs(reps, [&] { (void)(*new_vish)->Extract(in); });
+  std::printf("  Extract(VISH) organised path      %8.3f   k-d tree path %6.3f   ratio %.3f\n",
+              t_new, t_old, t_new / t_old);
+  json.Add("vish_end_to_end_organised_ms", t_new)
+      .Add("vish_end_to_end_kdtree_ms", t_old)
+      .Add("vish_organised_over_kdtree", t_new / t_old);
   json.Print();
   return 0;
 }

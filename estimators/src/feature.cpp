@@ -152,6 +152,16 @@ Status ParsePreprocess(Params* p, PreprocessParams* pre) {
       return p->Error("outlier_rule", *rule, "'upper' or 'two_sided'");
     }
   }
+  if (const std::string* search = p->Text("outlier_search")) {
+    if (*search == "kdtree") {
+      pre->outliers.search = NeighbourSearch::kKdTree;
+    } else if (*search == "window") {
+      pre->outliers.search = NeighbourSearch::kImageWindow;
+    } else {
+      return p->Error("outlier_search", *search, "'kdtree' or 'window'");
+    }
+  }
+  POSECAST_RETURN_IF_ERROR(p->Int("outlier_window", 1, 50, &pre->outliers.window_px));
   return Status::Ok();
 }
 
@@ -179,8 +189,11 @@ class VishExtractor final : public FeatureExtractor {
   std::string name() const override { return "VISH"; }
   int dimension() const override { return params_.Dimension(); }
   std::string spec() const override {
-    return "VISH:" + PreprocessSpec() + ";splits=" + params_.hierarchy.ToString() + ";" +
-           VfhSpec(params_.vfh) + ";shape_w=" + std::to_string(params_.shape_w);
+    std::string s = "VISH:" + PreprocessSpec() + ";splits=" + params_.hierarchy.ToString() + ";" +
+                    VfhSpec(params_.vfh) + ";shape_w=" + std::to_string(params_.shape_w);
+    if (params_.frame_normals)
+      s += ";frame_normals=1;normals_window=" + std::to_string(params_.normals_window_px);
+    return s;
   }
   StatusOr<Eigen::VectorXf> ExtractFromCloud(const PointCloud& cloud,
                                              const Camera& camera) const override {
@@ -253,6 +266,10 @@ std::string FeatureExtractor::PreprocessSpec() const {
   s += ";outlier_sigma=" + DoubleText(preprocess_.outliers.stddev_mult);
   s += ";outlier_rule=";
   s += preprocess_.outliers.rule == OutlierRule::kUpperTail ? "upper" : "two_sided";
+  // the image-window search only when chosen, so the k-d tree's specs (cache keys, model files)
+  // stay as they were
+  if (preprocess_.remove_outliers && preprocess_.outliers.search == NeighbourSearch::kImageWindow)
+    s += ";outlier_search=window;outlier_window=" + std::to_string(preprocess_.outliers.window_px);
   return s;
 }
 
@@ -319,7 +336,8 @@ StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const FeatureSp
   Params p(upper, std::move(kv));
   PreprocessParams pre;
   POSECAST_RETURN_IF_ERROR(ParsePreprocess(&p, &pre));
-  const std::string common = "region, outlier_k, outlier_sigma, outlier_rule, ";
+  const std::string common =
+      "region, outlier_k, outlier_sigma, outlier_rule, outlier_search, outlier_window, ";
   if (spec.kind == FeatureKind::kVish) {
     VishParams v;
     if (const std::string* splits = p.Text("splits")) {
@@ -329,7 +347,12 @@ StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const FeatureSp
     }
     POSECAST_RETURN_IF_ERROR(ParseVfh(&p, &v.vfh));
     POSECAST_RETURN_IF_ERROR(p.Int("shape_w", 0, 1000, &v.shape_w));
-    POSECAST_RETURN_IF_ERROR(p.Finish(common + "splits, normals, vfh_f4, shape_w"));
+    int frame_normals = v.frame_normals ? 1 : 0;
+    POSECAST_RETURN_IF_ERROR(p.Int("frame_normals", 0, 1, &frame_normals));
+    v.frame_normals = frame_normals == 1;
+    POSECAST_RETURN_IF_ERROR(p.Int("normals_window", 1, 50, &v.normals_window_px));
+    POSECAST_RETURN_IF_ERROR(
+        p.Finish(common + "splits, normals, vfh_f4, shape_w, frame_normals, normals_window"));
     return MakeVishExtractor(pre, v);
   }
   if (spec.kind == FeatureKind::kVfh) {

@@ -64,6 +64,11 @@ Status OutlierRemovalParams::Validate() const {
     return InvalidArgumentError("outlier removal: 'outlier_k' must be >= 1, got " +
                                 std::to_string(mean_k));
   }
+  if (search == NeighbourSearch::kImageWindow && (window_px < 1 || window_px > 50)) {
+    return InvalidArgumentError(
+        "outlier removal: 'outlier_window' must be in [1, 50] pixels, got " +
+        std::to_string(window_px));
+  }
   if (!std::isfinite(stddev_mult) || stddev_mult < 0) {
     return InvalidArgumentError("outlier removal: 'outlier_sigma' must be finite and >= 0, got " +
                                 std::to_string(stddev_mult));
@@ -90,6 +95,54 @@ std::vector<double> MeanNeighbourDistancesBruteForce(const PointCloud& cloud, in
   return out;
 }
 
+StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud& cloud, int mean_k,
+                                                                int window_px) {
+  const int n = cloud.size();
+  if (static_cast<int>(cloud.pixel_index.size()) != n || cloud.width <= 0 || cloud.height <= 0)
+    return InvalidArgumentError(
+        "outlier removal: the image-window search needs the cloud's pixel "
+        "indices (a cloud made by DepthToPointCloud)");
+  // pixel -> point
+  std::vector<int> at(static_cast<size_t>(cloud.width) * cloud.height, -1);
+  for (int i = 0; i < n; ++i) {
+    const int32_t p = cloud.pixel_index[i];
+    if (p < 0 || p >= static_cast<int64_t>(at.size()))
+      return InvalidArgumentError("outlier removal: pixel index " + std::to_string(p) +
+                                  " outside the " + std::to_string(cloud.width) + " x " +
+                                  std::to_string(cloud.height) + " image");
+    at[p] = i;
+  }
+  std::vector<double> out(n, 0.0);
+  std::vector<float> dist;
+  dist.reserve(static_cast<size_t>(2 * window_px + 1) * (2 * window_px + 1));
+  const int widest = std::max(cloud.width, cloud.height);
+  for (int i = 0; i < n; ++i) {
+    const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
+    const Eigen::Vector3f p = cloud.points.col(i);
+    // the window, widened (doubling) while it holds fewer than k other points: a rim or an
+    // isolated point; the whole image at the widest
+    for (int w = window_px;; w = std::min(2 * w, widest)) {
+      dist.clear();
+      for (int r = std::max(0, row - w); r <= std::min(cloud.height - 1, row + w); ++r) {
+        const int* line = &at[static_cast<size_t>(r) * cloud.width];
+        for (int c = std::max(0, col - w); c <= std::min(cloud.width - 1, col + w); ++c) {
+          const int j = line[c];
+          if (j >= 0 && j != i) dist.push_back((cloud.points.col(j) - p).squaredNorm());
+        }
+      }
+      if (static_cast<int>(dist.size()) >= mean_k || w >= widest) break;
+    }
+    const int m = static_cast<int>(dist.size());
+    const int k = std::min(mean_k, m);
+    if (k == 0) continue;
+    std::nth_element(dist.begin(), dist.begin() + (k - 1), dist.end());
+    double s = 0;
+    for (int j = 0; j < k; ++j) s += std::sqrt(static_cast<double>(dist[j]));
+    out[i] = s / k;
+  }
+  return out;
+}
+
 StatusOr<PointCloud> RemoveOutliersBruteForce(const PointCloud& cloud,
                                               const OutlierRemovalParams& params) {
   POSECAST_RETURN_IF_ERROR(params.Validate());
@@ -103,6 +156,11 @@ StatusOr<PointCloud> RemoveOutliers(const PointCloud& cloud, const OutlierRemova
   if (cloud.size() < params.mean_k + 2) return cloud;
   if (!cloud.points.allFinite()) {
     return InvalidArgumentError("outlier removal: the cloud holds non-finite coordinates");
+  }
+  if (params.search == NeighbourSearch::kImageWindow) {
+    POSECAST_ASSIGN_OR_RETURN(std::vector<double> d, MeanNeighbourDistancesImageWindow(
+                                                         cloud, params.mean_k, params.window_px));
+    return SelectPoints(cloud, Inliers(d, params));
   }
   auto pcl_cloud = ToPcl(cloud);
   if (params.rule == OutlierRule::kUpperTail) {

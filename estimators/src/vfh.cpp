@@ -4,8 +4,12 @@
 #include <pcl/features/vfh.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/search/brute_force.h>
 #include <pcl/search/kdtree.h>
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -113,6 +117,69 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormals(const Eigen::Ref<const Eigen::Matrix3
   return normals;
 }
 
+StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
+                                                      const Eigen::Vector3f& viewpoint,
+                                                      const NormalParams& params, int window_px) {
+  POSECAST_RETURN_IF_ERROR(params.Validate());
+  const int n = cloud.size();
+  if (static_cast<int>(cloud.pixel_index.size()) != n || cloud.width <= 0 || cloud.height <= 0)
+    return InvalidArgumentError("normals: the image-window search needs the cloud's pixel indices");
+  if (window_px < 1 || window_px > 50)
+    return InvalidArgumentError("normals: the window must be in [1, 50] pixels, got " +
+                                std::to_string(window_px));
+  std::vector<int> at(static_cast<size_t>(cloud.width) * cloud.height, -1);
+  for (int i = 0; i < n; ++i) {
+    const int32_t p = cloud.pixel_index[i];
+    if (p < 0 || p >= static_cast<int64_t>(at.size()))
+      return InvalidArgumentError("normals: pixel index " + std::to_string(p) +
+                                  " outside the image");
+    at[p] = i;
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  Eigen::Matrix3Xf normals = Eigen::Matrix3Xf::Constant(3, n, nan);
+  const float r2 = params.radius_m * params.radius_m;
+  std::vector<std::pair<float, int>> cand;
+  for (int i = 0; i < n; ++i) {
+    const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
+    const Eigen::Vector3f p = cloud.points.col(i);
+    cand.clear();
+    for (int r = std::max(0, row - window_px); r <= std::min(cloud.height - 1, row + window_px);
+         ++r) {
+      const int* line = &at[static_cast<size_t>(r) * cloud.width];
+      for (int c = std::max(0, col - window_px); c <= std::min(cloud.width - 1, col + window_px);
+           ++c) {
+        const int j = line[c];
+        if (j < 0) continue;
+        const float d2 = (cloud.points.col(j) - p).squaredNorm();
+        if (params.k == 0 && d2 > r2) continue;
+        cand.emplace_back(d2, j);
+      }
+    }
+    int m = static_cast<int>(cand.size());
+    if (params.k > 0 && m > params.k) {
+      std::nth_element(cand.begin(), cand.begin() + (params.k - 1), cand.end());
+      m = params.k;
+    }
+    if (m < 3) continue;
+    // the covariance of the neighbourhood about its mean
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    for (int j = 0; j < m; ++j) mean += cloud.points.col(cand[j].second);
+    mean /= static_cast<float>(m);
+    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+    for (int j = 0; j < m; ++j) {
+      const Eigen::Vector3f d = cloud.points.col(cand[j].second) - mean;
+      cov.noalias() += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+    eig.computeDirect(cov);
+    Eigen::Vector3f normal = eig.eigenvectors().col(0);
+    if (!normal.allFinite() || normal.squaredNorm() < 0.5f) continue;
+    if (normal.dot(viewpoint - p) < 0) normal = -normal;
+    normals.col(i) = normal.normalized();
+  }
+  return normals;
+}
+
 StatusOr<Eigen::VectorXf> ComputeVfhWithNormals(const Eigen::Ref<const Eigen::Matrix3Xf>& points,
                                                 const Eigen::Ref<const Eigen::Matrix3Xf>& normals,
                                                 const Eigen::Vector3f& viewpoint,
@@ -135,9 +202,11 @@ StatusOr<Eigen::VectorXf> ComputeVfhWithNormals(const Eigen::Ref<const Eigen::Ma
   pcl::VFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::VFHSignature308> vfh;
   vfh.setInputCloud(cloud);
   vfh.setInputNormals(pcl_normals);
-  // no neighbour search happens for the single global signature, but Feature wants a method
-  vfh.setSearchMethod(
-      pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>(false)));
+  // the one global signature looks up no neighbours, but Feature::initCompute hands the input
+  // to a search object on every call: a brute-force one only stores the pointer, where a k-d
+  // tree would be built for nothing (the larger part of the histogram's time)
+  vfh.setSearchMethod(pcl::search::BruteForce<pcl::PointXYZ>::Ptr(
+      new pcl::search::BruteForce<pcl::PointXYZ>(/*sorted=*/false)));
   vfh.setViewPoint(viewpoint.x(), viewpoint.y(), viewpoint.z());
   vfh.setNormalizeBins(true);
   vfh.setNormalizeDistance(params.fill_distance_component);

@@ -11,6 +11,10 @@ int VishParams::Dimension() const { return hierarchy.NodeCount() * NodeDimension
 Status VishParams::Validate() const {
   POSECAST_RETURN_IF_ERROR(hierarchy.Validate());
   POSECAST_RETURN_IF_ERROR(vfh.normals.Validate());
+  if (frame_normals && (normals_window_px < 1 || normals_window_px > 50)) {
+    return InvalidArgumentError("vish: 'normals_window' must be in [1, 50] pixels, got " +
+                                std::to_string(normals_window_px));
+  }
   if (shape_w < 0 || shape_w > 1000) {
     return InvalidArgumentError("vish: 'shape_w' must be in [0, 1000], got " +
                                 std::to_string(shape_w));
@@ -26,13 +30,27 @@ StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& cam
   Eigen::VectorXf f =
       Eigen::VectorXf::Zero(static_cast<Eigen::Index>(tree.nodes.size()) * node_dim);
   const Eigen::Vector3f viewpoint = camera.pose.centre.cast<float>();
+  Eigen::Matrix3Xf frame_normals, node_normals;
+  if (params.frame_normals) {
+    POSECAST_ASSIGN_OR_RETURN(
+        frame_normals,
+        EstimateNormalsImageWindow(cloud, viewpoint, params.vfh.normals, params.normals_window_px));
+  }
   Eigen::Matrix3Xf points;
   for (size_t n = 0; n < tree.nodes.size(); ++n) {
     const std::vector<int>& idx = tree.nodes[n].points;
     if (idx.empty()) continue;  // Sec. 4.4.1: an empty node's features are zeros
     points.resize(3, static_cast<Eigen::Index>(idx.size()));
     for (size_t j = 0; j < idx.size(); ++j) points.col(j) = cloud.points.col(idx[j]);
-    POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf vfh, ComputeVfh(points, viewpoint, params.vfh));
+    Eigen::VectorXf vfh;
+    if (params.frame_normals) {
+      node_normals.resize(3, static_cast<Eigen::Index>(idx.size()));
+      for (size_t j = 0; j < idx.size(); ++j) node_normals.col(j) = frame_normals.col(idx[j]);
+      POSECAST_ASSIGN_OR_RETURN(vfh,
+                                ComputeVfhWithNormals(points, node_normals, viewpoint, params.vfh));
+    } else {
+      POSECAST_ASSIGN_OR_RETURN(vfh, ComputeVfh(points, viewpoint, params.vfh));
+    }
     POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf shape,
                               ComputeShapeFeature(points, camera, params.shape_w));
     f.segment(n * node_dim, kVfhBins) = vfh;

@@ -38,12 +38,26 @@ enum class OutlierRule {
   kTwoSided,
 };
 
+/// Where the neighbours of Eq. (2.3) are searched.
+enum class NeighbourSearch {
+  /// PCL's k-d tree over the whole cloud: the exact k nearest points; the reference.
+  kKdTree,
+  /// The organised depth image: the k nearest among the points whose pixels lie in the
+  /// (2 window_px + 1)^2 window around the point's own pixel; for a point with fewer than k such
+  /// neighbours (a rim, an isolated pixel) the window doubles until it holds k or the whole
+  /// image. O(N window^2), no tree. Needs the cloud's pixel indices (DepthToPointCloud and the
+  /// filters keep them).
+  kImageWindow,
+};
+
 /// Parameters of the pseudo-residual outlier removal (Sec. 2.2.1 and the set-up of Sec. 2.3:
 /// 50 closest points, F normal, one standard deviation).
 struct OutlierRemovalParams {
   int mean_k = 50;           ///< neighbours per point, not counting the point itself
   double stddev_mult = 1.0;  ///< threshold on |Z| of Eq. (2.4), in standard deviations
   OutlierRule rule = OutlierRule::kUpperTail;
+  NeighbourSearch search = NeighbourSearch::kKdTree;
+  int window_px = 5;  ///< kImageWindow: half-width of the pixel window
 
   /// Checks mean_k >= 1 and stddev_mult finite and >= 0; the message names the key.
   Status Validate() const;
@@ -67,6 +81,10 @@ std::vector<double> MeanNeighbourDistancesBruteForce(const PointCloud& cloud, in
 /// unchanged (there is no distribution to fit). Keeps the order of the surviving points.
 StatusOr<PointCloud> RemoveOutliers(const PointCloud& cloud, const OutlierRemovalParams& params);
 
+/// The D of Eq. (2.3) for every point with the k nearest taken from the image window around
+/// its pixel (NeighbourSearch::kImageWindow); fails when the cloud has no pixel indices.
+StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud& cloud, int mean_k,
+                                                                int window_px);
 /// The same filter computed from MeanNeighbourDistancesBruteForce; O(N^2). For tests and the
 /// benchmark.
 StatusOr<PointCloud> RemoveOutliersBruteForce(const PointCloud& cloud,

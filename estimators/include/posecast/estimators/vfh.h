@@ -6,6 +6,7 @@
 #include <string>
 
 #include "posecast/core/status.h"
+#include "posecast/estimators/point_cloud.h"
 
 namespace posecast {
 
@@ -55,6 +56,15 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormals(const Eigen::Ref<const Eigen::Matrix3
                                            const Eigen::Vector3f& viewpoint,
                                            const NormalParams& params);
 
+/// Normals of an organised cloud (one with its pixel indices, as DepthToPointCloud makes it),
+/// found from the depth image instead of a k-d tree: for each point, the least-squares plane
+/// (smallest-eigenvalue eigenvector of the covariance) of the params.k nearest points among those
+/// whose pixels lie in the (2 window_px + 1)^2 window around its own pixel (the point included;
+/// with params.radius_m, every window point within the radius), oriented towards `viewpoint`.
+/// A point with fewer than 3 such points gets a NaN column. 3 x N, world frame.
+StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
+                                                      const Eigen::Vector3f& viewpoint,
+                                                      const NormalParams& params, int window_px);
 /// The 308-bin VFH of `points` with the given normals (3 x N; NaN columns are skipped), seen
 /// from `viewpoint` (world frame). Fewer than 3 points with normals give all zeros (the
 /// empty-node rule of Sec. 4.4.1).

@@ -19,6 +19,11 @@ struct VishParams {
   HierarchyParams hierarchy;
   VfhParams vfh;
   int shape_w = 8;  ///< w of Eq. (2.10)
+  /// Normals once per frame from the organised image (EstimateNormalsImageWindow over the
+  /// whole cloud, every node's VFH taking its points' normals) instead of a k-d tree per node.
+  /// Needs a cloud with pixel indices.
+  bool frame_normals = false;
+  int normals_window_px = 3;  ///< frame_normals: half-width of the pixel window
 
   /// Values per node: 308 + (2w + 1)^2.
   int NodeDimension() const;
