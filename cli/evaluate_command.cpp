@@ -21,7 +21,7 @@ void AddEstimateCommand(CLI::App& app, CommandRegistry& registry);
 namespace {
 
 struct EvaluateArgs {
-  std::string scenario, out, experiment = "chapter2";
+  std::string scenario, out, experiment = "chapter2", features;
   int every = 1, frames = 0, k = 3, threads = 0;
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
@@ -39,6 +39,7 @@ Status Run(const EvaluateArgs& a) {
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> sim, Simulation::Create(*scenario, so));
   ExperimentOptions o;
   o.experiment = a.experiment;
+  if (!a.features.empty()) POSECAST_RETURN_IF_ERROR(ParseFeatureList(a.features, &o));
   o.out_dir = a.out;
   o.selection.every = a.every;
   o.selection.max_per_sequence = a.frames;
@@ -90,6 +91,9 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
   std::string names;
   for (const ExperimentInfo& e : Experiments())
     names += std::string(names.empty() ? "" : "; ") + e.name + ": " + e.description;
+  cmd->add_option("--features", args.features,
+                  "Comma-separated features, each SPEC or LABEL=SPEC (default VISH,VFH,AGEX; e.g. "
+                  "VISH,VISH-fast=VISH:outlier_search=window;frame_normals=1)");
   cmd->add_option("--experiment", args.experiment,
                   "Experiment to run (default chapter2). " + names);
   cmd->add_option("--every", args.every, "Use every N-th frame of each sequence (default 1)")

@@ -51,7 +51,7 @@ StatusOr<ExperimentResult> RunChapter2(Simulation& simulation, const ExperimentO
     ProtocolResult pr = StartProtocolResult(p);
     for (size_t s = 0; s < o.features.size(); ++s) {
       auto t1 = now();
-      POSECAST_RETURN_IF_ERROR(RunKnnAndSvm(sets[s], o.features[s].name(), p, o, &pr.rows));
+      POSECAST_RETURN_IF_ERROR(RunKnnAndSvm(sets[s], o.FeatureLabel(s), p, o, &pr.rows));
       log(p.name + ": " + o.features[s].ToString() + " trained and tested in " +
           std::to_string(secs(t1, now())) + " s");
     }

@@ -1,6 +1,7 @@
 // The experiments `posecast evaluate --experiment NAME` knows: adding one is a new file in
 // experiments/src/ and one line here.
 #include <filesystem>
+#include <memory>
 
 #include "posecast/experiments/experiment.h"
 
@@ -22,6 +23,44 @@ StatusOr<const ExperimentInfo*> FindExperiment(const std::string& name) {
     names += (names.empty() ? "" : ", ") + std::string(e.name);
   }
   return InvalidArgumentError("unknown experiment '" + name + "' (expected one of: " + names + ")");
+}
+
+std::string ExperimentOptions::FeatureLabel(size_t i) const {
+  if (i < feature_labels.size() && !feature_labels[i].empty()) return feature_labels[i];
+  return features[i].name();
+}
+
+Status ParseFeatureList(const std::string& text, ExperimentOptions* options) {
+  std::vector<FeatureSpec> features;
+  std::vector<std::string> labels;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    start = comma == std::string::npos ? text.size() + 1 : comma + 1;
+    if (item.empty()) return InvalidArgumentError("--features '" + text + "': an empty item");
+    const size_t eq = item.find('=');
+    const size_t colon = item.find(':');
+    // "LABEL=SPEC" when the '=' comes before any ':' (spec parameters hold '=' too)
+    const bool labelled = eq != std::string::npos && (colon == std::string::npos || eq < colon);
+    const std::string spec_text = labelled ? item.substr(eq + 1) : item;
+    StatusOr<FeatureSpec> spec = FeatureSpec::Parse(spec_text);
+    if (!spec.ok()) return spec.status().WithContext("--features '" + item + "'");
+    StatusOr<std::unique_ptr<FeatureExtractor>> extractor = MakeFeatureExtractor(*spec);
+    if (!extractor.ok()) return extractor.status().WithContext("--features '" + item + "'");
+    const std::string label = labelled ? item.substr(0, eq) : std::string(spec->name());
+    if (label.empty()) return InvalidArgumentError("--features '" + item + "': an empty label");
+    for (const std::string& l : labels)
+      if (l == label)
+        return InvalidArgumentError("--features: the label '" + label +
+                                    "' names two features; give one LABEL=SPEC");
+    features.push_back(std::move(spec).value());
+    labels.push_back(label);
+  }
+  options->features = std::move(features);
+  options->feature_labels = std::move(labels);
+  return Status::Ok();
 }
 
 Status PrepareExperiment(const ExperimentOptions& o) {

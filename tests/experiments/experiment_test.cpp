@@ -77,6 +77,28 @@ double MaxJointDistance(const Pose15& a, const Pose15& b) {
 
 // ---------------------------------------------------------------------------------------------
 
+TEST(ExperimentTest, FeatureListsTakeLabelsAndNameWhatIsWrong) {
+  ExperimentOptions o;
+  ASSERT_TRUE(
+      ParseFeatureList("VISH,vfh,VISH-fast=VISH:outlier_search=window;frame_normals=1", &o).ok());
+  ASSERT_EQ(o.features.size(), 3u);
+  EXPECT_EQ(o.features[1].kind, FeatureKind::kVfh);
+  EXPECT_EQ(o.features[2].params, "outlier_search=window;frame_normals=1");
+  EXPECT_EQ(o.FeatureLabel(0), "VISH");
+  EXPECT_EQ(o.FeatureLabel(1), "VFH");
+  EXPECT_EQ(o.FeatureLabel(2), "VISH-fast");
+  ExperimentOptions untouched;
+  EXPECT_EQ(untouched.FeatureLabel(2), "AGEX");
+  auto twice = ParseFeatureList("VISH,VISH:outlier_k=10", &untouched);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.message().find("the label 'VISH' names two features"), std::string::npos)
+      << twice.message();
+  EXPECT_FALSE(ParseFeatureList("VISH,,VFH", &untouched).ok());
+  EXPECT_FALSE(ParseFeatureList("HOG", &untouched).ok());
+  EXPECT_FALSE(ParseFeatureList("X=VISH:colour=red", &untouched).ok());
+  EXPECT_EQ(untouched.features.size(), 3u);  // a failed parse changes nothing
+}
+
 // Generate -> train from the dataset folder -> save -> load -> estimate from depth PNG and
 // camera.json. With k = 1 the estimate of a training frame is that frame's own pose (the PNG
 // features are the training features), so it equals the ground truth of joints.csv.

@@ -8,12 +8,18 @@
 //     outlier_k     neighbours of Eq. (2.3)-(2.4); 0 = no outlier removal            [50]
 //     outlier_sigma threshold in standard deviations                                  [1]
 //     outlier_rule  "upper" (PCL's rule) or "two_sided" (see OutlierRule)             [upper]
+//     outlier_search "kdtree" (PCL's k-d tree, exact) or "window" (the organised image's
+//                   pixel windows, NeighbourSearch::kImageWindow)                     [kdtree]
+//     outlier_window half-width of the window in pixels                                [5]
 //   VISH: splits (HierarchyParams, "3x2", "3x2/2x2", "6") [3x2]; normals ("k16", "r0.03")
-//         [k16]; shape_w [8]; vfh_f4 (0/1, fill VFH's distance component) [1]
+//         [k16]; shape_w [8]; vfh_f4 (0/1, fill VFH's distance component) [1]; frame_normals
+//         (0/1: normals once per frame from pixel windows instead of per node) [0];
+//         normals_window (its half-width in pixels) [3]
 //   VFH:  normals [k16]; vfh_f4 [1]
 //   AGEX: extrema [5]; edge_m [0.1]
 // spec() gives every key in a fixed order with values that parse back to the same numbers, so
-// it can go into a cache key or a model file and recreate the extractor.
+// it can go into a cache key or a model file and recreate the extractor. The organised-image
+// keys appear in it only when they are not the default, so older specs stay as they were.
 #pragma once
 
 #include <Eigen/Core>

@@ -25,6 +25,12 @@ struct ExperimentOptions {
   FrameSelection selection;
   std::vector<FeatureSpec> features = {
       {FeatureKind::kVish, ""}, {FeatureKind::kVfh, ""}, {FeatureKind::kAgex, ""}};
+  /// The name of each feature in tables, results.json and figures; empty = the feature's
+  /// name ("VISH"). Two specs of one feature (e.g. the k-d tree and the organised-image
+  /// pre-processing) need labels of their own.
+  std::vector<std::string> feature_labels;
+  /// The label of feature i.
+  std::string FeatureLabel(size_t i) const;
   int k = 3;                                    ///< the tables' k (dissertation: 3)
   std::vector<int> k_sweep = {1, 2, 4, 8, 16};  ///< Fig. 2.12
   bool svm = true;                              ///< also train SVMs (Table 2.3)
@@ -65,6 +71,11 @@ struct ExperimentInfo {
   const char* description;
   StatusOr<ExperimentResult> (*run)(Simulation& simulation, const ExperimentOptions& options);
 };
+
+/// Parses a --features list: comma-separated feature specs, each optionally "LABEL=SPEC"
+/// (e.g. "VISH,VFH,VISH-fast=VISH:outlier_search=window;frame_normals=1"), into
+/// options->features and options->feature_labels. Labels must be unique.
+Status ParseFeatureList(const std::string& text, ExperimentOptions* options);
 
 /// Every registered experiment, in registration order (registry.cpp).
 const std::vector<ExperimentInfo>& Experiments();
