@@ -56,6 +56,15 @@ Status AbiFrameSource::ReadSequences() {
         info.clip_index < 0 || info.clip_index >= static_cast<int>(scenario_.clips.size()))
       return InternalError("plug-in get_info: sequence " + std::to_string(q) +
                            " names a body, clip or sensor the scenario does not have");
+    const SensorPreset& preset = presets_[info.sensor_index];
+    if (std::string(info.sensor_preset ? info.sensor_preset : "") != preset.name ||
+        info.width != preset.intrinsics.width || info.height != preset.intrinsics.height)
+      return InternalError(
+          "plug-in get_info: sequence " + std::to_string(q) + " has preset '" +
+          (info.sensor_preset ? info.sensor_preset : "") + "' at " + std::to_string(info.width) +
+          " x " + std::to_string(info.height) + ", the scenario resolves '" + preset.name +
+          "' at " + std::to_string(preset.intrinsics.width) + " x " +
+          std::to_string(preset.intrinsics.height) + " (a plug-in of another posecast build?)");
     SequenceSpec spec;
     spec.name = info.sequence_name ? info.sequence_name : "";
     spec.action = info.action ? info.action : "";

@@ -28,8 +28,10 @@ struct EvaluateArgs {
 };
 
 Status Run(const EvaluateArgs& a) {
-  // a wrong name fails before the scenario is loaded
+  // a wrong name or feature list fails before the scenario is loaded
   POSECAST_RETURN_IF_ERROR(FindExperiment(a.experiment).status());
+  ExperimentOptions o;
+  if (!a.features.empty()) POSECAST_RETURN_IF_ERROR(ParseFeatureList(a.features, &o));
   StatusOr<Scenario> scenario =
       a.scenario.empty() ? DefaultScenario() : LoadScenario(ResolveInput(a.scenario));
   if (!scenario.ok()) return scenario.status();
@@ -37,9 +39,7 @@ Status Run(const EvaluateArgs& a) {
   so.seed = a.seed;
   so.threads = a.threads;
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> sim, Simulation::Create(*scenario, so));
-  ExperimentOptions o;
   o.experiment = a.experiment;
-  if (!a.features.empty()) POSECAST_RETURN_IF_ERROR(ParseFeatureList(a.features, &o));
   o.out_dir = a.out;
   o.selection.every = a.every;
   o.selection.max_per_sequence = a.frames;

@@ -23,7 +23,7 @@ class LoadedPlugin {
 
   const posecast_plugin& api() const { return *plugin_.api; }
   const char* path() const { return plugin_.path; }
-  /// "loaded <path>: posecast 0.1.0, ABI 1.0"
+  /// "loaded <path>: posecast 0.1.0, ABI 1.2"
   const std::string& report() const { return report_; }
 
  private:

@@ -28,8 +28,9 @@ AtomicFile::AtomicFile(AtomicFile&& other) noexcept
       temp_path_(std::move(other.temp_path_)),
       file_(std::exchange(other.file_, nullptr)),
       write_failed_(other.write_failed_),
+      committed_(other.committed_),
       // the moved-from object must not remove the temporary it no longer owns
-      committed_(std::exchange(other.committed_, true)) {}
+      released_(std::exchange(other.released_, true)) {}
 
 AtomicFile& AtomicFile::operator=(AtomicFile&& other) noexcept {
   if (this != &other) {
@@ -38,7 +39,8 @@ AtomicFile& AtomicFile::operator=(AtomicFile&& other) noexcept {
     temp_path_ = std::move(other.temp_path_);
     file_ = std::exchange(other.file_, nullptr);
     write_failed_ = other.write_failed_;
-    committed_ = std::exchange(other.committed_, true);
+    committed_ = other.committed_;
+    released_ = std::exchange(other.released_, true);
   }
   return *this;
 }
@@ -52,6 +54,7 @@ Status AtomicFile::Open() {
     return IoError(temp_path_ + ": cannot create (" + std::strerror(errno) + ")");
   }
   committed_ = false;
+  released_ = false;
   write_failed_ = false;
   return Status::Ok();
 }
@@ -67,6 +70,7 @@ Status AtomicFile::Write(const void* data, size_t size) {
 
 Status AtomicFile::Commit() {
   if (committed_) return Status::Ok();
+  if (released_) return IoError(path_ + ": the write was discarded; nothing to commit");
   if (file_) {
     const bool flush_failed = std::fflush(file_) != 0 || std::ferror(file_) != 0;
     const bool close_failed = std::fclose(file_) != 0;
@@ -82,6 +86,7 @@ Status AtomicFile::Commit() {
     return IoError(path_ + ": cannot rename the temporary into place (" + why + ")");
   }
   committed_ = true;
+  released_ = true;
   return Status::Ok();
 }
 
@@ -90,8 +95,8 @@ void AtomicFile::Discard() {
     std::fclose(file_);
     file_ = nullptr;
   }
-  if (!committed_ && !temp_path_.empty()) std::remove(temp_path_.c_str());
-  committed_ = true;
+  if (!released_ && !temp_path_.empty()) std::remove(temp_path_.c_str());
+  released_ = true;
 }
 
 Status AtomicFile::WriteAll(const std::string& path, std::string_view contents) {

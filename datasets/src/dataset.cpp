@@ -1,6 +1,7 @@
 #include "posecast/datasets/dataset.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -111,6 +112,11 @@ StatusOr<CameraIntrinsics> ParseIntrinsics(const std::string& file, const json& 
   POSECAST_RETURN_IF_ERROR(ParseNumber(file, k, "cx", &in.cx));
   POSECAST_RETURN_IF_ERROR(ParseNumber(file, k, "cy", &in.cy));
   if (k.contains("skew")) POSECAST_RETURN_IF_ERROR(ParseNumber(file, k, "skew", &in.skew));
+  // whole pixel counts in range before the conversion to int
+  for (const auto& [key, v] : {std::pair<const char*, double>{"width", w}, {"height", h}})
+    if (!(v >= 1 && v <= 65536 && v == std::floor(v)))
+      return InvalidArgumentError(file + ": 'intrinsics." + key +
+                                  "' must be a whole number of pixels in [1, 65536]");
   in.width = static_cast<int>(w);
   in.height = static_cast<int>(h);
   Status v = in.Validate();

@@ -22,6 +22,9 @@ class QuietHdf5 {
   void* data_ = nullptr;
 };
 
+// the most values one dataset may hold: 2^31 (8 GiB of float32), far above any ITOP file
+constexpr hsize_t kMaxElements = hsize_t{1} << 31;
+
 // one open HDF5 file, closed on scope exit
 class H5File {
  public:
@@ -56,8 +59,19 @@ class H5File {
       status = InvalidArgumentError(path_ + ": '" + name + "' must be " + want + ", got " +
                                     (got.empty() ? "a scalar" : got));
     } else {
+      // the element count, refused before it can wrap or ask for more than an ITOP file holds
       hsize_t count = 1;
-      for (hsize_t d : dims) count *= d;
+      bool fits = true;
+      for (hsize_t d : dims) {
+        if (d != 0 && count > kMaxElements / d) fits = false;
+        count = fits ? count * d : 0;
+      }
+      if (!fits) {
+        H5Sclose(space);
+        H5Dclose(ds);
+        return InvalidArgumentError(path_ + ": '" + name + "' holds more than " +
+                                    std::to_string(kMaxElements) + " values");
+      }
       out->resize(count);
       *n = dims[0];
       if (count > 0 && H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out->data()) < 0)
@@ -88,6 +102,9 @@ class H5File {
     if (dims.size() != 1)
       return InvalidArgumentError(path_ + ": '" + name + "' must be a list of N ids");
     *n = dims[0];
+    if (*n > kMaxElements / 8)
+      return InvalidArgumentError(path_ + ": '" + name + "' lists more than " +
+                                  std::to_string(kMaxElements / 8) + " ids");
     std::vector<char> bytes(*n * 8);
     const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
     const hid_t type = H5Tcopy(H5T_C_S1);

@@ -97,6 +97,11 @@ std::vector<double> MeanNeighbourDistancesBruteForce(const PointCloud& cloud, in
 
 StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud& cloud, int mean_k,
                                                                 int window_px) {
+  if (mean_k < 1 || window_px < 1 || window_px > 50)
+    return InvalidArgumentError(
+        "outlier removal: k must be >= 1 and the window in [1, 50] pixels, "
+        "got k " +
+        std::to_string(mean_k) + ", window " + std::to_string(window_px));
   const int n = cloud.size();
   if (static_cast<int>(cloud.pixel_index.size()) != n || cloud.width <= 0 || cloud.height <= 0)
     return InvalidArgumentError(

@@ -30,15 +30,36 @@ std::string ExperimentOptions::FeatureLabel(size_t i) const {
   return features[i].name();
 }
 
+namespace {
+
+// true when `rest` starts a new item: "[LABEL=]NAME" with NAME a feature, followed by ':', ','
+// or the end; a comma inside a spec's value (region=-1,-1,0,1,1,2) starts none
+bool StartsItem(const std::string& rest) {
+  size_t name = 0;
+  const size_t eq = rest.find('=');
+  const size_t stop = rest.find_first_of(":,");
+  if (eq != std::string::npos && (stop == std::string::npos || eq < stop)) name = eq + 1;
+  const size_t end = rest.find_first_of(":,", name);
+  return FeatureSpec::FromName(
+             rest.substr(name, end == std::string::npos ? std::string::npos : end - name))
+      .ok();
+}
+
+}  // namespace
+
 Status ParseFeatureList(const std::string& text, ExperimentOptions* options) {
   std::vector<FeatureSpec> features;
   std::vector<std::string> labels;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const std::string item =
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    start = comma == std::string::npos ? text.size() + 1 : comma + 1;
+  std::vector<std::string> items(1);
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == ',' &&
+        (i + 1 == text.size() || text[i + 1] == ',' || StartsItem(text.substr(i + 1)))) {
+      items.emplace_back();
+    } else {
+      items.back() += text[i];
+    }
+  }
+  for (const std::string& item : items) {
     if (item.empty()) return InvalidArgumentError("--features '" + text + "': an empty item");
     const size_t eq = item.find('=');
     const size_t colon = item.find(':');
@@ -69,6 +90,16 @@ Status PrepareExperiment(const ExperimentOptions& o) {
   for (int k : o.k_sweep)
     if (k < 1) return InvalidArgumentError("experiment: every k of the sweep must be >= 1");
   if (o.features.empty()) return InvalidArgumentError("experiment: no feature to evaluate");
+  if (!o.feature_labels.empty() && o.feature_labels.size() != o.features.size())
+    return InvalidArgumentError("experiment: " + std::to_string(o.feature_labels.size()) +
+                                " feature labels for " + std::to_string(o.features.size()) +
+                                " features");
+  for (size_t i = 0; i < o.features.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (o.FeatureLabel(i) == o.FeatureLabel(j))
+        return InvalidArgumentError("experiment: features " + std::to_string(j) + " and " +
+                                    std::to_string(i) + " are both labelled '" + o.FeatureLabel(i) +
+                                    "'; give them labels of their own");
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
   if (ec) return InvalidArgumentError(o.out_dir + ": cannot create (" + ec.message() + ")");

@@ -42,6 +42,14 @@ std::string ExperimentJson(const ExperimentResult& result, const ExperimentOptio
             {"std", "population std of the pooled joint errors (metrics.h)"},
             {"k", options.k},
             {"protocols", protocols}};
+  // labelled features (evaluate --features LABEL=SPEC) say which spec each label stands for
+  if (!options.feature_labels.empty()) {
+    json features = json::array();
+    for (size_t i = 0; i < options.features.size(); ++i)
+      features.push_back(
+          {{"label", options.FeatureLabel(i)}, {"spec", options.features[i].ToString()}});
+    j["features"] = features;
+  }
   return j.dump(2) + "\n";
 }
 

@@ -53,6 +53,20 @@ TEST_F(AtomicFileTest, EveryGuardHasItsOwnTempInTheSameFolder) {
   EXPECT_EQ(FileCount(), 1u);
 }
 
+TEST_F(AtomicFileTest, ADiscardedWriteCannotBeCommittedLater) {
+  const fs::path path = dir_ / "d.txt";
+  AtomicFile f(path.string());
+  ASSERT_TRUE(f.Open().ok());
+  ASSERT_TRUE(f.Write("never").ok());
+  f.Discard();
+  EXPECT_FALSE(fs::exists(f.temp_path()));
+  const Status again = f.Commit();
+  EXPECT_FALSE(again.ok());
+  EXPECT_NE(again.message().find("discarded"), std::string::npos) << again.message();
+  EXPECT_FALSE(f.committed());
+  EXPECT_FALSE(fs::exists(path));
+}
+
 TEST_F(AtomicFileTest, CommitReplacesAndLeavesNoTemp) {
   const fs::path path = dir_ / "a.txt";
   { std::ofstream(path) << "old"; }

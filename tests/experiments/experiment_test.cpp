@@ -94,6 +94,20 @@ TEST(ExperimentTest, FeatureListsTakeLabelsAndNameWhatIsWrong) {
   EXPECT_NE(twice.message().find("the label 'VISH' names two features"), std::string::npos)
       << twice.message();
   EXPECT_FALSE(ParseFeatureList("VISH,,VFH", &untouched).ok());
+  // a region's commas stay inside its spec
+  ExperimentOptions region;
+  ASSERT_TRUE(
+      ParseFeatureList("AGEX:region=-1,-1,0,1,1,2,C=VISH:region=-1,-1,0,1,1,2;outlier_k=9", &region)
+          .ok());
+  ASSERT_EQ(region.features.size(), 2u);
+  EXPECT_EQ(region.features[0].params, "region=-1,-1,0,1,1,2");
+  EXPECT_EQ(region.FeatureLabel(1), "C");
+  EXPECT_EQ(region.features[1].params, "region=-1,-1,0,1,1,2;outlier_k=9");
+  // two features under one label are refused by the experiment too
+  ExperimentOptions same;
+  same.out_dir = TempDir("labels");
+  same.features = {{FeatureKind::kVish, ""}, {FeatureKind::kVish, "outlier_k=10"}};
+  EXPECT_FALSE(PrepareExperiment(same).ok());
   EXPECT_FALSE(ParseFeatureList("HOG", &untouched).ok());
   EXPECT_FALSE(ParseFeatureList("X=VISH:colour=red", &untouched).ok());
   EXPECT_EQ(untouched.features.size(), 3u);  // a failed parse changes nothing

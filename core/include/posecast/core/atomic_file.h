@@ -57,7 +57,8 @@ class AtomicFile {
   std::string temp_path_;
   std::FILE* file_ = nullptr;
   bool write_failed_ = false;
-  bool committed_ = false;
+  bool committed_ = false;  // renamed over path_
+  bool released_ = false;   // the temporary is gone: renamed or removed
 };
 
 }  // namespace posecast

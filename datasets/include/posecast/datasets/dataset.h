@@ -55,7 +55,9 @@ class Dataset {
   size_t frame_count() const;
 
   /// The camera (intrinsics and the frame's pose) of frame `frame` of sequence `sequence`,
-  /// from its camera.json, which is parsed once.
+  /// from its camera.json, which is parsed once and whole: every entry of 'frames' must hold
+  /// an integer 'frame', a 3 x 3 rotation 'R' and a 'centre', or every frame of the sequence
+  /// fails with the message naming the bad entry.
   StatusOr<Camera> FrameCamera(int sequence, int frame) const;
   /// The depth image of a frame: its 16-bit depth PNG in metres (0 = no reading) with its
   /// camera; with its body-part labels when `labels` is true (labels/ must then exist).

@@ -118,7 +118,9 @@ typedef struct posecast_instance_info {
   uint64_t seed;               /* the run's seed */
   const char* sequence_name;   /* "<body>_<clip>_<sensor>"; valid until the next call */
   const char* action;          /* the clip's action label; valid until the next call */
-  /* ---- ABI 1.2: appended; written only when they lie inside struct_size ---- */
+  /* ---- ABI 1.2: appended; written only when they lie inside struct_size. A 1.0 / 1.1 plug-in
+   * leaves them as the host set them: read them only when POSECAST_ABI_MINOR_OF(
+   * table->abi_version) >= 2. ---- */
   int32_t body_index;        /* the sequence's body: index into the scenario's bodies list */
   int32_t clip_index;        /* its clip: index into the scenario's clips list */
   int32_t sensor_index;      /* its sensor: index into the scenario's sensors list */
