@@ -1,5 +1,6 @@
 // The experiments `posecast evaluate --experiment NAME` knows: adding one is a new file in
 // experiments/src/ and one line here.
+#include <cctype>
 #include <filesystem>
 #include <memory>
 
@@ -32,17 +33,10 @@ std::string ExperimentOptions::FeatureLabel(size_t i) const {
 
 namespace {
 
-// true when `rest` starts a new item: "[LABEL=]NAME" with NAME a feature, followed by ':', ','
-// or the end; a comma inside a spec's value (region=-1,-1,0,1,1,2) starts none
+// a comma starts a new item unless a number follows it: the one comma-separated value of a
+// spec is a region's six numbers (region=-1,-1,0,1,1,2); items start with a name or a label
 bool StartsItem(const std::string& rest) {
-  size_t name = 0;
-  const size_t eq = rest.find('=');
-  const size_t stop = rest.find_first_of(":,");
-  if (eq != std::string::npos && (stop == std::string::npos || eq < stop)) name = eq + 1;
-  const size_t end = rest.find_first_of(":,", name);
-  return FeatureSpec::FromName(
-             rest.substr(name, end == std::string::npos ? std::string::npos : end - name))
-      .ok();
+  return !rest.empty() && (std::isalpha(static_cast<unsigned char>(rest[0])) || rest[0] == '_');
 }
 
 }  // namespace

@@ -109,6 +109,9 @@ TEST(ExperimentTest, FeatureListsTakeLabelsAndNameWhatIsWrong) {
   same.features = {{FeatureKind::kVish, ""}, {FeatureKind::kVish, "outlier_k=10"}};
   EXPECT_FALSE(PrepareExperiment(same).ok());
   EXPECT_FALSE(ParseFeatureList("HOG", &untouched).ok());
+  auto hog = ParseFeatureList("VISH,HOG", &untouched);
+  ASSERT_FALSE(hog.ok());
+  EXPECT_NE(hog.message().find("unknown feature 'HOG'"), std::string::npos) << hog.message();
   EXPECT_FALSE(ParseFeatureList("X=VISH:colour=red", &untouched).ok());
   EXPECT_EQ(untouched.features.size(), 3u);  // a failed parse changes nothing
 }
