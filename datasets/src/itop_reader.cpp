@@ -5,22 +5,10 @@
 #include <algorithm>
 #include <fstream>
 
+#include "quiet_hdf5.h"
+
 namespace posecast {
 namespace {
-
-// HDF5 prints its error stack to stderr by default; errors come back as statuses here
-class QuietHdf5 {
- public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
 
 // the most values one dataset may hold: 2^31 (8 GiB of float32), far above any ITOP file
 constexpr hsize_t kMaxElements = hsize_t{1} << 31;

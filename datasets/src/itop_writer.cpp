@@ -8,27 +8,13 @@
 #include <vector>
 
 #include "posecast/core/atomic_file.h"
+#include "quiet_hdf5.h"
 
 namespace posecast {
 namespace {
 
 constexpr int kIdBytes = 8;  // "SS_FFFFF"
 constexpr int kMaxFrames = 100000;
-
-// silences HDF5's error printing while posecast turns failures into statuses, then restores
-// whatever handler the process had
-class QuietHdf5 {
- public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
 
 // one dataset growing along its first axis
 struct Stream {

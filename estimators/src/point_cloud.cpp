@@ -5,6 +5,25 @@
 
 namespace posecast {
 
+StatusOr<PixelGrid> PixelGrid::Of(const PointCloud& cloud) {
+  const int n = cloud.size();
+  if (static_cast<int>(cloud.pixel_index.size()) != n || cloud.width <= 0 || cloud.height <= 0)
+    return InvalidArgumentError(
+        "the image-window search needs the cloud's pixel indices (a cloud made by "
+        "DepthToPointCloud)");
+  PixelGrid grid(cloud);
+  grid.point_.assign(static_cast<size_t>(cloud.width) * cloud.height, -1);
+  for (int i = 0; i < n; ++i) {
+    const int32_t p = cloud.pixel_index[i];
+    if (p < 0 || p >= static_cast<int64_t>(grid.point_.size()))
+      return InvalidArgumentError("pixel index " + std::to_string(p) + " outside the " +
+                                  std::to_string(cloud.width) + " x " +
+                                  std::to_string(cloud.height) + " image");
+    grid.point_[p] = i;
+  }
+  return grid;
+}
+
 StatusOr<PointCloud> DepthToPointCloud(const DepthImage& input) {
   POSECAST_RETURN_IF_ERROR(input.Validate());
   const CameraIntrinsics& k = input.camera.intrinsics;

@@ -102,39 +102,22 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
         "outlier removal: k must be >= 1 and the window in [1, 50] pixels, "
         "got k " +
         std::to_string(mean_k) + ", window " + std::to_string(window_px));
+  StatusOr<PixelGrid> grid = PixelGrid::Of(cloud);
+  if (!grid.ok()) return grid.status().WithContext("outlier removal");
   const int n = cloud.size();
-  if (static_cast<int>(cloud.pixel_index.size()) != n || cloud.width <= 0 || cloud.height <= 0)
-    return InvalidArgumentError(
-        "outlier removal: the image-window search needs the cloud's pixel "
-        "indices (a cloud made by DepthToPointCloud)");
-  // pixel -> point
-  std::vector<int> at(static_cast<size_t>(cloud.width) * cloud.height, -1);
-  for (int i = 0; i < n; ++i) {
-    const int32_t p = cloud.pixel_index[i];
-    if (p < 0 || p >= static_cast<int64_t>(at.size()))
-      return InvalidArgumentError("outlier removal: pixel index " + std::to_string(p) +
-                                  " outside the " + std::to_string(cloud.width) + " x " +
-                                  std::to_string(cloud.height) + " image");
-    at[p] = i;
-  }
   std::vector<double> out(n, 0.0);
   std::vector<float> dist;
   dist.reserve(static_cast<size_t>(2 * window_px + 1) * (2 * window_px + 1));
   const int widest = std::max(cloud.width, cloud.height);
   for (int i = 0; i < n; ++i) {
-    const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
     const Eigen::Vector3f p = cloud.points.col(i);
     // the window, widened (doubling) while it holds fewer than k other points: a rim or an
     // isolated point; the whole image at the widest
     for (int w = window_px;; w = std::min(2 * w, widest)) {
       dist.clear();
-      for (int r = std::max(0, row - w); r <= std::min(cloud.height - 1, row + w); ++r) {
-        const int* line = &at[static_cast<size_t>(r) * cloud.width];
-        for (int c = std::max(0, col - w); c <= std::min(cloud.width - 1, col + w); ++c) {
-          const int j = line[c];
-          if (j >= 0 && j != i) dist.push_back((cloud.points.col(j) - p).squaredNorm());
-        }
-      }
+      grid->ForEachInWindow(i, w, [&](int j) {
+        if (j != i) dist.push_back((cloud.points.col(j) - p).squaredNorm());
+      });
       if (static_cast<int>(dist.size()) >= mean_k || w >= widest) break;
     }
     const int m = static_cast<int>(dist.size());

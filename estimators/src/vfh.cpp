@@ -121,40 +121,23 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
                                                       const Eigen::Vector3f& viewpoint,
                                                       const NormalParams& params, int window_px) {
   POSECAST_RETURN_IF_ERROR(params.Validate());
-  const int n = cloud.size();
-  if (static_cast<int>(cloud.pixel_index.size()) != n || cloud.width <= 0 || cloud.height <= 0)
-    return InvalidArgumentError("normals: the image-window search needs the cloud's pixel indices");
   if (window_px < 1 || window_px > 50)
     return InvalidArgumentError("normals: the window must be in [1, 50] pixels, got " +
                                 std::to_string(window_px));
-  std::vector<int> at(static_cast<size_t>(cloud.width) * cloud.height, -1);
-  for (int i = 0; i < n; ++i) {
-    const int32_t p = cloud.pixel_index[i];
-    if (p < 0 || p >= static_cast<int64_t>(at.size()))
-      return InvalidArgumentError("normals: pixel index " + std::to_string(p) +
-                                  " outside the image");
-    at[p] = i;
-  }
+  StatusOr<PixelGrid> grid = PixelGrid::Of(cloud);
+  if (!grid.ok()) return grid.status().WithContext("normals");
+  const int n = cloud.size();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   Eigen::Matrix3Xf normals = Eigen::Matrix3Xf::Constant(3, n, nan);
   const float r2 = params.radius_m * params.radius_m;
   std::vector<std::pair<float, int>> cand;
   for (int i = 0; i < n; ++i) {
-    const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
     const Eigen::Vector3f p = cloud.points.col(i);
     cand.clear();
-    for (int r = std::max(0, row - window_px); r <= std::min(cloud.height - 1, row + window_px);
-         ++r) {
-      const int* line = &at[static_cast<size_t>(r) * cloud.width];
-      for (int c = std::max(0, col - window_px); c <= std::min(cloud.width - 1, col + window_px);
-           ++c) {
-        const int j = line[c];
-        if (j < 0) continue;
-        const float d2 = (cloud.points.col(j) - p).squaredNorm();
-        if (params.k == 0 && d2 > r2) continue;
-        cand.emplace_back(d2, j);
-      }
-    }
+    grid->ForEachInWindow(i, window_px, [&](int j) {
+      const float d2 = (cloud.points.col(j) - p).squaredNorm();
+      if (params.k > 0 || d2 <= r2) cand.emplace_back(d2, j);
+    });
     int m = static_cast<int>(cand.size());
     if (params.k > 0 && m > params.k) {
       std::nth_element(cand.begin(), cand.begin() + (params.k - 1), cand.end());

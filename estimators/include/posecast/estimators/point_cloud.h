@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,33 @@ struct PointCloud {
 
   int size() const { return static_cast<int>(points.cols()); }
   bool empty() const { return points.cols() == 0; }
+};
+
+/// The points of an organised cloud (one with its pixel indices, as DepthToPointCloud and the
+/// filters keep them) by pixel, for neighbour searches in image windows instead of a k-d tree.
+/// Holds a pointer to the cloud, which must outlive it.
+class PixelGrid {
+ public:
+  /// Fails when the cloud has no pixel indices or one lies outside its width x height image.
+  static StatusOr<PixelGrid> Of(const PointCloud& cloud);
+
+  /// Calls fn(j) for every point j whose pixel lies in the (2 radius + 1)^2 window around the
+  /// pixel of point i (i itself included), row by row.
+  template <typename Fn>
+  void ForEachInWindow(int i, int radius, Fn&& fn) const {
+    const int w = cloud_->width, h = cloud_->height;
+    const int row = cloud_->pixel_index[i] / w, col = cloud_->pixel_index[i] % w;
+    for (int r = std::max(0, row - radius); r <= std::min(h - 1, row + radius); ++r) {
+      const int* line = &point_[static_cast<size_t>(r) * w];
+      for (int c = std::max(0, col - radius); c <= std::min(w - 1, col + radius); ++c)
+        if (line[c] >= 0) fn(line[c]);
+    }
+  }
+
+ private:
+  explicit PixelGrid(const PointCloud& cloud) : cloud_(&cloud) {}
+  const PointCloud* cloud_;
+  std::vector<int> point_;  // per pixel, row-major: the point's column, -1 = none
 };
 
 /// Back-projects every valid pixel through K^-1 (Eq. 2.8) to the camera frame, X_c =
