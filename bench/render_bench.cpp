@@ -131,6 +131,80 @@ void Sway(const TriangleMesh& rest, double phase, TriangleMesh* out) {
   }
 }
 
+// the swayed body moved `dy` metres sideways: the body at the end of an exposure of a walk
+void Walk(const TriangleMesh& rest, double phase, float dy, TriangleMesh* out) {
+  Sway(rest, phase, out);
+  out->vertices.row(1).array() += dy;
+}
+
+// how an adaptive exposure's depth differs from the fully supersampled one's
+struct AdaptiveError {
+  double mean_abs_depth_mm = 0;  // over every pixel; a pixel valid in one frame only counts
+                                 // its depth in full
+  size_t validity_mismatches = 0;
+  size_t flying_full = 0, flying_adaptive = 0;  // valid readings > 5 cm from the centre ray
+  double supersampled_fraction = 0;
+};
+
+size_t Flying(const DepthFrame& d, const GeometryFrame& centre) {
+  size_t n = 0;
+  for (size_t i = 0; i < d.pixel_count(); ++i)
+    if (d.valid[i] &&
+        (centre.hit_kind[i] == 0 || std::abs(d.depth_m[i] - centre.depth_m[i]) > 0.05f))
+      ++n;
+  return n;
+}
+
+// the exposure of frame f of the walking body: still (blur off) or moving 4 cm sideways over the
+// exposure, as a person walking at 1 m/s does in 40 ms
+ExposureRequest WalkExposure(const Camera& cam, const TriangleMesh& rest, int f, bool blur,
+                             int subsamples, int threads, std::vector<TriangleMesh>* bodies) {
+  ExposureRequest r;
+  const int k = blur ? 3 : 1;
+  bodies->resize(k);
+  for (int i = 0; i < k; ++i) {
+    const double t = blur ? (i + 0.5) / k : 0.0;
+    Walk(rest, 0.1 * f + 0.04 * t, 0.04f * static_cast<float>(t), &(*bodies)[i]);
+    r.bodies.push_back(&(*bodies)[i]);
+    r.cameras.push_back(cam);
+  }
+  r.centre_camera = cam;
+  r.subsamples = subsamples;
+  r.threads = threads;
+  return r;
+}
+
+AdaptiveError CompareAdaptive(DepthRenderer* renderer, const ToFSensorModel& model,
+                              const Camera& cam, const TriangleMesh& rest, bool blur, int frames) {
+  AdaptiveError e;
+  ExposureFrame full, adaptive;
+  DepthFrame d_full, d_adaptive;
+  std::vector<TriangleMesh> bodies;
+  double sum = 0, pixels = 0, supersampled = 0;
+  for (int f = 0; f < frames; ++f) {
+    ExposureRequest r =
+        WalkExposure(cam, rest, f, blur, model.preset().noise.subsamples, 0, &bodies);
+    r.edge_threshold_m = model.preset().noise.edge_threshold_m;
+    r.adaptive = false;
+    (void)renderer->RenderExposure(r, &full);
+    r.adaptive = true;
+    (void)renderer->RenderExposure(r, &adaptive);
+    (void)model.ApplyExposure(full, 7, f, &d_full, 0);
+    (void)model.ApplyExposure(adaptive, 7, f, &d_adaptive, 0);
+    for (size_t i = 0; i < d_full.pixel_count(); ++i) {
+      if (d_full.valid[i] != d_adaptive.valid[i]) ++e.validity_mismatches;
+      sum += std::abs(static_cast<double>(d_full.depth_m[i]) - d_adaptive.depth_m[i]);
+    }
+    pixels += d_full.pixel_count();
+    supersampled += adaptive.supersampled_pixels;
+    e.flying_full += Flying(d_full, full.centre);
+    e.flying_adaptive += Flying(d_adaptive, adaptive.centre);
+  }
+  e.mean_abs_depth_mm = 1e3 * sum / pixels;
+  e.supersampled_fraction = supersampled / pixels;
+  return e;
+}
+
 // raw Embree over the same scene and rays, without the renderer's per-pixel work
 struct RawEmbree {
   RTCDevice device = rtcNewDevice(nullptr);
@@ -284,10 +358,50 @@ double BodyUpdateMs(const TriangleMesh& rest, const std::vector<TriangleMesh>& s
   return 1e3 * s;
 }
 
+// `frames` adaptive motion-blurred SR4000 exposures with every effect, on two threads; prints
+// the median time of each stage
+int ProfileExposure(const TriangleMesh& body, const std::vector<TriangleMesh>& room, int frames) {
+  auto preset = LoadSensorPreset("sr4000");
+  auto renderer = CreateRenderer(RendererBackend::kEmbree);
+  if (!preset.ok() || !renderer.ok() || !(*renderer)->SetOccluders(room).ok()) return 1;
+  auto model = ToFSensorModel::Create(*preset);
+  if (!model.ok()) return 1;
+  const Camera cam{preset->intrinsics, CameraPose::LookAt({0, 0, 1.1}, {2.5, 0, 1.0})};
+  std::vector<TriangleMesh> bodies;
+  ExposureFrame exposure;
+  DepthFrame depth;
+  std::vector<double> t_body, t_render, t_model;
+  for (int f = 0; f < frames; ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ExposureRequest r = WalkExposure(cam, body, f, true, preset->noise.subsamples, 2, &bodies);
+    r.adaptive = true;
+    const auto t1 = std::chrono::steady_clock::now();
+    (void)(*renderer)->RenderExposure(r, &exposure);
+    const auto t2 = std::chrono::steady_clock::now();
+    (void)model->ApplyExposure(exposure, 1, f, &depth, 2);
+    const auto t3 = std::chrono::steady_clock::now();
+    t_body.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    t_render.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+    t_model.push_back(std::chrono::duration<double, std::milli>(t3 - t2).count());
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("median ms: bench body motion %.3f, RenderExposure %.3f, ApplyExposure %.3f\n",
+              median(t_body), median(t_render), median(t_model));
+  posecast::bench::JsonLine json("render_profile");
+  json.Add("render_exposure_ms", median(t_render)).Add("apply_exposure_ms", median(t_model));
+  json.Print();
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(3, std::atoi(argv[1])) : 15;
+  // "profile": only the adaptive motion-blurred SR4000 exposure, `reps` frames, for perf
+  const bool profile = argc > 2 && std::string(argv[2]) == "profile";
   const TriangleMesh body = Mannequin();
   const std::vector<TriangleMesh> room = {
       Quad({-1, -4, 0}, {6, -4, 0}, {-1, 4, 0}, {6, 4, 0}),  // floor
@@ -295,16 +409,18 @@ int main(int argc, char** argv) {
   std::printf("scene: body-like mesh of %d triangles (%d vertices), floor and wall; %d reps\n",
               body.triangle_count(), body.vertex_count(), reps);
 
+  if (profile) return ProfileExposure(body, room, reps);
   const double refit_ms = BodyUpdateMs(body, room, RTC_BUILD_QUALITY_REFIT, 3 * reps);
   const double rebuild_ms = BodyUpdateMs(body, room, RTC_BUILD_QUALITY_LOW, 3 * reps);
   std::printf("body update + commit: refit %.3f ms, rebuild (LOW) %.3f ms, rebuild/refit %.2f\n\n",
               refit_ms, rebuild_ms, rebuild_ms / refit_ms);
 
   posecast::bench::JsonLine json("render");
+  std::vector<std::string> adaptive_lines;
   json.Add("refit_ms", refit_ms).Add("rebuild_ms", rebuild_ms);
-  std::printf("%-18s %3s %10s %10s %11s %11s %11s %9s %10s %10s\n", "sensor", "thr", "ray1 Mr/s",
-              "ray8 Mr/s", "ideal fps", "ToF S^2 fps", "ideal/ray8", "2thr/1thr", "OSMesa fps",
-              "Embree/GL");
+  std::printf("%-18s %3s %9s %9s %9s %9s %10s %9s %9s %9s %9s %8s %9s\n", "sensor", "thr",
+              "ray1 Mr/s", "ray8 Mr/s", "ideal fps", "ideal/r8", "frame fps", "ToF full",
+              "ToF adapt", "blur full", "blur adpt", "OSMesa", "Embree/GL");
   for (const char* name : {"sr4000", "azure-kinect-nfov"}) {
     auto preset = LoadSensorPreset(name);
     if (!preset.ok()) {
@@ -326,8 +442,8 @@ int main(int argc, char** argv) {
     rtcCommitScene(raw.scene);
     raw.Rays(cam);
     const double rays = raw.org.size() / 3.0;
+    const int s = preset->noise.subsamples;
 
-    double ideal_fps_1 = 0;
     for (int threads : {1, 2}) {
       const double t1 = MedianSeconds(reps, [&] { raw.Trace1(threads); });
       const double t8 = MedianSeconds(reps, [&] { raw.Trace8(threads); });
@@ -335,25 +451,44 @@ int main(int argc, char** argv) {
       int frame = 0;
       RenderOptions opt;
       opt.threads = threads;
-      // noise off: one centre ray per pixel, body updated every frame
       GeometryFrame geometry;
       std::vector<GeometryFrame> subsamples;
       DepthFrame depth;
-      const double ideal = MedianSeconds(reps, [&] {
+      // the renderer's per-pixel cost: the same rays as the raw trace, scene unchanged
+      (void)(*renderer)->SetBody(body);
+      const double ideal =
+          MedianSeconds(reps, [&] { (void)(*renderer)->RenderInto(cam, opt, &geometry); });
+      // a noise-free frame as a frame loop sees it: body updated (refit) every frame
+      const double ideal_frame = MedianSeconds(reps, [&] {
         Sway(body, 0.1 * ++frame, &moved);
         (void)(*renderer)->SetBody(moved);
         (void)(*renderer)->RenderInto(cam, opt, &geometry);
         depth = IdealDepthFrame(geometry);
       });
-      // noise on: S x S subsamples and the full ToF model
+      // every ToF effect: S x S subsamples everywhere (the full reference) ...
       RenderOptions sub = opt;
-      sub.subsamples = preset->noise.subsamples;
-      const double tof = MedianSeconds(reps, [&] {
+      sub.subsamples = s;
+      const double tof_full = MedianSeconds(reps, [&] {
         Sway(body, 0.1 * ++frame, &moved);
         (void)(*renderer)->SetBody(moved);
         (void)(*renderer)->RenderSubsamplesInto(cam, sub, &subsamples);
         (void)model->ApplyInto(subsamples, 1, frame, &depth, threads);
       });
+      // ... adaptive, and with motion blur (three instants, the body moving) full and adaptive
+      ExposureFrame exposure;
+      std::vector<TriangleMesh> walk;
+      auto exposure_fps = [&](bool blur, bool adaptive) {
+        return MedianSeconds(reps, [&] {
+          ExposureRequest r = WalkExposure(cam, body, ++frame, blur, s, threads, &walk);
+          r.adaptive = adaptive;
+          r.edge_threshold_m = preset->noise.edge_threshold_m;
+          (void)(*renderer)->RenderExposure(r, &exposure);
+          (void)model->ApplyExposure(exposure, 1, frame, &depth, threads);
+        });
+      };
+      const double tof_adaptive = exposure_fps(false, true);
+      const double blur_full = exposure_fps(true, false);
+      const double blur_adaptive = exposure_fps(true, true);
       // OSMesa: the same body updates and frames (it rasterises on Mesa's own threads)
       GeometryFrame rasterised;
       const double gl = MedianSeconds(reps, [&] {
@@ -361,11 +496,10 @@ int main(int argc, char** argv) {
         (void)(*raster)->SetBody(moved);
         (void)(*raster)->RenderInto(cam, opt, &rasterised);
       });
-      if (threads == 1) ideal_fps_1 = 1 / ideal;
-      std::printf("%-18s %3d %10.2f %10.2f %11.1f %11.1f %11.2f %9s %10.1f %10.2f\n", name, threads,
-                  rays / t1 * 1e-6, rays / t8 * 1e-6, 1 / ideal, 1 / tof, (1 / ideal) / (1 / t8),
-                  threads == 1 ? "-" : std::to_string(1 / ideal / ideal_fps_1).substr(0, 4).c_str(),
-                  1 / gl, gl / ideal);
+      std::printf("%-18s %3d %9.2f %9.2f %9.1f %9.2f %10.1f %9.1f %9.1f %9.1f %9.1f %8.1f %9.2f\n",
+                  name, threads, rays / t1 * 1e-6, rays / t8 * 1e-6, 1 / ideal, t8 / ideal,
+                  1 / ideal_frame, 1 / tof_full, 1 / tof_adaptive, 1 / blur_full, 1 / blur_adaptive,
+                  1 / gl, gl / ideal_frame);
       // e.g. "sr4000_2thr_ideal_fps"
       std::string key = std::string(name) + "_" + std::to_string(threads) + "thr_";
       for (char& c : key)
@@ -373,15 +507,50 @@ int main(int argc, char** argv) {
       json.Add(key + "ray1_mrays_s", rays / t1 * 1e-6)
           .Add(key + "ray8_mrays_s", rays / t8 * 1e-6)
           .Add(key + "ideal_fps", 1 / ideal)
-          .Add(key + "tof_fps", 1 / tof)
-          .Add(key + "ideal_over_ray8", (1 / ideal) / (1 / t8))
+          .Add(key + "ideal_over_ray8", t8 / ideal)
+          .Add(key + "ideal_frame_fps", 1 / ideal_frame)
+          .Add(key + "tof_full_fps", 1 / tof_full)
+          .Add(key + "tof_adaptive_fps", 1 / tof_adaptive)
+          .Add(key + "tof_blur_full_fps", 1 / blur_full)
+          .Add(key + "tof_blur_adaptive_fps", 1 / blur_adaptive)
           .Add(key + "osmesa_fps", 1 / gl);
+    }
+    if (std::string(name) != "sr4000") continue;
+    // adaptive against full supersampling: the deterministic effects only (no axial noise,
+    // dropout or outliers), so that the difference is the sampling's alone
+    SensorPreset exact = *preset;
+    exact.noise.axial = exact.noise.dropout = exact.noise.outliers = false;
+    auto exact_model = ToFSensorModel::Create(exact);
+    if (!exact_model.ok()) return 1;
+    for (bool blur : {false, true}) {
+      const AdaptiveError e = CompareAdaptive(renderer->get(), *exact_model, cam, body, blur, 20);
+      const std::string k = blur ? "adaptive_blur_" : "adaptive_";
+      adaptive_lines.push_back(
+          std::string(blur ? "with motion blur:   " : "without motion blur:") + " supersampled " +
+          std::to_string(100 * e.supersampled_fraction).substr(0, 4) +
+          " % of pixels, mean |depth difference| " +
+          std::to_string(e.mean_abs_depth_mm).substr(0, 6) + " mm, validity differs in " +
+          std::to_string(e.validity_mismatches) + " pixels, flying pixels " +
+          std::to_string(e.flying_adaptive) + " adaptive vs " + std::to_string(e.flying_full) +
+          " full (" +
+          std::to_string(100.0 * e.flying_adaptive / std::max<size_t>(1, e.flying_full) - 100)
+              .substr(0, 5) +
+          " %)");
+      json.Add(k + "supersampled_fraction", e.supersampled_fraction)
+          .Add(k + "mean_abs_depth_mm", e.mean_abs_depth_mm)
+          .Add(k + "validity_mismatches", static_cast<double>(e.validity_mismatches))
+          .Add(k + "flying_full", static_cast<double>(e.flying_full))
+          .Add(k + "flying_adaptive", static_cast<double>(e.flying_adaptive));
     }
   }
   std::printf(
-      "\nideal/ray8: renderer frames/s over raw rtcIntersect8 frames/s on the same rays "
-      "(1.0 = no per-pixel overhead); ToF uses S = noise.subsamples per axis;\n"
-      "Embree/GL: Embree ideal frames/s over OSMesa frames/s on the same scene\n");
+      "\nideal/r8: Embree renderer over raw rtcIntersect8 on the same rays, scene unchanged "
+      "(1.0 = no per-pixel overhead);\nframe: body updated (refit) every frame; ToF: every "
+      "effect, S = noise.subsamples per axis, full = every pixel S^2 rays, adapt = only at "
+      "edges;\nblur: motion blur over three instants with the body moving 4 cm; "
+      "Embree/GL: OSMesa frame time over Embree's\n\nadaptive vs full supersampling, sr4000, "
+      "20 frames of the walking mannequin:\n");
+  for (const std::string& l : adaptive_lines) std::printf("  %s\n", l.c_str());
   json.Print();
   return 0;
 }

@@ -1,5 +1,10 @@
-// The Embree backend: one RTCDevice, one scene holding the dynamic body and static occluders,
-// rays traced in 4x2 packets (rtcIntersect8) over 8x8-pixel tiles on all worker threads.
+// The Embree backend: one RTCDevice and one scene per exposure instant, each holding its own copy
+// of the dynamic body and the shared static occluders; the rays are traced by embree_trace.
+//
+// Motion blur uses a scene per instant rather than Embree's multi-segment motion blur: on a
+// 26k-triangle body a two-step motion-blur BVH took 12-19 ms to commit and traced 3-4x slower
+// than a static one (posecast_bench_render, Embree 3.13.5), while a refit per instant costs
+// well under a millisecond.
 #include "embree_renderer.h"
 
 #include <algorithm>
@@ -13,6 +18,7 @@
 
 #include <embree3/rtcore.h>
 
+#include "embree_trace.h"
 #include "posecast/core/parallel.h"
 
 namespace posecast {
@@ -25,9 +31,6 @@ namespace {
 // refit 0.81-0.87 ms, rebuild 1.67-2.06 ms, i.e. rebuild/refit 2.0-2.4. Refit is kept.
 constexpr RTCBuildQuality kBodyBuildQuality = RTC_BUILD_QUALITY_REFIT;
 
-constexpr int kTile = 8;                   // tile edge, pixels
-constexpr int kPacketW = 4, kPacketH = 2;  // one rtcIntersect8 packet
-
 const char* ErrorName(RTCError code) {
   switch (code) {
     case RTC_ERROR_NONE: return "no error";
@@ -39,32 +42,6 @@ const char* ErrorName(RTCError code) {
     case RTC_ERROR_CANCELLED: return "cancelled";
   }
   return "error";
-}
-
-// what an Embree geometry id stands for
-struct GeometryTag {
-  HitKind kind = HitKind::kNothing;
-  uint16_t occluder_index = 0;
-};
-
-// one sample position of every pixel and the frame its results go to
-struct SamplePass {
-  double du = 0, dv = 0;
-  GeometryFrame* frame = nullptr;
-};
-
-// sizes a frame and clears it to "no hit", reusing its buffers when already allocated
-void ResetFrame(int width, int height, GeometryFrame* f) {
-  f->width = width;
-  f->height = height;
-  const size_t n = f->pixel_count();
-  f->range_m.assign(n, 0.f);
-  f->depth_m.assign(n, 0.f);
-  f->hit_kind.assign(n, 0);
-  f->occluder_id.assign(n, 0);
-  f->body_part.assign(n, 0);
-  f->normal_camera.assign(3 * n, 0.f);
-  f->incidence_cos.assign(n, 0.f);
 }
 
 Status CheckMesh(const TriangleMesh& mesh, const std::string& what) {
@@ -85,11 +62,30 @@ Status CheckMesh(const TriangleMesh& mesh, const std::string& what) {
   return Status::Ok();
 }
 
+// one instant's scene: the shared occluders and its own body, refitted in place
+struct InstantScene {
+  RTCScene scene = nullptr;
+  RTCGeometry body = nullptr;
+  unsigned body_id = RTC_INVALID_GEOMETRY_ID;
+  std::vector<float> vertices;  // shared with Embree, one float of padding
+  std::vector<GeometryTag> tags;
+  std::vector<unsigned> occluder_ids;
+  bool dirty = true;
+
+  void Tag(unsigned id, GeometryTag tag) {
+    if (tags.size() <= id) tags.resize(id + 1);
+    tags[id] = tag;
+  }
+};
+
 class EmbreeRenderer final : public DepthRenderer {
  public:
   ~EmbreeRenderer() override {
-    if (body_geom_) rtcReleaseGeometry(body_geom_);
-    if (scene_) rtcReleaseScene(scene_);
+    for (InstantScene& s : scenes_) {
+      if (s.body) rtcReleaseGeometry(s.body);
+      if (s.scene) rtcReleaseScene(s.scene);
+    }
+    for (RTCGeometry g : occluders_) rtcReleaseGeometry(g);
     if (device_) rtcReleaseDevice(device_);
   }
 
@@ -100,12 +96,7 @@ class EmbreeRenderer final : public DepthRenderer {
                            ErrorName(rtcGetDeviceError(nullptr)));
     }
     rtcSetDeviceErrorFunction(device_, &EmbreeRenderer::OnError, this);
-    scene_ = rtcNewScene(device_);
-    if (scene_) {
-      rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_DYNAMIC);
-      rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
-    }
-    return TakeError("creating the scene");
+    return EnsureScenes(1);
   }
 
   RendererBackend backend() const override { return RendererBackend::kEmbree; }
@@ -116,57 +107,29 @@ class EmbreeRenderer final : public DepthRenderer {
                                   std::to_string(occluders.size()));
     for (size_t i = 0; i < occluders.size(); ++i)
       POSECAST_RETURN_IF_ERROR(CheckMesh(occluders[i], "occluder " + std::to_string(i)));
-    for (unsigned id : occluder_ids_) {
-      rtcDetachGeometry(scene_, id);
-      tags_[id] = GeometryTag{};
+    for (InstantScene& s : scenes_) {
+      for (unsigned id : s.occluder_ids) {
+        rtcDetachGeometry(s.scene, id);
+        s.tags[id] = GeometryTag{};
+      }
+      s.occluder_ids.clear();
+      s.dirty = true;
     }
-    occluder_ids_.clear();
+    for (RTCGeometry g : occluders_) rtcReleaseGeometry(g);
+    occluders_.clear();
+    occluder_index_.clear();
     for (size_t i = 0; i < occluders.size(); ++i) {
       if (occluders[i].triangle_count() == 0) continue;
       RTCGeometry g = NewTriangleGeometry(occluders[i], RTC_BUILD_QUALITY_HIGH, nullptr);
       if (!g) return TakeError("creating occluder " + std::to_string(i));
-      const unsigned id = rtcAttachGeometry(scene_, g);
-      rtcReleaseGeometry(g);
-      Tag(id, {HitKind::kOccluder, static_cast<uint16_t>(i)});
-      occluder_ids_.push_back(id);
+      occluders_.push_back(g);
+      occluder_index_.push_back(static_cast<uint16_t>(i));
     }
-    dirty_ = true;
+    for (InstantScene& s : scenes_) AttachOccluders(&s);
     return TakeError("setting occluders");
   }
 
-  Status SetBody(const TriangleMesh& body) override {
-    POSECAST_RETURN_IF_ERROR(CheckMesh(body, "body"));
-    const int n = body.vertex_count();
-    const bool same_topology =
-        body_geom_ && n == body_vertex_count_ &&
-        body.triangle_count() * 3 == static_cast<int>(body_indices_.size()) &&
-        std::memcmp(body.triangles.data(), body_indices_.data(),
-                    body_indices_.size() * sizeof(uint32_t)) == 0;
-    body_part_ = body.vertex_part;
-    if (same_topology) {
-      // the vertex buffer is shared with Embree: update it in place and refit
-      std::memcpy(body_vertices_.data(), body.vertices.data(), sizeof(float) * 3 * n);
-      rtcUpdateGeometryBuffer(body_geom_, RTC_BUFFER_TYPE_VERTEX, 0);
-      rtcCommitGeometry(body_geom_);
-      dirty_ = true;
-      return TakeError("updating the body");
-    }
-    if (body_geom_) {
-      rtcDetachGeometry(scene_, body_id_);
-      tags_[body_id_] = GeometryTag{};
-      rtcReleaseGeometry(body_geom_);
-      body_geom_ = nullptr;
-    }
-    body_vertex_count_ = n;
-    body_indices_.assign(body.triangles.data(), body.triangles.data() + 3 * body.triangle_count());
-    dirty_ = true;
-    if (body.triangle_count() == 0) return Status::Ok();
-    body_geom_ = NewTriangleGeometry(body, kBodyBuildQuality, &body_vertices_);
-    if (!body_geom_) return TakeError("creating the body");
-    body_id_ = rtcAttachGeometry(scene_, body_geom_);
-    Tag(body_id_, {HitKind::kBody, 0});
-    return TakeError("setting the body");
-  }
+  Status SetBody(const TriangleMesh& body) override { return SetSceneBody(0, body); }
 
   StatusOr<GeometryFrame> Render(const Camera& camera, const RenderOptions& options) override {
     GeometryFrame frame;
@@ -178,9 +141,11 @@ class EmbreeRenderer final : public DepthRenderer {
                     GeometryFrame* frame) override {
     POSECAST_CHECK(frame != nullptr);
     POSECAST_RETURN_IF_ERROR(camera.intrinsics.Validate());
-    ResetFrame(camera.intrinsics.width, camera.intrinsics.height, frame);
-    std::vector<SamplePass> passes = {{0.0, 0.0, frame}};
-    return Trace(camera, passes, options.threads);
+    ResetGeometryFrame(camera.intrinsics.width, camera.intrinsics.height, frame);
+    POSECAST_RETURN_IF_ERROR(Commit(0));
+    const EmbreeScene view = View(0);
+    TracePixelPasses({{&view, &camera, 0.0, 0.0, frame}}, options.threads);
+    return TakeError("tracing");
   }
 
   StatusOr<std::vector<GeometryFrame>> RenderSubsamples(const Camera& camera,
@@ -197,16 +162,21 @@ class EmbreeRenderer final : public DepthRenderer {
     const int n = options.subsamples;
     if (n < 1 || n > 16)
       return InvalidArgumentError("'subsamples' must be in [1, 16], got " + std::to_string(n));
+    POSECAST_RETURN_IF_ERROR(Commit(0));
+    const EmbreeScene view = View(0);
     frames->resize(static_cast<size_t>(n) * n);
-    std::vector<SamplePass> passes;
+    std::vector<PixelPass> passes;
     for (int sy = 0; sy < n; ++sy)
       for (int sx = 0; sx < n; ++sx) {
         GeometryFrame& f = (*frames)[sy * n + sx];
-        ResetFrame(camera.intrinsics.width, camera.intrinsics.height, &f);
-        passes.push_back({SubsampleOffset(sx, n), SubsampleOffset(sy, n), &f});
+        ResetGeometryFrame(camera.intrinsics.width, camera.intrinsics.height, &f);
+        passes.push_back({&view, &camera, SubsampleOffset(sx, n), SubsampleOffset(sy, n), &f});
       }
-    return Trace(camera, passes, options.threads);
+    TracePixelPasses(passes, options.threads);
+    return TakeError("tracing");
   }
+
+  Status RenderExposure(const ExposureRequest& request, ExposureFrame* out) override;
 
  private:
   static void OnError(void* user, RTCError code, const char* str) {
@@ -225,9 +195,84 @@ class EmbreeRenderer final : public DepthRenderer {
     return s;
   }
 
-  void Tag(unsigned id, GeometryTag tag) {
-    if (tags_.size() <= id) tags_.resize(id + 1);
-    tags_[id] = tag;
+  EmbreeScene View(size_t k) const {
+    return {scenes_[k].scene, &scenes_[k].tags, &body_part_, &body_indices_};
+  }
+
+  // at least n instant scenes, each with the occluders
+  Status EnsureScenes(size_t n) {
+    while (scenes_.size() < n) {
+      InstantScene s;
+      s.scene = rtcNewScene(device_);
+      if (!s.scene) return TakeError("creating a scene");
+      rtcSetSceneFlags(s.scene, RTC_SCENE_FLAG_DYNAMIC);
+      rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_LOW);
+      AttachOccluders(&s);
+      scenes_.push_back(std::move(s));
+    }
+    return TakeError("creating the scenes");
+  }
+
+  void AttachOccluders(InstantScene* s) {
+    for (size_t i = 0; i < occluders_.size(); ++i) {
+      const unsigned id = rtcAttachGeometry(s->scene, occluders_[i]);
+      s->Tag(id, {HitKind::kOccluder, occluder_index_[i]});
+      s->occluder_ids.push_back(id);
+    }
+    s->dirty = true;
+  }
+
+  Status Commit(size_t k) {
+    InstantScene& s = scenes_[k];
+    if (!s.dirty) return Status::Ok();
+    rtcCommitScene(s.scene);
+    POSECAST_RETURN_IF_ERROR(TakeError("committing the scene"));
+    s.dirty = false;
+    return Status::Ok();
+  }
+
+  void DropBody(InstantScene* s) {
+    if (!s->body) return;
+    rtcDetachGeometry(s->scene, s->body_id);
+    s->tags[s->body_id] = GeometryTag{};
+    rtcReleaseGeometry(s->body);
+    s->body = nullptr;
+    s->dirty = true;
+  }
+
+  // the body of scene k; the topology of the last body updates its shared vertex buffer in place
+  // (refit), another topology drops every scene's body and rebuilds this one
+  Status SetSceneBody(size_t k, const TriangleMesh& body) {
+    POSECAST_RETURN_IF_ERROR(CheckMesh(body, "body"));
+    const int n = body.vertex_count();
+    const bool same_topology =
+        n == body_vertex_count_ &&
+        body.triangle_count() * 3 == static_cast<int>(body_indices_.size()) &&
+        std::memcmp(body.triangles.data(), body_indices_.data(),
+                    body_indices_.size() * sizeof(uint32_t)) == 0;
+    if (body_part_.size() != body.vertex_part.size() ||
+        !std::equal(body_part_.begin(), body_part_.end(), body.vertex_part.begin()))
+      body_part_ = body.vertex_part;
+    if (!same_topology) {
+      for (InstantScene& s : scenes_) DropBody(&s);
+      body_vertex_count_ = n;
+      body_indices_.assign(body.triangles.data(),
+                           body.triangles.data() + 3 * body.triangle_count());
+    }
+    InstantScene& s = scenes_[k];
+    s.dirty = true;
+    if (body.triangle_count() == 0) return Status::Ok();
+    if (s.body) {
+      std::memcpy(s.vertices.data(), body.vertices.data(), sizeof(float) * 3 * n);
+      rtcUpdateGeometryBuffer(s.body, RTC_BUFFER_TYPE_VERTEX, 0);
+      rtcCommitGeometry(s.body);
+      return TakeError("updating the body");
+    }
+    s.body = NewTriangleGeometry(body, kBodyBuildQuality, &s.vertices);
+    if (!s.body) return TakeError("creating the body");
+    s.body_id = rtcAttachGeometry(s.scene, s.body);
+    s.Tag(s.body_id, {HitKind::kBody, 0});
+    return TakeError("setting the body");
   }
 
   // a triangle geometry; with `shared` the vertices live in that caller-owned vector
@@ -255,124 +300,194 @@ class EmbreeRenderer final : public DepthRenderer {
     return g;
   }
 
-  Status Trace(const Camera& camera, const std::vector<SamplePass>& passes, int threads) {
-    if (dirty_) {
-      rtcCommitScene(scene_);
-      POSECAST_RETURN_IF_ERROR(TakeError("committing the scene"));
-      dirty_ = false;
-    }
-    const CameraIntrinsics& k = camera.intrinsics;
-    const int tiles_x = (k.width + kTile - 1) / kTile, tiles_y = (k.height + kTile - 1) / kTile;
-    const size_t tiles = static_cast<size_t>(tiles_x) * tiles_y;
-    if (threads <= 0) threads = DefaultThreadCount();
-    // workers take tiles from a shared counter; each tile writes only its own pixels, so the
-    // result does not depend on the schedule
-    std::atomic<size_t> next{0};
-    ParallelFor(
-        static_cast<size_t>(threads),
-        [&](size_t, size_t) {
-          for (size_t t; (t = next.fetch_add(1)) < tiles;) {
-            const int x0 = static_cast<int>(t % tiles_x) * kTile;
-            const int y0 = static_cast<int>(t / tiles_x) * kTile;
-            for (const SamplePass& pass : passes) TraceTile(camera, pass, x0, y0);
-          }
-        },
-        threads, 1);
-    return TakeError("tracing");
-  }
-
-  void TraceTile(const Camera& camera, const SamplePass& pass, int x0, int y0) const {
-    const CameraIntrinsics& k = camera.intrinsics;
-    const Eigen::Matrix3d& R = camera.pose.R;
-    const Eigen::Matrix3d Rt = R.transpose();
-    const Eigen::Vector3f origin = camera.pose.centre.cast<float>();
-    GeometryFrame& f = *pass.frame;
-    const int x1 = std::min(x0 + kTile, k.width), y1 = std::min(y0 + kTile, k.height);
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    for (int py = y0; py < y1; py += kPacketH) {
-      for (int px = x0; px < x1; px += kPacketW) {
-        alignas(32) int valid[8];
-        RTCRayHit8 rh;
-        Eigen::Vector3d dir_camera[8];
-        for (int j = 0; j < 8; ++j) {
-          const int x = px + j % kPacketW, y = py + j / kPacketW;
-          valid[j] = (x < x1 && y < y1) ? -1 : 0;
-          // camera-frame ray with z = 1, unit length in world so that tfar is the range
-          dir_camera[j] = k.Unproject(x + pass.du, y + pass.dv);
-          const Eigen::Vector3d d = Rt * dir_camera[j].normalized();
-          rh.ray.org_x[j] = origin.x();
-          rh.ray.org_y[j] = origin.y();
-          rh.ray.org_z[j] = origin.z();
-          rh.ray.dir_x[j] = static_cast<float>(d.x());
-          rh.ray.dir_y[j] = static_cast<float>(d.y());
-          rh.ray.dir_z[j] = static_cast<float>(d.z());
-          rh.ray.tnear[j] = 0.f;
-          rh.ray.tfar[j] = std::numeric_limits<float>::infinity();
-          rh.ray.time[j] = 0.f;
-          rh.ray.mask[j] = 0xFFFFFFFFu;
-          rh.ray.id[j] = j;
-          rh.ray.flags[j] = 0;
-          rh.hit.geomID[j] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0][j] = RTC_INVALID_GEOMETRY_ID;
-        }
-        rtcIntersect8(valid, scene_, &context, &rh);
-        for (int j = 0; j < 8; ++j) {
-          if (!valid[j] || rh.hit.geomID[j] == RTC_INVALID_GEOMETRY_ID) continue;
-          const int x = px + j % kPacketW, y = py + j / kPacketW;
-          const size_t i = static_cast<size_t>(y) * k.width + x;
-          const unsigned gid = rh.hit.geomID[j];
-          const GeometryTag tag = gid < tags_.size() ? tags_[gid] : GeometryTag{};
-          const double norm = dir_camera[j].norm();
-          const double range = rh.ray.tfar[j];
-          f.range_m[i] = static_cast<float>(range);
-          // z = range * dir_z / |dir| with dir_z = 1
-          f.depth_m[i] = static_cast<float>(range / norm);
-          f.hit_kind[i] = static_cast<uint8_t>(tag.kind);
-          if (tag.kind == HitKind::kOccluder) f.occluder_id[i] = tag.occluder_index;
-          if (tag.kind == HitKind::kBody)
-            f.body_part[i] = PartAt(rh.hit.primID[j], rh.hit.u[j], rh.hit.v[j]);
-          Eigen::Vector3d n = R * Eigen::Vector3d(rh.hit.Ng_x[j], rh.hit.Ng_y[j], rh.hit.Ng_z[j]);
-          const double nn = n.norm();
-          const Eigen::Vector3d d = dir_camera[j] / norm;
-          double c = 0;
-          if (nn > 0) {
-            n /= nn;
-            c = n.dot(d);
-            if (c > 0) n = -n;  // face the camera
-          }
-          f.normal_camera[3 * i + 0] = static_cast<float>(n.x());
-          f.normal_camera[3 * i + 1] = static_cast<float>(n.y());
-          f.normal_camera[3 * i + 2] = static_cast<float>(n.z());
-          f.incidence_cos[i] = static_cast<float>(std::min(1.0, std::abs(c)));
-        }
-      }
-    }
-  }
-
-  // the part of the hit triangle's vertex with the largest barycentric weight
-  uint8_t PartAt(unsigned prim, float u, float v) const {
-    if (body_part_.empty() || 3 * static_cast<size_t>(prim) + 2 >= body_indices_.size()) return 0;
-    const float w[3] = {1.f - u - v, u, v};
-    const int best = w[0] >= w[1] ? (w[0] >= w[2] ? 0 : 2) : (w[1] >= w[2] ? 1 : 2);
-    return body_part_[body_indices_[3 * prim + best]];
-  }
-
   RTCDevice device_ = nullptr;
-  RTCScene scene_ = nullptr;
   std::mutex error_mutex_;
   std::string error_;
-  std::vector<GeometryTag> tags_;
-  std::vector<unsigned> occluder_ids_;
-  RTCGeometry body_geom_ = nullptr;
-  unsigned body_id_ = RTC_INVALID_GEOMETRY_ID;
-  int body_vertex_count_ = 0;
-  std::vector<float> body_vertices_;
+  std::vector<InstantScene> scenes_;    // scene 0 is SetBody()'s
+  std::vector<RTCGeometry> occluders_;  // attached to every scene
+  std::vector<uint16_t> occluder_index_;
+  int body_vertex_count_ = -1;
   std::vector<uint32_t> body_indices_;
   std::vector<uint8_t> body_part_;
-  bool dirty_ = true;
+  // scratch of RenderExposure, kept so that a frame loop allocates nothing
+  GeometryFrame first_, last_;
+  std::vector<uint32_t> supersampled_;
+  std::vector<uint8_t> flags_;
 };
+
+// the pixel rectangle [x0, x1) x [y0, y1) that holds every body's projection, grown by `margin`;
+// the whole image when a vertex lies behind the camera
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool Contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
+};
+
+PixelRect BodyRect(const std::vector<const TriangleMesh*>& bodies, const Camera& camera,
+                   int margin) {
+  const CameraIntrinsics& k = camera.intrinsics;
+  const PixelRect all{0, 0, k.width, k.height};
+  const Eigen::Matrix3f R = camera.pose.R.cast<float>();
+  const Eigen::Vector3f c = camera.pose.centre.cast<float>();
+  const float fx = static_cast<float>(k.fx), fy = static_cast<float>(k.fy);
+  const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+  const float skew = static_cast<float>(k.skew);
+  float u0 = std::numeric_limits<float>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  for (const TriangleMesh* b : bodies) {
+    for (Eigen::Index i = 0; i < b->vertices.cols(); ++i) {
+      const Eigen::Vector3f p = R * (b->vertices.col(i) - c);
+      if (!(p.z() > 1e-3f)) return all;
+      const float x = p.x() / p.z(), y = p.y() / p.z();
+      const float u = fx * x + skew * y + cx, v = fy * y + cy;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+  }
+  if (!(u0 <= u1)) return {};
+  auto clamp = [](float x, int hi) { return static_cast<int>(std::clamp(x, -1.f, hi + 1.f)); };
+  PixelRect r{clamp(std::floor(u0) - margin, k.width), clamp(std::floor(v0) - margin, k.height),
+              clamp(std::ceil(u1) + 1 + margin, k.width),
+              clamp(std::ceil(v1) + 1 + margin, k.height)};
+  r.x0 = std::max(r.x0, 0), r.y0 = std::max(r.y0, 0);
+  r.x1 = std::min(r.x1, k.width), r.y1 = std::min(r.y1, k.height);
+  return r;
+}
+
+// whether a 3x3 neighbour of pixel (x, y) inside `rect` hit something else or lies more than
+// `threshold` away in depth
+bool EdgeAt(const GeometryFrame& g, const PixelRect& rect, int x, int y, float threshold) {
+  const size_t i = static_cast<size_t>(y) * g.width + x;
+  const uint8_t kind = g.hit_kind[i];
+  const float depth = g.depth_m[i];
+  for (int ny = std::max(rect.y0, y - 1); ny <= std::min(rect.y1 - 1, y + 1); ++ny)
+    for (int nx = std::max(rect.x0, x - 1); nx <= std::min(rect.x1 - 1, x + 1); ++nx) {
+      const size_t j = static_cast<size_t>(ny) * g.width + nx;
+      if (g.hit_kind[j] != kind) return true;
+      if (kind && std::abs(g.depth_m[j] - depth) > threshold) return true;
+    }
+  return false;
+}
+
+// whether pixel (x, y) needs every sample: an edge in its window at the middle instant or (with
+// `first` and `last`, traced over `motion`) at the exposure's first or last instant, or the
+// scene there differs between those instants as much
+bool NeedsSamples(const GeometryFrame& c, const GeometryFrame* first, const GeometryFrame* last,
+                  const PixelRect& motion, int x, int y, float threshold) {
+  if (EdgeAt(c, {0, 0, c.width, c.height}, x, y, threshold)) return true;
+  const size_t i = static_cast<size_t>(y) * c.width + x;
+  for (const GeometryFrame* g : {first, last}) {
+    if (!g) continue;
+    if (g->hit_kind[i] != c.hit_kind[i]) return true;
+    if (c.hit_kind[i] && std::abs(g->range_m[i] - c.range_m[i]) > threshold) return true;
+    if (EdgeAt(*g, motion, x, y, threshold)) return true;
+  }
+  return false;
+}
+
+Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* out) {
+  POSECAST_CHECK(out != nullptr);
+  POSECAST_RETURN_IF_ERROR(r.Validate());
+  const CameraIntrinsics& k = r.centre_camera.intrinsics;
+  const int instants = r.instants(), s2 = r.subsamples * r.subsamples;
+  const int n = s2 * ((instants + s2 - 1) / s2);
+  // the scene of each instant (one body: they share scene 0) and of the centre frame
+  const size_t bodies = r.bodies.size();
+  const size_t centre_scene = r.centre_body ? bodies : std::min<size_t>(instants / 2, bodies - 1);
+  POSECAST_RETURN_IF_ERROR(EnsureScenes(bodies + (r.centre_body ? 1 : 0)));
+  for (size_t b = 0; b < bodies; ++b) {
+    POSECAST_RETURN_IF_ERROR(SetSceneBody(b, *r.bodies[b]));
+    POSECAST_RETURN_IF_ERROR(Commit(b));
+  }
+  if (r.centre_body) {
+    POSECAST_RETURN_IF_ERROR(SetSceneBody(centre_scene, *r.centre_body));
+    POSECAST_RETURN_IF_ERROR(Commit(centre_scene));
+  }
+  std::vector<EmbreeScene> views;
+  for (size_t b = 0; b < scenes_.size(); ++b) views.push_back(View(b));
+  std::vector<const EmbreeScene*> instant_scene;
+  for (int i = 0; i < instants; ++i) instant_scene.push_back(&views[bodies == 1 ? 0 : i]);
+
+  // pass 1: the centre rays, and for an adaptive moving exposure its first and last instants
+  ResetGeometryFrame(k.width, k.height, &out->centre);
+  std::vector<PixelPass> passes = {
+      {&views[centre_scene], &r.centre_camera, 0.0, 0.0, &out->centre}};
+  const bool moving = r.adaptive && instants > 1;
+  // with the sensor still, only the body moves: outside the rectangle that holds it at every
+  // instant the scene is the same at the first and last instant as at the middle
+  bool sensor_still = true;
+  for (const Camera& cam : r.cameras)
+    sensor_still = sensor_still && cam.pose.R == r.centre_camera.pose.R &&
+                   cam.pose.centre == r.centre_camera.pose.centre;
+  PixelRect motion{0, 0, k.width, k.height};
+  if (moving && sensor_still) {
+    std::vector<const TriangleMesh*> all = r.bodies;
+    if (r.centre_body) all.push_back(r.centre_body);
+    motion = BodyRect(all, r.centre_camera, 2);
+  }
+  if (moving) {
+    ResetGeometryFrame(k.width, k.height, &first_);
+    ResetGeometryFrame(k.width, k.height, &last_);
+    PixelPass a{instant_scene[0], &r.cameras[0], 0.0, 0.0, &first_};
+    PixelPass b{instant_scene[instants - 1], &r.cameras[instants - 1], 0.0, 0.0, &last_};
+    for (PixelPass* p : {&a, &b})
+      p->x0 = motion.x0, p->y0 = motion.y0, p->x1 = motion.x1, p->y1 = motion.y1;
+    passes.push_back(a);
+    passes.push_back(b);
+  }
+  TracePixelPasses(passes, r.threads);
+
+  // which pixels get every sample (flags in parallel, then offsets); the others keep their
+  // centre ray
+  const GeometryFrame& c = out->centre;
+  const size_t pixels = out->pixel_count();
+  const float threshold = static_cast<float>(r.edge_threshold_m);
+  flags_.assign(pixels, 0);
+  if (n > 1) {
+    ParallelFor(
+        static_cast<size_t>(k.height),
+        [&](size_t y0, size_t y1) {
+          for (size_t y = y0; y < y1; ++y)
+            for (int x = 0; x < k.width; ++x) {
+              const bool in_motion = moving && motion.Contains(x, static_cast<int>(y));
+              flags_[y * k.width + x] =
+                  !r.adaptive ||
+                  NeedsSamples(c, in_motion ? &first_ : nullptr, in_motion ? &last_ : nullptr,
+                               motion, x, static_cast<int>(y), threshold);
+            }
+        },
+        r.threads, 8);
+  }
+  supersampled_.clear();
+  out->first.resize(pixels + 1);
+  // at most; the buffer only grows, so a frame loop neither allocates nor clears it
+  if (out->samples.size() < pixels * n) out->samples.resize(pixels * n);
+  uint32_t offset = 0;
+  for (size_t i = 0; i < pixels; ++i) {
+    out->first[i] = offset;
+    if (flags_[i]) {
+      supersampled_.push_back(static_cast<uint32_t>(i));
+      offset += n;
+      continue;
+    }
+    // one sample: the centre ray itself
+    PixelSample& p = out->samples[offset++];
+    p.range_m = c.range_m[i];
+    p.depth_m = c.depth_m[i];
+    p.incidence_cos = c.incidence_cos[i];
+    p.hit_kind = c.hit_kind[i];
+    p.body_part = c.body_part[i];
+  }
+  out->first[pixels] = offset;
+  // pass 2: every sample of the supersampled pixels
+  TraceExposureSamples(instant_scene, r, supersampled_, n, out);
+  out->supersampled_pixels = supersampled_.size();
+  if (occluders_.empty()) {
+    out->body_pixels_alone = static_cast<size_t>(
+        std::count(c.hit_kind.begin(), c.hit_kind.end(), static_cast<uint8_t>(HitKind::kBody)));
+  } else {
+    out->body_pixels_alone =
+        CountBodyPixelsAlone(views[centre_scene], r.centre_camera, c, r.threads);
+  }
+  return TakeError("tracing an exposure");
+}
 
 }  // namespace
 

@@ -148,6 +148,11 @@ const std::vector<Field>& Fields() {
              [](P* p, double v) { p->noise.outlier_probability = v; }),
       Integer("noise.subsamples", 1, 8, "per axis", "sub-pixel samples per axis for mixed pixels",
               [](P* p, double v) { p->noise.subsamples = static_cast<int>(v); }),
+      Switch("noise.adaptive", "sub-pixel samples only at depth edges and moving pixels",
+             &N::adaptive),
+      Number("noise.edge_threshold_m", 0, 10, true, "m",
+             "depth step that marks an edge for adaptive sub-pixel sampling",
+             [](P* p, double v) { p->noise.edge_threshold_m = v; }),
   };
   return *fields;
 }

@@ -42,20 +42,36 @@ StatusOr<int> SubsamplesPerAxis(const SubframeList& subframes, const CameraIntri
   return s;
 }
 
-// the frames whose returns each pixel sums: every subsample of every sub-frame, or with mixed
-// pixels off only the centre-most subsample of each sub-frame
-std::vector<const GeometryFrame*> SummedFrames(const SubframeList& subframes, int s,
-                                               bool mixed_pixels) {
-  std::vector<const GeometryFrame*> samples;
+// the returns each pixel sums, packed as an exposure: every subsample of every sub-frame, or with
+// mixed pixels off only the centre-most subsample of each sub-frame
+void PackSubframes(const SubframeList& subframes, int s, bool mixed_pixels, ExposureFrame* out) {
+  std::vector<const GeometryFrame*> frames;
   for (const std::vector<GeometryFrame>* sub_ptr : subframes) {
     const std::vector<GeometryFrame>& sub = *sub_ptr;
     if (mixed_pixels) {
-      for (const GeometryFrame& g : sub) samples.push_back(&g);
+      for (const GeometryFrame& g : sub) frames.push_back(&g);
     } else {
-      samples.push_back(&sub[(s / 2) * s + s / 2]);
+      frames.push_back(&sub[(s / 2) * s + s / 2]);
     }
   }
-  return samples;
+  const GeometryFrame& g0 = *frames[0];
+  out->centre.width = g0.width;
+  out->centre.height = g0.height;
+  const size_t pixels = g0.pixel_count(), n = frames.size();
+  out->first.resize(pixels + 1);
+  out->samples.resize(pixels * n);
+  for (size_t i = 0; i <= pixels; ++i) out->first[i] = static_cast<uint32_t>(i * n);
+  for (size_t i = 0; i < pixels; ++i)
+    for (size_t j = 0; j < n; ++j) {
+      const GeometryFrame& g = *frames[j];
+      PixelSample& p = out->samples[i * n + j];
+      p.range_m = g.range_m[i];
+      p.depth_m = g.depth_m[i];
+      p.incidence_cos = g.incidence_cos[i];
+      p.hit_kind = g.hit_kind[i];
+      p.body_part = g.body_part[i];
+    }
+  out->supersampled_pixels = n > 1 ? pixels : 0;
 }
 
 // one pixel on its way through the model's stages
@@ -70,23 +86,22 @@ struct PixelReading {
 // random numbers draws them from the pixel's row-block stream in that order
 class PixelStages {
  public:
-  PixelStages(const ToFSensorModel& model, std::vector<const GeometryFrame*> samples)
+  PixelStages(const ToFSensorModel& model, const ExposureFrame& exposure)
       : model_(model),
         preset_(model.preset()),
         p_(preset_.noise),
-        samples_(std::move(samples)),
+        exposure_(exposure),
         wave_(4 * kPi * preset_.modulation_frequency_hz / kSpeedOfLight),
-        r_amb_(preset_.UnambiguousRange()),
-        inv_count_(1.0 / samples_.size()) {}
+        r_amb_(preset_.UnambiguousRange()) {}
 
-  size_t sample_count() const { return samples_.size(); }
-
-  // pixel (x, y): every stage, written into `out`; `amp` is scratch of sample_count()
+  // pixel (x, y): every stage, written into `out`; `amp` is scratch of the pixel's sample count
   void Process(int x, int y, Rng* rng, std::vector<double>* amp, DepthFrame* out) const {
     const size_t i = static_cast<size_t>(y) * preset_.intrinsics.width + x;
+    const PixelSample* s = exposure_.samples.data() + exposure_.first[i];
+    const size_t n = exposure_.first[i + 1] - exposure_.first[i];
     PixelReading px;
-    if (!SumPhasors(i, amp, &px)) return;
-    TakeLabels(i, px.range_m, out);
+    if (!SumPhasors(s, n, amp, &px)) return;
+    TakeLabels(s, n, px.range_m, i, out);
     AddWiggling(&px);
     AddAxialNoise(rng, &px);
     ApplyDropout(rng, &px);
@@ -102,30 +117,41 @@ class PixelStages {
   }
 
  private:
-  // the phasor sum Z of the pixel's returns: amplitude |Z| and range from the phase of Z; false
-  // when nothing returned. The amplitude-weighted mean range as the phase reference keeps the
-  // sum unwrapped.
-  bool SumPhasors(size_t i, std::vector<double>* amp_ptr, PixelReading* px) const {
+  // the phasor sum Z of the pixel's n returns: amplitude |Z| and range from the phase of Z;
+  // false when nothing returned. The amplitude-weighted mean range as the phase reference keeps
+  // the sum unwrapped. A pixel of one return reads it exactly (Z = A).
+  bool SumPhasors(const PixelSample* s, size_t n, std::vector<double>* amp_ptr,
+                  PixelReading* px) const {
+    if (n == 1) {
+      const HitKind kind = static_cast<HitKind>(s->hit_kind);
+      if (kind == HitKind::kNothing) return false;
+      const double r = s->range_m;
+      px->amplitude = model_.ReturnAmplitude(kind, r, s->incidence_cos, s->depth_m / r);
+      if (!(px->amplitude > 0)) return false;
+      px->range_m = r;
+      px->measured_amplitude = px->amplitude;
+      return true;
+    }
     std::vector<double>& amp = *amp_ptr;
+    if (amp.size() < n) amp.resize(n);
     double a_sum = 0, ar_sum = 0;
-    for (size_t j = 0; j < samples_.size(); ++j) {
-      const GeometryFrame* g = samples_[j];
-      const HitKind kind = static_cast<HitKind>(g->hit_kind[i]);
+    for (size_t j = 0; j < n; ++j) {
+      const HitKind kind = static_cast<HitKind>(s[j].hit_kind);
       amp[j] = 0;
       if (kind == HitKind::kNothing) continue;
-      const double r = g->range_m[i];
-      amp[j] = model_.ReturnAmplitude(kind, r, g->incidence_cos[i], g->depth_m[i] / r);
+      const double r = s[j].range_m;
+      amp[j] = model_.ReturnAmplitude(kind, r, s[j].incidence_cos, s[j].depth_m / r);
       a_sum += amp[j];
       ar_sum += amp[j] * r;
     }
     if (!(a_sum > 0)) return false;
     const double r_ref = ar_sum / a_sum;
     std::complex<double> z(0, 0);
-    for (size_t j = 0; j < samples_.size(); ++j) {
+    for (size_t j = 0; j < n; ++j) {
       if (amp[j] == 0) continue;
-      z += amp[j] * std::polar(1.0, wave_ * (samples_[j]->range_m[i] - r_ref));
+      z += amp[j] * std::polar(1.0, wave_ * (s[j].range_m - r_ref));
     }
-    z *= inv_count_;
+    z *= 1.0 / n;
     px->amplitude = std::abs(z);
     if (!(px->amplitude > 0)) return false;
     px->range_m = r_ref + std::arg(z) / wave_;
@@ -134,16 +160,16 @@ class PixelStages {
   }
 
   // labels from the return closest to the range the pixel reads
-  void TakeLabels(size_t i, double range_m, DepthFrame* out) const {
-    const GeometryFrame* best = nullptr;
+  void TakeLabels(const PixelSample* s, size_t n, double range_m, size_t i, DepthFrame* out) const {
+    const PixelSample* best = nullptr;
     double best_d = 0;
-    for (const GeometryFrame* g : samples_) {
-      if (g->hit_kind[i] == 0) continue;
-      const double d = std::abs(g->range_m[i] - range_m);
-      if (!best || d < best_d) best = g, best_d = d;
+    for (size_t j = 0; j < n; ++j) {
+      if (s[j].hit_kind == 0) continue;
+      const double d = std::abs(s[j].range_m - range_m);
+      if (!best || d < best_d) best = &s[j], best_d = d;
     }
-    out->hit_kind[i] = best->hit_kind[i];
-    out->body_part[i] = best->body_part[i];
+    out->hit_kind[i] = best->hit_kind;
+    out->body_part[i] = best->body_part;
   }
 
   void AddWiggling(PixelReading* px) const {
@@ -192,10 +218,9 @@ class PixelStages {
   const ToFSensorModel& model_;
   const SensorPreset& preset_;
   const ToFNoiseParameters& p_;
-  const std::vector<const GeometryFrame*> samples_;
-  const double wave_;       // phase per metre of range, rad / m
-  const double r_amb_;      // unambiguous range, m
-  const double inv_count_;  // 1 / samples
+  const ExposureFrame& exposure_;
+  const double wave_;   // phase per metre of range, rad / m
+  const double r_amb_;  // unambiguous range, m
 };
 
 }  // namespace
@@ -244,14 +269,14 @@ std::vector<double> ToFSensorModel::SubframeTimes(int count) const {
 StatusOr<DepthFrame> ToFSensorModel::Apply(const std::vector<GeometryFrame>& subsamples,
                                            uint64_t seed, uint64_t frame_index, int threads) const {
   DepthFrame out;
-  POSECAST_RETURN_IF_ERROR(ApplyImpl({&subsamples}, seed, frame_index, threads, &out));
+  POSECAST_RETURN_IF_ERROR(ApplyFrames({&subsamples}, seed, frame_index, threads, &out));
   return out;
 }
 
 Status ToFSensorModel::ApplyInto(const std::vector<GeometryFrame>& subsamples, uint64_t seed,
                                  uint64_t frame_index, DepthFrame* out, int threads) const {
   POSECAST_CHECK(out != nullptr);
-  return ApplyImpl({&subsamples}, seed, frame_index, threads, out);
+  return ApplyFrames({&subsamples}, seed, frame_index, threads, out);
 }
 
 StatusOr<DepthFrame> ToFSensorModel::ApplySubframes(
@@ -260,21 +285,36 @@ StatusOr<DepthFrame> ToFSensorModel::ApplySubframes(
   std::vector<const std::vector<GeometryFrame>*> pointers;
   for (const auto& sub : subframes) pointers.push_back(&sub);
   DepthFrame out;
-  POSECAST_RETURN_IF_ERROR(ApplyImpl(pointers, seed, frame_index, threads, &out));
+  POSECAST_RETURN_IF_ERROR(ApplyFrames(pointers, seed, frame_index, threads, &out));
   return out;
 }
 
-Status ToFSensorModel::ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes,
-                                 uint64_t seed, uint64_t frame_index, int threads,
-                                 DepthFrame* out) const {
+Status ToFSensorModel::ApplyFrames(const std::vector<const std::vector<GeometryFrame>*>& subframes,
+                                   uint64_t seed, uint64_t frame_index, int threads,
+                                   DepthFrame* out) const {
+  POSECAST_ASSIGN_OR_RETURN(const int s, SubsamplesPerAxis(subframes, preset_.intrinsics));
+  ExposureFrame exposure;
+  PackSubframes(subframes, s, preset_.noise.mixed_pixels, &exposure);
+  return ApplyExposure(exposure, seed, frame_index, out, threads);
+}
+
+Status ToFSensorModel::ApplyExposure(const ExposureFrame& exposure, uint64_t seed,
+                                     uint64_t frame_index, DepthFrame* out, int threads) const {
+  POSECAST_CHECK(out != nullptr);
   const CameraIntrinsics& k = preset_.intrinsics;
-  POSECAST_ASSIGN_OR_RETURN(const int s, SubsamplesPerAxis(subframes, k));
-  const PixelStages stages(*this, SummedFrames(subframes, s, preset_.noise.mixed_pixels));
+  const size_t pixels = static_cast<size_t>(k.width) * k.height;
+  if (exposure.centre.width != k.width || exposure.centre.height != k.height ||
+      exposure.first.size() != pixels + 1 || exposure.first[pixels] > exposure.samples.size())
+    return InvalidArgumentError(
+        "ToF model: an exposure of " + std::to_string(exposure.centre.width) + "x" +
+        std::to_string(exposure.centre.height) + " pixels does not match the preset's " +
+        std::to_string(k.width) + "x" + std::to_string(k.height) + " pixels");
+  const PixelStages stages(*this, exposure);
   out->Resize(k.width, k.height);
   // one random stream per block of rows: the frame does not depend on the thread count
   auto process_block = [&](int block) {
     Rng rng = Rng::Stream(seed, frame_index, static_cast<uint64_t>(block));
-    std::vector<double> amp(stages.sample_count());
+    std::vector<double> amp;
     const int y1 = std::min(k.height, (block + 1) * kToFRowBlock);
     for (int y = block * kToFRowBlock; y < y1; ++y)
       for (int x = 0; x < k.width; ++x) stages.Process(x, y, &rng, &amp, out);

@@ -52,6 +52,12 @@ struct Simulation::Impl {
   std::unique_ptr<DepthRenderer> renderer;           // body and occluders
   std::unique_ptr<DepthRenderer> body_only;          // body alone, for the occluded fraction
   int loaded_sequence = -1;                          // whose occluders the renderer holds
+  // buffers of the frame loop, reused
+  std::vector<TriangleMesh> instant_bodies;  // the body at each exposure instant
+  TriangleMesh centre_body;                  // at the exposure's middle, for an even count
+  ExposureRequest request;
+  ExposureFrame exposure;
+  std::vector<GeometryFrame> samples;
 
   Status Load();
   // the sensor pose of a sequence at time t: the trajectory, moved with the person when the
@@ -62,6 +68,11 @@ struct Simulation::Impl {
   void PoseAt(int sequence, double t, SkeletonPose* pose, JointPositions15* joints) const;
   Status RenderGeometry(int sequence, double t, const CameraPose& pose, int subsamples,
                         std::vector<GeometryFrame>* out);
+  // the ToF exposure starting at time t into out->depth and out->ideal; sets the truth instant
+  // and camera
+  Status RenderExposure(int sequence, double t, const CameraPose* pose, int noise_index,
+                        SimulatedFrame* out);
+  void SkinInto(int sequence, double t, TriangleMesh* body) const;
 };
 
 Status Simulation::Impl::Load() {
@@ -294,6 +305,19 @@ StatusOr<TriangleMesh> Simulation::PosedBody(int sequence, double time_s) const 
 }
 
 StatusOr<SimulatedFrame> Simulation::RenderFrame(int sequence, int frame) {
+  SimulatedFrame out;
+  POSECAST_RETURN_IF_ERROR(RenderFrameInto(sequence, frame, &out));
+  return out;
+}
+
+StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const CameraPose* pose,
+                                              int noise_index) {
+  SimulatedFrame out;
+  POSECAST_RETURN_IF_ERROR(RenderAtInto(sequence, time_s, pose, noise_index, &out));
+  return out;
+}
+
+Status Simulation::RenderFrameInto(int sequence, int frame, SimulatedFrame* out) {
   if (sequence < 0 || sequence >= static_cast<int>(impl_->sequences.size()))
     return InvalidArgumentError("'sequence' must be in [0, " +
                                 std::to_string(impl_->sequences.size()) + "), got " +
@@ -303,11 +327,63 @@ StatusOr<SimulatedFrame> Simulation::RenderFrame(int sequence, int frame) {
     return InvalidArgumentError("'frame' of sequence '" + spec.name + "' must be in [0, " +
                                 std::to_string(spec.frame_count) + "), got " +
                                 std::to_string(frame));
-  return RenderAt(sequence, frame / spec.fps, nullptr, frame);
+  return RenderAtInto(sequence, frame / spec.fps, nullptr, frame, out);
 }
 
-StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const CameraPose* pose,
-                                              int noise_index) {
+void Simulation::Impl::SkinInto(int sequence, double t, TriangleMesh* body) const {
+  const SequenceSpec& spec = sequences[sequence];
+  SkeletonPose body_pose;
+  PoseAt(sequence, t, &body_pose, nullptr);
+  skinners[spec.body]->Skin(body_pose, body, options.threads);
+  body->vertex_part = bodies[spec.body].vertex_part;
+}
+
+Status Simulation::Impl::RenderExposure(int sequence, double t, const CameraPose* pose,
+                                        int noise_index, SimulatedFrame* out) {
+  const SequenceSpec& spec = sequences[sequence];
+  const SensorPreset& preset = presets[spec.sensor];
+  const ToFSensorModel& model = models[spec.sensor];
+  const int k = subframes[spec.sensor];
+  // the body (and, on a trajectory, the sensor) at K instants inside the exposure, the truth at
+  // its middle; K = 1: the exposure is the instant t
+  const double exposure_s = k > 1 ? preset.IntegrationTime() : 0.0;
+  const std::vector<double> offsets = k > 1 ? model.SubframeTimes(k) : std::vector<double>{0.0};
+  instant_bodies.resize(k);
+  request.bodies.clear();
+  request.cameras.clear();
+  for (int i = 0; i < k; ++i) {
+    SkinInto(sequence, t + offsets[i], &instant_bodies[i]);
+    request.bodies.push_back(&instant_bodies[i]);
+    request.cameras.push_back(
+        {preset.intrinsics, pose ? *pose : SensorPose(sequence, t + offsets[i])});
+  }
+  out->truth_time_s = t + exposure_s / 2;
+  request.centre_body = nullptr;  // odd K: instant K / 2 is the middle
+  if (k % 2 == 0) {
+    SkinInto(sequence, out->truth_time_s, &centre_body);
+    request.centre_body = &centre_body;
+  }
+  request.centre_camera = {preset.intrinsics,
+                           pose ? *pose : SensorPose(sequence, out->truth_time_s)};
+  request.subsamples = preset.noise.mixed_pixels ? std::max(1, preset.noise.subsamples) : 1;
+  request.adaptive = preset.noise.adaptive;
+  request.edge_threshold_m = preset.noise.edge_threshold_m;
+  request.threads = options.threads;
+  POSECAST_RETURN_IF_ERROR(renderer->RenderExposure(request, &exposure));
+  // the noise stream of this sequence: independent of other sequences and of scheduling
+  const uint64_t noise_seed =
+      Rng::Stream(seed, static_cast<uint64_t>(sequence) + 1, 0x70F).NextU64();
+  POSECAST_RETURN_IF_ERROR(model.ApplyExposure(
+      exposure, noise_seed, static_cast<uint64_t>(noise_index), &out->depth, options.threads));
+  out->camera = request.centre_camera;
+  out->ideal = exposure.centre;
+  return Status::Ok();
+}
+
+Status Simulation::RenderAtInto(int sequence, double time_s, const CameraPose* pose,
+                                int noise_index, SimulatedFrame* out_ptr) {
+  POSECAST_CHECK(out_ptr != nullptr);
+  SimulatedFrame& out = *out_ptr;
   Impl& m = *impl_;
   if (sequence < 0 || sequence >= static_cast<int>(m.sequences.size()))
     return InvalidArgumentError("'sequence' must be in [0, " + std::to_string(m.sequences.size()) +
@@ -320,57 +396,25 @@ StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const
   const SensorPreset& preset = m.presets[spec.sensor];
   POSECAST_RETURN_IF_ERROR(m.UseSequence(sequence));
 
-  SimulatedFrame out;
   out.sequence = sequence;
   out.frame = noise_index;
   out.time_s = time_s;
-  out.camera.intrinsics = preset.intrinsics;
-  out.camera.pose = pose ? *pose : m.SensorPose(sequence, time_s);
-
-  // the noise stream of this sequence: independent of other sequences and of scheduling
-  const uint64_t noise_seed =
-      Rng::Stream(m.seed, static_cast<uint64_t>(sequence) + 1, 0x70F).NextU64();
-  const ToFSensorModel& model = m.models[spec.sensor];
-  const int subsamples =
-      m.noise && preset.noise.mixed_pixels ? std::max(1, preset.noise.subsamples) : 1;
-  const int k = m.subframes[spec.sensor];
-  std::vector<GeometryFrame> samples;
+  out.truth_time_s = time_s;
+  out.occluded_fraction = 0;
+  size_t body_alone = ExposureFrame::kUnknownCount;
   if (!m.noise) {
-    POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &samples));
-    out.ideal = std::move(samples[0]);
+    out.camera = {preset.intrinsics, pose ? *pose : m.SensorPose(sequence, time_s)};
+    POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &m.samples));
+    out.ideal = m.samples[0];
     out.depth = IdealDepthFrame(out.ideal);
-  } else if (k == 1) {
-    POSECAST_RETURN_IF_ERROR(
-        m.RenderGeometry(sequence, time_s, out.camera.pose, subsamples, &samples));
-    POSECAST_RETURN_IF_ERROR(model.ApplyInto(
-        samples, noise_seed, static_cast<uint64_t>(noise_index), &out.depth, m.options.threads));
-    if (subsamples % 2 == 1) {
-      // the middle stratum is the pixel centre (tested by the renderer)
-      out.ideal = std::move(samples[samples.size() / 2]);
-    } else {
-      POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &samples));
-      out.ideal = std::move(samples[0]);
-    }
   } else {
-    // motion blur: the scene (body and, on a trajectory, the sensor) at K instants inside the
-    // integration time, mixed in phase by the sensor model
-    std::vector<std::vector<GeometryFrame>> sub(k);
-    const std::vector<double> offsets = model.SubframeTimes(k);
-    for (int i = 0; i < k; ++i) {
-      const double t = time_s + offsets[i];
-      const CameraPose p = pose ? *pose : m.SensorPose(sequence, t);
-      POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, t, p, subsamples, &sub[i]));
-    }
-    POSECAST_ASSIGN_OR_RETURN(
-        out.depth, model.ApplySubframes(sub, noise_seed, static_cast<uint64_t>(noise_index),
-                                        m.options.threads));
-    POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &samples));
-    out.ideal = std::move(samples[0]);
+    POSECAST_RETURN_IF_ERROR(m.RenderExposure(sequence, time_s, pose, noise_index, &out));
+    body_alone = m.exposure.body_pixels_alone;
   }
 
-  // ground truth at the frame's instant
+  // ground truth at the truth instant
   SkeletonPose body_pose;
-  m.PoseAt(sequence, time_s, &body_pose, &out.joints_world);
+  m.PoseAt(sequence, out.truth_time_s, &body_pose, &out.joints_world);
   const CameraIntrinsics& K = preset.intrinsics;
   for (int j = 0; j < kJointCount; ++j) {
     const Eigen::Vector3d pc = out.camera.pose.WorldToCamera(out.joints_world[j]);
@@ -391,18 +435,19 @@ StatusOr<SimulatedFrame> Simulation::RenderAt(int sequence, double time_s, const
 
   // occluded fraction: body pixels with occluders against the body alone
   if (!m.occluders[sequence].empty()) {
-    TriangleMesh body;
-    m.skinners[spec.body]->Skin(body_pose, &body, m.options.threads);
-    body.vertex_part = m.bodies[spec.body].vertex_part;
-    POSECAST_RETURN_IF_ERROR(m.body_only->SetBody(body));
-    RenderOptions ro;
-    ro.threads = m.options.threads;
-    POSECAST_ASSIGN_OR_RETURN(GeometryFrame alone, m.body_only->Render(out.camera, ro));
-    const size_t n_alone = CountBody(alone);
+    if (body_alone == ExposureFrame::kUnknownCount) {
+      m.SkinInto(sequence, out.truth_time_s, &m.centre_body);
+      POSECAST_RETURN_IF_ERROR(m.body_only->SetBody(m.centre_body));
+      RenderOptions ro;
+      ro.threads = m.options.threads;
+      m.samples.resize(1);
+      POSECAST_RETURN_IF_ERROR(m.body_only->RenderInto(out.camera, ro, &m.samples[0]));
+      body_alone = CountBody(m.samples[0]);
+    }
     out.occluded_fraction =
-        n_alone ? 1.0 - static_cast<double>(CountBody(out.ideal)) / n_alone : 0.0;
+        body_alone ? 1.0 - static_cast<double>(CountBody(out.ideal)) / body_alone : 0.0;
   }
-  return out;
+  return Status::Ok();
 }
 
 }  // namespace posecast

@@ -39,6 +39,68 @@ struct GeometryFrame {
   size_t pixel_count() const { return static_cast<size_t>(width) * height; }
 };
 
+/// One return of a pixel: a ray at one sub-pixel position and one instant of the exposure.
+struct PixelSample {
+  float range_m = 0;        ///< radial distance to the hit; 0 = nothing hit
+  float depth_m = 0;        ///< camera-frame z of the hit (of the sample's own camera)
+  float incidence_cos = 0;  ///< cos of the angle between ray and normal, in [0, 1]
+  uint8_t hit_kind = 0;     ///< HitKind
+  uint8_t body_part = 0;    ///< BodyPart when kBody
+};
+
+/// What the pixels of one exposure see: the ideal frame at the exposure's middle instant and
+/// each pixel's returns (one, or every sub-pixel and sub-frame sample where it matters).
+struct ExposureFrame {
+  /// One ray through each pixel centre at the middle instant: the ground-truth geometry.
+  GeometryFrame centre;
+  /// Pixel i's returns are samples[first[i]] .. samples[first[i + 1] - 1] (pixel_count + 1).
+  std::vector<uint32_t> first;
+  /// At least first[pixel_count] returns; entries past it are unused (the buffer only grows).
+  std::vector<PixelSample> samples;
+  /// Pixels traced with every sample (the rest hold their centre ray alone).
+  size_t supersampled_pixels = 0;
+  /// Body pixels the centre frame would have without the occluders (for the occluded
+  /// fraction), or kUnknownCount when the backend does not count them.
+  size_t body_pixels_alone = kUnknownCount;
+  static constexpr size_t kUnknownCount = static_cast<size_t>(-1);
+
+  size_t pixel_count() const { return centre.pixel_count(); }
+};
+
+/// One exposure to render: the body and the camera at K instants inside it, and how densely to
+/// sample each pixel. K = 1 is an instantaneous exposure.
+struct ExposureRequest {
+  /// The body at each instant (K meshes of one topology, with vertex_part), or one body that
+  /// stands still through the exposure.
+  std::vector<const TriangleMesh*> bodies;
+  /// The camera at each instant k = 0 .. K-1 (one intrinsics); instant k lies at (k + 0.5) / K
+  /// of the exposure.
+  std::vector<Camera> cameras;
+  /// The body and camera of the centre frame (the ground truth) at the exposure's middle.
+  /// centre_body nullptr: the body of instant K / 2, which is the middle for odd K.
+  const TriangleMesh* centre_body = nullptr;
+  Camera centre_camera;
+  /// Sub-pixel samples per axis S: a supersampled pixel gets S*S*R returns, R = ceil(K / S^2),
+  /// sample j at stratum (j % S^2) and instant ExposureSampleInstant(j, S, K).
+  int subsamples = 1;
+  /// Supersample only where the centre rays show an edge (a neighbour of the 3x3 window hit
+  /// something else or lies more than edge_threshold_m away in depth) or where the pixel's
+  /// first, middle and last instants differ as much; every other pixel keeps its centre ray
+  /// alone. False: every pixel is supersampled.
+  bool adaptive = false;
+  double edge_threshold_m = 0.05;
+  /// Worker threads; 0 = DefaultThreadCount().
+  int threads = 0;
+
+  int instants() const { return static_cast<int>(cameras.size()); }
+  /// Checks the bodies, cameras and sampling; the message names the field.
+  Status Validate() const;
+};
+
+/// The instant (0 .. K-1) of sample j of a supersampled pixel: a Latin square over the S x S
+/// strata, shifted so that the centre stratum of an odd S falls on the middle instant.
+int ExposureSampleInstant(int j, int subsamples, int instants);
+
 /// Which implementation renders.
 enum class RendererBackend { kEmbree, kOsMesa };
 const char* RendererBackendName(RendererBackend backend);
@@ -85,6 +147,13 @@ class DepthRenderer {
   /// RenderSubsamples().
   virtual Status RenderSubsamplesInto(const Camera& camera, const RenderOptions& options,
                                       std::vector<GeometryFrame>* frames);
+
+  /// Renders one exposure (ExposureRequest) into `out`, reusing its buffers; the request's body
+  /// replaces the renderer's body. The Embree backend traces every instant in one motion-blur
+  /// BVH. The default implementation renders each instant with SetBody() (vertices moved
+  /// linearly) and RenderSubsamplesInto(), supersamples every pixel whatever `adaptive` says,
+  /// and leaves body_pixels_alone unknown.
+  virtual Status RenderExposure(const ExposureRequest& request, ExposureFrame* out);
 };
 
 /// Offset in pixels of stratum i of n along one axis: (i + 0.5) / n - 0.5, in (-0.5, 0.5).

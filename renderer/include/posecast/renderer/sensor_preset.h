@@ -59,6 +59,13 @@ struct ToFNoiseParameters {
 
   /// Sub-pixel samples per axis the model wants from the renderer for mixed pixels.
   int subsamples = 3;
+  /// Traces the sub-pixel (and motion-blur) samples only at pixels whose centre rays show a
+  /// depth edge, another surface, or motion (DepthRenderer::RenderExposure); elsewhere the
+  /// centre ray alone. Off: every pixel gets every sample.
+  bool adaptive = true;
+  /// The depth step between neighbouring centre rays (or between a pixel's first and last
+  /// instants) that marks an edge for adaptive sampling, metres.
+  double edge_threshold_m = 0.05;
 };
 
 /// A depth camera: what LoadSensorPreset returns.

@@ -1,9 +1,10 @@
 // The time-of-flight sensor model: ideal geometry (GeometryFrame) in, a sensor's DepthFrame out.
 //
-// Per pixel, for each sub-pixel sample s (and each motion-blur sub-frame) that hit a surface:
+// Per pixel, for each of its returns s (its sub-pixel and motion-blur samples: one where the
+// renderer's adaptive sampling found no edge and no motion, DepthRenderer::RenderExposure):
 //   A_s = (rho_kind / rho_ref) * cos(incidence) * (r_ref / r_s)^2 * cos^4(theta_s)
 // where theta_s is the ray's angle to the optical axis (vignetting). The returns are summed as
-// phasors, Z = (1/N) sum_s A_s exp(i 4 pi f r_s / c) over all N samples (misses add nothing), so
+// phasors, Z = (1/N) sum_s A_s exp(i 4 pi f r_s / c) over the pixel's N returns (misses add nothing), so
 // the measured amplitude is A = |Z| and the range is the phase of Z: a pixel straddling a depth
 // edge reads a range between the two surfaces (a mixed or "flying" pixel), not a blur. Then, in
 // order, each switchable in ToFNoiseParameters:
@@ -66,14 +67,19 @@ class ToFSensorModel {
   StatusOr<DepthFrame> ApplySubframes(const std::vector<std::vector<GeometryFrame>>& subframes,
                                       uint64_t seed, uint64_t frame_index, int threads = 0) const;
 
+  /// One exposure as DepthRenderer::RenderExposure packs it (rendered with the preset's
+  /// intrinsics): each pixel sums its own returns, one or many. Reuses `out`'s buffers.
+  Status ApplyExposure(const ExposureFrame& exposure, uint64_t seed, uint64_t frame_index,
+                       DepthFrame* out, int threads = 0) const;
+
   /// The K instants, in seconds after the frame's start, at which a caller renders sub-frames:
   /// the centres of K equal slices of preset().IntegrationTime().
   std::vector<double> SubframeTimes(int count) const;
 
  private:
   explicit ToFSensorModel(const SensorPreset& preset) : preset_(preset) {}
-  Status ApplyImpl(const std::vector<const std::vector<GeometryFrame>*>& subframes, uint64_t seed,
-                   uint64_t frame_index, int threads, DepthFrame* out) const;
+  Status ApplyFrames(const std::vector<const std::vector<GeometryFrame>*>& subframes, uint64_t seed,
+                     uint64_t frame_index, int threads, DepthFrame* out) const;
   SensorPreset preset_;
 };
 

@@ -39,8 +39,11 @@ struct SequenceSpec {
 /// Everything one simulated frame produces.
 struct SimulatedFrame {
   int sequence = 0, frame = 0;
-  double time_s = 0;              ///< seconds since the sequence's first frame
-  Camera camera;                  ///< the sensor's intrinsics and pose at time_s
+  double time_s = 0;  ///< seconds since the sequence's first frame: exposure start
+  /// The instant of the ground truth (camera, ideal frame, joints): time_s, or with motion blur
+  /// the middle of the exposure, time_s + integration time / 2.
+  double truth_time_s = 0;
+  Camera camera;                  ///< the sensor's intrinsics and pose at truth_time_s
   DepthFrame depth;               ///< what the sensor reports: noisy z, range, validity, labels
   GeometryFrame ideal;            ///< the noise-free geometry of the frame (pixel centres)
   JointPositions15 joints_world;  ///< ground truth, world metres
@@ -89,6 +92,11 @@ class Simulation {
   /// (nullptr = on its trajectory). `noise_index` selects the noise stream (use the frame index).
   StatusOr<SimulatedFrame> RenderAt(int sequence, double time_s, const CameraPose* pose,
                                     int noise_index);
+  /// RenderFrame() and RenderAt() into a caller-owned frame whose buffers are reused: a frame
+  /// loop then allocates nothing.
+  Status RenderFrameInto(int sequence, int frame, SimulatedFrame* out);
+  Status RenderAtInto(int sequence, double time_s, const CameraPose* pose, int noise_index,
+                      SimulatedFrame* out);
   /// The posed body mesh (world metres, with body parts) of a sequence at a time.
   StatusOr<TriangleMesh> PosedBody(int sequence, double time_s) const;
 
