@@ -95,42 +95,6 @@ std::vector<double> MeanNeighbourDistancesBruteForce(const PointCloud& cloud, in
   return out;
 }
 
-StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud& cloud, int mean_k,
-                                                                int window_px) {
-  if (mean_k < 1 || window_px < 1 || window_px > 50)
-    return InvalidArgumentError(
-        "outlier removal: k must be >= 1 and the window in [1, 50] pixels, "
-        "got k " +
-        std::to_string(mean_k) + ", window " + std::to_string(window_px));
-  StatusOr<PixelGrid> grid = PixelGrid::Of(cloud);
-  if (!grid.ok()) return grid.status().WithContext("outlier removal");
-  const int n = cloud.size();
-  std::vector<double> out(n, 0.0);
-  std::vector<float> dist;
-  dist.reserve(static_cast<size_t>(2 * window_px + 1) * (2 * window_px + 1));
-  const int widest = std::max(cloud.width, cloud.height);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3f p = cloud.points.col(i);
-    // the window, widened (doubling) while it holds fewer than k other points: a rim or an
-    // isolated point; the whole image at the widest
-    for (int w = window_px;; w = std::min(2 * w, widest)) {
-      dist.clear();
-      grid->ForEachInWindow(i, w, [&](int j) {
-        if (j != i) dist.push_back((cloud.points.col(j) - p).squaredNorm());
-      });
-      if (static_cast<int>(dist.size()) >= mean_k || w >= widest) break;
-    }
-    const int m = static_cast<int>(dist.size());
-    const int k = std::min(mean_k, m);
-    if (k == 0) continue;
-    std::nth_element(dist.begin(), dist.begin() + (k - 1), dist.end());
-    double s = 0;
-    for (int j = 0; j < k; ++j) s += std::sqrt(static_cast<double>(dist[j]));
-    out[i] = s / k;
-  }
-  return out;
-}
-
 StatusOr<PointCloud> RemoveOutliersBruteForce(const PointCloud& cloud,
                                               const OutlierRemovalParams& params) {
   POSECAST_RETURN_IF_ERROR(params.Validate());

@@ -7,8 +7,6 @@
 #include <pcl/search/brute_force.h>
 #include <pcl/search/kdtree.h>
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -113,52 +111,6 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormals(const Eigen::Ref<const Eigen::Matrix3
     if (std::isfinite(n.normal_x) && std::isfinite(n.normal_y) && std::isfinite(n.normal_z)) {
       normals.col(i) << n.normal_x, n.normal_y, n.normal_z;
     }
-  }
-  return normals;
-}
-
-StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
-                                                      const Eigen::Vector3f& viewpoint,
-                                                      const NormalParams& params, int window_px) {
-  POSECAST_RETURN_IF_ERROR(params.Validate());
-  if (window_px < 1 || window_px > 50)
-    return InvalidArgumentError("normals: the window must be in [1, 50] pixels, got " +
-                                std::to_string(window_px));
-  StatusOr<PixelGrid> grid = PixelGrid::Of(cloud);
-  if (!grid.ok()) return grid.status().WithContext("normals");
-  const int n = cloud.size();
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  Eigen::Matrix3Xf normals = Eigen::Matrix3Xf::Constant(3, n, nan);
-  const float r2 = params.radius_m * params.radius_m;
-  std::vector<std::pair<float, int>> cand;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3f p = cloud.points.col(i);
-    cand.clear();
-    grid->ForEachInWindow(i, window_px, [&](int j) {
-      const float d2 = (cloud.points.col(j) - p).squaredNorm();
-      if (params.k > 0 || d2 <= r2) cand.emplace_back(d2, j);
-    });
-    int m = static_cast<int>(cand.size());
-    if (params.k > 0 && m > params.k) {
-      std::nth_element(cand.begin(), cand.begin() + (params.k - 1), cand.end());
-      m = params.k;
-    }
-    if (m < 3) continue;
-    // the covariance of the neighbourhood about its mean
-    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-    for (int j = 0; j < m; ++j) mean += cloud.points.col(cand[j].second);
-    mean /= static_cast<float>(m);
-    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-    for (int j = 0; j < m; ++j) {
-      const Eigen::Vector3f d = cloud.points.col(cand[j].second) - mean;
-      cov.noalias() += d * d.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
-    eig.computeDirect(cov);
-    Eigen::Vector3f normal = eig.eigenvectors().col(0);
-    if (!normal.allFinite() || normal.squaredNorm() < 0.5f) continue;
-    if (normal.dot(viewpoint - p) < 0) normal = -normal;
-    normals.col(i) = normal.normalized();
   }
   return normals;
 }

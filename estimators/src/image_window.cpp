@@ -1,0 +1,334 @@
+#include "image_window.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "posecast/estimators/preprocessing.h"
+#include "posecast/estimators/vfh.h"
+
+namespace posecast {
+namespace internal {
+
+Status WindowGrid::Reset(const PointCloud& cloud, int pad) {
+  const int n = cloud.size();
+  if (static_cast<int>(cloud.pixel_index.size()) != n || cloud.width <= 0 || cloud.height <= 0)
+    return InvalidArgumentError(
+        "the image-window search needs the cloud's pixel indices (a cloud made by "
+        "DepthToPointCloud)");
+  pad_ = pad;
+  stride_ = cloud.width + 2 * pad;
+  const size_t cells = static_cast<size_t>(stride_) * (cloud.height + 2 * pad);
+  // assign() keeps the capacity: no allocation after the first frame of a size
+  x_.assign(cells, kEmptyCoordinate);
+  y_.assign(cells, kEmptyCoordinate);
+  z_.assign(cells, kEmptyCoordinate);
+  cell_.resize(n);
+  const int64_t pixels = static_cast<int64_t>(cloud.width) * cloud.height;
+  for (int i = 0; i < n; ++i) {
+    const int32_t p = cloud.pixel_index[i];
+    if (p < 0 || p >= pixels)
+      return InvalidArgumentError("pixel index " + std::to_string(p) + " outside the " +
+                                  std::to_string(cloud.width) + " x " +
+                                  std::to_string(cloud.height) + " image");
+    const Eigen::Vector3f q = cloud.points.col(i);
+    if (!(q.array().abs() <= 1e9f).all())
+      return InvalidArgumentError("point " + std::to_string(i) +
+                                  " has a non-finite coordinate or one beyond 1e9 m");
+    const int c = (p / cloud.width + pad) * stride_ + p % cloud.width + pad;
+    cell_[i] = c;
+    x_[c] = q.x();
+    y_[c] = q.y();
+    z_[c] = q.z();
+  }
+  return Status::Ok();
+}
+
+namespace {
+
+// the window's squared distances row by row; a compile-time side lets the compiler unroll and
+// vectorise each row whole
+template <int kSide>
+void Distances2(const float* x, const float* y, const float* z, int c, int stride,
+                float* __restrict out) {
+  const float px = x[c], py = y[c], pz = z[c];
+  for (int r = 0; r < kSide; ++r) {
+    const int base = c + (r - kSide / 2) * stride - kSide / 2;
+    const float* __restrict xs = x + base;
+    const float* __restrict ys = y + base;
+    const float* __restrict zs = z + base;
+    // no test per cell: empty cells are far away (kEmptyCoordinate)
+    for (int dc = 0; dc < kSide; ++dc) {
+      const float dx = xs[dc] - px, dy = ys[dc] - py, dz = zs[dc] - pz;
+      out[dc] = dx * dx + (dy * dy + dz * dz);  // as Eigen's squaredNorm() sums
+    }
+    out += kSide;
+  }
+}
+
+void Distances2(int side, const float* x, const float* y, const float* z, int c, int stride,
+                float* __restrict out) {
+  const float px = x[c], py = y[c], pz = z[c];
+  for (int r = 0; r < side; ++r) {
+    const int base = c + (r - side / 2) * stride - side / 2;
+    for (int dc = 0; dc < side; ++dc) {
+      const float dx = x[base + dc] - px, dy = y[base + dc] - py, dz = z[base + dc] - pz;
+      out[dc] = dx * dx + (dy * dy + dz * dz);  // as Eigen's squaredNorm() sums
+    }
+    out += side;
+  }
+}
+
+}  // namespace
+
+void WindowGrid::WindowDistances2(int i, int radius, std::vector<float>* d2) const {
+  const int side = 2 * radius + 1;
+  d2->resize(static_cast<size_t>(side) * side);
+  const float *x = x_.data(), *y = y_.data(), *z = z_.data();
+  // the default windows: 7 x 7 normals, 11 x 11 outliers and its first widening
+  switch (side) {
+    case 7: return Distances2<7>(x, y, z, cell_[i], stride_, d2->data());
+    case 11: return Distances2<11>(x, y, z, cell_[i], stride_, d2->data());
+    case 21: return Distances2<21>(x, y, z, cell_[i], stride_, d2->data());
+    default: return Distances2(side, x, y, z, cell_[i], stride_, d2->data());
+  }
+}
+
+const std::vector<int>& WindowOrderByPixelDistance(int radius) {
+  static std::mutex mutex;
+  static std::map<int, std::vector<int>> orders;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::vector<int>& order = orders[radius];
+  if (order.empty()) {
+    const int side = 2 * radius + 1;
+    order.resize(static_cast<size_t>(side) * side);
+    for (size_t t = 0; t < order.size(); ++t) order[t] = static_cast<int>(t);
+    const auto rho2 = [&](int t) {
+      const int dr = t / side - radius, dc = t % side - radius;
+      return dr * dr + dc * dc;
+    };
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return rho2(a) < rho2(b); });
+  }
+  return order;
+}
+
+int KeepSmallest(const std::vector<float>& d2, int count, const std::vector<int>& order,
+                 SmallestScratch* s) {
+  const int n = static_cast<int>(d2.size());
+  s->keep.resize(n);
+  uint8_t* __restrict keep = s->keep.data();
+  // the largest of the first `count` points in pixel-distance order bounds the count-th
+  // smallest distance: only cells at or below it can be among the nearest
+  float bound = 0.f;
+  int seen = 0;
+  const int first = std::min(count, n);
+  for (int j = 0; j < first; ++j) bound = std::max(bound, d2[order[j]]);
+  if (bound < kEmptyDistance2) {
+    seen = first;  // the common case: no empty cell among them
+  } else {
+    bound = 0.f;
+    for (int t : order) {
+      const float v = d2[t];
+      if (v < kEmptyDistance2) {
+        bound = std::max(bound, v);
+        if (++seen == count) break;
+      }
+    }
+  }
+  if (seen < count) {
+    int m = 0;
+    for (int t = 0; t < n; ++t) m += (keep[t] = d2[t] < kEmptyDistance2);
+    return m;
+  }
+  // a counting selection: the cells at or below the bound go into kBuckets buckets by the
+  // float bits of their distance^2 (exponent and three mantissa bits: a bucket spans 9 % of
+  // distance^2; the lowest takes everything below bound / 2^31), bucket kBuckets those above.
+  // Non-negative floats order as their bits. The buckets below the one holding the count-th
+  // smallest are kept whole; only that one is searched.
+  constexpr int kBuckets = 255;
+  s->bits.resize(n);
+  s->bucket.resize(n);
+  uint32_t* __restrict bits = s->bits.data();
+  uint8_t* __restrict bucket = s->bucket.data();
+  std::memcpy(bits, d2.data(), sizeof(float) * n);
+  uint32_t bound_bits;
+  std::memcpy(&bound_bits, &bound, sizeof bound_bits);
+  const int top = static_cast<int>(bound_bits >> 20);
+  for (int t = 0; t < n; ++t) {
+    const int in =
+        std::max(0, kBuckets - 1 - (top - static_cast<int>(std::min(bits[t], bound_bits) >> 20)));
+    bucket[t] = static_cast<uint8_t>(bits[t] <= bound_bits ? in : kBuckets);
+  }
+  int counts[kBuckets + 1] = {};
+  for (int t = 0; t < n; ++t) ++counts[bucket[t]];
+  // the split bucket, from the top: the count-th smallest lies near the bound
+  const int m = n - counts[kBuckets];
+  int split = kBuckets - 1, above = 0;
+  while (m - above - counts[split] >= count) above += counts[split--];
+  const int need = count - (m - above - counts[split]);
+  const int last_whole = counts[split] == need ? split : split - 1;
+  if (last_whole == split) {
+    for (int t = 0; t < n; ++t) keep[t] = bucket[t] <= last_whole;
+    return count;
+  }
+  // (distance, position) pairs of the split bucket: ties go to the earlier cell
+  s->pairs.clear();
+  for (int t = 0; t < n; ++t) {
+    keep[t] = bucket[t] <= last_whole;
+    if (bucket[t] == split) s->pairs.emplace_back(d2[t], t);
+  }
+  std::nth_element(s->pairs.begin(), s->pairs.begin() + (need - 1), s->pairs.end());
+  for (int j = 0; j < need; ++j) keep[s->pairs[j].second] = 1;
+  return count;
+}
+
+}  // namespace internal
+
+namespace {
+
+// the D of a point by the widening window search from `from_px` on, for the rare point whose
+// window holds fewer than k others (a rim, an isolated pixel): the window doubles up to the
+// whole image
+double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, int i, int mean_k,
+                           int from_px, std::vector<float>* dist) {
+  const int widest = std::max(cloud.width, cloud.height);
+  const Eigen::Vector3f p = cloud.points.col(i);
+  for (int w = std::min(from_px, widest);; w = std::min(2 * w, widest)) {
+    dist->clear();
+    grid.ForEachInWindow(i, w, [&](int j) {
+      if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
+    });
+    if (static_cast<int>(dist->size()) >= mean_k || w >= widest) break;
+  }
+  const int k = std::min(mean_k, static_cast<int>(dist->size()));
+  if (k == 0) return 0.0;
+  std::nth_element(dist->begin(), dist->begin() + (k - 1), dist->end());
+  double s = 0;
+  for (int j = 0; j < k; ++j) s += std::sqrt(static_cast<double>((*dist)[j]));
+  return s / k;
+}
+
+// per-thread buffers of the window searches, kept across frames
+struct WindowScratch {
+  internal::WindowGrid grid;
+  std::vector<float> d2;
+  internal::SmallestScratch select;
+};
+
+WindowScratch& ThreadScratch() {
+  thread_local WindowScratch scratch;
+  return scratch;
+}
+
+}  // namespace
+
+StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud& cloud, int mean_k,
+                                                                int window_px) {
+  if (mean_k < 1 || window_px < 1 || window_px > 50)
+    return InvalidArgumentError(
+        "outlier removal: k must be >= 1 and the window in [1, 50] pixels, "
+        "got k " +
+        std::to_string(mean_k) + ", window " + std::to_string(window_px));
+  WindowScratch& w = ThreadScratch();
+  // a border for the first widening too
+  const int wide_px = 2 * window_px;
+  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, wide_px).WithContext("outlier removal"));
+  const int widest = std::max(cloud.width, cloud.height);
+  const int n = cloud.size();
+  std::vector<double> out(n, 0.0);
+  std::optional<PixelGrid> wider;
+  std::vector<float> dist;
+  const std::vector<int>* orders[2] = {&internal::WindowOrderByPixelDistance(window_px),
+                                       &internal::WindowOrderByPixelDistance(wide_px)};
+  for (int i = 0; i < n; ++i) {
+    int kept = 0, searched = 0;
+    // the window, then once doubled (a rim, an isolated point); beyond that the slow search
+    for (int radius : {window_px, wide_px}) {
+      w.grid.WindowDistances2(i, radius, &w.d2);
+      w.d2[w.d2.size() / 2] = std::numeric_limits<float>::infinity();  // the point itself
+      kept = internal::KeepSmallest(w.d2, mean_k, *orders[radius == wide_px], &w.select);
+      searched = radius;
+      if (kept >= mean_k || radius >= widest) break;
+    }
+    if (kept < mean_k && searched < widest) {
+      if (!wider) wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
+      out[i] = WidenedMeanDistance(cloud, *wider, i, mean_k, 2 * wide_px, &dist);
+      continue;
+    }
+    if (kept == 0) continue;
+    // the sum in window order, row by row
+    double s = 0;
+    for (size_t t = 0; t < w.d2.size(); ++t)
+      s += w.select.keep[t] ? std::sqrt(static_cast<double>(w.d2[t])) : 0.0;
+    out[i] = s / kept;
+  }
+  return out;
+}
+
+StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
+                                                      const Eigen::Vector3f& viewpoint,
+                                                      const NormalParams& params, int window_px) {
+  POSECAST_RETURN_IF_ERROR(params.Validate());
+  if (window_px < 1 || window_px > 50)
+    return InvalidArgumentError("normals: the window must be in [1, 50] pixels, got " +
+                                std::to_string(window_px));
+  WindowScratch& w = ThreadScratch();
+  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, window_px).WithContext("normals"));
+  const std::vector<int>& order = internal::WindowOrderByPixelDistance(window_px);
+  const int side = 2 * window_px + 1;
+  const int cells = side * side;
+  const int n = cloud.size();
+  Eigen::Matrix3Xf normals =
+      Eigen::Matrix3Xf::Constant(3, n, std::numeric_limits<float>::quiet_NaN());
+  const float r2 = params.radius_m * params.radius_m;
+  const float* gx = w.grid.x();
+  const float* gy = w.grid.y();
+  const float* gz = w.grid.z();
+  // cell offsets of the window positions from the centre
+  std::vector<int> offset(cells), kept;
+  kept.reserve(cells);
+  for (int t = 0; t < cells; ++t)
+    offset[t] = (t / side - window_px) * w.grid.stride() + t % side - window_px;
+  for (int i = 0; i < n; ++i) {
+    w.grid.WindowDistances2(i, window_px, &w.d2);
+    int m = 0;
+    if (params.k > 0) {
+      m = internal::KeepSmallest(w.d2, params.k, order, &w.select);
+    } else {
+      w.select.keep.resize(cells);
+      for (int t = 0; t < cells; ++t) m += (w.select.keep[t] = w.d2[t] <= r2);
+    }
+    if (m < 3) continue;
+    // the covariance of the neighbourhood about its mean, the points in window order
+    const int first = w.grid.cell(i);
+    const auto cell = [&](int t) { return first + offset[t]; };
+    kept.clear();
+    for (int t = 0; t < cells; ++t)
+      if (w.select.keep[t]) kept.push_back(cell(t));
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    for (int c : kept) mean += Eigen::Vector3f(gx[c], gy[c], gz[c]);
+    mean /= static_cast<float>(m);
+    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+    for (int c : kept) {
+      const Eigen::Vector3f d = Eigen::Vector3f(gx[c], gy[c], gz[c]) - mean;
+      cov.noalias() += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+    eig.computeDirect(cov);
+    Eigen::Vector3f normal = eig.eigenvectors().col(0);
+    if (!normal.allFinite() || normal.squaredNorm() < 0.5f) continue;
+    if (normal.dot(viewpoint - cloud.points.col(i)) < 0) normal = -normal;
+    normals.col(i) = normal.normalized();
+  }
+  return normals;
+}
+
+}  // namespace posecast
