@@ -93,7 +93,7 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
     names += std::string(names.empty() ? "" : "; ") + e.name + ": " + e.description;
   cmd->add_option("--features", args.features,
                   "Comma-separated features, each SPEC or LABEL=SPEC (default VISH,VFH,AGEX; e.g. "
-                  "VISH,VISH-fast=VISH:outlier_search=window;frame_normals=1)");
+                  "VISH,VISH-kdtree=VISH:outlier_search=kdtree;frame_normals=0)");
   cmd->add_option("--experiment", args.experiment,
                   "Experiment to run (default chapter2). " + names);
   cmd->add_option("--every", args.every, "Use every N-th frame of each sequence (default 1)")

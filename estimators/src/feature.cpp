@@ -191,8 +191,10 @@ class VishExtractor final : public FeatureExtractor {
   std::string spec() const override {
     std::string s = "VISH:" + PreprocessSpec() + ";splits=" + params_.hierarchy.ToString() + ";" +
                     VfhSpec(params_.vfh) + ";shape_w=" + std::to_string(params_.shape_w);
-    if (params_.frame_normals)
-      s += ";frame_normals=1;normals_window=" + std::to_string(params_.normals_window_px);
+    // always explicit: the default changed (see the file comment of feature.h)
+    s += params_.frame_normals
+             ? ";frame_normals=1;normals_window=" + std::to_string(params_.normals_window_px)
+             : std::string(";frame_normals=0");
     return s;
   }
   StatusOr<Eigen::VectorXf> ExtractFromCloud(const PointCloud& cloud,
@@ -266,11 +268,27 @@ std::string FeatureExtractor::PreprocessSpec() const {
   s += ";outlier_sigma=" + DoubleText(preprocess_.outliers.stddev_mult);
   s += ";outlier_rule=";
   s += preprocess_.outliers.rule == OutlierRule::kUpperTail ? "upper" : "two_sided";
-  // the image-window search only when chosen, so the k-d tree's specs (cache keys, model files)
-  // stay as they were
-  if (preprocess_.remove_outliers && preprocess_.outliers.search == NeighbourSearch::kImageWindow)
-    s += ";outlier_search=window;outlier_window=" + std::to_string(preprocess_.outliers.window_px);
+  // always explicit: the default changed (see the file comment of feature.h)
+  s += preprocess_.outliers.search == NeighbourSearch::kImageWindow
+           ? ";outlier_search=window;outlier_window=" +
+                 std::to_string(preprocess_.outliers.window_px)
+           : std::string(";outlier_search=kdtree");
   return s;
+}
+
+std::string LegacyFeatureParams(FeatureKind kind, const std::string& params) {
+  // a key counts when it starts an item: at the start or after ';'
+  const auto has = [&](const std::string& key) {
+    for (size_t at = params.find(key + "="); at != std::string::npos;
+         at = params.find(key + "=", at + 1))
+      if (at == 0 || params[at - 1] == ';') return true;
+    return false;
+  };
+  std::string out = params;
+  const auto add = [&](const std::string& item) { out += (out.empty() ? "" : ";") + item; };
+  if (!has("outlier_search")) add("outlier_search=kdtree");
+  if (kind == FeatureKind::kVish && !has("frame_normals")) add("frame_normals=0");
+  return out;
 }
 
 std::vector<std::string> FeatureExtractorNames() { return {"VISH", "VFH", "AGEX"}; }
@@ -335,11 +353,14 @@ StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const FeatureSp
   POSECAST_ASSIGN_OR_RETURN(KeyValues kv, SplitParams(upper, params));
   Params p(upper, std::move(kv));
   PreprocessParams pre;
+  // a spec's default is the organised-image path (a spec always sees a depth frame's cloud)
+  pre.outliers.search = NeighbourSearch::kImageWindow;
   POSECAST_RETURN_IF_ERROR(ParsePreprocess(&p, &pre));
   const std::string common =
       "region, outlier_k, outlier_sigma, outlier_rule, outlier_search, outlier_window, ";
   if (spec.kind == FeatureKind::kVish) {
     VishParams v;
+    v.frame_normals = true;
     if (const std::string* splits = p.Text("splits")) {
       auto parsed = HierarchyParams::Parse(*splits);
       if (!parsed.ok()) return p.Wrap("splits", parsed.status());

@@ -114,8 +114,7 @@ const std::vector<int>& WindowOrderByPixelDistance(int radius) {
       const int dr = t / side - radius, dc = t % side - radius;
       return dr * dr + dc * dc;
     };
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return rho2(a) < rho2(b); });
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rho2(a) < rho2(b); });
   }
   return order;
 }

@@ -41,7 +41,11 @@ StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec
   model.feature_name = feature.name();
   for (char& c : model.feature_name)
     c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  model.feature_params = feature.params;
+  // the canonical spec, every key explicit, so that a later change of a default cannot change
+  // what the file means
+  POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<FeatureExtractor> extractor,
+                            MakeFeatureExtractor(feature));
+  model.feature_params = extractor->feature_spec().params;
   model.kind = spec.kind;
   if (spec.kind == ModelKind::kKnn) {
     POSECAST_ASSIGN_OR_RETURN(model.knn, KnnPoseEstimator::Train(set.features, set.poses, spec.k));
@@ -52,7 +56,11 @@ StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec
 }
 
 StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model) {
-  return FeatureSpec::FromName(model.feature_name, model.feature_params);
+  POSECAST_ASSIGN_OR_RETURN(FeatureSpec spec,
+                            FeatureSpec::FromName(model.feature_name, model.feature_params));
+  // a file written before the organised-image default left the k-d tree path's keys out
+  spec.params = LegacyFeatureParams(spec.kind, spec.params);
+  return spec;
 }
 
 StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseModel& model) {

@@ -18,8 +18,9 @@ TEST(FeatureFactory, DefaultsAndDimensions) {
   EXPECT_EQ((*vfh)->name(), "VFH");
   EXPECT_EQ((*agex)->dimension(), 20);
   EXPECT_EQ((*vish)->spec(),
-            "VISH:region=none;outlier_k=50;outlier_sigma=1;outlier_rule=upper;splits=3x2;"
-            "normals=k16;vfh_f4=1;shape_w=8");
+            "VISH:region=none;outlier_k=50;outlier_sigma=1;outlier_rule=upper;"
+            "outlier_search=window;outlier_window=5;splits=3x2;normals=k16;vfh_f4=1;shape_w=8;"
+            "frame_normals=1;normals_window=3");
   auto other = MakeFeatureExtractor("VISH:splits=3x2/2x2;shape_w=4");
   ASSERT_TRUE(other.ok());
   EXPECT_EQ((*other)->dimension(), 31 * (308 + 81));

@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include "posecast/core/rng.h"
 #include "posecast/estimators/feature.h"
+#include "posecast/estimators/model_file.h"
+#include "posecast/estimators/pose_model.h"
 #include "posecast/estimators/preprocessing.h"
 #include "posecast/estimators/vfh.h"
 #include "posecast/testing/synthetic_depth.h"
@@ -116,24 +119,107 @@ TEST(OrganisedNormals, APlaneHasItsOwnNormal) {
     EXPECT_LT(AngleDeg(n.col(i), Eigen::Vector3f(0, -1, 0)), 0.5) << i;
 }
 
-TEST(OrganisedVish, SpecKeysRoundTripAndTheDefaultSpecIsUnchanged) {
-  auto fast = MakeFeatureExtractor("VISH:frame_normals=1;outlier_search=window");
+TEST(OrganisedVish, IsTheDefaultAndSpecKeysRoundTrip) {
+  auto fast = MakeFeatureExtractor("VISH");
   ASSERT_TRUE(fast.ok()) << fast.status().ToString();
   EXPECT_NE((*fast)->spec().find(";outlier_search=window;outlier_window=5"), std::string::npos);
   EXPECT_NE((*fast)->spec().find(";frame_normals=1;normals_window=3"), std::string::npos);
+  EXPECT_EQ((*MakeFeatureExtractor("VISH:frame_normals=1;outlier_search=window"))->spec(),
+            (*fast)->spec());
   auto again = MakeFeatureExtractor((*fast)->spec());
   ASSERT_TRUE(again.ok());
   EXPECT_EQ((*again)->spec(), (*fast)->spec());
-  EXPECT_EQ((*MakeFeatureExtractor("VISH"))->spec().find("frame_normals"), std::string::npos);
+  auto slow = MakeFeatureExtractor("VISH:outlier_search=kdtree;frame_normals=0");
+  ASSERT_TRUE(slow.ok());
+  EXPECT_NE((*slow)->spec().find(";outlier_search=kdtree;"), std::string::npos);
+  EXPECT_NE((*slow)->spec().find(";frame_normals=0"), std::string::npos);
+  EXPECT_EQ((*MakeFeatureExtractor((*slow)->spec()))->spec(), (*slow)->spec());
+  EXPECT_NE((*MakeFeatureExtractor("VFH"))->spec().find(";outlier_search=window;"),
+            std::string::npos);
+  EXPECT_NE((*MakeFeatureExtractor("AGEX"))->spec().find(";outlier_search=window;"),
+            std::string::npos);
   EXPECT_FALSE(MakeFeatureExtractor("VISH:outlier_search=octree").ok());
   // the fast VISH is close to the reference VISH of the same frame, and far from another pose's
   const DepthImage a = NoisyPerson(testing::StickPose::kLeftArmUp, 11);
   const DepthImage b = NoisyPerson(testing::StickPose::kRightArmUp, 11);
-  auto slow = MakeFeatureExtractor("VISH");
   const Eigen::VectorXf fa = *(*fast)->Extract(a), sa = *(*slow)->Extract(a);
   const Eigen::VectorXf sb = *(*slow)->Extract(b);
   EXPECT_EQ(fa.size(), sa.size());
   EXPECT_LT((fa - sa).norm(), 0.5 * (sb - sa).norm());
+}
+
+TEST(OrganisedVish, ASpecWrittenBeforeTheDefaultChangedMeansTheKdTreePath) {
+  // the canonical VISH spec as builds before the organised-image default wrote it
+  const std::string old_params =
+      "region=none;outlier_k=50;outlier_sigma=1;outlier_rule=upper;splits=3x2;normals=k16;"
+      "vfh_f4=1;shape_w=8";
+  EXPECT_EQ(LegacyFeatureParams(FeatureKind::kVish, old_params),
+            old_params + ";outlier_search=kdtree;frame_normals=0");
+  EXPECT_EQ(LegacyFeatureParams(FeatureKind::kVfh, "region=none"),
+            "region=none;outlier_search=kdtree");
+  EXPECT_EQ(LegacyFeatureParams(FeatureKind::kAgex, ""), "outlier_search=kdtree");
+  // specs that name the keys, as every spec() now does, are left alone
+  const std::string now = (*MakeFeatureExtractor("VISH"))->feature_spec().params;
+  EXPECT_EQ(LegacyFeatureParams(FeatureKind::kVish, now), now);
+  const std::string fast_old = old_params + ";outlier_search=window;outlier_window=5";
+  EXPECT_EQ(LegacyFeatureParams(FeatureKind::kVish, fast_old), fast_old + ";frame_normals=0");
+}
+
+// a k-NN model over two frames' VISH, the model file's feature parameters as given
+PoseModel TwoFrameModel(const std::string& feature_params) {
+  TrainingSet set;
+  set.features = FeatureMatrix::Zero(2, 4179);
+  set.features(1, 0) = 1;
+  set.poses.resize(2);
+  for (Pose15& p : set.poses) p.fill(Eigen::Vector3d::Zero());
+  set.poses[1][0] = Eigen::Vector3d(0, 0, 1);
+  PoseModel m;
+  m.feature_name = "vish";
+  m.feature_params = feature_params;
+  m.knn = *KnnPoseEstimator::Train(set.features, set.poses, 1);
+  return m;
+}
+
+TEST(OrganisedVish, AModelFileWrittenWithTheOldDefaultStillLoadsAsTheKdTreePath) {
+  const std::string old_params =
+      "region=-1.5,-1,0.01,1.5,1.2,2.5;outlier_k=50;outlier_sigma=1;outlier_rule=upper;"
+      "splits=3x2;normals=k16;vfh_f4=1;shape_w=8";
+  auto bytes = SerializeModel(TwoFrameModel(old_params));
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  auto loaded = ParseModel(*bytes, "old.model");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  EXPECT_EQ(loaded->feature_params, old_params);  // the file is read as written
+  auto extractor = ModelFeatureExtractor(*loaded);
+  ASSERT_TRUE(extractor.ok()) << extractor.status().ToString();
+  auto kdtree =
+      MakeFeatureExtractor("VISH:" + old_params + ";outlier_search=kdtree;frame_normals=0");
+  EXPECT_EQ((*extractor)->spec(), (*kdtree)->spec());
+  EXPECT_EQ((*extractor)->preprocess().outliers.search, NeighbourSearch::kKdTree);
+  // the same bytes as the k-d tree path, and not those of the new default
+  const DepthImage frame = NoisyPerson(testing::StickPose::kLeftArmUp, 3);
+  const Eigen::VectorXf a = *(*extractor)->Extract(frame);
+  const Eigen::VectorXf b = *(*kdtree)->Extract(frame);
+  const Eigen::VectorXf c = *(*MakeFeatureExtractor("VISH:" + old_params))->Extract(frame);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * a.size()), 0);
+  EXPECT_GT((a - c).norm(), 0.f);
+}
+
+TEST(OrganisedVish, TrainingRecordsEveryKeySoTheFileNeverDependsOnADefault) {
+  TrainingSet set;
+  set.features = FeatureMatrix::Zero(2, 4179);
+  set.poses.resize(2);
+  for (Pose15& p : set.poses) p.fill(Eigen::Vector3d::Zero());
+  ModelSpec spec;
+  spec.k = 1;
+  auto model = TrainPoseModel(set, spec, *FeatureSpec::Parse("VISH"));
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  EXPECT_NE(model->feature_params.find("outlier_search=window;outlier_window=5"), std::string::npos)
+      << model->feature_params;
+  EXPECT_NE(model->feature_params.find("frame_normals=1;normals_window=3"), std::string::npos);
+  auto back = ModelFeatureExtractor(*ParseModel(*SerializeModel(*model), "new.model"));
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ((*back)->spec(), (*MakeFeatureExtractor("VISH"))->spec());
 }
 
 }  // namespace

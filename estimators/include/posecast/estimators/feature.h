@@ -9,17 +9,25 @@
 //     outlier_sigma threshold in standard deviations                                  [1]
 //     outlier_rule  "upper" (PCL's rule) or "two_sided" (see OutlierRule)             [upper]
 //     outlier_search "kdtree" (PCL's k-d tree, exact) or "window" (the organised image's
-//                   pixel windows, NeighbourSearch::kImageWindow)                     [kdtree]
+//                   pixel windows, NeighbourSearch::kImageWindow)                     [window]
 //     outlier_window half-width of the window in pixels                                [5]
 //   VISH: splits (HierarchyParams, "3x2", "3x2/2x2", "6") [3x2]; normals ("k16", "r0.03")
 //         [k16]; shape_w [8]; vfh_f4 (0/1, fill VFH's distance component) [1]; frame_normals
-//         (0/1: normals once per frame from pixel windows instead of per node) [0];
+//         (0/1: normals once per frame from pixel windows instead of a k-d tree per node) [1];
 //         normals_window (its half-width in pixels) [3]
 //   VFH:  normals [k16]; vfh_f4 [1]
 //   AGEX: extrema [5]; edge_m [0.1]
 // spec() gives every key in a fixed order with values that parse back to the same numbers, so
-// it can go into a cache key or a model file and recreate the extractor. The organised-image
-// keys appear in it only when they are not the default, so older specs stay as they were.
+// it can go into a cache key or a model file and recreate the extractor.
+//
+// The organised-image path (outlier_search=window; for VISH frame_normals=1) is the default of a
+// spec since spec() began to write outlier_search and frame_normals always; the k-d tree path
+// of the dissertation's set-up is "outlier_search=kdtree;frame_normals=0". Specs written before
+// omitted both keys when they were kdtree / 0, so a stored spec without them means the k-d tree
+// path: ModelFeatureSpec (pose_model.h) reads model files that way (LegacyFeatureParams), and
+// feature caches are keyed by the full spec, so an old cache entry is simply not found. The
+// parameter structs (OutlierRemovalParams, VishParams) keep the k-d tree as their default:
+// unlike a spec's extractor they also take clouds without pixel indices.
 #pragma once
 
 #include <Eigen/Core>
@@ -89,6 +97,12 @@ class FeatureExtractor {
  private:
   PreprocessParams preprocess_;
 };
+
+/// The parameters of a spec written before the organised-image path became the default, with
+/// the keys it then left out made explicit: "outlier_search=kdtree" when no outlier_search is
+/// given, and for VISH "frame_normals=0" when no frame_normals is given. Specs written since
+/// name both, so this leaves them as they are.
+std::string LegacyFeatureParams(FeatureKind kind, const std::string& params);
 
 /// The names MakeFeatureExtractor knows: {"VISH", "VFH", "AGEX"}.
 std::vector<std::string> FeatureExtractorNames();

@@ -32,11 +32,12 @@ struct ModelSpec {
   const char* model_name() const;
 };
 
-/// Trains one model on a training set of the feature `feature` (an extractor's canonical
-/// feature_spec(), which the model file records).
+/// Trains one model on a training set of the feature `feature`; the model records the feature's
+/// canonical parameters (every key explicit, see feature.h).
 StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec,
                                    const FeatureSpec& feature, const SvmOptions& svm = {});
-/// The feature a model was trained with, as recorded in its file.
+/// The feature a model was trained with, as recorded in its file; parameters written before the
+/// organised-image default are read as the k-d tree path they meant (LegacyFeatureParams).
 StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model);
 /// The extractor a model was trained with.
 StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseModel& model);

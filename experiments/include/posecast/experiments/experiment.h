@@ -73,7 +73,7 @@ struct ExperimentInfo {
 };
 
 /// Parses a --features list: comma-separated feature specs, each optionally "LABEL=SPEC"
-/// (e.g. "VISH,VFH,VISH-fast=VISH:outlier_search=window;frame_normals=1"), into
+/// (e.g. "VISH,VFH,VISH-kdtree=VISH:outlier_search=kdtree;frame_normals=0"), into
 /// options->features and options->feature_labels. Labels must be unique.
 Status ParseFeatureList(const std::string& text, ExperimentOptions* options);
 
