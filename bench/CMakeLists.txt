@@ -11,7 +11,9 @@ add_executable(posecast_bench_features features_bench.cpp)
 target_link_libraries(posecast_bench_features PRIVATE posecast::estimators posecast::testing)
 # frames/s through the plug-in's C ABI against the same rendering called directly
 add_executable(posecast_bench_abi abi_bench.cpp)
-target_link_libraries(posecast_bench_abi PRIVATE posecast::plugin_loader posecast::scenarios)
+# the estimate section trains its model with experiments' extraction
+target_link_libraries(posecast_bench_abi PRIVATE posecast::plugin_loader posecast::scenarios
+  posecast::experiments)
 target_compile_definitions(posecast_bench_abi PRIVATE
   POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>")
 add_dependencies(posecast_bench_abi posecast_plugin)

@@ -5,6 +5,8 @@
 //   VFH histogram (given normals)           vs the normal estimation it needs
 //   shape feature                           vs the normal estimation
 //   whole VISH                              vs the sum of its parts timed one by one
+//   Extract(VISH), default spec             vs the k-d tree path (outlier_search=kdtree;
+//                                              frame_normals=0), alternating in one run
 // and prints the normal-neighbourhood sizes that chose NormalParams' default.
 //
 //   posecast_bench_features [frames]
@@ -219,6 +221,7 @@ int main(int argc, char** argv) {
       .Add("vish_parts_normals_ms", parts_normals)
       .Add("global_vfh_ms", t_gvfh)
       .Add("agex_ms", t_agex);
+  // the default specs: the organised-image path
   for (const char* name : {"VISH", "VFH", "AGEX"}) {
     auto e = MakeFeatureExtractor(std::string(name) + ":" + region);
     const double t = TimeMs(reps, [&] { (void)(*e)->Extract(in); });
@@ -228,16 +231,29 @@ int main(int argc, char** argv) {
     for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     json.Add(key + "_end_to_end_ms", t);
   }
-  // the whole organised path as an extractor, against the k-d tree VISH of the same frame
-  auto old_vish = MakeFeatureExtractor("VISH:" + region);
-  auto new_vish = MakeFeatureExtractor("VISH:" + region + ";outlier_search=window;frame_normals=1");
-  const double t_old = TimeMs(reps, [&] { (void)(*old_vish)->Extract(in); });
-  const double t_new = TimeMs(reps, [&] { (void)(*new_vish)->Extract(in); });
-  std::printf("  Extract(VISH) organised path      %8.3f   k-d tree path %6.3f   ratio %.3f\n",
-              t_new, t_old, t_new / t_old);
-  json.Add("vish_end_to_end_organised_ms", t_new)
-      .Add("vish_end_to_end_kdtree_ms", t_old)
-      .Add("vish_organised_over_kdtree", t_new / t_old);
+  // the default spec (the organised-image path) against the k-d tree path of the same frame,
+  // alternating so that both see the same machine state
+  auto new_vish = MakeFeatureExtractor("VISH:" + region);
+  auto old_vish = MakeFeatureExtractor("VISH:" + region + ";outlier_search=kdtree;frame_normals=0");
+  std::vector<double> t_new_runs, t_old_runs;
+  for (int r = 0; r < reps; ++r) {
+    t_new_runs.push_back(TimeMs(1, [&] { (void)(*new_vish)->Extract(in); }));
+    t_old_runs.push_back(TimeMs(1, [&] { (void)(*old_vish)->Extract(in); }));
+  }
+  const double t_new = Median(t_new_runs), t_old = Median(t_old_runs);
+  std::printf("\nExtract(VISH) end to end, default spec against the k-d tree path, %d runs each:\n",
+              reps);
+  std::printf("  organised-image path (default)    %8.3f   (%s)\n", t_new,
+              (*new_vish)->spec().c_str());
+  std::printf("  k-d tree path (old default)       %8.3f   ratio new / old %.3f\n", t_old,
+              t_new / t_old);
+  std::printf("    of the new path: pre-processing %.3f, frame normals %.3f\n", t_pre_window,
+              t_normals_w);
+  json.Add("old_path_ms", t_old)
+      .Add("vish_new_over_old", t_new / t_old)
+      .Add("vish_end_to_end_new_ms", t_new)
+      .Add("preprocess_ms", t_pre_window)
+      .Add("normals_ms", t_normals_w);
   json.Print();
   return 0;
 }
