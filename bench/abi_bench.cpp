@@ -48,6 +48,17 @@ sensors:
     trajectory: {type: orbit, centre: [0, 0, 0.95], radius_m: 3, height_m: 1.1, speed_deg_s: 30}
 occluders:
   - {type: box, position: [0.1, -1.5, 0.45], size_m: [0.8, 0.3, 0.9]}
+noise:
+  enabled: true
+  axial: true
+  mixed_pixels: true
+  dropouts: true
+  phase_wrapping: true
+  range_limits: true
+  quantisation: true
+  wiggling: true
+  motion_blur: true
+  outliers: true
 )";
 
 double Seconds(const std::function<bool()>& fn) {
@@ -211,11 +222,11 @@ int main(int argc, char** argv) {
     }
     return true;
   };
+  SimulatedFrame f;
   auto direct_batch = [&] {
     for (int i = 0; i < per_batch; ++i, next_direct = (next_direct + 1) % frame_count) {
-      auto f = sim.RenderFrame(0, next_direct);
-      if (!f.ok()) return false;
-      checksum += f->joints_camera[0].z();
+      if (!sim.RenderFrameInto(0, next_direct, &f).ok()) return false;
+      checksum += f.joints_camera[0].z();
     }
     return true;
   };
@@ -235,11 +246,13 @@ int main(int argc, char** argv) {
   }
   const double fps_abi = per_batch / Median(t_abi);
   const double fps_direct = per_batch / Median(t_direct);
-  std::printf("scenario: SR4000 %dx%d orbiting a walking person, box occluder, all ToF effects\n",
-              info.width, info.height);
+  std::printf(
+      "scenario: SR4000 %dx%d orbiting a walking person, box occluder, every ToF effect and "
+      "motion blur (3 instants)\n",
+      info.width, info.height);
   std::printf("batches %d x %d frames, threads %s (0 = one per core)\n", batches, per_batch,
               threads.c_str());
-  std::printf("direct C++ Simulation::RenderFrame   %8.1f frames/s (median batch %.4f s)\n",
+  std::printf("direct C++ RenderFrameInto          %8.1f frames/s (median batch %.4f s)\n",
               fps_direct, Median(t_direct));
   std::printf("through the C ABI (set_frame+render) %8.1f frames/s (median batch %.4f s)\n",
               fps_abi, Median(t_abi));

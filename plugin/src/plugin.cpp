@@ -40,6 +40,7 @@ struct posecast_instance {
   std::string model_path;
   // the camera pose of the last render(), while the time and pose it was rendered at hold
   std::optional<CameraPose> rendered_pose;
+  SimulatedFrame rendered;  // the last render(), its buffers reused by the next
 };
 
 namespace {
@@ -381,17 +382,20 @@ posecast_status Render(posecast_instance* instance, posecast_frame* frame) {
               "pixel_capacity " + std::to_string(frame->pixel_capacity) + " is less than " +
                   std::to_string(k.width) + " x " + std::to_string(k.height) + " = " +
                   std::to_string(pixels) + " pixels"};
-    StatusOr<SimulatedFrame> rendered =
+    // the instance's frame buffers are reused: a host's frame loop allocates nothing
+    SimulatedFrame& rendered = instance->rendered;
+    const posecast::Status s =
         instance->on_frame && !instance->pose
-            ? sim.RenderFrame(instance->sequence, instance->frame)
-            : sim.RenderAt(instance->sequence, instance->time_s,
-                           instance->pose ? &*instance->pose : nullptr, instance->frame);
-    if (!rendered.ok()) return Failure::Of(rendered.status());
-    if (static_cast<uint64_t>(rendered->depth.pixel_count()) != pixels ||
-        rendered->ideal.pixel_count() != rendered->depth.pixel_count())
+            ? sim.RenderFrameInto(instance->sequence, instance->frame, &rendered)
+            : sim.RenderAtInto(instance->sequence, instance->time_s,
+                               instance->pose ? &*instance->pose : nullptr, instance->frame,
+                               &rendered);
+    if (!s.ok()) return Failure::Of(s);
+    if (static_cast<uint64_t>(rendered.depth.pixel_count()) != pixels ||
+        rendered.ideal.pixel_count() != rendered.depth.pixel_count())
       return {POSECAST_ERROR_INTERNAL, "the rendered frame's size differs from the sensor's"};
-    Fill(*rendered, frame);
-    instance->rendered_pose = rendered->camera.pose;
+    Fill(rendered, frame);
+    instance->rendered_pose = rendered.camera.pose;
     return {};
   });
 }

@@ -108,6 +108,40 @@ TEST(SimulationTest, SameSeedSameBytesInAnyOrderOtherSeedOtherNoise) {
   EXPECT_GT(differ, 500);
 }
 
+TEST(SimulationTest, MotionBlurTakesTheTruthAtTheExposuresMiddle) {
+  auto blurred = Make(WalkYaml("  motion_blur: true\n"));
+  auto ideal = Make(WalkYaml("", /*noise=*/false));
+  ASSERT_TRUE(blurred && ideal);
+  const double exposure = blurred->preset(0).IntegrationTime();
+  ASSERT_GT(exposure, 0);
+  SimulatedFrame f;
+  ASSERT_TRUE(blurred->RenderFrameInto(0, 2, &f).ok());
+  EXPECT_NEAR(f.time_s, 2 / 25.0, 1e-12);
+  EXPECT_NEAR(f.truth_time_s, f.time_s + exposure / 2, 1e-12);
+  // the truth is the noise-free scene at the middle instant: joints, camera and ideal frame
+  auto mid = ideal->RenderAt(0, f.truth_time_s, nullptr, 2);
+  ASSERT_TRUE(mid.ok()) << mid.status().ToString();
+  for (int j = 0; j < kJointCount; ++j)
+    EXPECT_LT((f.joints_world[j] - mid->joints_world[j]).norm(), 1e-12);
+  EXPECT_LT((f.camera.pose.centre - mid->camera.pose.centre).norm(), 1e-12);
+  EXPECT_EQ(f.ideal.hit_kind, mid->ideal.hit_kind);
+  // the body moves: the truth differs from the exposure's start
+  auto start = ideal->RenderAt(0, f.time_s, nullptr, 2);
+  ASSERT_TRUE(start.ok());
+  double moved = 0;
+  for (int j = 0; j < kJointCount; ++j)
+    moved = std::max(moved, (f.joints_world[j] - start->joints_world[j]).norm());
+  EXPECT_GT(moved, 1e-3);
+  // a reused frame gives the bytes of a fresh one
+  auto fresh = blurred->RenderFrame(0, 2);
+  ASSERT_TRUE(fresh.ok());
+  ASSERT_TRUE(blurred->RenderFrameInto(0, 3, &f).ok());
+  ASSERT_TRUE(blurred->RenderFrameInto(0, 2, &f).ok());
+  EXPECT_EQ(f.depth.depth_m, fresh->depth.depth_m);
+  EXPECT_EQ(f.depth.body_part, fresh->depth.body_part);
+  EXPECT_EQ(f.ideal.depth_m, fresh->ideal.depth_m);
+}
+
 TEST(SimulationTest, AnOccluderHidesTheBodyAndTheFractionIsMeasured) {
   // a wall panel 1.5 m in front of the person, covering the legs
   auto sim = Make(WalkYaml(R"(occluders:
