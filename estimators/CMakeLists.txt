@@ -15,3 +15,9 @@ target_compile_definitions(posecast_estimators PRIVATE ${PCL_DEFINITIONS})
 # only the components used, not io's VTK / OpenNI closure
 target_link_libraries(posecast_estimators PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_FEATURES_LIBRARIES}
   ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_FILTERS_LIBRARIES})
+
+# faiss (Debian's libfaiss-dev, a static library on BLAS/LAPACK and OpenMP) for the k-NN search
+# indexes, privately: faiss headers appear only in src/knn_index.cpp
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(faiss REQUIRED)
+target_link_libraries(posecast_estimators PRIVATE faiss OpenMP::OpenMP_CXX)

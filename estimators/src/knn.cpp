@@ -117,8 +117,32 @@ std::vector<std::vector<Neighbour>> NearestNeighboursBruteForce(
   return result;
 }
 
+std::vector<std::vector<Neighbour>> RescoreCandidates(
+    const Eigen::Ref<const FeatureMatrix>& database, const Eigen::Ref<const FeatureMatrix>& queries,
+    const std::vector<std::vector<int>>& candidates, int k) {
+  POSECAST_CHECK(k > 0);
+  POSECAST_CHECK(database.cols() == queries.cols());
+  POSECAST_CHECK(static_cast<size_t>(queries.rows()) == candidates.size());
+  const int dim = static_cast<int>(database.cols());
+  std::vector<std::vector<Neighbour>> result(candidates.size());
+  for (size_t r = 0; r < candidates.size(); ++r) {
+    std::vector<int> ids;
+    for (int i : candidates[r])
+      if (i >= 0 && i < database.rows()) ids.push_back(i);
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::vector<Neighbour> scored;
+    scored.reserve(ids.size());
+    for (int i : ids)
+      scored.push_back({i, ExactDistanceSq(queries.row(r).data(), database.row(i).data(), dim)});
+    result[r] = TakeBest(std::move(scored), k);
+  }
+  return result;
+}
+
 StatusOr<KnnPoseEstimator> KnnPoseEstimator::Train(const FeatureMatrix& features,
-                                                   const std::vector<Pose15>& poses, int k) {
+                                                   const std::vector<Pose15>& poses, int k,
+                                                   const KnnIndexSpec& index) {
   const size_t n = poses.size();
   if (n == 0) return InvalidArgumentError("k-NN training: the training set is empty");
   if (static_cast<size_t>(features.rows()) != n) {
@@ -141,6 +165,12 @@ StatusOr<KnnPoseEstimator> KnnPoseEstimator::Train(const FeatureMatrix& features
   e.norms_sq_ = features.rowwise().squaredNorm();
   e.poses_ = poses;
   e.k_ = k;
+  e.index_spec_ = index;
+  if (!index.exact()) {
+    StatusOr<std::unique_ptr<KnnIndex>> built = KnnIndex::Build(features, index);
+    if (!built.ok()) return built.status().WithContext("k-NN training");
+    e.index_ = std::move(built).value();
+  }
   return e;
 }
 
@@ -158,7 +188,10 @@ StatusOr<std::vector<std::vector<Neighbour>>> KnnPoseEstimator::Neighbours(
         return InvalidArgumentError("k-NN estimate: query row " + std::to_string(i) +
                                     " has a non-finite value");
   }
-  return NearestNeighbours(features_, queries, k_, options, &norms_sq_);
+  if (!index_) return NearestNeighbours(features_, queries, k_, options, &norms_sq_);
+  const int count = static_cast<int>(
+      std::min<int64_t>(static_cast<int64_t>(k_) * index_->spec().refine, features_.rows()));
+  return RescoreCandidates(features_, queries, index_->Search(queries, count, options.threads), k_);
 }
 
 StatusOr<std::vector<Pose15>> KnnPoseEstimator::Estimate(

@@ -54,6 +54,8 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
     p.U64(f.rows());
     p.F32Array(f.data(), static_cast<size_t>(f.size()));  // row-major: row by row
     PutPoses(p, model.knn.poses());
+    // version 2 adds the index; an exact model keeps version 1's bytes
+    if (!model.knn.index_spec().exact()) p.Str(model.knn.index_spec().ToString());
   } else if (model.kind == ModelKind::kSvm) {
     if (model.svm.dimension() == 0)
       return InvalidArgumentError("model file: the SVM model is not trained");
@@ -72,7 +74,8 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
   const std::string& payload = p.bytes();
   ByteWriter h;
   for (char c : kModelFileMagic) h.U8(static_cast<uint8_t>(c));
-  h.U32(kModelFileVersion);
+  const bool indexed = model.kind == ModelKind::kKnn && !model.knn.index_spec().exact();
+  h.U32(indexed ? kModelFileVersion : 1);
   h.U64(payload.size());
   h.U32(Crc32(payload.data(), payload.size()));
   h.U32(0);
@@ -140,9 +143,19 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     FeatureMatrix f(n, dim);
     r.F32Array(f.data(), static_cast<uint64_t>(f.size()), "the k-NN features");
     std::vector<Pose15> poses = GetPoses(r, n, "the k-NN poses");
+    KnnIndexSpec index;
+    if (version >= 2) {
+      const std::string text = r.Raw(r.U32("the k-NN index length"), "the k-NN index");
+      if (!r.error().empty()) return InvalidArgumentError(r.error());
+      StatusOr<KnnIndexSpec> parsed = KnnIndexSpec::Parse(text);
+      if (!parsed.ok()) return bad("the k-NN index: " + parsed.status().message());
+      if (parsed->exact()) return bad("a version-2 k-NN model must name an index");
+      index = *parsed;
+    }
     if (!r.error().empty()) return InvalidArgumentError(r.error());
-    if (!r.at_end()) return bad("unexpected bytes after the k-NN poses");
-    auto knn = KnnPoseEstimator::Train(f, poses, static_cast<int>(k));
+    if (!r.at_end()) return bad("unexpected bytes after the k-NN model");
+    // the index is rebuilt from the features (deterministic, one thread), not stored
+    auto knn = KnnPoseEstimator::Train(f, poses, static_cast<int>(k), index);
     if (!knn.ok()) return bad(knn.status().message());
     m.knn = std::move(knn).value();
   } else if (kind == static_cast<uint64_t>(ModelKind::kSvm)) {

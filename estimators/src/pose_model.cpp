@@ -3,25 +3,51 @@
 #include <cctype>
 
 namespace posecast {
+namespace {
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
 
 const char* ModelSpec::model_name() const { return kind == ModelKind::kKnn ? "knn" : "svm"; }
 
 StatusOr<ModelSpec> ModelSpec::Parse(const std::string& text, int k) {
-  const size_t colon = text.rfind(':');
+  // "FEATURE:knn:INDEX": a last part with '=' after a "knn" part is k-NN's index
+  size_t colon = text.rfind(':');
+  size_t model_end = text.size();
+  std::string index_text;
+  if (colon != std::string::npos && colon > 0 && text.find('=', colon) != std::string::npos) {
+    const size_t before = text.rfind(':', colon - 1);
+    if (before != std::string::npos &&
+        Lower(text.substr(before + 1, colon - before - 1)) == "knn") {
+      index_text = text.substr(colon + 1);
+      model_end = colon;
+      colon = before;
+    }
+  }
   if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
     return InvalidArgumentError("--model '" + text +
                                 "': expected FEATURE:MODEL, e.g. VISH:knn (FEATURE in VISH, VFH, "
-                                "AGEX; MODEL in knn, svm)");
+                                "AGEX; MODEL in knn, svm; knn optionally :INDEX, e.g. "
+                                "VISH:knn:index=hnsw)");
   ModelSpec spec;
-  std::string model = text.substr(colon + 1);
-  for (char& c : model) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string model = Lower(text.substr(colon + 1, model_end - colon - 1));
   if (model == "knn") {
     spec.kind = ModelKind::kKnn;
   } else if (model == "svm") {
     spec.kind = ModelKind::kSvm;
   } else {
-    return InvalidArgumentError("--model '" + text + "': model '" + text.substr(colon + 1) +
+    return InvalidArgumentError("--model '" + text + "': model '" +
+                                text.substr(colon + 1, model_end - colon - 1) +
                                 "' must be knn or svm");
+  }
+  if (!index_text.empty()) {
+    StatusOr<KnnIndexSpec> index = KnnIndexSpec::Parse(index_text);
+    if (!index.ok()) return index.status().WithContext("--model '" + text + "'");
+    spec.knn_index = std::move(index).value();
   }
   StatusOr<FeatureSpec> feature = FeatureSpec::Parse(text.substr(0, colon));
   if (!feature.ok()) return feature.status().WithContext("--model '" + text + "'");
@@ -44,7 +70,8 @@ StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec
   model.feature_params = feature.params;
   model.kind = spec.kind;
   if (spec.kind == ModelKind::kKnn) {
-    POSECAST_ASSIGN_OR_RETURN(model.knn, KnnPoseEstimator::Train(set.features, set.poses, spec.k));
+    POSECAST_ASSIGN_OR_RETURN(
+        model.knn, KnnPoseEstimator::Train(set.features, set.poses, spec.k, spec.knn_index));
   } else {
     POSECAST_ASSIGN_OR_RETURN(model.svm, SvmPoseEstimator::Train(set.features, set.poses, svm));
   }

@@ -1,5 +1,6 @@
 # tests of posecast::estimators
 posecast_test(estimators knn LIBS posecast::estimators)
+posecast_test(estimators knn_index LIBS posecast::estimators)
 posecast_test(estimators kmeans LIBS posecast::estimators)
 posecast_test(estimators svm LIBS posecast::estimators)
 posecast_test(estimators metrics LIBS posecast::estimators)

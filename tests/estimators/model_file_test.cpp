@@ -60,7 +60,7 @@ std::string TempPath(const std::string& name) {
 TEST(ModelFile, HeaderLayout) {
   const std::string bytes = *SerializeModel(KnnModel());
   EXPECT_EQ(bytes.substr(0, 12), std::string("POSECASTMDL\0", 12));
-  EXPECT_EQ(static_cast<uint8_t>(bytes[12]), kModelFileVersion);
+  EXPECT_EQ(static_cast<uint8_t>(bytes[12]), 1);  // exact k-NN keeps version 1
   EXPECT_EQ(bytes[13], 0);
   uint64_t payload = 0;
   for (int i = 0; i < 8; ++i) payload |= uint64_t(uint8_t(bytes[16 + i])) << (8 * i);
@@ -147,7 +147,9 @@ TEST(ModelFile, BadMagicAndNewerVersion) {
   auto r = ParseModel(newer, "b.pcmodel");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kUnsupported);
-  EXPECT_NE(r.status().message().find("b.pcmodel: format version 2 is newer"), std::string::npos)
+  EXPECT_NE(r.status().message().find("b.pcmodel: format version " +
+                                      std::to_string(kModelFileVersion + 1) + " is newer"),
+            std::string::npos)
       << r.status().message();
 }
 

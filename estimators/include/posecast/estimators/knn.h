@@ -7,13 +7,18 @@
 // selection, every row within a rounding-error bound of it is re-scored exactly in double
 // precision (the same per-pair sum the brute-force reference uses), and ties are broken by the
 // lower training index. The result therefore equals NearestNeighboursBruteForce bit for bit.
+//
+// A model may instead search a KnnIndex (knn_index.h: faiss flat, float16, HNSW, IVF, IVF-PQ,
+// optionally after PCA); the index proposes candidates and they are re-scored exactly.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "posecast/core/status.h"
+#include "posecast/estimators/knn_index.h"
 #include "posecast/estimators/pose.h"
 
 namespace posecast {
@@ -48,22 +53,33 @@ std::vector<std::vector<Neighbour>> NearestNeighboursBruteForce(
     const Eigen::Ref<const FeatureMatrix>& database, const Eigen::Ref<const FeatureMatrix>& queries,
     int k);
 
-/// A trained k-NN pose model: the training features and poses, and k.
+/// For every row of `queries` (M x D), the min(k, distinct candidates) rows of `candidates[r]`
+/// (indices into `database`, N x D; -1 and repeats ignored) nearest to it by ExactDistanceSq,
+/// ascending by (distance, index): how an index's proposals become exact neighbours.
+std::vector<std::vector<Neighbour>> RescoreCandidates(
+    const Eigen::Ref<const FeatureMatrix>& database, const Eigen::Ref<const FeatureMatrix>& queries,
+    const std::vector<std::vector<int>>& candidates, int k);
+
+/// A trained k-NN pose model: the training features and poses, k, and the search index.
 class KnnPoseEstimator {
  public:
   KnnPoseEstimator() = default;
 
-  /// Keeps the training set's features and poses. Fails when the set is empty, the feature
-  /// count differs from the pose count, k is not in [1, N], or a feature is not finite.
+  /// Keeps the training set's features and poses and, unless `index` is the exact default,
+  /// builds that index over the features (deterministically, on one thread). Fails when the
+  /// set is empty, the feature count differs from the pose count, k is not in [1, N], a feature
+  /// is not finite, or the index does not fit the data.
   static StatusOr<KnnPoseEstimator> Train(const FeatureMatrix& features,
-                                          const std::vector<Pose15>& poses, int k);
+                                          const std::vector<Pose15>& poses, int k,
+                                          const KnnIndexSpec& index = {});
 
   /// The mean pose of the k nearest training frames of each query row (M x D, world metres).
   /// Fails when the query width differs from the model's dimension.
   StatusOr<std::vector<Pose15>> Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
                                          const KnnSearchOptions& options = {}) const;
 
-  /// The neighbours behind Estimate, for inspection.
+  /// The neighbours behind Estimate, for inspection. With an index: the best k of the index's
+  /// k * refine candidates by exact distance (approximate: a true neighbour may be missed).
   StatusOr<std::vector<std::vector<Neighbour>>> Neighbours(
       const Eigen::Ref<const FeatureMatrix>& queries, const KnnSearchOptions& options = {}) const;
 
@@ -72,12 +88,16 @@ class KnnPoseEstimator {
   size_t size() const { return poses_.size(); }
   const FeatureMatrix& features() const { return features_; }
   const std::vector<Pose15>& poses() const { return poses_; }
+  /// The search: the exact default, or the index as built (nlist / pq_m resolved from the data).
+  const KnnIndexSpec& index_spec() const { return index_ ? index_->spec() : index_spec_; }
 
  private:
   FeatureMatrix features_;
   Eigen::VectorXf norms_sq_;
   std::vector<Pose15> poses_;
   int k_ = 0;
+  KnnIndexSpec index_spec_;                // as asked for
+  std::shared_ptr<const KnnIndex> index_;  // null for the exact search
 };
 
 }  // namespace posecast

@@ -16,13 +16,17 @@
 //                 u32  D, feature dimension
 //                 u32  joints per pose       (15)
 //                 u64  N                     (training frames for k-NN, prototypes for SVM)
-//       k-NN:     N x D f32 features (row by row), N x 15 x 3 f64 poses (world metres)
+//       k-NN:     N x D f32 features (row by row), N x 15 x 3 f64 poses (world metres);
+//                 version 2 only: str k-NN index spec (KnnIndexSpec::ToString(), non-empty)
 //       SVM:      N x 15 x 3 f64 prototypes (world metres), D f64 scaling offsets, D f64 scales,
 //                 u64 length + bytes of libsvm's svm_save_model text
 //
-// Files are written under a temporary name and renamed into place. Loading checks the size,
-// magic, version, payload size and checksum before parsing, and parsing checks every length, so
-// a damaged file gives an error naming the file and what was wrong, never a crash.
+// Version 2 is written only for a k-NN model with a search index; exact k-NN and SVM models are
+// written as version 1, byte for byte as before. The index itself is not stored: loading
+// rebuilds it from the features with the recorded spec (seeded, one thread), which gives the
+// same index. Files are written under a temporary name and renamed into place. Loading checks the
+// size, magic, version, payload size and checksum before parsing, and parsing checks every length,
+// so a damaged file gives an error naming the file and what was wrong, never a crash.
 #pragma once
 
 #include <cstdint>
@@ -38,7 +42,7 @@ namespace posecast {
 
 inline constexpr char kModelFileMagic[12] = {'P', 'O', 'S', 'E', 'C', 'A',
                                              'S', 'T', 'M', 'D', 'L', '\0'};
-inline constexpr uint32_t kModelFileVersion = 1;
+inline constexpr uint32_t kModelFileVersion = 2;
 inline constexpr size_t kModelFileHeaderBytes = 32;
 
 enum class ModelKind : uint8_t { kKnn = 1, kSvm = 2 };

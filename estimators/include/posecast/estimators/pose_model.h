@@ -19,14 +19,17 @@
 namespace posecast {
 
 /// A model choice "FEATURE:MODEL", parsed once: FEATURE a feature spec (VISH, VFH, AGEX, or
-/// "VISH:key=value;..."), MODEL knn or svm (case-insensitive).
+/// "VISH:key=value;..."), MODEL knn or svm (case-insensitive), k-NN optionally followed by
+/// ":INDEX", a KnnIndexSpec such as "index=hnsw;m=32" (knn_index.h).
 struct ModelSpec {
   FeatureSpec feature;
   ModelKind kind = ModelKind::kKnn;
-  int k = 3;  ///< k-NN's k
+  int k = 3;               ///< k-NN's k
+  KnnIndexSpec knn_index;  ///< k-NN's search; the exact default unless ":INDEX" is given
 
-  /// Parses "VISH:knn", "vfh:svm", "VISH:splits=3x2:knn"; the feature's parameters are checked
-  /// too. The message names the part that is wrong.
+  /// Parses "VISH:knn", "vfh:svm", "VISH:splits=3x2:knn", "VISH:knn:index=ivf;nprobe=8"; the
+  /// feature's and the index's parameters are checked too. The message names the part that is
+  /// wrong.
   static StatusOr<ModelSpec> Parse(const std::string& text, int k = 3);
   /// "knn" or "svm".
   const char* model_name() const;

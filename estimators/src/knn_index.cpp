@@ -1,0 +1,194 @@
+// KnnIndex over faiss. faiss types stay in this file; faiss exceptions become Status here.
+#include "posecast/estimators/knn_index.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include <faiss/IndexFlat.h>
+#include <faiss/IndexHNSW.h>
+#include <faiss/IndexIVFFlat.h>
+#include <faiss/IndexIVFPQ.h>
+#include <faiss/IndexScalarQuantizer.h>
+#include <faiss/impl/FaissException.h>
+#include <faiss/impl/io.h>
+#include <faiss/index_io.h>
+
+#include "posecast/core/parallel.h"
+
+namespace posecast {
+namespace {
+
+// sets OpenMP's thread count for the calling thread's parallel regions, restored on exit
+class OmpThreads {
+ public:
+  explicit OmpThreads(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~OmpThreads() { omp_set_num_threads(saved_); }
+
+ private:
+  int saved_;
+};
+
+// counts the bytes faiss would write, without keeping them
+struct CountingWriter : faiss::IOWriter {
+  size_t bytes = 0;
+  size_t operator()(const void*, size_t size, size_t nitems) override {
+    bytes += size * nitems;
+    return nitems;
+  }
+};
+
+int DefaultNlist(size_t n) {
+  const double by_sqrt = 4.0 * std::sqrt(static_cast<double>(n));
+  return std::max(1, static_cast<int>(std::min(by_sqrt, static_cast<double>(n) / 39.0)));
+}
+
+// the largest divisor of d that is at most d / 8 (at least 1)
+int DefaultPqM(int d) {
+  for (int m = std::max(1, d / 8); m > 1; --m)
+    if (d % m == 0) return m;
+  return 1;
+}
+
+}  // namespace
+
+struct KnnIndex::Impl {
+  std::optional<PcaProjection> pca;
+  std::unique_ptr<faiss::Index> quantizer;  // IVF's coarse quantizer, owned here
+  std::unique_ptr<faiss::Index> index;
+};
+
+KnnIndex::KnnIndex() : impl_(std::make_unique<Impl>()) {}
+KnnIndex::~KnnIndex() = default;
+
+StatusOr<std::unique_ptr<KnnIndex>> KnnIndex::Build(const Eigen::Ref<const FeatureMatrix>& features,
+                                                    const KnnIndexSpec& spec_in) {
+  KnnIndexSpec spec = spec_in;
+  const size_t n = static_cast<size_t>(features.rows());
+  if (spec.exact()) return InvalidArgumentError("k-NN index: the exact search builds no index");
+  if (n == 0 || features.cols() == 0)
+    return InvalidArgumentError("k-NN index: no training features");
+  std::unique_ptr<KnnIndex> out(new KnnIndex());
+  out->dimension_ = static_cast<int>(features.cols());
+  out->size_ = n;
+  Impl& im = *out->impl_;
+  FeatureMatrix projected;
+  const float* x = nullptr;
+  if (spec.pca > 0) {
+    POSECAST_ASSIGN_OR_RETURN(PcaProjection p, LearnPca(features, spec.pca, spec.seed));
+    projected = p.Project(features);
+    im.pca = std::move(p);
+    x = projected.data();
+  } else if (features.outerStride() == features.cols()) {
+    x = features.data();
+  } else {
+    projected = features;
+    x = projected.data();
+  }
+  const int d = spec.pca > 0 ? spec.pca : out->dimension_;
+  if (spec.kind == KnnIndexKind::kIvf || spec.kind == KnnIndexKind::kIvfPq) {
+    if (spec.nlist == 0) spec.nlist = DefaultNlist(n);
+    if (static_cast<size_t>(spec.nlist) > n)
+      return InvalidArgumentError("k-NN index: 'nlist' " + std::to_string(spec.nlist) +
+                                  " exceeds the " + std::to_string(n) + " training rows");
+  }
+  if (spec.kind == KnnIndexKind::kIvfPq) {
+    if (spec.pq_m == 0) spec.pq_m = DefaultPqM(d);
+    if (d % spec.pq_m != 0)
+      return InvalidArgumentError("k-NN index: 'pq_m' " + std::to_string(spec.pq_m) +
+                                  " must divide the searched dimension " + std::to_string(d));
+    if (n < 256)
+      return InvalidArgumentError("k-NN index: ivfpq needs at least 256 training rows (8-bit "
+                                  "codebooks), got " +
+                                  std::to_string(n));
+  }
+  try {
+    // one thread: faiss inserts HNSW points in parallel otherwise, which changes the graph
+    OmpThreads one(1);
+    switch (spec.kind) {
+      case KnnIndexKind::kFlat: im.index = std::make_unique<faiss::IndexFlatL2>(d); break;
+      case KnnIndexKind::kFp16:
+        im.index = std::make_unique<faiss::IndexScalarQuantizer>(
+            d, faiss::ScalarQuantizer::QT_fp16, faiss::METRIC_L2);
+        break;
+      case KnnIndexKind::kHnsw: {
+        auto h = std::make_unique<faiss::IndexHNSWFlat>(d, spec.hnsw_m);
+        h->hnsw.efConstruction = spec.ef_construction;
+        h->hnsw.efSearch = spec.ef_search;
+        im.index = std::move(h);
+        break;
+      }
+      case KnnIndexKind::kIvf:
+      case KnnIndexKind::kIvfPq: {
+        im.quantizer = std::make_unique<faiss::IndexFlatL2>(d);
+        faiss::IndexIVF* ivf = nullptr;
+        if (spec.kind == KnnIndexKind::kIvf) {
+          ivf = new faiss::IndexIVFFlat(im.quantizer.get(), d, spec.nlist);
+        } else {
+          auto* pq = new faiss::IndexIVFPQ(im.quantizer.get(), d, spec.nlist, spec.pq_m, 8);
+          pq->pq.cp.seed = static_cast<int>(spec.seed & 0x7fffffff);
+          pq->pq.cp.min_points_per_centroid = 1;  // small sets train fine; no stderr warning
+          ivf = pq;
+        }
+        im.index.reset(ivf);
+        // k-means on at most 64 rows per list keeps training short; seeded for determinism
+        ivf->cp.seed = static_cast<int>(spec.seed & 0x7fffffff);
+        ivf->cp.max_points_per_centroid = 64;
+        ivf->cp.min_points_per_centroid = 1;
+        ivf->nprobe = static_cast<size_t>(std::min(spec.nprobe, spec.nlist));
+        break;
+      }
+      case KnnIndexKind::kExact: break;
+    }
+    if (!im.index->is_trained) im.index->train(static_cast<faiss::Index::idx_t>(n), x);
+    im.index->add(static_cast<faiss::Index::idx_t>(n), x);
+  } catch (const faiss::FaissException& e) {
+    return InternalError("k-NN index (" + spec.ToString() + "): faiss: " + e.what());
+  }
+  out->spec_ = spec;
+  return out;
+}
+
+std::vector<std::vector<int>> KnnIndex::Search(const Eigen::Ref<const FeatureMatrix>& queries,
+                                               int count, int threads) const {
+  POSECAST_CHECK(count > 0);
+  POSECAST_CHECK(queries.cols() == dimension_);
+  const Eigen::Index m = queries.rows();
+  std::vector<std::vector<int>> out(m);
+  if (m == 0) return out;
+  FeatureMatrix q = impl_->pca ? impl_->pca->Project(queries) : FeatureMatrix(queries);
+  std::vector<float> dist(static_cast<size_t>(m) * count);
+  std::vector<faiss::Index::idx_t> labels(static_cast<size_t>(m) * count);
+  faiss::SearchParametersHNSW hnsw;
+  faiss::SearchParametersIVF ivf;
+  const faiss::SearchParameters* params = nullptr;
+  if (spec_.kind == KnnIndexKind::kHnsw) {
+    hnsw.efSearch = std::max(spec_.ef_search, count);
+    params = &hnsw;
+  } else if (spec_.kind == KnnIndexKind::kIvf || spec_.kind == KnnIndexKind::kIvfPq) {
+    ivf.nprobe = static_cast<size_t>(std::min(spec_.nprobe, spec_.nlist));
+    params = &ivf;
+  }
+  {
+    OmpThreads t(threads > 0 ? threads : DefaultThreadCount());
+    impl_->index->search(m, q.data(), count, dist.data(), labels.data(), params);
+  }
+  for (Eigen::Index r = 0; r < m; ++r) {
+    out[r].resize(count);
+    for (int j = 0; j < count; ++j)
+      out[r][j] = static_cast<int>(labels[static_cast<size_t>(r) * count + j]);
+  }
+  return out;
+}
+
+size_t KnnIndex::memory_bytes() const {
+  CountingWriter w;
+  faiss::write_index(impl_->index.get(), &w);
+  size_t bytes = w.bytes;
+  if (impl_->pca) bytes += sizeof(float) * (impl_->pca->basis.size() + impl_->pca->mean.size());
+  return bytes;
+}
+
+}  // namespace posecast
