@@ -21,7 +21,7 @@ void AddEstimateCommand(CLI::App& app, CommandRegistry& registry);
 namespace {
 
 struct EvaluateArgs {
-  std::string scenario, out, experiment = "chapter2", features;
+  std::string scenario, out, experiment = "chapter2", features, knn_index;
   int every = 1, frames = 0, k = 3, threads = 0;
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
@@ -32,6 +32,7 @@ Status Run(const EvaluateArgs& a) {
   POSECAST_RETURN_IF_ERROR(FindExperiment(a.experiment).status());
   ExperimentOptions o;
   if (!a.features.empty()) POSECAST_RETURN_IF_ERROR(ParseFeatureList(a.features, &o));
+  if (!a.knn_index.empty()) POSECAST_RETURN_IF_ERROR(ParseKnnIndexList(a.knn_index, &o));
   StatusOr<Scenario> scenario =
       a.scenario.empty() ? DefaultScenario() : LoadScenario(ResolveInput(a.scenario));
   if (!scenario.ok()) return scenario.status();
@@ -94,6 +95,11 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
   cmd->add_option("--features", args.features,
                   "Comma-separated features, each SPEC or LABEL=SPEC (default VISH,VFH,AGEX; e.g. "
                   "VISH,VISH-fast=VISH:outlier_search=window;frame_normals=1)");
+  cmd->add_option("--knn-index", args.knn_index,
+                  "Comma-separated k-NN search indexes run beside the exact search at --k, each "
+                  "key=value;... (index=flat|fp16|hnsw|ivf|ivfpq; pca, m, ef_construction, "
+                  "ef_search, nlist, nprobe, pq_m, refine, seed), e.g. "
+                  "index=hnsw,index=ivf;nprobe=8;pca=256");
   cmd->add_option("--experiment", args.experiment,
                   "Experiment to run (default chapter2). " + names);
   cmd->add_option("--every", args.every, "Use every N-th frame of each sequence (default 1)")

@@ -17,6 +17,7 @@
 #include <faiss/index_io.h>
 
 #include "posecast/core/parallel.h"
+#include "posecast/core/rng.h"
 
 namespace posecast {
 namespace {
@@ -41,7 +42,7 @@ struct CountingWriter : faiss::IOWriter {
 };
 
 int DefaultNlist(size_t n) {
-  const double by_sqrt = 4.0 * std::sqrt(static_cast<double>(n));
+  const double by_sqrt = std::sqrt(static_cast<double>(n));
   return std::max(1, static_cast<int>(std::min(by_sqrt, static_cast<double>(n) / 39.0)));
 }
 
@@ -50,6 +51,51 @@ int DefaultPqM(int d) {
   for (int m = std::max(1, d / 8); m > 1; --m)
     if (d % m == 0) return m;
   return 1;
+}
+
+// Lloyd's k-means for IVF's coarse centroids with Eigen products (faiss's own k-means runs on
+// the system BLAS, which on Debian is the slow reference one): at most 32 rows per list, evenly
+// spaced, seeded initial centres, 10 iterations; ties go to the lower centre, so it is
+// deterministic
+FeatureMatrix CoarseCentroids(const float* x, size_t n, int d, int nlist, uint64_t seed) {
+  using Map = Eigen::Map<const FeatureMatrix>;
+  const size_t s = std::min(n, static_cast<size_t>(nlist) * 32);
+  FeatureMatrix sample(static_cast<Eigen::Index>(s), d);
+  for (size_t i = 0; i < s; ++i) sample.row(i) = Map(x + (i * n / s) * d, 1, d);
+  // initial centres: a seeded shuffle's first nlist rows
+  std::vector<size_t> order(s);
+  for (size_t i = 0; i < s; ++i) order[i] = i;
+  Rng rng(seed);
+  for (size_t i = s - 1; i > 0; --i) std::swap(order[i], order[rng.UniformInt(i + 1)]);
+  FeatureMatrix c(nlist, d);
+  for (int j = 0; j < nlist; ++j) c.row(j) = sample.row(order[j]);
+  std::vector<int> assign(s);
+  for (int it = 0; it < 10; ++it) {
+    const Eigen::VectorXf cn = c.rowwise().squaredNorm();
+    ParallelFor(
+        s,
+        [&](size_t begin, size_t end) {
+          const Eigen::Index len = static_cast<Eigen::Index>(end - begin);
+          FeatureMatrix dist = -2.0f * (sample.middleRows(begin, len) * c.transpose());
+          dist.rowwise() += cn.transpose();
+          for (Eigen::Index r = 0; r < len; ++r) {
+            Eigen::Index best = 0;
+            dist.row(r).minCoeff(&best);
+            assign[begin + r] = static_cast<int>(best);
+          }
+        },
+        0, 4096);
+    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(nlist, d);
+    std::vector<int> count(nlist, 0);
+    for (size_t i = 0; i < s; ++i) {
+      sum.row(assign[i]) += sample.row(i).cast<double>();
+      ++count[assign[i]];
+    }
+    // an empty list keeps its centre
+    for (int j = 0; j < nlist; ++j)
+      if (count[j] > 0) c.row(j) = (sum.row(j) / count[j]).cast<float>();
+  }
+  return c;
 }
 
 }  // namespace
@@ -100,9 +146,10 @@ StatusOr<std::unique_ptr<KnnIndex>> KnnIndex::Build(const Eigen::Ref<const Featu
       return InvalidArgumentError("k-NN index: 'pq_m' " + std::to_string(spec.pq_m) +
                                   " must divide the searched dimension " + std::to_string(d));
     if (n < 256)
-      return InvalidArgumentError("k-NN index: ivfpq needs at least 256 training rows (8-bit "
-                                  "codebooks), got " +
-                                  std::to_string(n));
+      return InvalidArgumentError(
+          "k-NN index: ivfpq needs at least 256 training rows (8-bit "
+          "codebooks), got " +
+          std::to_string(n));
   }
   try {
     // one thread: faiss inserts HNSW points in parallel otherwise, which changes the graph
@@ -110,8 +157,8 @@ StatusOr<std::unique_ptr<KnnIndex>> KnnIndex::Build(const Eigen::Ref<const Featu
     switch (spec.kind) {
       case KnnIndexKind::kFlat: im.index = std::make_unique<faiss::IndexFlatL2>(d); break;
       case KnnIndexKind::kFp16:
-        im.index = std::make_unique<faiss::IndexScalarQuantizer>(
-            d, faiss::ScalarQuantizer::QT_fp16, faiss::METRIC_L2);
+        im.index = std::make_unique<faiss::IndexScalarQuantizer>(d, faiss::ScalarQuantizer::QT_fp16,
+                                                                 faiss::METRIC_L2);
         break;
       case KnnIndexKind::kHnsw: {
         auto h = std::make_unique<faiss::IndexHNSWFlat>(d, spec.hnsw_m);
@@ -129,14 +176,16 @@ StatusOr<std::unique_ptr<KnnIndex>> KnnIndex::Build(const Eigen::Ref<const Featu
         } else {
           auto* pq = new faiss::IndexIVFPQ(im.quantizer.get(), d, spec.nlist, spec.pq_m, 8);
           pq->pq.cp.seed = static_cast<int>(spec.seed & 0x7fffffff);
-          pq->pq.cp.min_points_per_centroid = 1;  // small sets train fine; no stderr warning
+          // codebooks from at most 64 rows per code in 10 iterations keep training short;
+          // small sets train fine (and without faiss's warning on stderr)
+          pq->pq.cp.max_points_per_centroid = 64;
+          pq->pq.cp.min_points_per_centroid = 1;
+          pq->pq.cp.niter = 10;
           ivf = pq;
         }
         im.index.reset(ivf);
-        // k-means on at most 64 rows per list keeps training short; seeded for determinism
-        ivf->cp.seed = static_cast<int>(spec.seed & 0x7fffffff);
-        ivf->cp.max_points_per_centroid = 64;
-        ivf->cp.min_points_per_centroid = 1;
+        const FeatureMatrix centres = CoarseCentroids(x, n, d, spec.nlist, spec.seed);
+        im.quantizer->add(spec.nlist, centres.data());  // IVF training then skips k-means
         ivf->nprobe = static_cast<size_t>(std::min(spec.nprobe, spec.nlist));
         break;
       }

@@ -110,7 +110,9 @@ StatusOr<KnnIndexSpec> KnnIndexSpec::Parse(const std::string& text) {
 std::string KnnIndexSpec::ToString() const {
   if (kind == KnnIndexKind::kExact) return "";
   std::string t = std::string("index=") + KindText(kind);
-  auto add = [&](const char* key, long long v) { t += ";" + std::string(key) + "=" + std::to_string(v); };
+  auto add = [&](const char* key, long long v) {
+    t += ";" + std::string(key) + "=" + std::to_string(v);
+  };
   if (kind == KnnIndexKind::kHnsw) {
     add("m", hnsw_m);
     add("ef_construction", ef_construction);

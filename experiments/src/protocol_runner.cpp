@@ -71,7 +71,9 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
   std::vector<int> ks = o.k_sweep;
   ks.insert(ks.begin(), o.k);
   const int kmax = *std::max_element(ks.begin(), ks.end());
-  std::vector<std::vector<ScoredFrame>> knn(ks.size()), svm;
+  std::vector<std::vector<ScoredFrame>> knn(ks.size()), svm, indexed(o.knn_indexes.size());
+  std::vector<int> found(o.knn_indexes.size(), 0);
+  int wanted = 0;
   if (o.svm) svm.resize(1);
   for (const DataSplit& split : p.splits) {
     std::vector<Pose15> train_poses;
@@ -92,6 +94,25 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
         knn[ki].push_back(Scored(set, split.test[q], MeanPose(train_poses, idx)));
       }
     }
+    // each index at the tables' k, scored against the exact neighbours found above
+    const int k = std::min<int>(o.k, static_cast<int>(split.train.size()));
+    for (size_t q = 0; q < split.test.size(); ++q) wanted += k;
+    for (size_t v = 0; v < o.knn_indexes.size(); ++v) {
+      StatusOr<KnnPoseEstimator> ie =
+          KnnPoseEstimator::Train(train, train_poses, k, o.knn_indexes[v]);
+      if (!ie.ok())
+        return ie.status().WithContext(p.name + ": k-NN " + o.knn_indexes[v].Label() + " on " +
+                                       feature);
+      POSECAST_ASSIGN_OR_RETURN(auto got, ie->Neighbours(test, so));
+      for (size_t q = 0; q < split.test.size(); ++q) {
+        std::vector<int> idx;
+        for (const Neighbour& nb : got[q]) {
+          idx.push_back(nb.index);
+          for (int r = 0; r < k; ++r) found[v] += nbrs[q][r].index == nb.index;
+        }
+        indexed[v].push_back(Scored(set, split.test[q], MeanPose(train_poses, idx)));
+      }
+    }
     if (o.svm) {
       SvmOptions sopt;
       sopt.kmeans.threads = o.threads;
@@ -105,12 +126,18 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
   std::set<int> done;
   for (size_t ki = 0; ki < ks.size(); ++ki) {
     if (!done.insert(ks[ki]).second) continue;
-    ExperimentRow row{feature, "knn", ks[ki], {}};
+    ExperimentRow row{feature, "knn", ks[ki], "", 0, {}};
     POSECAST_ASSIGN_OR_RETURN(row.report, EvaluatePoses(knn[ki]));
     rows->push_back(std::move(row));
   }
+  for (size_t v = 0; v < o.knn_indexes.size(); ++v) {
+    ExperimentRow row{feature, "knn", o.k, o.knn_indexes[v].Label(), 0, {}};
+    row.recall = wanted > 0 ? static_cast<double>(found[v]) / wanted : 0;
+    POSECAST_ASSIGN_OR_RETURN(row.report, EvaluatePoses(indexed[v]));
+    rows->push_back(std::move(row));
+  }
   if (o.svm) {
-    ExperimentRow row{feature, "svm", 0, {}};
+    ExperimentRow row{feature, "svm", 0, "", 0, {}};
     POSECAST_ASSIGN_OR_RETURN(row.report, EvaluatePoses(svm[0]));
     rows->push_back(std::move(row));
   }
@@ -127,9 +154,11 @@ ProtocolResult StartProtocolResult(const Protocol& p) {
 }
 
 const ExperimentRow* FindRow(const ProtocolResult& p, const std::string& feature,
-                             const std::string& model, int k) {
+                             const std::string& model, int k, const std::string& search) {
   for (const ExperimentRow& r : p.rows)
-    if (r.feature == feature && r.model == model && (model == "svm" || r.k == k)) return &r;
+    if (r.feature == feature && r.model == model && (model == "svm" || r.k == k) &&
+        r.search == search)
+      return &r;
   return nullptr;
 }
 

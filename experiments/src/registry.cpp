@@ -41,6 +41,30 @@ bool StartsItem(const std::string& rest) {
 
 }  // namespace
 
+Status ParseKnnIndexList(const std::string& text, ExperimentOptions* options) {
+  std::vector<KnnIndexSpec> specs;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find(',', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string item = text.substr(start, end - start);
+    start = end + 1;
+    if (item.empty()) return InvalidArgumentError("--knn-index '" + text + "': an empty item");
+    StatusOr<KnnIndexSpec> spec = KnnIndexSpec::Parse(item);
+    if (!spec.ok()) return spec.status().WithContext("--knn-index '" + item + "'");
+    if (spec->exact())
+      return InvalidArgumentError("--knn-index '" + item +
+                                  "': the exact search is always run; name an index");
+    for (const KnnIndexSpec& s : specs)
+      if (s.Label() == spec->Label())
+        return InvalidArgumentError("--knn-index: two items are labelled '" + s.Label() +
+                                    "' in the tables; vary the index, pca or refine");
+    specs.push_back(*spec);
+  }
+  options->knn_indexes = std::move(specs);
+  return Status::Ok();
+}
+
 Status ParseFeatureList(const std::string& text, ExperimentOptions* options) {
   std::vector<FeatureSpec> features;
   std::vector<std::string> labels;

@@ -27,6 +27,10 @@ std::string ExperimentJson(const ExperimentResult& result, const ExperimentOptio
                       {"zeta2_curve", r.report.overall.zeta2},
                       {"test_frames", r.report.overall.frames},
                       {"sequences", seqs}});
+      if (!r.search.empty()) {
+        rows.back()["search"] = r.search;
+        rows.back()["recall_at_k"] = r.recall;
+      }
     }
     protocols.push_back({{"name", p.name},
                          {"description", p.description},
@@ -42,6 +46,13 @@ std::string ExperimentJson(const ExperimentResult& result, const ExperimentOptio
             {"std", "population std of the pooled joint errors (metrics.h)"},
             {"k", options.k},
             {"protocols", protocols}};
+  // k-NN search indexes (evaluate --knn-index) by the label their rows carry
+  if (!options.knn_indexes.empty()) {
+    json indexes = json::array();
+    for (const KnnIndexSpec& s : options.knn_indexes)
+      indexes.push_back({{"label", s.Label()}, {"spec", s.ToString()}});
+    j["knn_indexes"] = indexes;
+  }
   // labelled features (evaluate --features LABEL=SPEC) say which spec each label stands for
   if (!options.feature_labels.empty()) {
     json features = json::array();

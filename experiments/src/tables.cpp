@@ -63,6 +63,43 @@ std::string FormatProtocolTables(const ProtocolResult& p, int k) {
     }
     out << "\n\n";
   }
+  // k-NN search indexes beside the exact search
+  std::vector<std::string> searches;
+  for (const ExperimentRow& r : p.rows)
+    if (!r.search.empty() &&
+        std::find(searches.begin(), searches.end(), r.search) == searches.end())
+      searches.push_back(r.search);
+  if (!searches.empty()) {
+    out << "k-NN search indexes (k = " << k << "), protocol " << p.name
+        << ": overall zeta_1 in metres, its change against the exact search, recall@" << k
+        << " against the exact neighbours\n";
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%-10s %8s", "feature", "exact");
+    out << buf;
+    for (const std::string& s : searches) {
+      std::snprintf(buf, sizeof buf, " %28s", s.c_str());
+      out << buf;
+    }
+    out << "\n";
+    for (const std::string& f : features) {
+      const ExperimentRow* exact = FindRow(p, f, "knn", k);
+      if (!exact) continue;
+      std::snprintf(buf, sizeof buf, "%-10s %8.4f", f.c_str(), exact->report.overall.zeta1_m);
+      out << buf;
+      for (const std::string& s : searches) {
+        const ExperimentRow* r = FindRow(p, f, "knn", k, s);
+        if (r) {
+          const double z = r->report.overall.zeta1_m, z0 = exact->report.overall.zeta1_m;
+          std::snprintf(buf, sizeof buf, " %8.4f (%+7.4f) r=%5.3f", z, z - z0, r->recall);
+        } else {
+          std::snprintf(buf, sizeof buf, " %28s", "-");
+        }
+        out << buf;
+      }
+      out << "\n";
+    }
+    out << "\n";
+  }
   // the k sweep
   std::set<int> ks;
   for (const ExperimentRow& r : p.rows)

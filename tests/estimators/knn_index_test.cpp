@@ -87,8 +87,7 @@ TEST(KnnIndex, ApproximateIndexesFindMostNeighboursOfClusteredData) {
   EXPECT_GE(Recall(ref, IndexNeighbours(db, q, "index=fp16", 3)), 0.99);  // rounding near ties
   EXPECT_GE(Recall(ref, IndexNeighbours(db, q, "index=hnsw;m=16", 3)), 0.95);
   EXPECT_GE(Recall(ref, IndexNeighbours(db, q, "index=ivf;nlist=50;nprobe=5", 3)), 0.9);
-  EXPECT_GE(Recall(ref, IndexNeighbours(db, q, "index=ivfpq;nlist=50;nprobe=5;refine=8", 3)),
-            0.8);
+  EXPECT_GE(Recall(ref, IndexNeighbours(db, q, "index=ivfpq;nlist=50;nprobe=5;refine=8", 3)), 0.8);
   // a 1-probe IVF over many lists must miss some: the bound above can fail
   EXPECT_LT(Recall(ref, IndexNeighbours(db, q, "index=ivf;nlist=100;nprobe=1", 3)), 1.0);
 }
@@ -128,7 +127,7 @@ TEST(KnnIndex, ModelFileRoundTripRebuildsTheIndex) {
   m.feature_name = "vish";
   m.kind = ModelKind::kKnn;
   m.knn = *KnnPoseEstimator::Train(db, Poses(600), 3, *KnnIndexSpec::Parse("index=ivf;nprobe=2"));
-  EXPECT_EQ(m.knn.index_spec().nlist, 15);  // min(4 sqrt(600), 600 / 39) resolved at build
+  EXPECT_EQ(m.knn.index_spec().nlist, 15);  // min(sqrt(600), 600 / 39) resolved at build
   const std::string bytes = *SerializeModel(m);
   EXPECT_EQ(static_cast<uint8_t>(bytes[12]), 2);
   auto back = ParseModel(bytes, "m.pcm");

@@ -33,15 +33,15 @@ enum class KnnIndexKind {
 /// or "index=ivf;nlist=256;nprobe=16;pca=256". Zero means "the default for the data" where noted.
 struct KnnIndexSpec {
   KnnIndexKind kind = KnnIndexKind::kExact;
-  int pca = 0;                 ///< project to this many principal components first; 0 = none
-  int hnsw_m = 32;             ///< HNSW: links per node
-  int ef_construction = 80;    ///< HNSW: candidate list while inserting
-  int ef_search = 64;          ///< HNSW: candidate list while searching (>= k is enforced)
-  int nlist = 0;               ///< IVF: lists; 0 = min(4 sqrt(N), N / 39), at least 1
-  int nprobe = 16;             ///< IVF: lists scanned per query (capped at nlist)
-  int pq_m = 0;                ///< IVF-PQ: sub-quantisers (must divide the dimension); 0 = d/8
-  int refine = 1;              ///< re-score refine * k candidates exactly, keep the best k
-  uint64_t seed = 2016;        ///< PCA and k-means training
+  int pca = 0;               ///< project to this many principal components first; 0 = none
+  int hnsw_m = 32;           ///< HNSW: links per node
+  int ef_construction = 80;  ///< HNSW: candidate list while inserting
+  int ef_search = 64;        ///< HNSW: candidate list while searching (>= k is enforced)
+  int nlist = 0;             ///< IVF: lists; 0 = min(sqrt(N), N / 39), at least 1
+  int nprobe = 16;           ///< IVF: lists scanned per query (capped at nlist)
+  int pq_m = 0;              ///< IVF-PQ: sub-quantisers (must divide the dimension); 0 = d/8
+  int refine = 1;            ///< re-score refine * k candidates exactly, keep the best k
+  uint64_t seed = 2016;      ///< PCA and k-means training
 
   /// Parses "key=value;..." (keys: index, pca, m, ef_construction, ef_search, nlist, nprobe,
   /// pq_m, refine, seed); index in exact, flat, fp16, hnsw, ivf, ivfpq. The message names the

@@ -12,6 +12,7 @@
 
 #include "posecast/core/status.h"
 #include "posecast/estimators/feature.h"
+#include "posecast/estimators/knn_index.h"
 #include "posecast/estimators/metrics.h"
 #include "posecast/experiments/extraction.h"
 #include "posecast/scenarios/simulation.h"
@@ -33,8 +34,11 @@ struct ExperimentOptions {
   std::string FeatureLabel(size_t i) const;
   int k = 3;                                    ///< the tables' k (dissertation: 3)
   std::vector<int> k_sweep = {1, 2, 4, 8, 16};  ///< Fig. 2.12
-  bool svm = true;                              ///< also train SVMs (Table 2.3)
-  bool cross_validation = true;                 ///< also run 5-fold CV
+  /// k-NN search indexes tested beside the exact search at k (rows with `search` set): their
+  /// zeta_1 and recall@k against the exact neighbours. Empty = the exact search only.
+  std::vector<KnnIndexSpec> knn_indexes;
+  bool svm = true;               ///< also train SVMs (Table 2.3)
+  bool cross_validation = true;  ///< also run 5-fold CV
   uint64_t split_seed = 2016;
   int threads = 0;
   std::function<void(int64_t, int64_t)> progress;
@@ -46,6 +50,8 @@ struct ExperimentRow {
   std::string feature;  ///< "VISH"
   std::string model;    ///< "knn" or "svm"
   int k = 0;            ///< k-NN's k, 0 for SVM
+  std::string search;   ///< k-NN's index label ("hnsw+pca256"), empty for the exact search
+  double recall = 0;    ///< with `search`: share of the exact k neighbours the index found
   PoseErrorReport report;
 };
 
@@ -71,6 +77,10 @@ struct ExperimentInfo {
   const char* description;
   StatusOr<ExperimentResult> (*run)(Simulation& simulation, const ExperimentOptions& options);
 };
+
+/// Parses a --knn-index list: comma-separated KnnIndexSpec texts, e.g.
+/// "index=hnsw,index=ivf;nprobe=8;pca=256", into options->knn_indexes. Labels must be unique.
+Status ParseKnnIndexList(const std::string& text, ExperimentOptions* options);
 
 /// Parses a --features list: comma-separated feature specs, each optionally "LABEL=SPEC"
 /// (e.g. "VISH,VFH,VISH-fast=VISH:outlier_search=window;frame_normals=1"), into

@@ -31,13 +31,15 @@ StatusOr<std::vector<Protocol>> StandardProtocols(const TrainingSet& set, const 
 ProtocolResult StartProtocolResult(const Protocol& protocol);
 
 /// Trains and tests one feature under a protocol: a k-NN row at options.k and at every k of
-/// options.k_sweep (each k once), and an SVM row when options.svm; appended to *rows.
+/// options.k_sweep (each k once), a k-NN row at options.k per options.knn_indexes, and an SVM
+/// row when options.svm; appended to *rows.
 Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Protocol& protocol,
                     const ExperimentOptions& options, std::vector<ExperimentRow>* rows);
 
-/// The row of (feature, model, k) in a protocol's result (k ignored for SVM), or nullptr.
+/// The row of (feature, model, k, search) in a protocol's result (k ignored for SVM; search ""
+/// = the exact k-NN), or nullptr.
 const ExperimentRow* FindRow(const ProtocolResult& protocol, const std::string& feature,
-                             const std::string& model, int k);
+                             const std::string& model, int k, const std::string& search = "");
 /// The features of a protocol's rows, in order of first appearance.
 std::vector<std::string> FeaturesOf(const ProtocolResult& protocol);
 
