@@ -5,7 +5,11 @@ find_package(embree 3 REQUIRED)
 add_executable(posecast_bench_render render_bench.cpp)
 target_link_libraries(posecast_bench_render PRIVATE posecast::renderer embree)
 add_executable(posecast_bench_knn knn_bench.cpp)
-target_link_libraries(posecast_bench_knn PRIVATE posecast::estimators)
+# faiss directly for its flat scan over the shared store; prototypes from posecast::testing frames
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(faiss REQUIRED)
+target_link_libraries(posecast_bench_knn PRIVATE posecast::estimators posecast::testing faiss
+  OpenMP::OpenMP_CXX)
 add_executable(posecast_bench_features features_bench.cpp)
 # timed on the synthetic depth frames of posecast::testing
 target_link_libraries(posecast_bench_features PRIVATE posecast::estimators posecast::testing)

@@ -73,6 +73,7 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
   const int kmax = *std::max_element(ks.begin(), ks.end());
   std::vector<std::vector<ScoredFrame>> knn(ks.size()), svm, indexed(o.knn_indexes.size());
   std::vector<int> found(o.knn_indexes.size(), 0);
+  std::vector<bool> skipped(o.knn_indexes.size(), false);
   int wanted = 0;
   if (o.svm) svm.resize(1);
   for (const DataSplit& split : p.splits) {
@@ -98,6 +99,12 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
     const int k = std::min<int>(o.k, static_cast<int>(split.train.size()));
     for (size_t q = 0; q < split.test.size(); ++q) wanted += k;
     for (size_t v = 0; v < o.knn_indexes.size(); ++v) {
+      // a PCA as wide as the feature (AGEX) or wider than the training set does not apply
+      const int pca = o.knn_indexes[v].pca;
+      if (pca > 0 && (pca >= train.cols() || pca > train.rows())) {
+        skipped[v] = true;
+        continue;
+      }
       StatusOr<KnnPoseEstimator> ie =
           KnnPoseEstimator::Train(train, train_poses, k, o.knn_indexes[v]);
       if (!ie.ok())
@@ -131,6 +138,7 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
     rows->push_back(std::move(row));
   }
   for (size_t v = 0; v < o.knn_indexes.size(); ++v) {
+    if (skipped[v]) continue;
     ExperimentRow row{feature, "knn", o.k, o.knn_indexes[v].Label(), 0, {}};
     row.recall = wanted > 0 ? static_cast<double>(found[v]) / wanted : 0;
     POSECAST_ASSIGN_OR_RETURN(row.report, EvaluatePoses(indexed[v]));

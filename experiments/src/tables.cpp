@@ -77,7 +77,7 @@ std::string FormatProtocolTables(const ProtocolResult& p, int k) {
     std::snprintf(buf, sizeof buf, "%-10s %8s", "feature", "exact");
     out << buf;
     for (const std::string& s : searches) {
-      std::snprintf(buf, sizeof buf, " %28s", s.c_str());
+      std::snprintf(buf, sizeof buf, " %26s", s.c_str());
       out << buf;
     }
     out << "\n";
@@ -92,7 +92,7 @@ std::string FormatProtocolTables(const ProtocolResult& p, int k) {
           const double z = r->report.overall.zeta1_m, z0 = exact->report.overall.zeta1_m;
           std::snprintf(buf, sizeof buf, " %8.4f (%+7.4f) r=%5.3f", z, z - z0, r->recall);
         } else {
-          std::snprintf(buf, sizeof buf, " %28s", "-");
+          std::snprintf(buf, sizeof buf, " %26s", "-");
         }
         out << buf;
       }
