@@ -3,12 +3,17 @@
 // approximate index of knn_index.h over a PCA projection, with recall@3 against the exact
 // neighbours and the log-log slope of time against N. All measured in the same run.
 //
-//   posecast_bench_knn [sizes] [queries] [pca]
+//   posecast_bench_knn [sizes] [queries] [pca] [hnsw_max]
 //
-// Defaults: sizes 10000,50000,200000,500000; 32 queries (the exact search times 8 of them, the
-// brute force 2); pca 256. D = 4179 (VISH).
+// Defaults: sizes 10000,50000,200000,500000; 32 queries (the exact search and faiss's flat scan
+// time 8 of them, the brute force 2); pca 256; HNSW built only up to hnsw_max = 200000 rows (its
+// one-thread build is the slowest step: about 4 minutes more at 500k on this machine), which
+// keeps the default run near 4 minutes. Indexes: HNSW m = 16, ef_construction = 40,
+// ef_search = 64; IVF and IVF-PQ nlist = sqrt(N), nprobe = 16; HNSW, IVF and IVF-PQ re-score
+// 4 k candidates exactly (refine = 4); flat and fp16 over the PCA show what the PCA alone loses.
+// D = 4179 (VISH).
 //
-// Data: 256 prototype VISH vectors extracted (the real extractor) from analytic depth frames of
+// Data: 96 prototype VISH vectors extracted (the real extractor) from analytic depth frames of
 // a stick figure with random arm, leg and camera placement (posecast::testing); each database
 // row and each query mixes two or three prototypes with random weights and a +-25 % random
 // gain per bin, so rows are non-negative histograms with the prototypes' structure and zeros.
@@ -56,11 +61,12 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// least-squares slope of log(t) against log(n)
+// least-squares slope of log(t) against log(n) over the measured (finite) points
 double Slope(const std::vector<double>& n, const std::vector<double>& t) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double k = static_cast<double>(n.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, k = 0;
   for (size_t i = 0; i < n.size(); ++i) {
+    if (!std::isfinite(t[i])) continue;
+    k += 1;
     const double x = std::log(n[i]), y = std::log(t[i]);
     sx += x, sy += y, sxx += x * x, sxy += x * y;
   }
@@ -143,17 +149,19 @@ int main(int argc, char** argv) {
   const std::vector<int> sizes = ParseSizes(argc > 1 ? argv[1] : "10000,50000,200000,500000");
   const int queries = argc > 2 ? std::max(2, std::atoi(argv[2])) : 32;
   const int pca_dim = argc > 3 ? std::max(1, std::atoi(argv[3])) : 256;
+  const int hnsw_max = argc > 4 ? std::atoi(argv[4]) : 200000;
   if (sizes.empty()) return std::fprintf(stderr, "no sizes\n"), 2;
   const int k = 3, exact_queries = std::min(queries, 8), brute_queries = 2;
   const size_t n_max = static_cast<size_t>(sizes.back());
   const auto t_start = Clock::now();
 
-  const FeatureMatrix proto = Prototypes(256, 7);
+  const FeatureMatrix proto = Prototypes(96, 7);
   const int d = static_cast<int>(proto.cols());
-  std::printf("k-NN, one query at a time on one thread, D = %d, k = %d, %d queries (exact %d, "
-              "brute %d), PCA to %d for the indexes; %d prototype VISH vectors (%.1f s)\n",
-              d, k, queries, exact_queries, brute_queries, pca_dim, static_cast<int>(proto.rows()),
-              Ms(t_start, Clock::now()) / 1000);
+  std::printf(
+      "k-NN, one query at a time on one thread, D = %d, k = %d, %d queries (exact %d, "
+      "brute %d), PCA to %d for the indexes; %d prototype VISH vectors (%.1f s)\n",
+      d, k, queries, exact_queries, brute_queries, pca_dim, static_cast<int>(proto.rows()),
+      Ms(t_start, Clock::now()) / 1000);
   // the store: generated in chunks straight into faiss's flat index, read in place
   faiss::IndexFlatL2 store(d);
   {
@@ -170,30 +178,35 @@ int main(int argc, char** argv) {
   const Eigen::Map<const FeatureMatrix> all(store.get_xb(), static_cast<Eigen::Index>(n_max), d);
   FeatureMatrix q(queries, d);
   for (int i = 0; i < queries; ++i) MixedRow(proto, 2, i, q.row(i).data());
-  const double zero_share = static_cast<double>((all.topRows(std::min<size_t>(n_max, 1000)).array() == 0).count()) /
-                            (std::min<size_t>(n_max, 1000) * d);
+  const double zero_share =
+      static_cast<double>((all.topRows(std::min<size_t>(n_max, 1000)).array() == 0).count()) /
+      (std::min<size_t>(n_max, 1000) * d);
   // PCA from the first 20k rows, the projection in parallel chunks
   const auto t_pca = Clock::now();
-  auto pca = posecast::LearnPca(all.topRows(std::min<size_t>(n_max, 20000)), pca_dim, 2016);
+  auto pca = posecast::LearnPca(all.topRows(std::min<size_t>(n_max, 20000)), pca_dim, 2016, 8000);
   if (!pca.ok()) return std::fprintf(stderr, "%s\n", pca.status().message().c_str()), 1;
   FeatureMatrix projected(static_cast<Eigen::Index>(n_max), pca_dim);
-  posecast::ParallelFor(n_max, [&](size_t s, size_t e) {
-    projected.middleRows(s, e - s) = pca->Project(all.middleRows(s, e - s));
-  }, 0, 8192);
+  posecast::ParallelFor(
+      n_max,
+      [&](size_t s, size_t e) {
+        projected.middleRows(s, e - s) = pca->Project(all.middleRows(s, e - s));
+      },
+      0, 8192);
   std::printf("store %.2f GB generated (%.1f%% zero bins), PCA learnt and applied in %.1f s\n",
               n_max * d * 4.0 / 1e9, 100 * zero_share, Ms(t_pca, Clock::now()) / 1000);
 
   const std::vector<std::string> index_specs = {
-      "index=flat", "index=fp16", "index=hnsw", "index=ivf;nprobe=16",
-      "index=ivfpq;nprobe=16;refine=4"};
+      "index=flat", "index=fp16", "index=hnsw;m=16;ef_construction=40;ef_search=64;refine=4",
+      "index=ivf;nprobe=16;refine=4", "index=ivfpq;nprobe=16;refine=4"};
   std::vector<Method> methods = {{"exact"}, {"brute"}, {"faiss-flat"}};
   for (const std::string& s : index_specs)
-    methods.push_back({posecast::KnnIndexSpec::Parse(s)->Label() + "+pca" + std::to_string(pca_dim)});
+    methods.push_back(
+        {posecast::KnnIndexSpec::Parse(s)->Label() + "+pca" + std::to_string(pca_dim)});
   omp_set_num_threads(1);
   posecast::KnnSearchOptions one;
   one.threads = 1;
-  std::printf("%-22s %8s %10s %9s %8s %9s %8s\n", "method", "N", "ms/query", "vs exact",
-              "recall@3", "build s", "index GB");
+  std::printf("%-22s %8s %10s %9s %8s %9s %8s\n", "method", "N", "ms/query", "vs exact", "recall@3",
+              "build s", "index GB");
   std::vector<double> ns;
   for (int n : sizes) {
     ns.push_back(n);
@@ -229,11 +242,12 @@ int main(int argc, char** argv) {
       times.push_back(Ms(t0, Clock::now()));
       for (int j = 0; j < k; ++j) brute_found += b[j].index == exact[i][j].index;
     }
-    report(methods[1], Median(times), brute_found / double(brute_queries * k), 0, n * d * 4.0 / 1e9);
+    report(methods[1], Median(times), brute_found / double(brute_queries * k), 0,
+           n * d * 4.0 / 1e9);
     // faiss's flat search of a prefix of the store (what IndexFlatL2::search runs)
     times.clear();
     std::vector<std::vector<int>> got(queries, std::vector<int>(k));
-    for (int i = 0; i < queries; ++i) {
+    for (int i = 0; i < exact_queries; ++i) {
       std::vector<float> dist(k);
       std::vector<faiss::Index::idx_t> lab(k);
       faiss::float_maxheap_array_t res = {1, static_cast<size_t>(k), lab.data(), dist.data()};
@@ -242,10 +256,22 @@ int main(int argc, char** argv) {
       times.push_back(Ms(t0, Clock::now()));
       for (int j = 0; j < k; ++j) got[i][j] = static_cast<int>(lab[j]);
     }
-    report(methods[2], Median(times), recall_of(got), 0, n * d * 4.0 / 1e9);
+    {
+      int found = 0;
+      for (int i = 0; i < exact_queries; ++i)
+        for (int j = 0; j < k; ++j) found += got[i][j] == exact[i][j].index;
+      report(methods[2], Median(times), found / double(exact_queries * k), 0, n * d * 4.0 / 1e9);
+    }
     for (size_t s = 0; s < index_specs.size(); ++s) {
+      if (index_specs[s].rfind("index=hnsw", 0) == 0 && n > hnsw_max) {
+        Method& m = methods[3 + s];
+        m.ms.push_back(NAN), m.recall.push_back(NAN), m.ratio.push_back(NAN);
+        std::printf("%-22s %8d    (not built: N > hnsw_max = %d)\n", m.name.c_str(), n, hnsw_max);
+        continue;
+      }
       const auto tb = Clock::now();
-      auto index = posecast::KnnIndex::Build(projected.topRows(n), *posecast::KnnIndexSpec::Parse(index_specs[s]));
+      auto index = posecast::KnnIndex::Build(projected.topRows(n),
+                                             *posecast::KnnIndexSpec::Parse(index_specs[s]));
       if (!index.ok()) return std::fprintf(stderr, "%s\n", index.status().message().c_str()), 1;
       const double build_s = Ms(tb, Clock::now()) / 1000;
       const int count = k * (*index)->spec().refine;
@@ -256,7 +282,8 @@ int main(int argc, char** argv) {
         const auto cand = (*index)->Search(z, count, 1);
         const auto best = posecast::RescoreCandidates(db, q.middleRows(i, 1), cand, k)[0];
         times.push_back(Ms(t0, Clock::now()));
-        for (int j = 0; j < k; ++j) got[i][j] = j < static_cast<int>(best.size()) ? best[j].index : -1;
+        for (int j = 0; j < k; ++j)
+          got[i][j] = j < static_cast<int>(best.size()) ? best[j].index : -1;
       }
       report(methods[3 + s], Median(times), recall_of(got), build_s,
              ((*index)->memory_bytes() + pca->basis.size() * 4.0) / 1e9);
