@@ -99,9 +99,11 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
     const int k = std::min<int>(o.k, static_cast<int>(split.train.size()));
     for (size_t q = 0; q < split.test.size(); ++q) wanted += k;
     for (size_t v = 0; v < o.knn_indexes.size(); ++v) {
-      // a PCA as wide as the feature (AGEX) or wider than the training set does not apply
+      // a PCA as wide as the feature (AGEX) or wider than the training set does not apply, nor
+      // IVF-PQ's 8-bit codebooks to fewer than 256 training rows
       const int pca = o.knn_indexes[v].pca;
-      if (pca > 0 && (pca >= train.cols() || pca > train.rows())) {
+      const bool few_for_pq = o.knn_indexes[v].kind == KnnIndexKind::kIvfPq && train.rows() < 256;
+      if (few_for_pq || (pca > 0 && (pca >= train.cols() || pca > train.rows()))) {
         skipped[v] = true;
         continue;
       }

@@ -36,7 +36,8 @@ struct ExperimentOptions {
   std::vector<int> k_sweep = {1, 2, 4, 8, 16};  ///< Fig. 2.12
   /// k-NN search indexes tested beside the exact search at k (rows with `search` set): their
   /// zeta_1 and recall@k against the exact neighbours. Empty = the exact search only. An index
-  /// whose PCA is not narrower than the feature, or wider than a training set, is skipped there.
+  /// whose PCA is not narrower than the feature, or wider than a training set, and IVF-PQ on
+  /// fewer than 256 training rows, are skipped there.
   std::vector<KnnIndexSpec> knn_indexes;
   bool svm = true;               ///< also train SVMs (Table 2.3)
   bool cross_validation = true;  ///< also run 5-fold CV
