@@ -5,13 +5,13 @@
 //
 //   posecast_bench_knn [sizes] [queries] [pca] [hnsw_max]
 //
-// Defaults: sizes 10000,50000,200000,500000; 32 queries (the exact search and faiss's flat scan
+// Defaults: sizes 10000,50000,200000 (add 500000 by argument: 11 minutes on this shared
+// machine, 8.4 GB store); 32 queries (the exact search and faiss's flat scan
 // time 8 of them, the brute force 2); pca 256; HNSW built only up to hnsw_max = 200000 rows (its
-// one-thread build is the slowest step: about 4 minutes more at 500k on this machine), which
-// keeps the default run near 4 minutes. Indexes: HNSW m = 16, ef_construction = 40,
-// ef_search = 64; IVF and IVF-PQ nlist = sqrt(N), nprobe = 16; HNSW, IVF and IVF-PQ re-score
-// 4 k candidates exactly (refine = 4); flat and fp16 over the PCA show what the PCA alone loses.
-// D = 4179 (VISH).
+// one-thread build is the slowest step: minutes at 500k on this machine). Indexes: HNSW m = 16,
+// ef_construction = 40, ef_search = 64; IVF and IVF-PQ nlist = sqrt(N), nprobe = 16; HNSW, IVF and
+// IVF-PQ re-score 4 k candidates exactly (refine = 4); flat and fp16 over the PCA show what the PCA
+// alone loses. D = 4179 (VISH).
 //
 // Data: 96 prototype VISH vectors extracted (the real extractor) from analytic depth frames of
 // a stick figure with random arm, leg and camera placement (posecast::testing); each database
@@ -146,7 +146,7 @@ struct Method {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::vector<int> sizes = ParseSizes(argc > 1 ? argv[1] : "10000,50000,200000,500000");
+  const std::vector<int> sizes = ParseSizes(argc > 1 ? argv[1] : "10000,50000,200000");
   const int queries = argc > 2 ? std::max(2, std::atoi(argv[2])) : 32;
   const int pca_dim = argc > 3 ? std::max(1, std::atoi(argv[3])) : 256;
   const int hnsw_max = argc > 4 ? std::atoi(argv[4]) : 200000;
@@ -164,6 +164,8 @@ int main(int argc, char** argv) {
       Ms(t_start, Clock::now()) / 1000);
   // the store: generated in chunks straight into faiss's flat index, read in place
   faiss::IndexFlatL2 store(d);
+  // reserved: growing the vector by doubling would hold the old and the new copy at once
+  store.codes.reserve(n_max * d * sizeof(float));
   {
     const size_t chunk = 16384;
     FeatureMatrix block(chunk, d);
@@ -186,12 +188,13 @@ int main(int argc, char** argv) {
   auto pca = posecast::LearnPca(all.topRows(std::min<size_t>(n_max, 20000)), pca_dim, 2016, 8000);
   if (!pca.ok()) return std::fprintf(stderr, "%s\n", pca.status().message().c_str()), 1;
   FeatureMatrix projected(static_cast<Eigen::Index>(n_max), pca_dim);
-  posecast::ParallelFor(
-      n_max,
-      [&](size_t s, size_t e) {
-        projected.middleRows(s, e - s) = pca->Project(all.middleRows(s, e - s));
-      },
-      0, 8192);
+  // blocks of 4096 rows inside each thread's range: Project copies its input once, centred
+  posecast::ParallelFor(n_max, [&](size_t s, size_t e) {
+    for (size_t b = s; b < e; b += 4096) {
+      const size_t len = std::min<size_t>(4096, e - b);
+      projected.middleRows(b, len) = pca->Project(all.middleRows(b, len));
+    }
+  });
   std::printf("store %.2f GB generated (%.1f%% zero bins), PCA learnt and applied in %.1f s\n",
               n_max * d * 4.0 / 1e9, 100 * zero_share, Ms(t_pca, Clock::now()) / 1000);
 
