@@ -82,6 +82,13 @@ Status AbiFrameSource::ReadSequences() {
 }
 
 StatusOr<SimulatedFrame> AbiFrameSource::Render(int sequence, int frame) {
+  SimulatedFrame out;
+  POSECAST_RETURN_IF_ERROR(RenderInto(sequence, frame, &out));
+  return out;
+}
+
+Status AbiFrameSource::RenderInto(int sequence, int frame, SimulatedFrame* result) {
+  SimulatedFrame& out = *result;
   const posecast_plugin& api = plugin_->api();
   if (sequence != sequence_) {
     POSECAST_RETURN_IF_ERROR(Check(api.set_sequence(instance_, sequence), "set_sequence"));
@@ -93,25 +100,27 @@ StatusOr<SimulatedFrame> AbiFrameSource::Render(int sequence, int frame) {
   info.struct_size = sizeof info;
   POSECAST_RETURN_IF_ERROR(Check(api.get_info(instance_, &info), "get_info"));
   const size_t n = static_cast<size_t>(info.width) * info.height;
-  for (auto* v : {&depth_, &range_, &amplitude_, &ideal_depth_}) v->resize(n);
-  for (auto* v : {&valid_, &body_part_, &hit_kind_, &ideal_kind_, &ideal_part_}) v->resize(n);
+  // the plug-in writes into the frame's own buffers
+  DepthFrame& d = out.depth;
+  GeometryFrame& g = out.ideal;
+  for (auto* v : {&d.depth_m, &d.range_m, &d.amplitude, &g.depth_m}) v->resize(n);
+  for (auto* v : {&d.valid, &d.body_part, &d.hit_kind, &g.hit_kind, &g.body_part}) v->resize(n);
 
   posecast_frame f;
   std::memset(&f, 0, sizeof f);
   f.struct_size = sizeof f;
   f.pixel_capacity = n;
-  f.depth_m = depth_.data();
-  f.range_m = range_.data();
-  f.amplitude = amplitude_.data();
-  f.valid = valid_.data();
-  f.body_part = body_part_.data();
-  f.hit_kind = hit_kind_.data();
-  f.ideal_depth_m = ideal_depth_.data();
-  f.ideal_hit_kind = ideal_kind_.data();
-  f.ideal_body_part = ideal_part_.data();
+  f.depth_m = d.depth_m.data();
+  f.range_m = d.range_m.data();
+  f.amplitude = d.amplitude.data();
+  f.valid = d.valid.data();
+  f.body_part = d.body_part.data();
+  f.hit_kind = d.hit_kind.data();
+  f.ideal_depth_m = g.depth_m.data();
+  f.ideal_hit_kind = g.hit_kind.data();
+  f.ideal_body_part = g.body_part.data();
   POSECAST_RETURN_IF_ERROR(Check(api.render(instance_, &f), "render"));
 
-  SimulatedFrame out;
   out.sequence = f.sequence;
   out.frame = f.frame;
   out.time_s = f.time_s;
@@ -127,22 +136,11 @@ StatusOr<SimulatedFrame> AbiFrameSource::Render(int sequence, int frame) {
     for (int c = 0; c < 3; ++c) out.camera.pose.R(r, c) = f.camera_pose.R[3 * r + c];
     out.camera.pose.centre[r] = f.camera_pose.centre[r];
   }
-  DepthFrame& d = out.depth;
   d.width = f.width;
   d.height = f.height;
-  d.depth_m = depth_;
-  d.range_m = range_;
-  d.amplitude = amplitude_;
-  d.valid = valid_;
-  d.body_part = body_part_;
-  d.hit_kind = hit_kind_;
   // the ideal geometry the generator uses (previews): depth, what was hit, body parts
-  GeometryFrame& g = out.ideal;
   g.width = f.width;
   g.height = f.height;
-  g.depth_m = ideal_depth_;
-  g.hit_kind = ideal_kind_;
-  g.body_part = ideal_part_;
   for (int j = 0; j < kJointCount; ++j) {
     out.joints_world[j] = Eigen::Vector3d(f.joints_world_m + 3 * j);
     out.joints_camera[j] = Eigen::Vector3d(f.joints_camera_m + 3 * j);
@@ -150,7 +148,7 @@ StatusOr<SimulatedFrame> AbiFrameSource::Render(int sequence, int frame) {
     out.joint_visible[j] = f.joint_visible[j] != 0;
   }
   out.occluded_fraction = f.occluded_fraction;
-  return out;
+  return Status::Ok();
 }
 
 }  // namespace posecast::cli

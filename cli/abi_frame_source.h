@@ -35,6 +35,8 @@ class AbiFrameSource : public FrameSource {
     return presets_[sequences_[sequence].sensor];
   }
   StatusOr<SimulatedFrame> Render(int sequence, int frame) override;
+  /// Renders straight into `out`'s buffers (resized, so a recycled frame allocates nothing).
+  Status RenderInto(int sequence, int frame, SimulatedFrame* out) override;
   const LoadedPlugin& plugin() const { return *plugin_; }
 
  private:
@@ -50,9 +52,6 @@ class AbiFrameSource : public FrameSource {
   std::vector<SequenceSpec> sequences_;
   std::vector<SensorPreset> presets_;  // per scenario sensor
   int sequence_ = -1;
-  // buffers the plug-in writes into, reused from frame to frame
-  std::vector<float> depth_, range_, amplitude_, ideal_depth_;
-  std::vector<uint8_t> valid_, body_part_, hit_kind_, ideal_kind_, ideal_part_;
 };
 
 }  // namespace posecast::cli

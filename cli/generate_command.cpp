@@ -22,6 +22,8 @@ struct GenerateArgs {
   std::optional<uint64_t> seed;
   bool force = false;
   int previews = 0;
+  int writer_threads = 1;
+  int png_level = PngEncodeOptions().level;
   std::string plugin;  // empty = the CLI's own plug-in, found as plugin_host.h says
 };
 
@@ -52,6 +54,8 @@ Status Run(const GenerateArgs& a) {
   if (a.frames > 0) go.frames = a.frames;
   go.force = a.force;
   go.preview_every = a.previews;
+  go.writer_threads = a.writer_threads;
+  go.png.level = a.png_level;
   const bool tty = ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
   int64_t first_done = -1;
@@ -79,6 +83,17 @@ Status Run(const GenerateArgs& a) {
       report.sequences, a.out.c_str(), static_cast<long long>(report.frames_written),
       static_cast<long long>(report.frames_resumed), static_cast<long long>(report.previews),
       report.mean_occluded_fraction, elapsed);
+  // frames/s end to end, and where the time went: rendering (this thread), waiting for the
+  // writer thread, and the writer's own parts (which overlap the rendering)
+  const GenerateTimes& t = report.times;
+  const int64_t frames_done = report.frames_written;
+  std::printf(
+      "%lld frames in %.2f s: %.1f frames/s (render %.2f s, waiting for the writer %.2f s; "
+      "writer: frame files %.2f s, ITOP %.2f s, previews %.2f s, finishing with fsync "
+      "%.2f s; %s)\n",
+      static_cast<long long>(frames_done), t.total_s, t.total_s > 0 ? frames_done / t.total_s : 0.0,
+      t.render_s, t.wait_s, t.write_s, t.itop_s, t.preview_s, t.finish_s,
+      a.writer_threads == 0 ? "serial" : "on a writer thread");
   std::printf("frames rendered through %s\n", frames->plugin().report().c_str());
   return Status::Ok();
 }
@@ -103,6 +118,12 @@ void AddGenerateCommands(CLI::App& app, CommandRegistry& registry) {
   gen->add_option("--previews", args.previews,
                   "Write a preview montage every N frames (0 = as the scenario says)")
       ->check(CLI::Range(0, 1000000));
+  gen->add_option("--writer-threads", args.writer_threads,
+                  "1 = write on a thread while the next frame renders, 0 = serial (same bytes)")
+      ->check(CLI::Range(0, 1));
+  gen->add_option("--png-level", args.png_level,
+                  "zlib level of the depth and label PNGs, 0-9 (default: the dataset default)")
+      ->check(CLI::Range(0, 9));
   registry.Bind(gen, [seed_opt] {
     if (seed_opt->count()) args.seed = seed;
     return Run(args);

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "durable.h"
 #include "posecast/core/atomic_file.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/renderer/png_io.h"
@@ -140,9 +141,15 @@ Status FrameRecord::Validate() const {
 }
 
 Status WriteDepthPcd(const std::string& path, const FrameRecord& frame) {
+  std::vector<float> xyz;
+  return WriteDepthPcd(path, frame, &xyz);
+}
+
+Status WriteDepthPcd(const std::string& path, const FrameRecord& frame, std::vector<float>* out) {
   POSECAST_RETURN_IF_ERROR(frame.Validate());
   const CameraIntrinsics& k = frame.camera.intrinsics;
-  std::vector<float> xyz;
+  std::vector<float>& xyz = *out;
+  xyz.clear();
   xyz.reserve(frame.depth_m.size() * 3);
   for (int r = 0; r < frame.height; ++r) {
     for (int c = 0; c < frame.width; ++c) {
@@ -177,6 +184,12 @@ struct SequenceWriter::Impl {
   uint64_t journal_bytes = 0;
   bool resumed = false;
   bool finished = false;
+  // reused from frame to frame
+  std::optional<PngEncoder> png;
+  std::vector<uint8_t> no_labels;
+  std::vector<float> cloud_xyz;
+  // frame files written since the last Finish(), synced by it
+  std::vector<std::string> unsynced;
 
   std::string Path(const std::string& name) const { return (folder / name).string(); }
 
@@ -186,7 +199,8 @@ struct SequenceWriter::Impl {
               {"sequence_name", info.sequence_name},    {"frames_done", frames.size()},
               {"journal_bytes", journal_bytes},         {"finished", finished}};
     j["intrinsics"] = intrinsics ? IntrinsicsJson(*intrinsics) : json(nullptr);
-    return AtomicFile::WriteAll(Path(kProgressFile), j.dump(2) + "\n");
+    // per frame it is not synced; the finished record is (see the top of dataset_writer.h)
+    return WriteAllDurably(Path(kProgressFile), j.dump(2) + "\n", finished && options.fsync);
   }
 
   // reads progress.json and the journal it vouches for; returns false when there is none
@@ -242,6 +256,19 @@ struct SequenceWriter::Impl {
     return true;
   }
 
+  // the frame files, their folders and the journal reach the disk before the records that
+  // vouch for them are replaced
+  Status SyncFrames() {
+    for (const std::string& p : unsynced) POSECAST_RETURN_IF_ERROR(FsyncPath(p));
+    unsynced.clear();
+    const std::vector<std::pair<bool, const char*>> dirs = {
+        {options.depth_png, "depth"}, {options.labels_png, "labels"}, {options.cloud_pcd, "cloud"}};
+    for (const auto& [wanted, name] : dirs) {
+      if (wanted) POSECAST_RETURN_IF_ERROR(FsyncPath(Path(name)));
+    }
+    return FsyncPath(Path(kJournalFile));
+  }
+
   void StartOver() {
     std::error_code ec;
     for (const char* f : {kProgressFile, kJournalFile, "joints.csv", "camera.json", "meta.json"}) {
@@ -293,7 +320,7 @@ struct SequenceWriter::Impl {
         out += m.visible[j] ? ",1\n" : ",0\n";
       }
     }
-    return AtomicFile::WriteAll(Path("joints.csv"), out);
+    return WriteAllDurably(Path("joints.csv"), out, options.fsync);
   }
 
   Status WriteCameraJson() const {
@@ -312,7 +339,7 @@ struct SequenceWriter::Impl {
                "pixel"},
               {"intrinsics", IntrinsicsJson(*intrinsics)},
               {"frames", frames_json}};
-    return AtomicFile::WriteAll(Path("camera.json"), j.dump(2) + "\n");
+    return WriteAllDurably(Path("camera.json"), j.dump(2) + "\n", options.fsync);
   }
 
   Status WriteMetaJson() const {
@@ -333,7 +360,7 @@ struct SequenceWriter::Impl {
               {"frame_count", frames.size()},
               {"time_s", times},
               {"occluded_fraction", occluded}};
-    return AtomicFile::WriteAll(Path("meta.json"), j.dump(2) + "\n");
+    return WriteAllDurably(Path("meta.json"), j.dump(2) + "\n", options.fsync);
   }
 };
 
@@ -358,6 +385,8 @@ StatusOr<std::unique_ptr<SequenceWriter>> SequenceWriter::Open(
   } catch (const std::exception& e) {
     return IoError(folder + ": " + e.what());
   }
+  POSECAST_ASSIGN_OR_RETURN(PngEncoder png, PngEncoder::Create(options.png));
+  impl->png.emplace(std::move(png));
   if (!impl->resumed) impl->StartOver();
   const std::vector<std::pair<bool, const char*>> dirs = {
       {options.depth_png, "depth"}, {options.labels_png, "labels"}, {options.cloud_pcd, "cloud"}};
@@ -380,20 +409,31 @@ Status SequenceWriter::WriteFrame(const FrameRecord& frame) {
                                 ": camera intrinsics differ from the sequence's first frame");
   }
   const int index = frames_done();
-  const SequenceWriterOptions& o = impl_->options;
+  Impl& im = *impl_;
+  const SequenceWriterOptions& o = im.options;
   if (o.depth_png) {
+    const std::string path = im.Path("depth/" + FrameName(index, "png"));
     POSECAST_ASSIGN_OR_RETURN(Gray16Image mm,
                               DepthToMillimetres(frame.width, frame.height, frame.depth_m));
-    POSECAST_RETURN_IF_ERROR(WritePngGray16(impl_->Path("depth/" + FrameName(index, "png")), mm));
+    POSECAST_RETURN_IF_ERROR(
+        im.png->EncodeGray16(frame.width, frame.height, mm.pixels).WithContext(path));
+    POSECAST_RETURN_IF_ERROR(im.png->WriteFile(path));
+    if (o.fsync) im.unsynced.push_back(path);
   }
   if (o.labels_png) {
-    const std::vector<uint8_t> none(frame.labels.empty() ? frame.depth_m.size() : 0, 0);
-    POSECAST_RETURN_IF_ERROR(WritePngGray8(impl_->Path("labels/" + FrameName(index, "png")),
-                                           frame.width, frame.height,
-                                           frame.labels.empty() ? none : frame.labels));
+    const std::string path = im.Path("labels/" + FrameName(index, "png"));
+    if (frame.labels.empty()) im.no_labels.assign(frame.depth_m.size(), 0);
+    POSECAST_RETURN_IF_ERROR(im.png
+                                 ->EncodeGray8(frame.width, frame.height,
+                                               frame.labels.empty() ? im.no_labels : frame.labels)
+                                 .WithContext(path));
+    POSECAST_RETURN_IF_ERROR(im.png->WriteFile(path));
+    if (o.fsync) im.unsynced.push_back(path);
   }
   if (o.cloud_pcd) {
-    POSECAST_RETURN_IF_ERROR(WriteDepthPcd(impl_->Path("cloud/" + FrameName(index, "pcd")), frame));
+    const std::string path = im.Path("cloud/" + FrameName(index, "pcd"));
+    POSECAST_RETURN_IF_ERROR(WriteDepthPcd(path, frame, &im.cloud_xyz));
+    if (o.fsync) im.unsynced.push_back(path);
   }
   FrameMeta m;
   m.frame = index;
@@ -414,6 +454,7 @@ Status SequenceWriter::Finish() {
     return InvalidArgumentError(impl_->folder.string() + ": no frames to finish");
   }
   const SequenceWriterOptions& o = impl_->options;
+  if (o.fsync) POSECAST_RETURN_IF_ERROR(impl_->SyncFrames());
   if (o.joints_csv) POSECAST_RETURN_IF_ERROR(impl_->WriteJointsCsv());
   if (o.camera_json) POSECAST_RETURN_IF_ERROR(impl_->WriteCameraJson());
   if (o.meta_json) POSECAST_RETURN_IF_ERROR(impl_->WriteMetaJson());

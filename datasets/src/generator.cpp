@@ -1,30 +1,32 @@
 #include "posecast/datasets/generator.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 
+#include "durable.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/datasets/dataset_writer.h"
 #include "posecast/datasets/itop_writer.h"
 #include "posecast/renderer/preview.h"
+#include "write_pipeline.h"
 
 namespace posecast {
 namespace {
 
-FrameRecord ToRecord(const SimulatedFrame& f) {
-  FrameRecord r;
-  r.width = f.depth.width;
-  r.height = f.depth.height;
-  r.depth_m = f.depth.depth_m;
-  r.labels = f.depth.body_part;
-  r.camera = f.camera;
-  r.joints_world = f.joints_world;
-  r.joint_visible = f.joint_visible;
-  r.occluded_fraction = f.occluded_fraction;
-  r.time_s = f.time_s;
-  return r;
+// fills `r` from `f`, reusing r's buffers
+void ToRecord(const SimulatedFrame& f, FrameRecord* r) {
+  r->width = f.depth.width;
+  r->height = f.depth.height;
+  r->depth_m.assign(f.depth.depth_m.begin(), f.depth.depth_m.end());
+  r->labels.assign(f.depth.body_part.begin(), f.depth.body_part.end());
+  r->camera = f.camera;
+  r->joints_world = f.joints_world;
+  r->joint_visible = f.joint_visible;
+  r->occluded_fraction = f.occluded_fraction;
+  r->time_s = f.time_s;
 }
 
 std::map<std::string, std::string> NoiseRecord(const Scenario& scenario, const SensorPreset& p) {
@@ -66,6 +68,11 @@ std::string FrameName(int frame) {
 }
 
 }  // namespace
+
+Status FrameSource::RenderInto(int sequence, int frame, SimulatedFrame* out) {
+  POSECAST_ASSIGN_OR_RETURN(*out, Render(sequence, frame));
+  return Status::Ok();
+}
 
 StatusOr<RgbImage> FramePreview(const SimulatedFrame& f) {
   const int w = f.depth.width, h = f.depth.height;
@@ -111,7 +118,8 @@ namespace fs = std::filesystem;
 // the run's ITOP pairs: one per sensor resolution, opened on first use, closed at the end
 class ItopPairs {
  public:
-  ItopPairs(const FrameSource& source, std::string out_dir) : out_dir_(std::move(out_dir)) {
+  ItopPairs(const FrameSource& source, std::string out_dir, bool fsync)
+      : out_dir_(std::move(out_dir)), fsync_(fsync) {
     name_ = source.scenario().name;
     std::map<std::pair<int, int>, int> resolutions;
     for (size_t s = 0; s < source.sequences().size(); ++s) {
@@ -129,9 +137,11 @@ class ItopPairs {
     if (mk) return IoError(out_dir_ + "/itop: cannot create folder: " + mk.message());
     std::string name = name_;
     if (resolutions_ > 1) name += "_" + std::to_string(w) + "x" + std::to_string(h);
+    ItopWriterOptions options;
+    options.fsync = fsync_;
     POSECAST_ASSIGN_OR_RETURN(
         std::unique_ptr<ItopWriter> wr,
-        ItopWriter::Create((fs::path(out_dir_) / "itop").string(), name, w, h));
+        ItopWriter::Create((fs::path(out_dir_) / "itop").string(), name, w, h, options));
     ItopWriter* raw = wr.get();
     writers_.emplace(std::make_pair(w, h), std::move(wr));
     return raw;
@@ -145,6 +155,7 @@ class ItopPairs {
 
  private:
   std::string out_dir_, name_;
+  bool fsync_ = true;
   int resolutions_ = 0;
   std::map<std::pair<int, int>, std::unique_ptr<ItopWriter>> writers_;
 };
@@ -166,7 +177,8 @@ SequenceInfo InfoOf(const FrameSource& source, int s) {
   return info;
 }
 
-SequenceWriterOptions WriterOptionsOf(const ScenarioOutputs& outputs, bool force) {
+SequenceWriterOptions WriterOptionsOf(const ScenarioOutputs& outputs,
+                                      const GenerateOptions& options) {
   SequenceWriterOptions wo;
   wo.depth_png = outputs.depth_png;
   wo.labels_png = outputs.labels_png;
@@ -174,21 +186,145 @@ SequenceWriterOptions WriterOptionsOf(const ScenarioOutputs& outputs, bool force
   wo.joints_csv = outputs.joints_csv;
   wo.camera_json = outputs.camera_json;
   wo.meta_json = outputs.meta_json;
-  wo.force = force;
+  wo.force = options.force;
+  wo.png = options.png;
+  wo.fsync = options.fsync;
   return wo;
 }
 
-Status WritePreview(const SimulatedFrame& frame, const std::string& folder, int f) {
+// writes the preview of frame f and adds its path to *written
+Status WritePreview(const SimulatedFrame& frame, const std::string& folder, int f,
+                    std::vector<std::string>* written) {
   POSECAST_ASSIGN_OR_RETURN(RgbImage preview, FramePreview(frame));
   std::error_code ec;
   fs::create_directories(fs::path(folder) / "previews", ec);
-  return WritePngRgb8((fs::path(folder) / "previews" / (FrameName(f) + ".png")).string(), preview);
+  const std::string path = (fs::path(folder) / "previews" / (FrameName(f) + ".png")).string();
+  POSECAST_RETURN_IF_ERROR(WritePngRgb8(path, preview));
+  written->push_back(path);
+  return Status::Ok();
+}
+
+// What the writer does with the jobs of a run, in order, on one thread: open each sequence's
+// ITOP pair, write frames into the folder and the pair, write previews, finish sequences.
+class FrameSink {
+ public:
+  FrameSink(const FrameSource& source, const GenerateOptions& options, int64_t total)
+      : source_(source),
+        options_(options),
+        itop_(source, options.out_dir, options.fsync),
+        total_(total) {
+    preview_every_ = options.preview_every > 0 ? options.preview_every
+                                               : (source.scenario().outputs.previews ? 25 : 0);
+  }
+
+  Status Run(WriteJob& job) {
+    switch (job.kind) {
+      case WriteJob::Kind::kBegin: return Begin(job);
+      case WriteJob::Kind::kFrame: return Frame(job);
+      case WriteJob::Kind::kFinish:
+        return Timed(&times_.finish_s, [&]() -> Status {
+          // previews are synced with the sequence's frames (dataset_writer.h)
+          if (options_.fsync && !preview_paths_.empty()) {
+            for (const std::string& p : preview_paths_) POSECAST_RETURN_IF_ERROR(FsyncPath(p));
+            POSECAST_RETURN_IF_ERROR(
+                FsyncPath((fs::path(writer_->folder()) / "previews").string()));
+          }
+          preview_paths_.clear();
+          return writer_->Finish();
+        });
+    }
+    return Status::Ok();
+  }
+
+  // after the last job, on the thread that ran them (or after it stopped)
+  Status Close() {
+    return Timed(&times_.finish_s, [&]() -> Status {
+      POSECAST_RETURN_IF_ERROR(itop_.CloseAll());
+      if (!options_.fsync) return Status::Ok();
+      if (!itop_.empty())
+        POSECAST_RETURN_IF_ERROR(FsyncPath((fs::path(options_.out_dir) / "itop").string()));
+      return FsyncPath(options_.out_dir);
+    });
+  }
+
+  const GenerateTimes& times() const { return times_; }
+  int64_t frames_written() const { return frames_written_; }
+  int64_t previews() const { return previews_; }
+
+ private:
+  template <class F>
+  static Status Timed(double* seconds, F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Status status = f();
+    *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return status;
+  }
+
+  Status Begin(WriteJob& job) {
+    writer_ = std::move(job.writer);
+    itop_writer_ = nullptr;
+    done_ += job.skipped;
+    if (!source_.scenario().outputs.itop_h5) return Status::Ok();
+    const CameraIntrinsics& k = source_.preset(job.sequence).intrinsics;
+    return Timed(&times_.itop_s, [&]() -> Status {
+      POSECAST_ASSIGN_OR_RETURN(itop_writer_, itop_.For(k.width, k.height));
+      return Status::Ok();
+    });
+  }
+
+  Status Frame(WriteJob& job) {
+    const SimulatedFrame& frame = *job.data;
+    // the record's buffers are kept from frame to frame
+    FrameRecord& r = record_;
+    ToRecord(frame, &r);
+    if (job.write_files) {
+      POSECAST_RETURN_IF_ERROR(Timed(&times_.write_s, [&] { return writer_->WriteFrame(r); }));
+      ++frames_written_;
+      if (preview_every_ > 0 && job.frame % preview_every_ == 0) {
+        POSECAST_RETURN_IF_ERROR(Timed(&times_.preview_s, [&] {
+          return WritePreview(frame, writer_->folder(), job.frame, &preview_paths_);
+        }));
+        ++previews_;
+      }
+    }
+    if (itop_writer_) {
+      POSECAST_RETURN_IF_ERROR(Timed(&times_.itop_s, [&] { return itop_writer_->Append(r); }));
+    }
+    ++done_;
+    if (options_.progress) options_.progress(done_, total_);
+    return Status::Ok();
+  }
+
+  const FrameSource& source_;
+  const GenerateOptions& options_;
+  ItopPairs itop_;
+  int64_t total_ = 0, done_ = 0, frames_written_ = 0, previews_ = 0;
+  int preview_every_ = 0;
+  std::unique_ptr<SequenceWriter> writer_;
+  std::vector<std::string> preview_paths_;  // of the current sequence, synced by its finish
+  ItopWriter* itop_writer_ = nullptr;
+  FrameRecord record_;
+  GenerateTimes times_;
+};
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
 
 StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
   if (options.out_dir.empty()) return InvalidArgumentError("'--out' must name a folder");
+  if (options.writer_threads < 0 || options.writer_threads > 1) {
+    return InvalidArgumentError("'writer_threads' must be 0 (serial) or 1, got " +
+                                std::to_string(options.writer_threads));
+  }
+  if (options.queue_frames < 1) {
+    return InvalidArgumentError("'queue_frames' must be at least 1, got " +
+                                std::to_string(options.queue_frames));
+  }
+  POSECAST_RETURN_IF_ERROR(PngEncoder::Create(options.png).status());
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec) return IoError(options.out_dir + ": cannot create folder: " + ec.message());
@@ -202,53 +338,74 @@ StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& op
     if (options.frames) frames[s] = std::min(frames[s], *options.frames);
     total += frames[s];
   }
-  const int preview_every =
-      options.preview_every > 0 ? options.preview_every : (scenario.outputs.previews ? 25 : 0);
-  ItopPairs itop(source, options.out_dir);
 
   GenerateReport report;
   report.sequences = static_cast<int>(sequences.size());
   int64_t done = 0;
   double occluded_sum = 0;
-  for (size_t s = 0; s < sequences.size(); ++s) {
-    const SensorPreset& preset = source.preset(static_cast<int>(s));
-    const std::string folder = (fs::path(options.out_dir) / sequences[s].name).string();
-    POSECAST_ASSIGN_OR_RETURN(
-        std::unique_ptr<SequenceWriter> writer,
-        SequenceWriter::Open(folder, InfoOf(source, static_cast<int>(s)),
-                             WriterOptionsOf(scenario.outputs, options.force)));
-    ItopWriter* itop_writer = nullptr;
-    if (scenario.outputs.itop_h5) {
-      POSECAST_ASSIGN_OR_RETURN(itop_writer,
-                                itop.For(preset.intrinsics.width, preset.intrinsics.height));
-    }
-    const int resume_from = std::min(writer->frames_done(), frames[s]);
-    report.frames_resumed += resume_from;
-    // frames on disk are skipped unless the ITOP pair needs them again
-    const int first = itop_writer ? 0 : resume_from;
-    done += first;
-    for (int f = first; f < frames[s]; ++f) {
-      POSECAST_ASSIGN_OR_RETURN(SimulatedFrame frame, source.Render(static_cast<int>(s), f));
-      const FrameRecord record = ToRecord(frame);
-      if (f >= resume_from) {
-        POSECAST_RETURN_IF_ERROR(writer->WriteFrame(record));
-        ++report.frames_written;
-        if (preview_every > 0 && f % preview_every == 0) {
-          POSECAST_RETURN_IF_ERROR(WritePreview(frame, folder, f));
-          ++report.previews;
-        }
+  GenerateTimes& times = report.times;
+  FrameSink sink(source, options, total);
+  // declared after the sink: destroyed (and its thread joined) first
+  WritePipeline pipeline(options.writer_threads, options.queue_frames,
+                         [&sink](WriteJob& job) { return sink.Run(job); });
+  // renders sequence after sequence into the pipeline; the first error of either side ends it
+  auto render_all = [&]() -> Status {
+    for (size_t s = 0; s < sequences.size(); ++s) {
+      const int seq = static_cast<int>(s);
+      const std::string folder = (fs::path(options.out_dir) / sequences[s].name).string();
+      POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<SequenceWriter> writer,
+                                SequenceWriter::Open(folder, InfoOf(source, seq),
+                                                     WriterOptionsOf(scenario.outputs, options)));
+      const int resume_from = std::min(writer->frames_done(), frames[s]);
+      report.frames_resumed += resume_from;
+      // frames on disk are skipped unless the ITOP pair needs them again
+      const int first = scenario.outputs.itop_h5 ? 0 : resume_from;
+      done += first;
+      WriteJob begin;
+      begin.kind = WriteJob::Kind::kBegin;
+      begin.sequence = seq;
+      begin.writer = std::move(writer);
+      begin.skipped = first;
+      POSECAST_RETURN_IF_ERROR(pipeline.Submit(std::move(begin)));
+      for (int f = first; f < frames[s]; ++f) {
+        SimulatedFrame* slot = pipeline.Acquire(&times.wait_s);
+        if (slot == nullptr) return pipeline.Finish();
+        const auto t0 = std::chrono::steady_clock::now();
+        const Status rendered = source.RenderInto(seq, f, slot);
+        times.render_s += Seconds(t0);
+        WriteJob job;
+        job.sequence = seq;
+        job.frame = f;
+        job.write_files = f >= resume_from;
+        job.data = slot;
+        if (!rendered.ok()) return rendered;
+        occluded_sum += slot->occluded_fraction;
+        ++done;
+        POSECAST_RETURN_IF_ERROR(pipeline.Submit(std::move(job)));
       }
-      if (itop_writer) POSECAST_RETURN_IF_ERROR(itop_writer->Append(record));
-      occluded_sum += frame.occluded_fraction;
-      ++done;
-      if (options.progress) options.progress(done, total);
+      WriteJob finish;
+      finish.kind = WriteJob::Kind::kFinish;
+      finish.sequence = seq;
+      POSECAST_RETURN_IF_ERROR(pipeline.Submit(std::move(finish)));
     }
-    POSECAST_RETURN_IF_ERROR(writer->Finish());
-  }
-  POSECAST_RETURN_IF_ERROR(itop.CloseAll());
-  const int64_t rendered =
-      done - report.frames_resumed + (itop.empty() ? 0 : report.frames_resumed);
-  report.mean_occluded_fraction = rendered > 0 ? occluded_sum / rendered : 0;
+    return Status::Ok();
+  };
+  const Status rendered = render_all();
+  // the frames already rendered are written even when rendering failed, as serially
+  const Status written = pipeline.Finish(&times.wait_s);
+  POSECAST_RETURN_IF_ERROR(written);
+  POSECAST_RETURN_IF_ERROR(rendered);
+  POSECAST_RETURN_IF_ERROR(sink.Close());
+  report.frames_written = sink.frames_written();
+  report.previews = sink.previews();
+  const double render_s = times.render_s, wait_s = times.wait_s;
+  times = sink.times();
+  times.render_s = render_s;
+  times.wait_s = wait_s;
+  const int64_t rendered_frames =
+      done - report.frames_resumed + (scenario.outputs.itop_h5 ? report.frames_resumed : 0);
+  report.mean_occluded_fraction = rendered_frames > 0 ? occluded_sum / rendered_frames : 0;
+  times.total_s = Seconds(start);
   return report;
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "durable.h"
 #include "posecast/core/atomic_file.h"
 #include "quiet_hdf5.h"
 
@@ -90,7 +91,7 @@ Status AppendRow(Stream* s, const void* values, const std::string& where) {
 }  // namespace
 
 struct ItopWriter::Impl {
-  std::string depth_path, labels_path;
+  std::string folder, depth_path, labels_path;
   AtomicFile depth_file{""}, labels_file{""};
   hid_t depth_h5 = -1, labels_h5 = -1, id_type = -1;
   Stream data, depth_id, labels_id, is_valid, visible, image_coords, world_coords, segmentation;
@@ -98,6 +99,9 @@ struct ItopWriter::Impl {
   ItopWriterOptions options;
   int frames = 0;
   bool closed = false;
+  // one frame's images in the file's types, reused from frame to frame
+  std::vector<float> depth;
+  std::vector<int8_t> seg;
 
   // closes every HDF5 handle; true when all closed cleanly
   bool CloseHandles() {
@@ -152,6 +156,7 @@ StatusOr<std::unique_ptr<ItopWriter>> ItopWriter::Create(const std::string& fold
   impl->width = width;
   impl->height = height;
   impl->options = options;
+  impl->folder = folder;
   impl->depth_path = (std::filesystem::path(folder) / (name + "_depth_map.h5")).string();
   impl->labels_path = (std::filesystem::path(folder) / (name + "_labels.h5")).string();
   impl->depth_file = AtomicFile(impl->depth_path);
@@ -205,12 +210,14 @@ Status ItopWriter::Append(const FrameRecord& frame, bool is_valid) {
   std::snprintf(id, sizeof(id), "%02d_%05d", m.options.subject_id, m.frames);
 
   const size_t n = frame.depth_m.size();
-  std::vector<float> depth(n);
+  std::vector<float>& depth = m.depth;
+  depth.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const float d = frame.depth_m[i];
     depth[i] = (d > 0 && std::isfinite(d)) ? d : 0.0f;
   }
-  std::vector<int8_t> seg(n, -1);
+  std::vector<int8_t>& seg = m.seg;
+  seg.assign(n, -1);
   for (size_t i = 0; i < frame.labels.size(); ++i) {
     if (frame.labels[i] != 0) seg[i] = static_cast<int8_t>(frame.labels[i] - 1);
   }
@@ -259,8 +266,19 @@ Status ItopWriter::Close() {
     m.labels_file.Discard();
     return IoError(m.depth_path + ": HDF5 could not finish the files");
   }
+  if (m.options.fsync) {
+    for (AtomicFile* f : {&m.depth_file, &m.labels_file}) {
+      const Status synced = FsyncPath(f->temp_path());
+      if (!synced.ok()) {
+        m.depth_file.Discard();
+        m.labels_file.Discard();
+        return synced;
+      }
+    }
+  }
   POSECAST_RETURN_IF_ERROR(m.depth_file.Commit());
   POSECAST_RETURN_IF_ERROR(m.labels_file.Commit());
+  if (m.options.fsync) POSECAST_RETURN_IF_ERROR(FsyncPath(m.folder));
   return Status::Ok();
 }
 

@@ -17,6 +17,16 @@
 // (posecast/core/atomic_file.h). Frames are written in order, so "the frames done" is
 // the count recorded in progress.json: reopening a folder whose progress.json carries the same
 // scenario hash resumes after the last complete frame.
+//
+// What is fsynced, and when (SequenceWriterOptions::fsync, on by default): nothing per frame.
+// Finish() syncs every frame file this writer wrote, the frame folders and frames.jsonl, then
+// writes joints.csv, camera.json and meta.json each synced before its rename, then the
+// "finished" progress.json the same way, and the sequence folder after each rename. So once
+// Finish() returns, the finished sequence survives a power loss; a crash of the process (not
+// of the machine) never needs a sync, because the kernel keeps what was written. After a power
+// loss in the middle of a sequence, its unsynced last frames may be lost or, on file systems
+// that reorder data and renames, be empty files that progress.json still counts: such a
+// sequence is to be regenerated with --force.
 #pragma once
 
 #include <array>
@@ -32,6 +42,7 @@
 #include "posecast/core/depth_image.h"
 #include "posecast/core/joints.h"
 #include "posecast/core/status.h"
+#include "posecast/datasets/png_encoder.h"
 
 namespace posecast {
 
@@ -72,6 +83,10 @@ struct SequenceWriterOptions {
   /// Start over when the folder holds a sequence of another scenario hash (the command line's
   /// --force); its frame files and records are removed first.
   bool force = false;
+  /// zlib level and filters of the depth and label PNGs.
+  PngEncodeOptions png;
+  /// Sync the sequence's files in Finish() (see the top of this file).
+  bool fsync = true;
 };
 
 /// Writes the frames of one sequence folder, resumably.
@@ -111,5 +126,8 @@ class SequenceWriter {
 /// Writes `frame`'s valid depth pixels as a PCD v0.7 binary cloud of camera-frame points
 /// (x = (u - cx) z / fx ..., float32 metres), unorganised (HEIGHT 1).
 Status WriteDepthPcd(const std::string& path, const FrameRecord& frame);
+/// The same, with the points gathered in `xyz` (resized; kept by the caller so the buffer is
+/// reused from frame to frame).
+Status WriteDepthPcd(const std::string& path, const FrameRecord& frame, std::vector<float>* xyz);
 
 }  // namespace posecast

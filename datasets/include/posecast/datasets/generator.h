@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "posecast/core/status.h"
+#include "posecast/datasets/png_encoder.h"
 #include "posecast/renderer/png_io.h"
 #include "posecast/scenarios/simulation.h"
 
@@ -36,6 +37,9 @@ class FrameSource {
   virtual const SensorPreset& preset(int sequence) const = 0;
   /// Frame `frame` of sequence `sequence`.
   virtual StatusOr<SimulatedFrame> Render(int sequence, int frame) = 0;
+  /// The same frame rendered into `out`, whose buffers a source may reuse (generate renders
+  /// into a few frames it recycles). By default `*out = Render(sequence, frame)`.
+  virtual Status RenderInto(int sequence, int frame, SimulatedFrame* out);
 };
 
 /// The frames of a Simulation, rendered directly.
@@ -63,8 +67,31 @@ struct GenerateOptions {
   /// scenario's outputs.previews decides (25 when on).
   int preview_every = 0;
   /// Called after every frame with (frames done, frames in the run); the CLI draws a progress
-  /// bar with it.
+  /// bar with it. With a writer thread it is called on that thread, one call at a time.
   std::function<void(int64_t, int64_t)> progress;
+  /// Threads that write while the caller renders: 1 = one writer thread, so frame n + 1 is
+  /// rendered while frame n is written; 0 = serial (each frame written before the next is
+  /// rendered). Both write the same files with the same bytes in the same order.
+  int writer_threads = 1;
+  /// Frames in flight with a writer thread (being rendered, queued, being written), >= 1.
+  int queue_frames = 3;
+  /// zlib level and filters of the depth and label PNGs.
+  PngEncodeOptions png;
+  /// Sync each sequence when it is finished and the ITOP pair when it is closed
+  /// (dataset_writer.h says what is synced when).
+  bool fsync = true;
+};
+
+/// Where a run's time went, seconds. Rendering and waiting are the caller's thread; the rest is
+/// the writer's (the caller's too when serial).
+struct GenerateTimes {
+  double total_s = 0;    ///< Generate() from start to end
+  double render_s = 0;   ///< FrameSource::RenderInto
+  double wait_s = 0;     ///< rendering held up by the writer (queue full, final drain)
+  double write_s = 0;    ///< sequence folders' frame files (PNG, PCD, records)
+  double itop_s = 0;     ///< appending to the ITOP pair
+  double preview_s = 0;  ///< preview montages
+  double finish_s = 0;   ///< finishing sequences and closing the ITOP pair, with fsync
 };
 
 /// What a run did.
@@ -74,6 +101,7 @@ struct GenerateReport {
   int64_t frames_resumed = 0;  ///< frames found complete on disk
   int64_t previews = 0;
   double mean_occluded_fraction = 0;
+  GenerateTimes times;
 };
 
 /// Generates every sequence of `source` into options.out_dir.

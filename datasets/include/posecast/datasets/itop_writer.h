@@ -31,6 +31,8 @@ namespace posecast {
 struct ItopWriterOptions {
   int subject_id = 0;     ///< the "SS" of every id, [0, 99]
   int deflate_level = 0;  ///< gzip level of the image datasets, 0 (none) to 9
+  /// Close() syncs both files before renaming them and the folder after.
+  bool fsync = true;
 };
 
 /// Streams frames into an ITOP pair.
