@@ -15,3 +15,6 @@ target_link_libraries(posecast_bench_abi PRIVATE posecast::plugin_loader posecas
 target_compile_definitions(posecast_bench_abi PRIVATE
   POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>")
 add_dependencies(posecast_bench_abi posecast_plugin)
+# what writing a dataset costs with rendering taken out: PNG levels, the writer's frames/s
+add_executable(posecast_bench_writer writer_bench.cpp)
+target_link_libraries(posecast_bench_writer PRIVATE posecast::datasets)

@@ -188,8 +188,8 @@ struct SequenceWriter::Impl {
   std::optional<PngEncoder> png;
   std::vector<uint8_t> no_labels;
   std::vector<float> cloud_xyz;
-  // frame files written since the last Finish(), synced by it
-  std::vector<std::string> unsynced;
+  // frame files were written since the last Finish(), which syncs them
+  bool unsynced = false;
 
   std::string Path(const std::string& name) const { return (folder / name).string(); }
 
@@ -257,16 +257,12 @@ struct SequenceWriter::Impl {
   }
 
   // the frame files, their folders and the journal reach the disk before the records that
-  // vouch for them are replaced
+  // vouch for them are replaced: one sync of the file system, not one fsync per file
   Status SyncFrames() {
-    for (const std::string& p : unsynced) POSECAST_RETURN_IF_ERROR(FsyncPath(p));
-    unsynced.clear();
-    const std::vector<std::pair<bool, const char*>> dirs = {
-        {options.depth_png, "depth"}, {options.labels_png, "labels"}, {options.cloud_pcd, "cloud"}};
-    for (const auto& [wanted, name] : dirs) {
-      if (wanted) POSECAST_RETURN_IF_ERROR(FsyncPath(Path(name)));
-    }
-    return FsyncPath(Path(kJournalFile));
+    if (!unsynced) return Status::Ok();
+    POSECAST_RETURN_IF_ERROR(SyncFileSystemOf(folder.string()));
+    unsynced = false;
+    return Status::Ok();
   }
 
   void StartOver() {
@@ -418,7 +414,6 @@ Status SequenceWriter::WriteFrame(const FrameRecord& frame) {
     POSECAST_RETURN_IF_ERROR(
         im.png->EncodeGray16(frame.width, frame.height, mm.pixels).WithContext(path));
     POSECAST_RETURN_IF_ERROR(im.png->WriteFile(path));
-    if (o.fsync) im.unsynced.push_back(path);
   }
   if (o.labels_png) {
     const std::string path = im.Path("labels/" + FrameName(index, "png"));
@@ -428,12 +423,10 @@ Status SequenceWriter::WriteFrame(const FrameRecord& frame) {
                                                frame.labels.empty() ? im.no_labels : frame.labels)
                                  .WithContext(path));
     POSECAST_RETURN_IF_ERROR(im.png->WriteFile(path));
-    if (o.fsync) im.unsynced.push_back(path);
   }
   if (o.cloud_pcd) {
     const std::string path = im.Path("cloud/" + FrameName(index, "pcd"));
     POSECAST_RETURN_IF_ERROR(WriteDepthPcd(path, frame, &im.cloud_xyz));
-    if (o.fsync) im.unsynced.push_back(path);
   }
   FrameMeta m;
   m.frame = index;
@@ -442,6 +435,7 @@ Status SequenceWriter::WriteFrame(const FrameRecord& frame) {
   m.joints_world = frame.joints_world;
   m.visible = frame.joint_visible;
   m.occluded_fraction = frame.occluded_fraction;
+  im.unsynced = true;
   POSECAST_RETURN_IF_ERROR(impl_->AppendJournal(m));
   impl_->frames.push_back(m);
   if (!impl_->intrinsics) impl_->intrinsics = frame.camera.intrinsics;

@@ -21,6 +21,21 @@ Status FsyncPath(const std::string& path) {
   return Status::Ok();
 }
 
+Status SyncFileSystemOf(const std::string& path) {
+#ifdef __linux__
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return IoError(path + ": cannot open to sync (" + std::strerror(errno) + ")");
+  const bool ok = ::syncfs(fd) == 0;
+  const int why = errno;
+  ::close(fd);
+  if (!ok) return IoError(path + ": syncfs failed (" + std::strerror(why) + ")");
+#else
+  (void)path;
+  ::sync();
+#endif
+  return Status::Ok();
+}
+
 Status WriteAllDurably(const std::string& path, std::string_view contents, bool sync) {
   if (!sync) return AtomicFile::WriteAll(path, contents);
   AtomicFile file(path);

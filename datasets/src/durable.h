@@ -1,6 +1,6 @@
 // fsync for the dataset writers. The policy (dataset_writer.h): frame files are not synced one
-// by one; a sequence's files and folders are synced when the sequence is finished, before the
-// records that vouch for them are renamed into place.
+// by one; when a sequence is finished, its file system is synced once (syncfs), before the
+// records that vouch for the frames are renamed into place, each synced with its folder.
 #pragma once
 
 #include <string>
@@ -12,6 +12,11 @@ namespace posecast {
 
 /// fsync of a file or folder by path (opened read-only). Errors name the path.
 Status FsyncPath(const std::string& path);
+
+/// Syncs the whole file system holding `path` (Linux syncfs; elsewhere sync). One call costs
+/// about one journal commit plus the writeback of what is dirty, where an fsync of each of a
+/// sequence's hundreds of frame files costs a commit each.
+Status SyncFileSystemOf(const std::string& path);
 
 /// Replaces `path` with `contents` atomically (AtomicFile); with `sync`, the temporary is
 /// fsynced before the rename and the folder after it, so the new file survives a power loss.

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "durable.h"
 #include "posecast/core/data_paths.h"
@@ -192,16 +193,17 @@ SequenceWriterOptions WriterOptionsOf(const ScenarioOutputs& outputs,
   return wo;
 }
 
-// writes the preview of frame f and adds its path to *written
+// writes the preview of frame f with `png` (the dataset's PNG settings: at libpng's level 6
+// with adaptive filters a montage took longer to compress than to draw)
 Status WritePreview(const SimulatedFrame& frame, const std::string& folder, int f,
-                    std::vector<std::string>* written) {
+                    PngEncoder* png) {
   POSECAST_ASSIGN_OR_RETURN(RgbImage preview, FramePreview(frame));
   std::error_code ec;
   fs::create_directories(fs::path(folder) / "previews", ec);
   const std::string path = (fs::path(folder) / "previews" / (FrameName(f) + ".png")).string();
-  POSECAST_RETURN_IF_ERROR(WritePngRgb8(path, preview));
-  written->push_back(path);
-  return Status::Ok();
+  POSECAST_RETURN_IF_ERROR(
+      png->EncodeRgb8(preview.width, preview.height, preview.rgb).WithContext(path));
+  return png->WriteFile(path);
 }
 
 // What the writer does with the jobs of a run, in order, on one thread: open each sequence's
@@ -215,6 +217,8 @@ class FrameSink {
         total_(total) {
     preview_every_ = options.preview_every > 0 ? options.preview_every
                                                : (source.scenario().outputs.previews ? 25 : 0);
+    // Generate() has checked the options
+    png_.emplace(std::move(PngEncoder::Create(options.png)).value());
   }
 
   Status Run(WriteJob& job) {
@@ -222,16 +226,8 @@ class FrameSink {
       case WriteJob::Kind::kBegin: return Begin(job);
       case WriteJob::Kind::kFrame: return Frame(job);
       case WriteJob::Kind::kFinish:
-        return Timed(&times_.finish_s, [&]() -> Status {
-          // previews are synced with the sequence's frames (dataset_writer.h)
-          if (options_.fsync && !preview_paths_.empty()) {
-            for (const std::string& p : preview_paths_) POSECAST_RETURN_IF_ERROR(FsyncPath(p));
-            POSECAST_RETURN_IF_ERROR(
-                FsyncPath((fs::path(writer_->folder()) / "previews").string()));
-          }
-          preview_paths_.clear();
-          return writer_->Finish();
-        });
+        // the sequence's previews are written by now, so Finish() syncs them with its frames
+        return Timed(&times_.finish_s, [&] { return writer_->Finish(); });
     }
     return Status::Ok();
   }
@@ -282,7 +278,7 @@ class FrameSink {
       ++frames_written_;
       if (preview_every_ > 0 && job.frame % preview_every_ == 0) {
         POSECAST_RETURN_IF_ERROR(Timed(&times_.preview_s, [&] {
-          return WritePreview(frame, writer_->folder(), job.frame, &preview_paths_);
+          return WritePreview(frame, writer_->folder(), job.frame, &*png_);
         }));
         ++previews_;
       }
@@ -301,7 +297,7 @@ class FrameSink {
   int64_t total_ = 0, done_ = 0, frames_written_ = 0, previews_ = 0;
   int preview_every_ = 0;
   std::unique_ptr<SequenceWriter> writer_;
-  std::vector<std::string> preview_paths_;  // of the current sequence, synced by its finish
+  std::optional<PngEncoder> png_;  // of the previews
   ItopWriter* itop_writer_ = nullptr;
   FrameRecord record_;
   GenerateTimes times_;

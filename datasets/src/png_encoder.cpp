@@ -34,27 +34,23 @@ void NoFlush(png_structp) {}
 
 int LibpngFilters(PngFilters f) {
   switch (f) {
-    case PngFilters::kNone:
-      return PNG_FILTER_NONE;
-    case PngFilters::kUp:
-      return PNG_FILTER_UP;
-    case PngFilters::kPaeth:
-      return PNG_FILTER_PAETH;
-    case PngFilters::kAll:
-      break;
+    case PngFilters::kNone: return PNG_FILTER_NONE;
+    case PngFilters::kUp: return PNG_FILTER_UP;
+    case PngFilters::kPaeth: return PNG_FILTER_PAETH;
+    case PngFilters::kAll: break;
   }
   return PNG_ALL_FILTERS;
 }
 
-Status CheckSize(int width, int height, size_t values) {
+Status CheckSize(int width, int height, size_t values, size_t per_pixel = 1) {
   if (width <= 0 || height <= 0 || width > (1 << 20) || height > (1 << 20)) {
     return InvalidArgumentError("PNG encoder: image size must be positive, got " +
                                 std::to_string(width) + "x" + std::to_string(height));
   }
-  if (values != static_cast<size_t>(width) * height) {
+  if (values != static_cast<size_t>(width) * height * per_pixel) {
     return InvalidArgumentError("PNG encoder: expected " +
-                                std::to_string(static_cast<size_t>(width) * height) +
-                                " pixels for a " + std::to_string(width) + "x" +
+                                std::to_string(static_cast<size_t>(width) * height * per_pixel) +
+                                " values for a " + std::to_string(width) + "x" +
                                 std::to_string(height) + " image, got " + std::to_string(values));
   }
   return Status::Ok();
@@ -64,14 +60,10 @@ Status CheckSize(int width, int height, size_t values) {
 
 const char* PngFiltersName(PngFilters filters) {
   switch (filters) {
-    case PngFilters::kNone:
-      return "none";
-    case PngFilters::kUp:
-      return "up";
-    case PngFilters::kPaeth:
-      return "paeth";
-    case PngFilters::kAll:
-      break;
+    case PngFilters::kNone: return "none";
+    case PngFilters::kUp: return "up";
+    case PngFilters::kPaeth: return "paeth";
+    case PngFilters::kAll: break;
   }
   return "all";
 }
@@ -92,18 +84,24 @@ Status PngEncoder::EncodeGray16(int width, int height, const std::vector<uint16_
     scratch_[2 * i] = static_cast<uint8_t>(pixels[i] >> 8);
     scratch_[2 * i + 1] = static_cast<uint8_t>(pixels[i] & 0xff);
   }
-  return Encode(width, height, 16, scratch_.data(), 2 * static_cast<size_t>(width));
+  return Encode(width, height, 16, PNG_COLOR_TYPE_GRAY, scratch_.data(),
+                2 * static_cast<size_t>(width));
 }
 
 Status PngEncoder::EncodeGray8(int width, int height, const std::vector<uint8_t>& pixels) {
   POSECAST_RETURN_IF_ERROR(CheckSize(width, height, pixels.size()));
-  return Encode(width, height, 8, pixels.data(), static_cast<size_t>(width));
+  return Encode(width, height, 8, PNG_COLOR_TYPE_GRAY, pixels.data(), static_cast<size_t>(width));
+}
+
+Status PngEncoder::EncodeRgb8(int width, int height, const std::vector<uint8_t>& rgb) {
+  POSECAST_RETURN_IF_ERROR(CheckSize(width, height, rgb.size(), 3));
+  return Encode(width, height, 8, PNG_COLOR_TYPE_RGB, rgb.data(), 3 * static_cast<size_t>(width));
 }
 
 // Only trivially destructible locals live between setjmp and a possible longjmp; the buffers
 // are members, sized before libpng is called.
-Status PngEncoder::Encode(int width, int height, int bit_depth, const uint8_t* rows,
-                          size_t rowbytes) {
+Status PngEncoder::Encode(int width, int height, int bit_depth, int colour_type,
+                          const uint8_t* rows, size_t rowbytes) {
   row_pointers_.resize(height);
   for (int r = 0; r < height; ++r) row_pointers_[r] = const_cast<uint8_t*>(rows) + r * rowbytes;
   out_.clear();
@@ -123,7 +121,7 @@ Status PngEncoder::Encode(int width, int height, int bit_depth, const uint8_t* r
   png_set_write_fn(png, &out_, AppendBytes, NoFlush);
   png_set_compression_level(png, options_.level);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, LibpngFilters(options_.filters));
-  png_set_IHDR(png, info, width, height, bit_depth, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+  png_set_IHDR(png, info, width, height, bit_depth, colour_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   png_write_image(png, row_pointers_.data());

@@ -19,9 +19,10 @@
 // scenario hash resumes after the last complete frame.
 //
 // What is fsynced, and when (SequenceWriterOptions::fsync, on by default): nothing per frame.
-// Finish() syncs every frame file this writer wrote, the frame folders and frames.jsonl, then
-// writes joints.csv, camera.json and meta.json each synced before its rename, then the
-// "finished" progress.json the same way, and the sequence folder after each rename. So once
+// Finish() syncs the file system holding the folder once (syncfs: the frame files, previews,
+// folders and frames.jsonl written so far), then writes joints.csv, camera.json and meta.json
+// each fsynced before its rename, then the "finished" progress.json the same way, and fsyncs
+// the sequence folder after each rename. So once
 // Finish() returns, the finished sequence survives a power loss; a crash of the process (not
 // of the machine) never needs a sync, because the kernel keeps what was written. After a power
 // loss in the middle of a sequence, its unsynced last frames may be lost or, on file systems
