@@ -124,7 +124,8 @@ int main(int argc, char** argv) {
   std::printf("%d frames of %s (%dx%d) rendered at %.1f frames/s\n", rendered,
               simulation.preset(0).name.c_str(), w, h, render_fps);
   std::vector<Gray16Image> depth_mm;
-  for (const SimulatedFrame& f : frames) depth_mm.push_back(*DepthToMillimetres(w, h, f.depth.depth_m));
+  for (const SimulatedFrame& f : frames)
+    depth_mm.push_back(*DepthToMillimetres(w, h, f.depth.depth_m));
 
   // 2. the level study
   std::printf("\nPNG encoding (median of %d passes over the %d frames; KiB = mean file size)\n",
@@ -158,8 +159,8 @@ int main(int argc, char** argv) {
       }
       const double du = Median(depth_pass), lu = Median(label_pass);
       const double dk = depth_bytes / rendered / 1024, lk = label_bytes / rendered / 1024;
-      std::printf("%-6d %-6s %12.0f %10.2f %12.0f %10.2f\n", level, PngFiltersName(filters), du,
-                  dk, lu, lk);
+      std::printf("%-6d %-6s %12.0f %10.2f %12.0f %10.2f\n", level, PngFiltersName(filters), du, dk,
+                  lu, lk);
       if (filters == PngFilters::kAll) {
         all_depth_us.push_back(du);
         all_depth_kib.push_back(dk);
@@ -169,8 +170,8 @@ int main(int argc, char** argv) {
     }
   }
   // the encoder at png_io's settings writes png_io's bytes
-  const fs::path tmp = fs::temp_directory_path() / ("posecast_bench_writer_" +
-                                                     std::to_string(::getpid()));
+  const fs::path tmp =
+      fs::temp_directory_path() / ("posecast_bench_writer_" + std::to_string(::getpid()));
   fs::create_directories(tmp);
   PngEncodeOptions six;
   six.level = 6;
@@ -254,11 +255,12 @@ int main(int argc, char** argv) {
   std::error_code ec;
   fs::remove_all(tmp, ec);
 
-  std::printf("\nwriter alone: %d sequences x %d frames replayed (default outputs, level %d unless "
-              "named); ms per frame\n",
-              sequence_count, per_sequence, default_level);
-  std::printf("%-15s %8s %8s %8s %8s %8s %8s %8s\n", "run", "frames/s", "files", "itop",
-              "previews", "finish", "render", "wait");
+  std::printf(
+      "\nwriter alone: %d sequences x %d frames replayed (default outputs, level %d unless "
+      "named); ms per frame\n",
+      sequence_count, per_sequence, default_level);
+  std::printf("%-15s %8s %8s %8s %8s %8s %8s %8s\n", "run", "frames/s", "files", "itop", "previews",
+              "finish", "render", "wait");
   for (const Run& r : runs) {
     const double per = 1e3 / r.frames;
     std::printf("%-15s %8.1f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f\n", r.name.c_str(), r.fps,
@@ -267,13 +269,16 @@ int main(int argc, char** argv) {
   }
 
   bench::JsonLine json("writer");
-  json.Add("width", w).Add("height", h).Add("rendered_frames", rendered).Add("render_fps",
-                                                                            render_fps);
+  json.Add("width", w)
+      .Add("height", h)
+      .Add("rendered_frames", rendered)
+      .Add("render_fps", render_fps);
   json.Add("png_depth_us_by_level", all_depth_us).Add("png_depth_kib_by_level", all_depth_kib);
   json.Add("png_labels_us_by_level", all_label_us).Add("png_labels_kib_by_level", all_label_kib);
   json.Add("default_level", default_level).Add("level6_equals_png_io", same_as_png_io);
   json.Add("preview_montage_ms", Median(montage_ms)).Add("preview_png_ms", Median(preview_png_ms));
-  json.Add("preview_png_default_ms", Median(preview_enc_ms)).Add("preview_png_default_kib", preview_enc_kib);
+  json.Add("preview_png_default_ms", Median(preview_enc_ms))
+      .Add("preview_png_default_kib", preview_enc_kib);
   json.Add("frames_per_run", static_cast<double>(runs[0].frames));
   for (const Run& r : runs) json.Add(r.name + "_fps", r.fps);
   json.Print();

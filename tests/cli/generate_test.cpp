@@ -49,7 +49,19 @@ occluders:
                           " --out " + (dir / "cli").string() + " --plugin " + POSECAST_PLUGIN_FILE +
                           " > " + (dir / "log.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << ReadAll(dir / "log.txt");
-  EXPECT_NE(ReadAll(dir / "log.txt").find("frames rendered through"), std::string::npos);
+  const std::string log = ReadAll(dir / "log.txt");
+  EXPECT_NE(log.find("frames rendered through"), std::string::npos);
+  // the end-to-end rate and where the time went
+  EXPECT_NE(log.find("3 frames in "), std::string::npos) << log;
+  EXPECT_NE(log.find(" frames/s (render "), std::string::npos) << log;
+  EXPECT_NE(log.find("on a writer thread)"), std::string::npos) << log;
+  // the serial writer gives the same bytes
+  const std::string serial = std::string(POSECAST_CLI) + " generate " + (dir / "s.yaml").string() +
+                             " --out " + (dir / "serial").string() + " --writer-threads 0" +
+                             " --plugin " + POSECAST_PLUGIN_FILE + " > " +
+                             (dir / "log0.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(serial.c_str()), 0) << ReadAll(dir / "log0.txt");
+  EXPECT_NE(ReadAll(dir / "log0.txt").find("serial)"), std::string::npos);
 
   auto scenario = LoadScenario((dir / "s.yaml").string());
   ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
@@ -64,6 +76,7 @@ occluders:
     const std::string x = ReadAll(a / f);
     EXPECT_FALSE(x.empty()) << f;
     EXPECT_EQ(x, ReadAll(b / f)) << f;
+    EXPECT_EQ(x, ReadAll(dir / "serial" / "female_002_01_cam" / f)) << f;
   }
   fs::remove_all(dir);
 }

@@ -8,3 +8,4 @@ target_include_directories(datasets_itop_writer_test PRIVATE ${HDF5_C_INCLUDE_DI
 target_link_libraries(datasets_itop_writer_test PRIVATE ${HDF5_C_LIBRARIES})
 posecast_test(datasets dataset LIBS posecast::datasets)
 posecast_test(datasets generator LIBS posecast::datasets)
+posecast_test(datasets png_encoder LIBS posecast::datasets)

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "posecast/datasets/dataset.h"
@@ -125,6 +126,168 @@ TEST(GeneratorTest, WritesDatasetsResumesAndRepeatsBytes) {
     EXPECT_NEAR(pair->real_world_coordinates[(3 * 15 + j) * 3 + 1], -c.y(), 2e-6) << j;
   }
   fs::remove_all(dir);
+}
+
+// every file under `root`, relative path -> bytes
+std::map<std::string, std::string> Tree(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = ReadAll(e.path());
+  return files;
+}
+
+// `yaml` with a second clip, so the writer crosses a sequence boundary
+std::string TwoClips(std::string yaml) {
+  const std::string clip = "  - {file: mocap/cmu-3dsmax/131_01.bvh, action: walk}\n";
+  yaml.replace(yaml.find(clip), clip.size(),
+               clip + "  - {file: mocap/cmu-3dsmax/131_03.bvh, action: hop}\n");
+  return yaml;
+}
+
+TEST(GeneratorTest, WriterThreadWritesTheSerialBytes) {
+  const fs::path dir = fs::temp_directory_path() / ("posecast_pipe_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  std::map<std::string, std::string> trees[2];
+  for (int threads : {0, 1}) {
+    // every output on
+    auto sim = Make(TwoClips(WalkYaml(R"(outputs: {previews: true, cloud_pcd: true}
+)")));
+    ASSERT_TRUE(sim);
+    GenerateOptions o;
+    o.out_dir = (dir / std::to_string(threads)).string();
+    o.frames = 5;
+    o.preview_every = 2;
+    o.writer_threads = threads;
+    o.queue_frames = 2;
+    std::vector<int64_t> progress;
+    o.progress = [&](int64_t done, int64_t total) {
+      progress.push_back(done);
+      EXPECT_EQ(total, 10);
+    };
+    auto r = Generate(*sim, o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_EQ(r->sequences, 2);
+    EXPECT_EQ(r->frames_written, 10);
+    EXPECT_EQ(r->previews, 6);
+    EXPECT_EQ(progress, (std::vector<int64_t>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
+    EXPECT_GT(r->times.render_s, 0);
+    EXPECT_GT(r->times.write_s, 0);
+    trees[threads] = Tree(o.out_dir);
+  }
+  // the same files with the same bytes: images, clouds, previews, records, journal, ITOP pair
+  ASSERT_EQ(trees[0].size(), trees[1].size());
+  EXPECT_TRUE(trees[0].count("male_131_03_cam/cloud/000004.pcd"));
+  EXPECT_TRUE(trees[0].count("male_131_01_cam/previews/000004.png"));
+  EXPECT_TRUE(trees[0].count("itop/test-walk_labels.h5"));
+  for (const auto& [name, bytes] : trees[0]) {
+    ASSERT_TRUE(trees[1].count(name)) << name;
+    EXPECT_EQ(bytes, trees[1][name]) << name;
+  }
+  fs::remove_all(dir);
+}
+
+// a frame source that fails at one frame, as a renderer error would
+class FailingSource final : public FrameSource {
+ public:
+  FailingSource(Simulation& sim, int fail_at) : inner_(sim), fail_at_(fail_at) {}
+  const Scenario& scenario() const override { return inner_.scenario(); }
+  uint64_t seed() const override { return inner_.seed(); }
+  const std::vector<SequenceSpec>& sequences() const override { return inner_.sequences(); }
+  const SensorPreset& preset(int s) const override { return inner_.preset(s); }
+  StatusOr<SimulatedFrame> Render(int s, int f) override {
+    if (f == fail_at_) return InternalError("render failed at frame " + std::to_string(f));
+    return inner_.Render(s, f);
+  }
+
+ private:
+  SimulationFrameSource inner_;
+  int fail_at_;
+};
+
+// what a failed run must leave: frames before the failure complete and resumable, nothing
+// half-written, no ITOP pair, the sequence not finished
+void ExpectStoppedAfter(const fs::path& out, int frames_done) {
+  const fs::path seq = out / "male_131_01_cam";
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  EXPECT_TRUE(fs::is_empty(out / "itop"));
+  EXPECT_FALSE(fs::exists(seq / "joints.csv"));
+  EXPECT_FALSE(fs::exists(seq / "meta.json"));
+  const std::string progress = ReadAll(seq / "progress.json");
+  EXPECT_NE(progress.find("\"frames_done\": " + std::to_string(frames_done)), std::string::npos)
+      << progress;
+  EXPECT_NE(progress.find("\"finished\": false"), std::string::npos) << progress;
+  for (int f = 0; f < 6; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "depth/%06d.png", f);
+    EXPECT_EQ(fs::is_regular_file(seq / name), f < frames_done) << name;
+  }
+}
+
+TEST(GeneratorTest, WriterErrorNamesTheFileAndStopsTheRun) {
+  const fs::path dir = fs::temp_directory_path() / ("posecast_werr_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  for (int threads : {0, 1}) {
+    auto sim = Make(WalkYaml(""));
+    ASSERT_TRUE(sim);
+    const fs::path out = dir / std::to_string(threads);
+    // a folder where frame 2's depth image goes: renaming the finished PNG onto it fails
+    // (a permission bit would not stop a test run as root)
+    fs::create_directories(out / "male_131_01_cam" / "depth" / "000002.png" / "x");
+    GenerateOptions o;
+    o.out_dir = out.string();
+    o.writer_threads = threads;
+    o.queue_frames = 3;
+    auto r = Generate(*sim, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("male_131_01_cam/depth/000002.png"), std::string::npos)
+        << r.status().ToString();
+    fs::remove_all(out / "male_131_01_cam" / "depth" / "000002.png");
+    ExpectStoppedAfter(out, 2);
+    // the next run resumes after the frames that were complete and finishes the sequence
+    auto again = Generate(*sim, o);
+    ASSERT_TRUE(again.ok()) << again.status().ToString();
+    EXPECT_EQ(again->frames_resumed, 2);
+    EXPECT_EQ(again->frames_written, 4);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(GeneratorTest, RenderErrorWritesTheFramesBeforeItAndNoMore) {
+  const fs::path dir = fs::temp_directory_path() / ("posecast_rerr_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  for (int threads : {0, 1}) {
+    auto sim = Make(WalkYaml(""));
+    ASSERT_TRUE(sim);
+    FailingSource source(*sim, 3);
+    GenerateOptions o;
+    o.out_dir = (dir / std::to_string(threads)).string();
+    o.writer_threads = threads;
+    auto r = Generate(source, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("render failed at frame 3"), std::string::npos)
+        << r.status().ToString();
+    ExpectStoppedAfter(dir / std::to_string(threads), 3);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(GeneratorTest, RefusesBadWriterOptions) {
+  auto sim = Make(WalkYaml(""));
+  ASSERT_TRUE(sim);
+  GenerateOptions o;
+  o.out_dir = (fs::temp_directory_path() / "posecast_badopt_unused").string();
+  o.writer_threads = 2;
+  auto r = Generate(*sim, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("'writer_threads' must be 0 (serial) or 1, got 2"),
+            std::string::npos);
+  o.writer_threads = 1;
+  o.png.level = 10;
+  r = Generate(*sim, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("'level' must be in [0, 9], got 10"), std::string::npos);
+  EXPECT_FALSE(fs::exists(o.out_dir));
 }
 
 }  // namespace
