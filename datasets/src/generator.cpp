@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <optional>
 
@@ -225,9 +226,7 @@ class FrameSink {
     switch (job.kind) {
       case WriteJob::Kind::kBegin: return Begin(job);
       case WriteJob::Kind::kFrame: return Frame(job);
-      case WriteJob::Kind::kFinish:
-        // the sequence's previews are written by now, so Finish() syncs them with its frames
-        return Timed(&times_.finish_s, [&] { return writer_->Finish(); });
+      case WriteJob::Kind::kFinish: return FinishSequence();
     }
     return Status::Ok();
   }
@@ -235,6 +234,7 @@ class FrameSink {
   // after the last job, on the thread that ran them (or after it stopped)
   Status Close() {
     return Timed(&times_.finish_s, [&]() -> Status {
+      POSECAST_RETURN_IF_ERROR(WaitForFinisher());
       POSECAST_RETURN_IF_ERROR(itop_.CloseAll());
       if (!options_.fsync) return Status::Ok();
       if (!itop_.empty())
@@ -253,6 +253,32 @@ class FrameSink {
     const auto t0 = std::chrono::steady_clock::now();
     Status status = f();
     *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return status;
+  }
+
+  // The sequence's previews are written by now, so Finish() syncs them with its frames. With a
+  // writer thread, Finish() (mostly the wait for the disk) runs on a thread of its own while the
+  // next sequence is written; one at a time, and its error fails the run at the next finish or
+  // at Close(). The files are the same either way: Finish() touches only its own folder.
+  Status FinishSequence() {
+    if (options_.writer_threads == 0) {
+      return Timed(&times_.finish_s, [&] { return writer_->Finish(); });
+    }
+    POSECAST_RETURN_IF_ERROR(Timed(&times_.finish_s, [&] { return WaitForFinisher(); }));
+    finishing_ = std::move(writer_);
+    finisher_ = std::async(std::launch::async, [w = finishing_.get()] { return w->Finish(); });
+    return Status::Ok();
+  }
+
+  Status WaitForFinisher() {
+    if (!finisher_.valid()) return Status::Ok();
+    Status status = Status::Ok();
+    try {
+      status = finisher_.get();
+    } catch (const std::exception& e) {
+      status = InternalError(finishing_->folder() + ": finishing failed: " + e.what());
+    }
+    finishing_.reset();
     return status;
   }
 
@@ -297,6 +323,10 @@ class FrameSink {
   int64_t total_ = 0, done_ = 0, frames_written_ = 0, previews_ = 0;
   int preview_every_ = 0;
   std::unique_ptr<SequenceWriter> writer_;
+  // the sequence being finished, and its finisher (declared after it: destroyed, and so waited
+  // for, first)
+  std::unique_ptr<SequenceWriter> finishing_;
+  std::future<Status> finisher_;
   std::optional<PngEncoder> png_;  // of the previews
   ItopWriter* itop_writer_ = nullptr;
   FrameRecord record_;

@@ -91,7 +91,9 @@ struct GenerateTimes {
   double write_s = 0;    ///< sequence folders' frame files (PNG, PCD, records)
   double itop_s = 0;     ///< appending to the ITOP pair
   double preview_s = 0;  ///< preview montages
-  double finish_s = 0;   ///< finishing sequences and closing the ITOP pair, with fsync
+  /// finishing sequences (with a writer thread: waiting for the previous sequence's finish,
+  /// which runs beside the writing) and closing the ITOP pair, with fsync
+  double finish_s = 0;
 };
 
 /// What a run did.
