@@ -253,6 +253,33 @@ TEST(GeneratorTest, WriterErrorNamesTheFileAndStopsTheRun) {
   fs::remove_all(dir);
 }
 
+TEST(GeneratorTest, FinishErrorNamesTheFileAndLeavesNoItopPair) {
+  const fs::path dir = fs::temp_directory_path() / ("posecast_ferr_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  for (int threads : {0, 1}) {
+    auto sim = Make(TwoClips(WalkYaml("")));
+    ASSERT_TRUE(sim);
+    const fs::path out = dir / std::to_string(threads);
+    // the first sequence's joints.csv cannot be renamed into place: its finish fails, which
+    // with a writer thread happens beside the writing of the second sequence
+    fs::create_directories(out / "male_131_01_cam" / "joints.csv" / "x");
+    GenerateOptions o;
+    o.out_dir = out.string();
+    o.frames = 3;
+    o.writer_threads = threads;
+    auto r = Generate(*sim, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("male_131_01_cam/joints.csv"), std::string::npos)
+        << r.status().ToString();
+    for (const auto& e : fs::recursive_directory_iterator(out))
+      EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+    EXPECT_TRUE(fs::is_empty(out / "itop"));
+    const std::string progress = ReadAll(out / "male_131_01_cam" / "progress.json");
+    EXPECT_NE(progress.find("\"finished\": false"), std::string::npos) << progress;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(GeneratorTest, RenderErrorWritesTheFramesBeforeItAndNoMore) {
   const fs::path dir = fs::temp_directory_path() / ("posecast_rerr_" + std::to_string(::getpid()));
   fs::remove_all(dir);
