@@ -9,8 +9,8 @@
 //    per image and the mean size. Level 6 with all filters is checked against png_io's writer.
 // 3. Writer throughput: Generate() over the default scenario's 22 sequences with
 //    FRAMES_PER_SEQUENCE (default 20) frames each, from a source that replays the pre-rendered
-//    frames (so rendering costs nothing), into a temporary folder: the defaults, then level 6,
-//    then without previews / point clouds / the ITOP pair / fsync, serial and on a writer thread.
+//    frames (so rendering costs nothing), into a temporary folder: serial, on a writer thread,
+//    at level 6 with all filters, then without previews / point clouds / the ITOP pair / fsync.
 //    frames/s here is an upper bound of `posecast generate` on this machine.
 // Ends with one JSON line.
 #include <unistd.h>
@@ -245,7 +245,11 @@ int main(int argc, char** argv) {
   auto nothing = [](Scenario&, GenerateOptions&) {};
   measure("serial", [](Scenario&, GenerateOptions& o) { o.writer_threads = 0; });
   measure("threaded", nothing);
-  measure("level6", [](Scenario&, GenerateOptions& o) { o.png.level = 6; });
+  // the settings of png_io (and of the datasets before the level study)
+  measure("level6_all_filters", [](Scenario&, GenerateOptions& o) {
+    o.png.level = 6;
+    o.png.filters = PngFilters::kAll;
+  });
   measure("no_previews", [](Scenario& s, GenerateOptions&) { s.outputs.previews = false; });
   measure("no_pcd", [](Scenario& s, GenerateOptions&) { s.outputs.cloud_pcd = false; });
   measure("no_itop", [](Scenario& s, GenerateOptions&) { s.outputs.itop_h5 = false; });
@@ -259,11 +263,11 @@ int main(int argc, char** argv) {
       "\nwriter alone: %d sequences x %d frames replayed (default outputs, level %d unless "
       "named); ms per frame\n",
       sequence_count, per_sequence, default_level);
-  std::printf("%-15s %8s %8s %8s %8s %8s %8s %8s\n", "run", "frames/s", "files", "itop", "previews",
+  std::printf("%-18s %8s %8s %8s %8s %8s %8s %8s\n", "run", "frames/s", "files", "itop", "previews",
               "finish", "render", "wait");
   for (const Run& r : runs) {
     const double per = 1e3 / r.frames;
-    std::printf("%-15s %8.1f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f\n", r.name.c_str(), r.fps,
+    std::printf("%-18s %8.1f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f\n", r.name.c_str(), r.fps,
                 r.times.write_s * per, r.times.itop_s * per, r.times.preview_s * per,
                 r.times.finish_s * per, r.times.render_s * per, r.times.wait_s * per);
   }

@@ -236,10 +236,8 @@ class FrameSink {
     return Timed(&times_.finish_s, [&]() -> Status {
       POSECAST_RETURN_IF_ERROR(WaitForFinisher());
       POSECAST_RETURN_IF_ERROR(itop_.CloseAll());
-      if (!options_.fsync) return Status::Ok();
-      if (!itop_.empty())
-        POSECAST_RETURN_IF_ERROR(FsyncPath((fs::path(options_.out_dir) / "itop").string()));
-      return FsyncPath(options_.out_dir);
+      // the ITOP writers sync their folder; this syncs the entries of new sequence folders
+      return options_.fsync ? FsyncPath(options_.out_dir) : Status::Ok();
     });
   }
 

@@ -8,6 +8,12 @@
 // where it stopped: sequences keep their finished frames; the ITOP pair, which is only renamed
 // into place at the end, is rebuilt from re-rendered frames (rendering is deterministic, so the
 // bytes are the same).
+//
+// By default the caller's thread renders while one writer thread writes (GenerateOptions::
+// writer_threads): frames pass through a few recycled slots, the writer takes them in order,
+// and the files are those of the serial mode byte for byte. An error on either side stops the
+// run and is returned with the file it concerns; what was written stays resumable. What is
+// fsynced when: dataset_writer.h (sequences), itop_writer.h (the pair, at Close()).
 #pragma once
 
 #include <functional>
