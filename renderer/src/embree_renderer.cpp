@@ -118,12 +118,21 @@ class EmbreeRenderer final : public DepthRenderer {
     for (RTCGeometry g : occluders_) rtcReleaseGeometry(g);
     occluders_.clear();
     occluder_index_.clear();
+    occluder_corners_.resize(3, 0);
     for (size_t i = 0; i < occluders.size(); ++i) {
       if (occluders[i].triangle_count() == 0) continue;
       RTCGeometry g = NewTriangleGeometry(occluders[i], RTC_BUILD_QUALITY_HIGH, nullptr);
       if (!g) return TakeError("creating occluder " + std::to_string(i));
       occluders_.push_back(g);
       occluder_index_.push_back(static_cast<uint16_t>(i));
+      // the 8 corners of its bounding box, for MotionRect
+      const Eigen::Vector3f lo = occluders[i].vertices.rowwise().minCoeff();
+      const Eigen::Vector3f hi = occluders[i].vertices.rowwise().maxCoeff();
+      const Eigen::Index c0 = occluder_corners_.cols();
+      occluder_corners_.conservativeResize(3, c0 + 8);
+      for (int c = 0; c < 8; ++c)
+        occluder_corners_.col(c0 + c) << (c & 1 ? hi : lo).x(), (c & 2 ? hi : lo).y(),
+            (c & 4 ? hi : lo).z();
     }
     for (InstantScene& s : scenes_) AttachOccluders(&s);
     return TakeError("setting occluders");
@@ -306,6 +315,7 @@ class EmbreeRenderer final : public DepthRenderer {
   std::vector<InstantScene> scenes_;    // scene 0 is SetBody()'s
   std::vector<RTCGeometry> occluders_;  // attached to every scene
   std::vector<uint16_t> occluder_index_;
+  Eigen::Matrix3Xf occluder_corners_;  // 8 per occluder: its bounding box
   int body_vertex_count_ = -1;
   std::vector<uint32_t> body_indices_;
   std::vector<uint8_t> body_part_;
@@ -322,33 +332,54 @@ struct PixelRect {
   bool Contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
 };
 
-PixelRect BodyRect(const std::vector<const TriangleMesh*>& bodies, const Camera& camera,
-                   int margin) {
+// grows `box` (u0, v0, u1, v1) by the projections of `points` (3 x N, world) through `camera`;
+// false when a point lies behind the camera
+bool Project(const Eigen::Ref<const Eigen::Matrix3Xf>& points, const Camera& camera,
+             Eigen::Vector4f* box) {
   const CameraIntrinsics& k = camera.intrinsics;
-  const PixelRect all{0, 0, k.width, k.height};
   const Eigen::Matrix3f R = camera.pose.R.cast<float>();
   const Eigen::Vector3f c = camera.pose.centre.cast<float>();
   const float fx = static_cast<float>(k.fx), fy = static_cast<float>(k.fy);
   const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
   const float skew = static_cast<float>(k.skew);
-  float u0 = std::numeric_limits<float>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
-  for (const TriangleMesh* b : bodies) {
-    for (Eigen::Index i = 0; i < b->vertices.cols(); ++i) {
-      const Eigen::Vector3f p = R * (b->vertices.col(i) - c);
-      if (!(p.z() > 1e-3f)) return all;
-      const float x = p.x() / p.z(), y = p.y() / p.z();
-      const float u = fx * x + skew * y + cx, v = fy * y + cy;
-      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-    }
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const Eigen::Vector3f p = R * (points.col(i) - c);
+    if (!(p.z() > 1e-3f)) return false;
+    const float x = p.x() / p.z(), y = p.y() / p.z();
+    const float u = fx * x + skew * y + cx, v = fy * y + cy;
+    (*box)[0] = std::min((*box)[0], u), (*box)[1] = std::min((*box)[1], v);
+    (*box)[2] = std::max((*box)[2], u), (*box)[3] = std::max((*box)[3], v);
   }
-  if (!(u0 <= u1)) return {};
-  auto clamp = [](float x, int hi) { return static_cast<int>(std::clamp(x, -1.f, hi + 1.f)); };
-  PixelRect r{clamp(std::floor(u0) - margin, k.width), clamp(std::floor(v0) - margin, k.height),
-              clamp(std::ceil(u1) + 1 + margin, k.width),
-              clamp(std::ceil(v1) + 1 + margin, k.height)};
-  r.x0 = std::max(r.x0, 0), r.y0 = std::max(r.y0, 0);
-  r.x1 = std::min(r.x1, k.width), r.y1 = std::min(r.y1, k.height);
-  return r;
+  return true;
+}
+
+// the pixels where the scene can change during the exposure, grown by `margin`: every
+// instant's body through that instant's camera and, when the sensor moves, the occluders'
+// bounding-box corners too; the whole image when something lies behind a camera
+PixelRect MotionRect(const ExposureRequest& r, const Eigen::Matrix3Xf& occluder_corners,
+                     int margin) {
+  const CameraIntrinsics& k = r.centre_camera.intrinsics;
+  const PixelRect all{0, 0, k.width, k.height};
+  bool sensor_still = true;
+  for (const Camera& cam : r.cameras)
+    sensor_still = sensor_still && cam.pose.R == r.centre_camera.pose.R &&
+                   cam.pose.centre == r.centre_camera.pose.centre;
+  const float inf = std::numeric_limits<float>::infinity();
+  Eigen::Vector4f box(inf, inf, -inf, -inf);
+  for (int i = 0; i < r.instants(); ++i) {
+    const TriangleMesh& body = *r.bodies[std::min<size_t>(i, r.bodies.size() - 1)];
+    if (!Project(body.vertices, r.cameras[i], &box)) return all;
+    if (!sensor_still && !Project(occluder_corners, r.cameras[i], &box)) return all;
+  }
+  if (r.centre_body && !Project(r.centre_body->vertices, r.centre_camera, &box)) return all;
+  if (!(box[0] <= box[2])) return {};
+  auto to_pixel = [](float x, int lo, int hi) {
+    return static_cast<int>(std::clamp(x, static_cast<float>(lo), static_cast<float>(hi)));
+  };
+  return {to_pixel(std::floor(box[0]) - margin, 0, k.width),
+          to_pixel(std::floor(box[1]) - margin, 0, k.height),
+          to_pixel(std::ceil(box[2]) + 1 + margin, 0, k.width),
+          to_pixel(std::ceil(box[3]) + 1 + margin, 0, k.height)};
 }
 
 // whether a 3x3 neighbour of pixel (x, y) inside `rect` hit something else or lies more than
@@ -410,18 +441,10 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
   std::vector<PixelPass> passes = {
       {&views[centre_scene], &r.centre_camera, 0.0, 0.0, &out->centre}};
   const bool moving = r.adaptive && instants > 1;
-  // with the sensor still, only the body moves: outside the rectangle that holds it at every
-  // instant the scene is the same at the first and last instant as at the middle
-  bool sensor_still = true;
-  for (const Camera& cam : r.cameras)
-    sensor_still = sensor_still && cam.pose.R == r.centre_camera.pose.R &&
-                   cam.pose.centre == r.centre_camera.pose.centre;
+  // the scene changes only where the body moves and, with the sensor moving, where the
+  // occluders shift; elsewhere the first and last instants are the middle one
   PixelRect motion{0, 0, k.width, k.height};
-  if (moving && sensor_still) {
-    std::vector<const TriangleMesh*> all = r.bodies;
-    if (r.centre_body) all.push_back(r.centre_body);
-    motion = BodyRect(all, r.centre_camera, 2);
-  }
+  if (moving) motion = MotionRect(r, occluder_corners_, 2);
   if (moving) {
     ResetGeometryFrame(k.width, k.height, &first_);
     ResetGeometryFrame(k.width, k.height, &last_);

@@ -62,7 +62,8 @@ struct Hit {
   float range = 0, depth = 0, incidence_cos = 0;
   GeometryTag tag;
   uint8_t part = 0;
-  Eigen::Vector3f normal = Eigen::Vector3f::Zero();  // unit, facing the camera (zero when degenerate)
+  Eigen::Vector3f normal =
+      Eigen::Vector3f::Zero();  // unit, facing the camera (zero when degenerate)
 };
 
 Hit HitOf(const EmbreeScene& scene, const RayCamera& cam, const Eigen::Vector3f& unit,
@@ -71,7 +72,8 @@ Hit HitOf(const EmbreeScene& scene, const RayCamera& cam, const Eigen::Vector3f&
   h.tag = scene.TagOf(rh.hit.geomID[j]);
   h.range = rh.ray.tfar[j];
   h.depth = h.range * unit.z();  // z = range * dir_z / |dir| with dir_z = 1
-  if (h.tag.kind == HitKind::kBody) h.part = scene.PartAt(rh.hit.primID[j], rh.hit.u[j], rh.hit.v[j]);
+  if (h.tag.kind == HitKind::kBody)
+    h.part = scene.PartAt(rh.hit.primID[j], rh.hit.u[j], rh.hit.v[j]);
   Eigen::Vector3f n = cam.R * Eigen::Vector3f(rh.hit.Ng_x[j], rh.hit.Ng_y[j], rh.hit.Ng_z[j]);
   const float nn2 = n.squaredNorm();
   if (nn2 > 0) {

@@ -72,7 +72,7 @@ struct Simulation::Impl {
   // and camera
   Status RenderExposure(int sequence, double t, const CameraPose* pose, int noise_index,
                         SimulatedFrame* out);
-  void SkinInto(int sequence, double t, TriangleMesh* body) const;
+  void SkinInto(int sequence, double t, TriangleMesh* body, int threads) const;
 };
 
 Status Simulation::Impl::Load() {
@@ -330,11 +330,11 @@ Status Simulation::RenderFrameInto(int sequence, int frame, SimulatedFrame* out)
   return RenderAtInto(sequence, frame / spec.fps, nullptr, frame, out);
 }
 
-void Simulation::Impl::SkinInto(int sequence, double t, TriangleMesh* body) const {
+void Simulation::Impl::SkinInto(int sequence, double t, TriangleMesh* body, int threads) const {
   const SequenceSpec& spec = sequences[sequence];
   SkeletonPose body_pose;
   PoseAt(sequence, t, &body_pose, nullptr);
-  skinners[spec.body]->Skin(body_pose, body, options.threads);
+  skinners[spec.body]->Skin(body_pose, body, threads);
   body->vertex_part = bodies[spec.body].vertex_part;
 }
 
@@ -351,8 +351,15 @@ Status Simulation::Impl::RenderExposure(int sequence, double t, const CameraPose
   instant_bodies.resize(k);
   request.bodies.clear();
   request.cameras.clear();
+  // one instant per thread: skinning one body gains nothing from a second thread
+  ParallelFor(
+      static_cast<size_t>(k),
+      [&](size_t i0, size_t i1) {
+        for (size_t i = i0; i < i1; ++i)
+          SkinInto(sequence, t + offsets[i], &instant_bodies[i], k > 1 ? 1 : options.threads);
+      },
+      options.threads, 1);
   for (int i = 0; i < k; ++i) {
-    SkinInto(sequence, t + offsets[i], &instant_bodies[i]);
     request.bodies.push_back(&instant_bodies[i]);
     request.cameras.push_back(
         {preset.intrinsics, pose ? *pose : SensorPose(sequence, t + offsets[i])});
@@ -360,7 +367,7 @@ Status Simulation::Impl::RenderExposure(int sequence, double t, const CameraPose
   out->truth_time_s = t + exposure_s / 2;
   request.centre_body = nullptr;  // odd K: instant K / 2 is the middle
   if (k % 2 == 0) {
-    SkinInto(sequence, out->truth_time_s, &centre_body);
+    SkinInto(sequence, out->truth_time_s, &centre_body, options.threads);
     request.centre_body = &centre_body;
   }
   request.centre_camera = {preset.intrinsics,
@@ -436,7 +443,7 @@ Status Simulation::RenderAtInto(int sequence, double time_s, const CameraPose* p
   // occluded fraction: body pixels with occluders against the body alone
   if (!m.occluders[sequence].empty()) {
     if (body_alone == ExposureFrame::kUnknownCount) {
-      m.SkinInto(sequence, out.truth_time_s, &m.centre_body);
+      m.SkinInto(sequence, out.truth_time_s, &m.centre_body, m.options.threads);
       POSECAST_RETURN_IF_ERROR(m.body_only->SetBody(m.centre_body));
       RenderOptions ro;
       ro.threads = m.options.threads;

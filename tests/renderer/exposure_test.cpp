@@ -146,9 +146,20 @@ TEST(Exposure, AdaptiveReadsLikeFullSampling) {
   auto renderer = NewRenderer();
   ASSERT_TRUE(renderer->SetOccluders(Wall(cam.pose)).ok());
   const TriangleMesh board = Board(cam.pose, -0.31, 0.27);
-  for (bool moving : {false, true}) {
+  for (int motion : {0, 1, 2}) {  // still, the board moving, the sensor moving
+    const bool moving = motion == 1;
     ExposureRequest r = Still(cam, &board, 3);
     std::vector<TriangleMesh> at(3, board);
+    if (motion == 2) {
+      // the sensor slides 5 cm sideways over the exposure
+      r.cameras.clear();
+      for (int i = 0; i < 3; ++i) {
+        Camera c = cam;
+        c.pose.centre += 0.05 * (i + 0.5) / 3 * (cam.pose.R.transpose() * Eigen::Vector3d(1, 0, 0));
+        r.cameras.push_back(c);
+      }
+      r.centre_camera = r.cameras[1];
+    }
     if (moving) {
       // 6 cm to the right (camera x) over the exposure, seen at three instants
       const Eigen::Vector3d right = cam.pose.R.transpose() * Eigen::Vector3d(1, 0, 0);
@@ -172,8 +183,9 @@ TEST(Exposure, AdaptiveReadsLikeFullSampling) {
       sum += std::abs(a.depth_m[i] - b.depth_m[i]);
       differ += a.depth_m[i] != b.depth_m[i];
     }
-    EXPECT_LT(sum / a.pixel_count(), 1e-4) << (moving ? "moving" : "still");
-    EXPECT_LT(differ, a.pixel_count() / 100) << (moving ? "moving" : "still");
+    EXPECT_LT(sum / a.pixel_count(), 1e-4) << motion;
+    EXPECT_LT(differ, a.pixel_count() / 100) << motion;
+    EXPECT_LT(adaptive.supersampled_pixels, adaptive.pixel_count() / 4) << motion;
   }
 }
 

@@ -4,10 +4,10 @@
 // renderer's adaptive sampling found no edge and no motion, DepthRenderer::RenderExposure):
 //   A_s = (rho_kind / rho_ref) * cos(incidence) * (r_ref / r_s)^2 * cos^4(theta_s)
 // where theta_s is the ray's angle to the optical axis (vignetting). The returns are summed as
-// phasors, Z = (1/N) sum_s A_s exp(i 4 pi f r_s / c) over the pixel's N returns (misses add nothing), so
-// the measured amplitude is A = |Z| and the range is the phase of Z: a pixel straddling a depth
-// edge reads a range between the two surfaces (a mixed or "flying" pixel), not a blur. Then, in
-// order, each switchable in ToFNoiseParameters:
+// phasors, Z = (1/N) sum_s A_s exp(i 4 pi f r_s / c) over the pixel's N returns (misses add
+// nothing), so the measured amplitude is A = |Z| and the range is the phase of Z: a pixel
+// straddling a depth edge reads a range between the two surfaces (a mixed or "flying" pixel), not a
+// blur. Then, in order, each switchable in ToFNoiseParameters:
 //   wiggling      r += a sin(2 pi r / (R_amb / 4) + phase)  (odd harmonics of 4-tap sampling)
 //   axial noise   r += N(0, sigma),  sigma = sigma_ref * (A_ref / A), A_ref = 1
 //   dropout       invalid when A + N(0, amplitude_sigma) < dropout_amplitude
