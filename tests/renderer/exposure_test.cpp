@@ -220,9 +220,10 @@ TEST(Exposure, MotionBlurTracesEachInstantAndTheTruthAtTheMiddle) {
       return board_x > left && board_x < right;
     };
     // the centre frame sees the board where it stands at mid-exposure (shifted 0.15 m)
-    if (covered(0.15) >= 0)
+    if (covered(0.15) >= 0) {
       EXPECT_EQ(e.centre.hit_kind[i] == static_cast<uint8_t>(HitKind::kBody), covered(0.15) == 1)
           << x;
+    }
     // instant k sees it shifted by 0.3 * (k + 0.5) / 3
     for (int j = 0; j < 3; ++j) {
       const int k = ExposureSampleInstant(j, 1, 3);
