@@ -11,6 +11,10 @@
 #include <optional>
 #include <string>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "posecast/estimators/preprocessing.h"
 #include "posecast/estimators/vfh.h"
 
@@ -99,6 +103,149 @@ void WindowGrid::WindowDistances2(int i, int radius, std::vector<float>* d2) con
     case 21: return Distances2<21>(x, y, z, cell_[i], stride_, d2->data());
     default: return Distances2(side, x, y, z, cell_[i], stride_, d2->data());
   }
+}
+
+namespace {
+
+// the window's rows padded to kPadded values (whole SIMD registers); the extra cells of a row
+// are read (they lie inside the border) and then overwritten with +infinity
+template <int kSide, int kPadded>
+void Distances2Padded(const float* x, const float* y, const float* z, int c, int stride,
+                      float* __restrict out) {
+  const float px = x[c], py = y[c], pz = z[c];
+  for (int r = 0; r < kSide; ++r) {
+    const int base = c + (r - kSide / 2) * stride - kSide / 2;
+    const float* __restrict xs = x + base;
+    const float* __restrict ys = y + base;
+    const float* __restrict zs = z + base;
+    for (int dc = 0; dc < kPadded; ++dc) {
+      const float dx = xs[dc] - px, dy = ys[dc] - py, dz = zs[dc] - pz;
+      out[dc] = dx * dx + (dy * dy + dz * dz);  // as Distances2
+    }
+    for (int dc = kSide; dc < kPadded; ++dc) out[dc] = std::numeric_limits<float>::infinity();
+    out += kPadded;
+  }
+}
+
+void Distances2Padded(int side, int padded, const float* x, const float* y, const float* z, int c,
+                      int stride, float* __restrict out) {
+  const float px = x[c], py = y[c], pz = z[c];
+  for (int r = 0; r < side; ++r) {
+    const int base = c + (r - side / 2) * stride - side / 2;
+    for (int dc = 0; dc < side; ++dc) {
+      const float dx = x[base + dc] - px, dy = y[base + dc] - py, dz = z[base + dc] - pz;
+      out[dc] = dx * dx + (dy * dy + dz * dz);
+    }
+    for (int dc = side; dc < padded; ++dc) out[dc] = std::numeric_limits<float>::infinity();
+    out += padded;
+  }
+}
+
+uint32_t Bits(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
+
+float FromBits(uint32_t b) {
+  float f;
+  std::memcpy(&f, &b, sizeof f);
+  return f;
+}
+
+// how many of v[0, n) lie below t, n a multiple of 4; SSE2 is part of x86-64
+int CountBelow(const float* __restrict v, int n, float t) {
+#ifdef __SSE2__
+  const __m128 tt = _mm_set1_ps(t);
+  __m128i c = _mm_setzero_si128();
+  for (int j = 0; j < n; j += 4)
+    c = _mm_sub_epi32(c, _mm_castps_si128(_mm_cmplt_ps(_mm_loadu_ps(v + j), tt)));
+  c = _mm_add_epi32(c, _mm_shuffle_epi32(c, _MM_SHUFFLE(1, 0, 3, 2)));
+  c = _mm_add_epi32(c, _mm_shuffle_epi32(c, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtsi128_si32(c);
+#else
+  int c = 0;
+  for (int j = 0; j < n; ++j) c += v[j] < t;
+  return c;
+#endif
+}
+
+// the sum of sqrt(v[j]) over v[j] < t, in order of j (n a multiple of 4)
+double SumOfRootsBelow(const float* __restrict v, int n, float t) {
+  double s = 0;
+#ifdef __SSE2__
+  const __m128 tt = _mm_set1_ps(t);
+  for (int j = 0; j < n; j += 4) {
+    for (int m = _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(v + j), tt)); m != 0; m &= m - 1)
+      s += std::sqrt(static_cast<double>(v[j + __builtin_ctz(m)]));
+  }
+#else
+  for (int j = 0; j < n; ++j)
+    if (v[j] < t) s += std::sqrt(static_cast<double>(v[j]));
+#endif
+  return s;
+}
+
+// the largest of v[0, n) below kEmptyDistance2, 0 if none (n a multiple of 4)
+float LargestNonEmpty(const float* __restrict v, int n) {
+#ifdef __SSE2__
+  const __m128 empty = _mm_set1_ps(kEmptyDistance2);
+  __m128 m = _mm_setzero_ps();
+  for (int j = 0; j < n; j += 4) {
+    const __m128 x = _mm_loadu_ps(v + j);
+    m = _mm_max_ps(m, _mm_and_ps(x, _mm_cmplt_ps(x, empty)));
+  }
+  m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+  m = _mm_max_ss(m, _mm_shuffle_ps(m, m, 1));
+  return _mm_cvtss_f32(m);
+#else
+  float b = 0.f;
+  for (int j = 0; j < n; ++j) b = std::max(b, v[j] < kEmptyDistance2 ? v[j] : 0.f);
+  return b;
+#endif
+}
+
+}  // namespace
+
+void WindowGrid::WindowDistances2Padded(int i, int radius, float* out) const {
+  const int side = 2 * radius + 1, padded = PaddedSide(radius);
+  const float *x = x_.data(), *y = y_.data(), *z = z_.data();
+  switch (side) {
+    case 7: Distances2Padded<7, 8>(x, y, z, cell_[i], stride_, out); break;
+    case 11: Distances2Padded<11, 12>(x, y, z, cell_[i], stride_, out); break;
+    default: Distances2Padded(side, padded, x, y, z, cell_[i], stride_, out);
+  }
+}
+
+bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold) {
+  // thresholds as float bits: non-negative floats order as their bits. f(T) = CountBelow(T);
+  // f(lo) < count <= f(hi) throughout
+  uint32_t lo_b = 0, hi_b = Bits(hi) + 1;
+  int f_lo = 0, f_hi = CountBelow(v, n, FromBits(hi_b));
+  if (f_hi < count) return false;
+  bool bisect = false;
+  while (f_hi != count) {
+    const uint32_t width = hi_b - lo_b;
+    if (width <= 1) return false;  // f jumps past count at one value: ties
+    uint32_t mid = lo_b + width / 2;
+    if (!bisect) {
+      const float lo_v = FromBits(lo_b), hi_v = FromBits(hi_b);
+      const float guess = lo_v + (hi_v - lo_v) * ((count + 0.5f - f_lo) / float(f_hi - f_lo));
+      mid = std::clamp(Bits(guess), lo_b + 1, hi_b - 1);
+    }
+    const int c = CountBelow(v, n, FromBits(mid));
+    if (c < count) {
+      lo_b = mid;
+      f_lo = c;
+    } else {
+      hi_b = mid;
+      f_hi = c;
+    }
+    // a guess that did not halve the bracket is followed by a halving
+    bisect = !bisect && hi_b - lo_b > width / 2;
+  }
+  *threshold = FromBits(hi_b);
+  return true;
 }
 
 const std::vector<int>& WindowOrderByPixelDistance(int radius) {
@@ -218,7 +365,8 @@ double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, int i
 // per-thread buffers of the window searches, kept across frames
 struct WindowScratch {
   internal::WindowGrid grid;
-  std::vector<float> d2;
+  std::vector<float> d2, padded;
+  std::vector<int> first_others;
   internal::SmallestScratch select;
 };
 
@@ -239,7 +387,9 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
   WindowScratch& w = ThreadScratch();
   // a border for the first widening too
   const int wide_px = 2 * window_px;
-  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, wide_px).WithContext("outlier removal"));
+  // (and the padded rows of the fast path)
+  const int pad = std::max(wide_px, internal::PaddedSide(window_px) - 1 - window_px);
+  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, pad).WithContext("outlier removal"));
   const int widest = std::max(cloud.width, cloud.height);
   const int n = cloud.size();
   std::vector<double> out(n, 0.0);
@@ -247,7 +397,34 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
   std::vector<float> dist;
   const std::vector<int>* orders[2] = {&internal::WindowOrderByPixelDistance(window_px),
                                        &internal::WindowOrderByPixelDistance(wide_px)};
+  // the fast path: padded window rows, the first k others in pixel-distance order bound the
+  // threshold of the k nearest
+  const int side = 2 * window_px + 1, padded = internal::PaddedSide(window_px);
+  const int cells = padded * side;
+  w.padded.resize(cells);
+  w.first_others.clear();
+  for (int t : *orders[0]) {
+    if (t == side * side / 2) continue;  // the point itself
+    if (static_cast<int>(w.first_others.size()) == mean_k) break;
+    w.first_others.push_back(t / side * padded + t % side);
+  }
   for (int i = 0; i < n; ++i) {
+    if (static_cast<int>(w.first_others.size()) == mean_k) {
+      float* v = w.padded.data();
+      w.grid.WindowDistances2Padded(i, window_px, v);
+      v[side / 2 * padded + side / 2] = std::numeric_limits<float>::infinity();  // the point
+      float bound = 0.f, threshold;
+      for (int t : w.first_others) bound = std::max(bound, v[t]);
+      if (!(bound < internal::kEmptyDistance2)) {
+        // an empty cell among them (a rim): the farthest point of the window bounds it
+        bound = internal::LargestNonEmpty(v, cells);
+      }
+      if (internal::ThresholdOfSmallest(v, cells, mean_k, bound, &threshold)) {
+        // the k nearest in window order, row by row, as the general path sums them
+        out[i] = internal::SumOfRootsBelow(v, cells, threshold) / mean_k;
+        continue;
+      }
+    }
     int kept = 0, searched = 0;
     // the window, then once doubled (a rim, an isolated point); beyond that the slow search
     for (int radius : {window_px, wide_px}) {

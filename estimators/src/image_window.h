@@ -42,12 +42,26 @@ class WindowGrid {
   /// Squared distances from point i to every cell of the (2 radius + 1)^2 window around it,
   /// row by row, into d2 (resized); radius <= pad. Empty cells give >= kEmptyDistance2.
   void WindowDistances2(int i, int radius, std::vector<float>* d2) const;
+  /// The same distances with every window row padded to PaddedSide(radius) values, the extra
+  /// ones and the point's own cell set to +infinity, into out (PaddedSide(radius) x side
+  /// floats). Needs pad() >= PaddedSide(radius) - 1 - radius.
+  void WindowDistances2Padded(int i, int radius, float* out) const;
 
  private:
   int stride_ = 0, pad_ = 0;
   std::vector<float> x_, y_, z_;
   std::vector<int> cell_;
 };
+
+/// A window row of 2 radius + 1 cells rounded up to a multiple of 4 (whole SIMD registers).
+constexpr int PaddedSide(int radius) { return (2 * radius + 1 + 3) / 4 * 4; }
+
+/// A threshold T with exactly `count` of v[0, n) below it, found by bracketing: [0, hi] holds
+/// at least `count` values (hi >= the count-th smallest), and the bracket shrinks by guesses
+/// that assume the count grows with the value (points on a surface), halving when a guess does
+/// not help. Returns false when no such T exists (ties at the count-th smallest value); the
+/// values must be non-negative and not NaN.
+bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold);
 
 /// Window positions t (row-major in a (2 radius + 1)^2 window) ordered by pixel distance from
 /// the centre, then by t: the cells most likely to hold a point's nearest neighbours first.
