@@ -217,32 +217,71 @@ void WindowGrid::WindowDistances2Padded(int i, int radius, float* out) const {
   }
 }
 
+namespace {
+
+constexpr int kFew = 16;
+
+// the threshold when [lo, hi) holds at most kFew values and the rank-th smallest of them
+// (rank >= 1) is the last one to keep: those values sorted, the threshold just above it
+bool FromFew(const float* __restrict v, int n, int rank, uint32_t lo_b, uint32_t hi_b,
+             float* threshold) {
+  float few[kFew];
+  int m = 0;
+  const float lo_v = FromBits(lo_b), hi_v = FromBits(hi_b);
+#ifdef __SSE2__
+  const __m128 lo4 = _mm_set1_ps(lo_v), hi4 = _mm_set1_ps(hi_v);
+  for (int j = 0; j < n; j += 4) {
+    const __m128 x = _mm_loadu_ps(v + j);
+    for (int b = _mm_movemask_ps(_mm_and_ps(_mm_cmpge_ps(x, lo4), _mm_cmplt_ps(x, hi4))); b != 0;
+         b &= b - 1)
+      few[m++] = v[j + __builtin_ctz(b)];
+  }
+#else
+  for (int j = 0; j < n; ++j)
+    if (v[j] >= lo_v && v[j] < hi_v) few[m++] = v[j];
+#endif
+  std::sort(few, few + m);
+  if (rank < m && few[rank] == few[rank - 1]) return false;  // ties
+  *threshold = FromBits(Bits(few[rank - 1]) + 1);
+  return true;
+}
+
+}  // namespace
+
 bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold) {
   // thresholds as float bits: non-negative floats order as their bits. f(T) = CountBelow(T);
   // f(lo) < count <= f(hi) throughout
   uint32_t lo_b = 0, hi_b = Bits(hi) + 1;
   int f_lo = 0, f_hi = CountBelow(v, n, FromBits(hi_b));
   if (f_hi < count) return false;
-  bool bisect = false;
+  // regula falsi on f - (count + 1/2) with the Illinois weights (an end kept twice in a row
+  // counts half), a halving after two guesses that did not halve the bracket
+  float g_lo = -(count + 0.5f), g_hi = f_hi - (count + 0.5f);
+  int kept_side = 0, slow = 0;
   while (f_hi != count) {
     const uint32_t width = hi_b - lo_b;
     if (width <= 1) return false;  // f jumps past count at one value: ties
-    uint32_t mid = lo_b + width / 2;
-    if (!bisect) {
-      const float lo_v = FromBits(lo_b), hi_v = FromBits(hi_b);
-      const float guess = lo_v + (hi_v - lo_v) * ((count + 0.5f - f_lo) / float(f_hi - f_lo));
-      mid = std::clamp(Bits(guess), lo_b + 1, hi_b - 1);
-    }
+    if (f_hi - f_lo <= kFew) return FromFew(v, n, count - f_lo, lo_b, hi_b, threshold);
+    // guesses and halvings in value (not bit) space: the bracket starts at 0
+    const float lo_v = FromBits(lo_b), hi_v = FromBits(hi_b);
+    const float at = slow < 2 ? g_lo / (g_lo - g_hi) : 0.5f;
+    const uint32_t mid = std::clamp(Bits(lo_v + (hi_v - lo_v) * at), lo_b + 1, hi_b - 1);
     const int c = CountBelow(v, n, FromBits(mid));
     if (c < count) {
       lo_b = mid;
       f_lo = c;
+      g_lo = c - (count + 0.5f);
+      if (kept_side == 1) g_hi *= 0.5f;
+      kept_side = 1;
     } else {
       hi_b = mid;
       f_hi = c;
+      g_hi = c - (count + 0.5f);
+      if (kept_side == -1) g_lo *= 0.5f;
+      kept_side = -1;
     }
-    // a guess that did not halve the bracket is followed by a halving
-    bisect = !bisect && hi_b - lo_b > width / 2;
+    slow = FromBits(hi_b) - FromBits(lo_b) > 0.5f * (hi_v - lo_v) ? slow + 1 : 0;
+    if (slow > 2) slow = 0;  // after the halving, guesses again
   }
   *threshold = FromBits(hi_b);
   return true;
