@@ -405,7 +405,7 @@ double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, int i
 struct WindowScratch {
   internal::WindowGrid grid;
   std::vector<float> d2, padded;
-  std::vector<int> first_others;
+  std::vector<int> first_others, offset, padded_offset, kept;
   internal::SmallestScratch select;
 };
 
@@ -496,7 +496,9 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
     return InvalidArgumentError("normals: the window must be in [1, 50] pixels, got " +
                                 std::to_string(window_px));
   WindowScratch& w = ThreadScratch();
-  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, window_px).WithContext("normals"));
+  // a border wide enough for the padded rows of the fast path
+  const int pad = std::max(window_px, internal::PaddedSide(window_px) - 1 - window_px);
+  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, pad).WithContext("normals"));
   const std::vector<int>& order = internal::WindowOrderByPixelDistance(window_px);
   const int side = 2 * window_px + 1;
   const int cells = side * side;
@@ -507,27 +509,54 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
   const float* gx = w.grid.x();
   const float* gy = w.grid.y();
   const float* gz = w.grid.z();
-  // cell offsets of the window positions from the centre
-  std::vector<int> offset(cells), kept;
+  // cell offsets of the window positions from the centre, plain and in padded rows; the
+  // first k positions in pixel-distance order (the point itself first)
+  const int padded = internal::PaddedSide(window_px), padded_cells = padded * side;
+  std::vector<int>& offset = w.offset;
+  std::vector<int>& padded_offset = w.padded_offset;
+  std::vector<int>& kept = w.kept;
+  offset.resize(cells);
+  padded_offset.resize(padded_cells);
   kept.reserve(cells);
   for (int t = 0; t < cells; ++t)
     offset[t] = (t / side - window_px) * w.grid.stride() + t % side - window_px;
+  for (int t = 0; t < padded_cells; ++t)
+    padded_offset[t] = (t / padded - window_px) * w.grid.stride() + t % padded - window_px;
+  w.first_others.clear();
+  for (int j = 0; j < std::min(params.k, cells); ++j)
+    w.first_others.push_back(order[j] / side * padded + order[j] % side);
+  w.padded.resize(padded_cells);
   for (int i = 0; i < n; ++i) {
-    w.grid.WindowDistances2(i, window_px, &w.d2);
+    const int first = w.grid.cell(i);
+    kept.clear();
     int m = 0;
-    if (params.k > 0) {
-      m = internal::KeepSmallest(w.d2, params.k, order, &w.select);
-    } else {
-      w.select.keep.resize(cells);
-      for (int t = 0; t < cells; ++t) m += (w.select.keep[t] = w.d2[t] <= r2);
+    if (params.k > 0 && params.k <= cells) {
+      // the fast path: the exact threshold of the k nearest over padded rows
+      float* v = w.padded.data();
+      w.grid.WindowDistances2Padded(i, window_px, v);
+      v[side / 2 * padded + side / 2] = 0.f;  // the point itself is one of them
+      float bound = 0.f, threshold;
+      for (int t : w.first_others) bound = std::max(bound, v[t]);
+      if (!(bound < internal::kEmptyDistance2)) bound = internal::LargestNonEmpty(v, padded_cells);
+      if (internal::ThresholdOfSmallest(v, padded_cells, params.k, bound, &threshold)) {
+        for (int t = 0; t < padded_cells; ++t)
+          if (v[t] < threshold) kept.push_back(first + padded_offset[t]);
+        m = params.k;
+      }
+    }
+    if (m == 0) {
+      w.grid.WindowDistances2(i, window_px, &w.d2);
+      if (params.k > 0) {
+        m = internal::KeepSmallest(w.d2, params.k, order, &w.select);
+      } else {
+        w.select.keep.resize(cells);
+        for (int t = 0; t < cells; ++t) m += (w.select.keep[t] = w.d2[t] <= r2);
+      }
+      for (int t = 0; t < cells; ++t)
+        if (w.select.keep[t]) kept.push_back(first + offset[t]);
     }
     if (m < 3) continue;
     // the covariance of the neighbourhood about its mean, the points in window order
-    const int first = w.grid.cell(i);
-    const auto cell = [&](int t) { return first + offset[t]; };
-    kept.clear();
-    for (int t = 0; t < cells; ++t)
-      if (w.select.keep[t]) kept.push_back(cell(t));
     Eigen::Vector3f mean = Eigen::Vector3f::Zero();
     for (int c : kept) mean += Eigen::Vector3f(gx[c], gy[c], gz[c]);
     mean /= static_cast<float>(m);
