@@ -382,17 +382,41 @@ namespace {
 // the D of a point by the widening window search from `from_px` on, for the rare point whose
 // window holds fewer than k others (a rim, an isolated pixel): the window doubles up to the
 // whole image
-double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, int i, int mean_k,
-                           int from_px, std::vector<float>* dist) {
+// per image row, how many pixels before each column hold a point: the count of a window in
+// one subtraction per row
+struct RowCounts {
+  int width = 0;
+  std::vector<int> before;  // height x (width + 1)
+  void Reset(const PointCloud& cloud) {
+    width = cloud.width;
+    before.assign(static_cast<size_t>(cloud.height) * (width + 1), 0);
+    for (int32_t p : cloud.pixel_index) before[p / width * (width + 1) + p % width + 1] = 1;
+    for (int r = 0; r < cloud.height; ++r)
+      for (int c = 0; c < width; ++c)
+        before[r * (width + 1) + c + 1] += before[r * (width + 1) + c];
+  }
+  int InWindow(int row, int col, int radius, int height) const {
+    const int c0 = std::max(0, col - radius), c1 = std::min(width - 1, col + radius);
+    int m = 0;
+    for (int r = std::max(0, row - radius); r <= std::min(height - 1, row + radius); ++r)
+      m += before[r * (width + 1) + c1 + 1] - before[r * (width + 1) + c0];
+    return m;
+  }
+};
+
+double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, const RowCounts& counts,
+                           int i, int mean_k, int from_px, std::vector<float>* dist) {
   const int widest = std::max(cloud.width, cloud.height);
   const Eigen::Vector3f p = cloud.points.col(i);
-  for (int w = std::min(from_px, widest);; w = std::min(2 * w, widest)) {
-    dist->clear();
-    grid.ForEachInWindow(i, w, [&](int j) {
-      if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
-    });
-    if (static_cast<int>(dist->size()) >= mean_k || w >= widest) break;
-  }
+  // the first window of the doubling sequence that holds k others, found by counting
+  const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
+  int w = std::min(from_px, widest);
+  while (w < widest && counts.InWindow(row, col, w, cloud.height) - 1 < mean_k)
+    w = std::min(2 * w, widest);
+  dist->clear();
+  grid.ForEachInWindow(i, w, [&](int j) {
+    if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
+  });
   const int k = std::min(mean_k, static_cast<int>(dist->size()));
   if (k == 0) return 0.0;
   std::nth_element(dist->begin(), dist->begin() + (k - 1), dist->end());
@@ -433,6 +457,7 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
   const int n = cloud.size();
   std::vector<double> out(n, 0.0);
   std::optional<PixelGrid> wider;
+  RowCounts counts;
   std::vector<float> dist;
   const std::vector<int>* orders[2] = {&internal::WindowOrderByPixelDistance(window_px),
                                        &internal::WindowOrderByPixelDistance(wide_px)};
@@ -474,8 +499,11 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
       if (kept >= mean_k || radius >= widest) break;
     }
     if (kept < mean_k && searched < widest) {
-      if (!wider) wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
-      out[i] = WidenedMeanDistance(cloud, *wider, i, mean_k, 2 * wide_px, &dist);
+      if (!wider) {
+        wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
+        counts.Reset(cloud);
+      }
+      out[i] = WidenedMeanDistance(cloud, *wider, counts, i, mean_k, 2 * wide_px, &dist);
       continue;
     }
     if (kept == 0) continue;
