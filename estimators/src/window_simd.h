@@ -1,0 +1,84 @@
+// Small SSE2 loops over the padded window rows of image_window.cpp (a scalar loop elsewhere);
+// SSE2 is part of x86-64, so no flag changes the build. Private to estimators.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
+#include "image_window.h"
+
+namespace posecast {
+namespace internal {
+
+inline uint32_t Bits(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
+
+inline float FromBits(uint32_t b) {
+  float f;
+  std::memcpy(&f, &b, sizeof f);
+  return f;
+}
+
+// how many of v[0, n) lie below t, n a multiple of 4; SSE2 is part of x86-64
+inline int CountBelow(const float* __restrict v, int n, float t) {
+#ifdef __SSE2__
+  const __m128 tt = _mm_set1_ps(t);
+  __m128i c = _mm_setzero_si128();
+  for (int j = 0; j < n; j += 4)
+    c = _mm_sub_epi32(c, _mm_castps_si128(_mm_cmplt_ps(_mm_loadu_ps(v + j), tt)));
+  c = _mm_add_epi32(c, _mm_shuffle_epi32(c, _MM_SHUFFLE(1, 0, 3, 2)));
+  c = _mm_add_epi32(c, _mm_shuffle_epi32(c, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtsi128_si32(c);
+#else
+  int c = 0;
+  for (int j = 0; j < n; ++j) c += v[j] < t;
+  return c;
+#endif
+}
+
+// the sum of sqrt(v[j]) over v[j] < t, in order of j (n a multiple of 4)
+inline double SumOfRootsBelow(const float* __restrict v, int n, float t) {
+  double s = 0;
+#ifdef __SSE2__
+  const __m128 tt = _mm_set1_ps(t);
+  for (int j = 0; j < n; j += 4) {
+    for (int m = _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(v + j), tt)); m != 0; m &= m - 1)
+      s += std::sqrt(static_cast<double>(v[j + __builtin_ctz(m)]));
+  }
+#else
+  for (int j = 0; j < n; ++j)
+    if (v[j] < t) s += std::sqrt(static_cast<double>(v[j]));
+#endif
+  return s;
+}
+
+// the largest of v[0, n) below kEmptyDistance2, 0 if none (n a multiple of 4)
+inline float LargestNonEmpty(const float* __restrict v, int n) {
+#ifdef __SSE2__
+  const __m128 empty = _mm_set1_ps(kEmptyDistance2);
+  __m128 m = _mm_setzero_ps();
+  for (int j = 0; j < n; j += 4) {
+    const __m128 x = _mm_loadu_ps(v + j);
+    m = _mm_max_ps(m, _mm_and_ps(x, _mm_cmplt_ps(x, empty)));
+  }
+  m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+  m = _mm_max_ss(m, _mm_shuffle_ps(m, m, 1));
+  return _mm_cvtss_f32(m);
+#else
+  float b = 0.f;
+  for (int j = 0; j < n; ++j) b = std::max(b, v[j] < kEmptyDistance2 ? v[j] : 0.f);
+  return b;
+#endif
+}
+
+}  // namespace internal
+}  // namespace posecast
