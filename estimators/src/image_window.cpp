@@ -13,6 +13,7 @@
 
 #include "posecast/estimators/preprocessing.h"
 #include "posecast/estimators/vfh.h"
+#include "window_simd.h"
 
 namespace posecast {
 namespace internal {
@@ -99,6 +100,124 @@ void WindowGrid::WindowDistances2(int i, int radius, std::vector<float>* d2) con
     case 21: return Distances2<21>(x, y, z, cell_[i], stride_, d2->data());
     default: return Distances2(side, x, y, z, cell_[i], stride_, d2->data());
   }
+}
+
+namespace {
+
+// the window's rows padded to kPadded values (whole SIMD registers); the extra cells of a row
+// are read (they lie inside the border) and then overwritten with +infinity
+template <int kSide, int kPadded>
+void Distances2Padded(const float* x, const float* y, const float* z, int c, int stride,
+                      float* __restrict out) {
+  const float px = x[c], py = y[c], pz = z[c];
+  for (int r = 0; r < kSide; ++r) {
+    const int base = c + (r - kSide / 2) * stride - kSide / 2;
+    const float* __restrict xs = x + base;
+    const float* __restrict ys = y + base;
+    const float* __restrict zs = z + base;
+    for (int dc = 0; dc < kPadded; ++dc) {
+      const float dx = xs[dc] - px, dy = ys[dc] - py, dz = zs[dc] - pz;
+      out[dc] = dx * dx + (dy * dy + dz * dz);  // as Distances2
+    }
+    for (int dc = kSide; dc < kPadded; ++dc) out[dc] = std::numeric_limits<float>::infinity();
+    out += kPadded;
+  }
+}
+
+void Distances2Padded(int side, int padded, const float* x, const float* y, const float* z, int c,
+                      int stride, float* __restrict out) {
+  const float px = x[c], py = y[c], pz = z[c];
+  for (int r = 0; r < side; ++r) {
+    const int base = c + (r - side / 2) * stride - side / 2;
+    for (int dc = 0; dc < side; ++dc) {
+      const float dx = x[base + dc] - px, dy = y[base + dc] - py, dz = z[base + dc] - pz;
+      out[dc] = dx * dx + (dy * dy + dz * dz);
+    }
+    for (int dc = side; dc < padded; ++dc) out[dc] = std::numeric_limits<float>::infinity();
+    out += padded;
+  }
+}
+
+}  // namespace
+
+void WindowGrid::WindowDistances2Padded(int i, int radius, float* out) const {
+  const int side = 2 * radius + 1, padded = PaddedSide(radius);
+  const float *x = x_.data(), *y = y_.data(), *z = z_.data();
+  switch (side) {
+    case 7: Distances2Padded<7, 8>(x, y, z, cell_[i], stride_, out); break;
+    case 11: Distances2Padded<11, 12>(x, y, z, cell_[i], stride_, out); break;
+    default: Distances2Padded(side, padded, x, y, z, cell_[i], stride_, out);
+  }
+}
+
+namespace {
+
+constexpr int kFew = 16;
+
+// the threshold when [lo, hi) holds at most kFew values and the rank-th smallest of them
+// (rank >= 1) is the last one to keep: those values sorted, the threshold just above it
+bool FromFew(const float* __restrict v, int n, int rank, uint32_t lo_b, uint32_t hi_b,
+             float* threshold) {
+  float few[kFew];
+  int m = 0;
+  const float lo_v = FromBits(lo_b), hi_v = FromBits(hi_b);
+#ifdef __SSE2__
+  const __m128 lo4 = _mm_set1_ps(lo_v), hi4 = _mm_set1_ps(hi_v);
+  for (int j = 0; j < n; j += 4) {
+    const __m128 x = _mm_loadu_ps(v + j);
+    for (int b = _mm_movemask_ps(_mm_and_ps(_mm_cmpge_ps(x, lo4), _mm_cmplt_ps(x, hi4))); b != 0;
+         b &= b - 1)
+      few[m++] = v[j + __builtin_ctz(b)];
+  }
+#else
+  for (int j = 0; j < n; ++j)
+    if (v[j] >= lo_v && v[j] < hi_v) few[m++] = v[j];
+#endif
+  std::sort(few, few + m);
+  if (rank < m && few[rank] == few[rank - 1]) return false;  // ties
+  *threshold = FromBits(Bits(few[rank - 1]) + 1);
+  return true;
+}
+
+}  // namespace
+
+bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold) {
+  // thresholds as float bits: non-negative floats order as their bits. f(T) = CountBelow(T);
+  // f(lo) < count <= f(hi) throughout
+  uint32_t lo_b = 0, hi_b = Bits(hi) + 1;
+  int f_lo = 0, f_hi = CountBelow(v, n, FromBits(hi_b));
+  if (f_hi < count) return false;
+  // regula falsi on f - (count + 1/2) with the Illinois weights (an end kept twice in a row
+  // counts half), a halving after two guesses that did not halve the bracket
+  float g_lo = -(count + 0.5f), g_hi = f_hi - (count + 0.5f);
+  int kept_side = 0, slow = 0;
+  while (f_hi != count) {
+    const uint32_t width = hi_b - lo_b;
+    if (width <= 1) return false;  // f jumps past count at one value: ties
+    if (f_hi - f_lo <= kFew) return FromFew(v, n, count - f_lo, lo_b, hi_b, threshold);
+    // guesses and halvings in value (not bit) space: the bracket starts at 0
+    const float lo_v = FromBits(lo_b), hi_v = FromBits(hi_b);
+    const float at = slow < 2 ? g_lo / (g_lo - g_hi) : 0.5f;
+    const uint32_t mid = std::clamp(Bits(lo_v + (hi_v - lo_v) * at), lo_b + 1, hi_b - 1);
+    const int c = CountBelow(v, n, FromBits(mid));
+    if (c < count) {
+      lo_b = mid;
+      f_lo = c;
+      g_lo = c - (count + 0.5f);
+      if (kept_side == 1) g_hi *= 0.5f;
+      kept_side = 1;
+    } else {
+      hi_b = mid;
+      f_hi = c;
+      g_hi = c - (count + 0.5f);
+      if (kept_side == -1) g_lo *= 0.5f;
+      kept_side = -1;
+    }
+    slow = FromBits(hi_b) - FromBits(lo_b) > 0.5f * (hi_v - lo_v) ? slow + 1 : 0;
+    if (slow > 2) slow = 0;  // after the halving, guesses again
+  }
+  *threshold = FromBits(hi_b);
+  return true;
 }
 
 const std::vector<int>& WindowOrderByPixelDistance(int radius) {
@@ -196,17 +315,41 @@ namespace {
 // the D of a point by the widening window search from `from_px` on, for the rare point whose
 // window holds fewer than k others (a rim, an isolated pixel): the window doubles up to the
 // whole image
-double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, int i, int mean_k,
-                           int from_px, std::vector<float>* dist) {
+// per image row, how many pixels before each column hold a point: the count of a window in
+// one subtraction per row
+struct RowCounts {
+  int width = 0;
+  std::vector<int> before;  // height x (width + 1)
+  void Reset(const PointCloud& cloud) {
+    width = cloud.width;
+    before.assign(static_cast<size_t>(cloud.height) * (width + 1), 0);
+    for (int32_t p : cloud.pixel_index) before[p / width * (width + 1) + p % width + 1] = 1;
+    for (int r = 0; r < cloud.height; ++r)
+      for (int c = 0; c < width; ++c)
+        before[r * (width + 1) + c + 1] += before[r * (width + 1) + c];
+  }
+  int InWindow(int row, int col, int radius, int height) const {
+    const int c0 = std::max(0, col - radius), c1 = std::min(width - 1, col + radius);
+    int m = 0;
+    for (int r = std::max(0, row - radius); r <= std::min(height - 1, row + radius); ++r)
+      m += before[r * (width + 1) + c1 + 1] - before[r * (width + 1) + c0];
+    return m;
+  }
+};
+
+double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, const RowCounts& counts,
+                           int i, int mean_k, int from_px, std::vector<float>* dist) {
   const int widest = std::max(cloud.width, cloud.height);
   const Eigen::Vector3f p = cloud.points.col(i);
-  for (int w = std::min(from_px, widest);; w = std::min(2 * w, widest)) {
-    dist->clear();
-    grid.ForEachInWindow(i, w, [&](int j) {
-      if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
-    });
-    if (static_cast<int>(dist->size()) >= mean_k || w >= widest) break;
-  }
+  // the first window of the doubling sequence that holds k others, found by counting
+  const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
+  int w = std::min(from_px, widest);
+  while (w < widest && counts.InWindow(row, col, w, cloud.height) - 1 < mean_k)
+    w = std::min(2 * w, widest);
+  dist->clear();
+  grid.ForEachInWindow(i, w, [&](int j) {
+    if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
+  });
   const int k = std::min(mean_k, static_cast<int>(dist->size()));
   if (k == 0) return 0.0;
   std::nth_element(dist->begin(), dist->begin() + (k - 1), dist->end());
@@ -218,7 +361,8 @@ double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, int i
 // per-thread buffers of the window searches, kept across frames
 struct WindowScratch {
   internal::WindowGrid grid;
-  std::vector<float> d2;
+  std::vector<float> d2, padded;
+  std::vector<int> first_others, offset, padded_offset, kept;
   internal::SmallestScratch select;
 };
 
@@ -239,15 +383,45 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
   WindowScratch& w = ThreadScratch();
   // a border for the first widening too
   const int wide_px = 2 * window_px;
-  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, wide_px).WithContext("outlier removal"));
+  // (and the padded rows of the fast path)
+  const int pad = std::max(wide_px, internal::PaddedSide(window_px) - 1 - window_px);
+  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, pad).WithContext("outlier removal"));
   const int widest = std::max(cloud.width, cloud.height);
   const int n = cloud.size();
   std::vector<double> out(n, 0.0);
   std::optional<PixelGrid> wider;
+  RowCounts counts;
   std::vector<float> dist;
   const std::vector<int>* orders[2] = {&internal::WindowOrderByPixelDistance(window_px),
                                        &internal::WindowOrderByPixelDistance(wide_px)};
+  // the fast path: padded window rows, the first k others in pixel-distance order bound the
+  // threshold of the k nearest
+  const int side = 2 * window_px + 1, padded = internal::PaddedSide(window_px);
+  const int cells = padded * side;
+  w.padded.resize(cells);
+  w.first_others.clear();
+  for (int t : *orders[0]) {
+    if (t == side * side / 2) continue;  // the point itself
+    if (static_cast<int>(w.first_others.size()) == mean_k) break;
+    w.first_others.push_back(t / side * padded + t % side);
+  }
   for (int i = 0; i < n; ++i) {
+    if (static_cast<int>(w.first_others.size()) == mean_k) {
+      float* v = w.padded.data();
+      w.grid.WindowDistances2Padded(i, window_px, v);
+      v[side / 2 * padded + side / 2] = std::numeric_limits<float>::infinity();  // the point
+      float bound = 0.f, threshold;
+      for (int t : w.first_others) bound = std::max(bound, v[t]);
+      if (!(bound < internal::kEmptyDistance2)) {
+        // an empty cell among them (a rim): the farthest point of the window bounds it
+        bound = internal::LargestNonEmpty(v, cells);
+      }
+      if (internal::ThresholdOfSmallest(v, cells, mean_k, bound, &threshold)) {
+        // the k nearest in window order, row by row, as the general path sums them
+        out[i] = internal::SumOfRootsBelow(v, cells, threshold) / mean_k;
+        continue;
+      }
+    }
     int kept = 0, searched = 0;
     // the window, then once doubled (a rim, an isolated point); beyond that the slow search
     for (int radius : {window_px, wide_px}) {
@@ -258,8 +432,11 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
       if (kept >= mean_k || radius >= widest) break;
     }
     if (kept < mean_k && searched < widest) {
-      if (!wider) wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
-      out[i] = WidenedMeanDistance(cloud, *wider, i, mean_k, 2 * wide_px, &dist);
+      if (!wider) {
+        wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
+        counts.Reset(cloud);
+      }
+      out[i] = WidenedMeanDistance(cloud, *wider, counts, i, mean_k, 2 * wide_px, &dist);
       continue;
     }
     if (kept == 0) continue;
@@ -280,7 +457,9 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
     return InvalidArgumentError("normals: the window must be in [1, 50] pixels, got " +
                                 std::to_string(window_px));
   WindowScratch& w = ThreadScratch();
-  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, window_px).WithContext("normals"));
+  // a border wide enough for the padded rows of the fast path
+  const int pad = std::max(window_px, internal::PaddedSide(window_px) - 1 - window_px);
+  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, pad).WithContext("normals"));
   const std::vector<int>& order = internal::WindowOrderByPixelDistance(window_px);
   const int side = 2 * window_px + 1;
   const int cells = side * side;
@@ -291,27 +470,54 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
   const float* gx = w.grid.x();
   const float* gy = w.grid.y();
   const float* gz = w.grid.z();
-  // cell offsets of the window positions from the centre
-  std::vector<int> offset(cells), kept;
+  // cell offsets of the window positions from the centre, plain and in padded rows; the
+  // first k positions in pixel-distance order (the point itself first)
+  const int padded = internal::PaddedSide(window_px), padded_cells = padded * side;
+  std::vector<int>& offset = w.offset;
+  std::vector<int>& padded_offset = w.padded_offset;
+  std::vector<int>& kept = w.kept;
+  offset.resize(cells);
+  padded_offset.resize(padded_cells);
   kept.reserve(cells);
   for (int t = 0; t < cells; ++t)
     offset[t] = (t / side - window_px) * w.grid.stride() + t % side - window_px;
+  for (int t = 0; t < padded_cells; ++t)
+    padded_offset[t] = (t / padded - window_px) * w.grid.stride() + t % padded - window_px;
+  w.first_others.clear();
+  for (int j = 0; j < std::min(params.k, cells); ++j)
+    w.first_others.push_back(order[j] / side * padded + order[j] % side);
+  w.padded.resize(padded_cells);
   for (int i = 0; i < n; ++i) {
-    w.grid.WindowDistances2(i, window_px, &w.d2);
+    const int first = w.grid.cell(i);
+    kept.clear();
     int m = 0;
-    if (params.k > 0) {
-      m = internal::KeepSmallest(w.d2, params.k, order, &w.select);
-    } else {
-      w.select.keep.resize(cells);
-      for (int t = 0; t < cells; ++t) m += (w.select.keep[t] = w.d2[t] <= r2);
+    if (params.k > 0 && params.k <= cells) {
+      // the fast path: the exact threshold of the k nearest over padded rows
+      float* v = w.padded.data();
+      w.grid.WindowDistances2Padded(i, window_px, v);
+      v[side / 2 * padded + side / 2] = 0.f;  // the point itself is one of them
+      float bound = 0.f, threshold;
+      for (int t : w.first_others) bound = std::max(bound, v[t]);
+      if (!(bound < internal::kEmptyDistance2)) bound = internal::LargestNonEmpty(v, padded_cells);
+      if (internal::ThresholdOfSmallest(v, padded_cells, params.k, bound, &threshold)) {
+        for (int t = 0; t < padded_cells; ++t)
+          if (v[t] < threshold) kept.push_back(first + padded_offset[t]);
+        m = params.k;
+      }
+    }
+    if (m == 0) {
+      w.grid.WindowDistances2(i, window_px, &w.d2);
+      if (params.k > 0) {
+        m = internal::KeepSmallest(w.d2, params.k, order, &w.select);
+      } else {
+        w.select.keep.resize(cells);
+        for (int t = 0; t < cells; ++t) m += (w.select.keep[t] = w.d2[t] <= r2);
+      }
+      for (int t = 0; t < cells; ++t)
+        if (w.select.keep[t]) kept.push_back(first + offset[t]);
     }
     if (m < 3) continue;
     // the covariance of the neighbourhood about its mean, the points in window order
-    const int first = w.grid.cell(i);
-    const auto cell = [&](int t) { return first + offset[t]; };
-    kept.clear();
-    for (int t = 0; t < cells; ++t)
-      if (w.select.keep[t]) kept.push_back(cell(t));
     Eigen::Vector3f mean = Eigen::Vector3f::Zero();
     for (int c : kept) mean += Eigen::Vector3f(gx[c], gy[c], gz[c]);
     mean /= static_cast<float>(m);
