@@ -3,6 +3,7 @@
 // pixels equal the depth PNGs `posecast generate` writes for the same scenario and seed. With
 // --model it prints each frame's mean joint error of the model's estimate.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -64,7 +65,9 @@ std::string ExpectedPgm(const SimulatedFrame& f) {
 }
 
 TEST(CHost, HundredFramesMatchTheSimulationAndGenerate) {
-  const fs::path out = fs::path(::testing::TempDir()) / "posecast_c_host_test";
+  // per process: two build trees running the suite at once must not share the folder
+  const fs::path out =
+      fs::path(::testing::TempDir()) / ("posecast_c_host_test_" + std::to_string(::getpid()));
   fs::remove_all(out);
   fs::create_directories(out / "host");
   int code = -1;
@@ -122,7 +125,8 @@ TEST(CHost, HundredFramesMatchTheSimulationAndGenerate) {
 }
 
 TEST(CHost, PrintsTheJointErrorsOfALoadedModel) {
-  const fs::path out = fs::path(::testing::TempDir()) / "posecast_c_host_model_test";
+  const fs::path out =
+      fs::path(::testing::TempDir()) / ("posecast_c_host_model_test_" + std::to_string(::getpid()));
   fs::remove_all(out);
   fs::create_directories(out);
   int code = -1;
