@@ -417,8 +417,8 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
   POSECAST_CHECK(out != nullptr);
   POSECAST_RETURN_IF_ERROR(r.Validate());
   const CameraIntrinsics& k = r.centre_camera.intrinsics;
-  const int instants = r.instants(), s2 = r.subsamples * r.subsamples;
-  const int n = s2 * ((instants + s2 - 1) / s2);
+  const int instants = r.instants();
+  const int n = r.samples_per_pixel();
   // the scene of each instant (one body: they share scene 0) and of the centre frame
   const size_t bodies = r.bodies.size();
   const size_t centre_scene = r.centre_body ? bodies : std::min<size_t>(instants / 2, bodies - 1);
@@ -491,12 +491,7 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
       continue;
     }
     // one sample: the centre ray itself
-    PixelSample& p = out->samples[offset++];
-    p.range_m = c.range_m[i];
-    p.depth_m = c.depth_m[i];
-    p.incidence_cos = c.incidence_cos[i];
-    p.hit_kind = c.hit_kind[i];
-    p.body_part = c.body_part[i];
+    out->samples[offset++] = SampleOf(c, i);
   }
   out->first[pixels] = offset;
   // pass 2: every sample of the supersampled pixels

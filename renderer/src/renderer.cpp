@@ -127,23 +127,11 @@ Status ExposureRequest::Validate() const {
   return Status::Ok();
 }
 
-namespace {
-
-void CopySample(const GeometryFrame& g, size_t i, PixelSample* s) {
-  s->range_m = g.range_m[i];
-  s->depth_m = g.depth_m[i];
-  s->incidence_cos = g.incidence_cos[i];
-  s->hit_kind = g.hit_kind[i];
-  s->body_part = g.body_part[i];
-}
-
-}  // namespace
-
 Status DepthRenderer::RenderExposure(const ExposureRequest& request, ExposureFrame* out) {
   POSECAST_CHECK(out != nullptr);
   POSECAST_RETURN_IF_ERROR(request.Validate());
   const int s = request.subsamples, k = request.instants();
-  const int n = s * s * ((k + s * s - 1) / (s * s));
+  const int n = request.samples_per_pixel();
   const auto& bodies = request.bodies;
   RenderOptions options;
   options.threads = request.threads;
@@ -165,7 +153,7 @@ Status DepthRenderer::RenderExposure(const ExposureRequest& request, ExposureFra
   for (size_t i = 0; i <= pixels; ++i) out->first[i] = static_cast<uint32_t>(i * n);
   for (size_t i = 0; i < pixels; ++i)
     for (int j = 0; j < n; ++j)
-      CopySample(frames[ExposureSampleInstant(j, s, k)][j % (s * s)], i, &out->samples[i * n + j]);
+      out->samples[i * n + j] = SampleOf(frames[ExposureSampleInstant(j, s, k)][j % (s * s)], i);
   out->supersampled_pixels = pixels;
   out->body_pixels_alone = ExposureFrame::kUnknownCount;
   return Status::Ok();

@@ -62,15 +62,7 @@ void PackSubframes(const SubframeList& subframes, int s, bool mixed_pixels, Expo
   out->samples.resize(pixels * n);
   for (size_t i = 0; i <= pixels; ++i) out->first[i] = static_cast<uint32_t>(i * n);
   for (size_t i = 0; i < pixels; ++i)
-    for (size_t j = 0; j < n; ++j) {
-      const GeometryFrame& g = *frames[j];
-      PixelSample& p = out->samples[i * n + j];
-      p.range_m = g.range_m[i];
-      p.depth_m = g.depth_m[i];
-      p.incidence_cos = g.incidence_cos[i];
-      p.hit_kind = g.hit_kind[i];
-      p.body_part = g.body_part[i];
-    }
+    for (size_t j = 0; j < n; ++j) out->samples[i * n + j] = SampleOf(*frames[j], i);
   out->supersampled_pixels = n > 1 ? pixels : 0;
 }
 

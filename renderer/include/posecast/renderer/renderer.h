@@ -48,6 +48,11 @@ struct PixelSample {
   uint8_t body_part = 0;    ///< BodyPart when kBody
 };
 
+/// Pixel i of a frame as one return.
+inline PixelSample SampleOf(const GeometryFrame& g, size_t i) {
+  return {g.range_m[i], g.depth_m[i], g.incidence_cos[i], g.hit_kind[i], g.body_part[i]};
+}
+
 /// What the pixels of one exposure see: the ideal frame at the exposure's middle instant and
 /// each pixel's returns (one, or every sub-pixel and sub-frame sample where it matters).
 struct ExposureFrame {
@@ -93,6 +98,11 @@ struct ExposureRequest {
   int threads = 0;
 
   int instants() const { return static_cast<int>(cameras.size()); }
+  /// Returns of a supersampled pixel: S*S*R, R = ceil(K / S^2).
+  int samples_per_pixel() const {
+    const int s2 = subsamples * subsamples;
+    return s2 * ((instants() + s2 - 1) / s2);
+  }
   /// Checks the bodies, cameras and sampling; the message names the field.
   Status Validate() const;
 };
