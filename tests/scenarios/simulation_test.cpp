@@ -181,8 +181,9 @@ TEST(SimulationTest, AnOccluderHidesTheBodyAndTheFractionIsMeasured) {
   for (int v = 0; v < 40; ++v)
     for (int u = 0; u < 176; ++u) {
       const size_t i = static_cast<size_t>(v) * 176 + u;
-      if (g->hit_kind[i] == static_cast<uint8_t>(HitKind::kBody))
+      if (g->hit_kind[i] == static_cast<uint8_t>(HitKind::kBody)) {
         EXPECT_EQ(f->ideal.hit_kind[i], static_cast<uint8_t>(HitKind::kBody));
+      }
     }
   // ankles and knees are behind the panel, the head is not
   EXPECT_FALSE(f->joint_visible[static_cast<int>(Joint::kLeftAnkle)]);
