@@ -19,6 +19,7 @@
 #include <embree3/rtcore.h>
 
 #include "embree_trace.h"
+#include "exposure_pixels.h"
 #include "posecast/core/parallel.h"
 
 namespace posecast {
@@ -44,15 +45,24 @@ const char* ErrorName(RTCError code) {
   return "error";
 }
 
-Status CheckMesh(const TriangleMesh& mesh, const std::string& what) {
+// the vertex part labels and positions of `mesh`
+Status CheckVertices(const TriangleMesh& mesh, const std::string& what) {
   const int n = mesh.vertex_count();
   if (!mesh.vertex_part.empty() && static_cast<int>(mesh.vertex_part.size()) != n)
     return InvalidArgumentError(what + ": 'vertex_part' has " +
                                 std::to_string(mesh.vertex_part.size()) +
                                 " entries, expected 0 or the vertex count " + std::to_string(n));
-  for (int i = 0; i < n; ++i)
-    if (!mesh.vertices.col(i).allFinite())
-      return InvalidArgumentError(what + ": vertex " + std::to_string(i) + " is not finite");
+  if (!mesh.vertices.allFinite()) {
+    for (int i = 0; i < n; ++i)
+      if (!mesh.vertices.col(i).allFinite())
+        return InvalidArgumentError(what + ": vertex " + std::to_string(i) + " is not finite");
+  }
+  return Status::Ok();
+}
+
+Status CheckMesh(const TriangleMesh& mesh, const std::string& what) {
+  POSECAST_RETURN_IF_ERROR(CheckVertices(mesh, what));
+  const int n = mesh.vertex_count();
   for (int t = 0; t < mesh.triangle_count(); ++t)
     for (int k = 0; k < 3; ++k)
       if (mesh.triangles(k, t) >= static_cast<uint32_t>(n))
@@ -251,14 +261,31 @@ class EmbreeRenderer final : public DepthRenderer {
 
   // the body of scene k; the topology of the last body updates its shared vertex buffer in place
   // (refit), another topology drops every scene's body and rebuilds this one
+  // whether `body` has the last body's triangles and part labels (whose indices were checked)
+  bool SameTopology(const TriangleMesh& body) const {
+    return body.vertex_count() == body_vertex_count_ &&
+           body.triangle_count() * 3 == static_cast<int>(body_indices_.size()) &&
+           std::memcmp(body.triangles.data(), body_indices_.data(),
+                       body_indices_.size() * sizeof(uint32_t)) == 0 &&
+           body_part_.size() == body.vertex_part.size() &&
+           std::equal(body_part_.begin(), body_part_.end(), body.vertex_part.begin());
+  }
+
+  // scene k's body, committed; with the last body's topology it touches scene k alone, so that
+  // different scenes can be set from different threads
+  Status SetAndCommitBody(size_t k, const TriangleMesh& body) {
+    POSECAST_RETURN_IF_ERROR(SetSceneBody(k, body));
+    return Commit(k);
+  }
+
   Status SetSceneBody(size_t k, const TriangleMesh& body) {
-    POSECAST_RETURN_IF_ERROR(CheckMesh(body, "body"));
     const int n = body.vertex_count();
     const bool same_topology =
         n == body_vertex_count_ &&
         body.triangle_count() * 3 == static_cast<int>(body_indices_.size()) &&
         std::memcmp(body.triangles.data(), body_indices_.data(),
                     body_indices_.size() * sizeof(uint32_t)) == 0;
+    POSECAST_RETURN_IF_ERROR(same_topology ? CheckVertices(body, "body") : CheckMesh(body, "body"));
     if (body_part_.size() != body.vertex_part.size() ||
         !std::equal(body_part_.begin(), body_part_.end(), body.vertex_part.begin()))
       body_part_ = body.vertex_part;
@@ -325,94 +352,6 @@ class EmbreeRenderer final : public DepthRenderer {
   std::vector<uint8_t> flags_;
 };
 
-// the pixel rectangle [x0, x1) x [y0, y1) that holds every body's projection, grown by `margin`;
-// the whole image when a vertex lies behind the camera
-struct PixelRect {
-  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  bool Contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
-};
-
-// grows `box` (u0, v0, u1, v1) by the projections of `points` (3 x N, world) through `camera`;
-// false when a point lies behind the camera
-bool Project(const Eigen::Ref<const Eigen::Matrix3Xf>& points, const Camera& camera,
-             Eigen::Vector4f* box) {
-  const CameraIntrinsics& k = camera.intrinsics;
-  const Eigen::Matrix3f R = camera.pose.R.cast<float>();
-  const Eigen::Vector3f c = camera.pose.centre.cast<float>();
-  const float fx = static_cast<float>(k.fx), fy = static_cast<float>(k.fy);
-  const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
-  const float skew = static_cast<float>(k.skew);
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    const Eigen::Vector3f p = R * (points.col(i) - c);
-    if (!(p.z() > 1e-3f)) return false;
-    const float x = p.x() / p.z(), y = p.y() / p.z();
-    const float u = fx * x + skew * y + cx, v = fy * y + cy;
-    (*box)[0] = std::min((*box)[0], u), (*box)[1] = std::min((*box)[1], v);
-    (*box)[2] = std::max((*box)[2], u), (*box)[3] = std::max((*box)[3], v);
-  }
-  return true;
-}
-
-// the pixels where the scene can change during the exposure, grown by `margin`: every
-// instant's body through that instant's camera and, when the sensor moves, the occluders'
-// bounding-box corners too; the whole image when something lies behind a camera
-PixelRect MotionRect(const ExposureRequest& r, const Eigen::Matrix3Xf& occluder_corners,
-                     int margin) {
-  const CameraIntrinsics& k = r.centre_camera.intrinsics;
-  const PixelRect all{0, 0, k.width, k.height};
-  bool sensor_still = true;
-  for (const Camera& cam : r.cameras)
-    sensor_still = sensor_still && cam.pose.R == r.centre_camera.pose.R &&
-                   cam.pose.centre == r.centre_camera.pose.centre;
-  const float inf = std::numeric_limits<float>::infinity();
-  Eigen::Vector4f box(inf, inf, -inf, -inf);
-  for (int i = 0; i < r.instants(); ++i) {
-    const TriangleMesh& body = *r.bodies[std::min<size_t>(i, r.bodies.size() - 1)];
-    if (!Project(body.vertices, r.cameras[i], &box)) return all;
-    if (!sensor_still && !Project(occluder_corners, r.cameras[i], &box)) return all;
-  }
-  if (r.centre_body && !Project(r.centre_body->vertices, r.centre_camera, &box)) return all;
-  if (!(box[0] <= box[2])) return {};
-  auto to_pixel = [](float x, int lo, int hi) {
-    return static_cast<int>(std::clamp(x, static_cast<float>(lo), static_cast<float>(hi)));
-  };
-  return {to_pixel(std::floor(box[0]) - margin, 0, k.width),
-          to_pixel(std::floor(box[1]) - margin, 0, k.height),
-          to_pixel(std::ceil(box[2]) + 1 + margin, 0, k.width),
-          to_pixel(std::ceil(box[3]) + 1 + margin, 0, k.height)};
-}
-
-// whether a 3x3 neighbour of pixel (x, y) inside `rect` hit something else or lies more than
-// `threshold` away in depth
-bool EdgeAt(const GeometryFrame& g, const PixelRect& rect, int x, int y, float threshold) {
-  const size_t i = static_cast<size_t>(y) * g.width + x;
-  const uint8_t kind = g.hit_kind[i];
-  const float depth = g.depth_m[i];
-  for (int ny = std::max(rect.y0, y - 1); ny <= std::min(rect.y1 - 1, y + 1); ++ny)
-    for (int nx = std::max(rect.x0, x - 1); nx <= std::min(rect.x1 - 1, x + 1); ++nx) {
-      const size_t j = static_cast<size_t>(ny) * g.width + nx;
-      if (g.hit_kind[j] != kind) return true;
-      if (kind && std::abs(g.depth_m[j] - depth) > threshold) return true;
-    }
-  return false;
-}
-
-// whether pixel (x, y) needs every sample: an edge in its window at the middle instant or (with
-// `first` and `last`, traced over `motion`) at the exposure's first or last instant, or the
-// scene there differs between those instants as much
-bool NeedsSamples(const GeometryFrame& c, const GeometryFrame* first, const GeometryFrame* last,
-                  const PixelRect& motion, int x, int y, float threshold) {
-  if (EdgeAt(c, {0, 0, c.width, c.height}, x, y, threshold)) return true;
-  const size_t i = static_cast<size_t>(y) * c.width + x;
-  for (const GeometryFrame* g : {first, last}) {
-    if (!g) continue;
-    if (g->hit_kind[i] != c.hit_kind[i]) return true;
-    if (c.hit_kind[i] && std::abs(g->range_m[i] - c.range_m[i]) > threshold) return true;
-    if (EdgeAt(*g, motion, x, y, threshold)) return true;
-  }
-  return false;
-}
-
 Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* out) {
   POSECAST_CHECK(out != nullptr);
   POSECAST_RETURN_IF_ERROR(r.Validate());
@@ -423,14 +362,21 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
   const size_t bodies = r.bodies.size();
   const size_t centre_scene = r.centre_body ? bodies : std::min<size_t>(instants / 2, bodies - 1);
   POSECAST_RETURN_IF_ERROR(EnsureScenes(bodies + (r.centre_body ? 1 : 0)));
-  for (size_t b = 0; b < bodies; ++b) {
-    POSECAST_RETURN_IF_ERROR(SetSceneBody(b, *r.bodies[b]));
-    POSECAST_RETURN_IF_ERROR(Commit(b));
-  }
-  if (r.centre_body) {
-    POSECAST_RETURN_IF_ERROR(SetSceneBody(centre_scene, *r.centre_body));
-    POSECAST_RETURN_IF_ERROR(Commit(centre_scene));
-  }
+  // the first body alone (it may change the topology), then the others one scene per thread:
+  // each refit is a serial pass over the body's BVH
+  std::vector<const TriangleMesh*> scene_body(r.bodies.begin(), r.bodies.end());
+  if (r.centre_body) scene_body.push_back(r.centre_body);
+  POSECAST_RETURN_IF_ERROR(SetAndCommitBody(0, *scene_body[0]));
+  bool same = true;
+  for (size_t b = 1; b < scene_body.size(); ++b) same = same && SameTopology(*scene_body[b]);
+  std::vector<Status> set(scene_body.size());
+  ParallelFor(
+      scene_body.size() - 1,
+      [&](size_t b0, size_t b1) {
+        for (size_t b = b0 + 1; b < b1 + 1; ++b) set[b] = SetAndCommitBody(b, *scene_body[b]);
+      },
+      same ? r.threads : 1, 1);
+  for (const Status& s : set) POSECAST_RETURN_IF_ERROR(s);
   std::vector<EmbreeScene> views;
   for (size_t b = 0; b < scenes_.size(); ++b) views.push_back(View(b));
   std::vector<const EmbreeScene*> instant_scene;
@@ -438,8 +384,15 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
 
   // pass 1: the centre rays, and for an adaptive moving exposure its first and last instants
   ResetGeometryFrame(k.width, k.height, &out->centre);
-  std::vector<PixelPass> passes = {
-      {&views[centre_scene], &r.centre_camera, 0.0, 0.0, &out->centre}};
+  // the centre rays can hit something only inside the projection of the centre body and the
+  // occluders' bounding boxes: the tiles elsewhere are not traced
+  const TriangleMesh& centre_body = *scene_body[centre_scene];
+  const PixelRect body_rect = ProjectionRect(centre_body.vertices, r.centre_camera, 1);
+  const PixelRect centre_rect =
+      Union(body_rect, ProjectionRect(occluder_corners_, r.centre_camera, 1));
+  PixelPass centre_pass{&views[centre_scene], &r.centre_camera, 0.0, 0.0, &out->centre};
+  SetRect(centre_rect, &centre_pass);
+  std::vector<PixelPass> passes = {centre_pass};
   const bool moving = r.adaptive && instants > 1;
   // the scene changes only where the body moves and, with the sensor moving, where the
   // occluders shift; elsewhere the first and last instants are the middle one
@@ -450,8 +403,8 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
     ResetGeometryFrame(k.width, k.height, &last_);
     PixelPass a{instant_scene[0], &r.cameras[0], 0.0, 0.0, &first_};
     PixelPass b{instant_scene[instants - 1], &r.cameras[instants - 1], 0.0, 0.0, &last_};
-    for (PixelPass* p : {&a, &b})
-      p->x0 = motion.x0, p->y0 = motion.y0, p->x1 = motion.x1, p->y1 = motion.y1;
+    SetRect(motion, &a);
+    SetRect(motion, &b);
     passes.push_back(a);
     passes.push_back(b);
   }
@@ -464,11 +417,17 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
   const float threshold = static_cast<float>(r.edge_threshold_m);
   flags_.assign(pixels, 0);
   if (n > 1) {
+    // outside the centre rays' rectangle grown by a pixel and the motion rectangle, every 3x3
+    // window is empty at every instant
+    const PixelRect grown{centre_rect.x0 - 1, centre_rect.y0 - 1, centre_rect.x1 + 1,
+                          centre_rect.y1 + 1};
+    PixelRect f = !r.adaptive ? PixelRect{0, 0, k.width, k.height}
+                              : Union(Clip(grown, k), moving ? motion : PixelRect{});
     ParallelFor(
-        static_cast<size_t>(k.height),
-        [&](size_t y0, size_t y1) {
-          for (size_t y = y0; y < y1; ++y)
-            for (int x = 0; x < k.width; ++x) {
+        static_cast<size_t>(std::max(0, f.y1 - f.y0)),
+        [&](size_t r0, size_t r1) {
+          for (size_t y = f.y0 + r0; y < f.y0 + r1; ++y)
+            for (int x = f.x0; x < f.x1; ++x) {
               const bool in_motion = moving && motion.Contains(x, static_cast<int>(y));
               flags_[y * k.width + x] =
                   !r.adaptive ||
@@ -495,14 +454,15 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
   }
   out->first[pixels] = offset;
   // pass 2: every sample of the supersampled pixels
-  TraceExposureSamples(instant_scene, r, supersampled_, n, out);
+  TraceExposureSamples(instant_scene, &views[centre_scene], r, supersampled_, n, out);
   out->supersampled_pixels = supersampled_.size();
   if (occluders_.empty()) {
     out->body_pixels_alone = static_cast<size_t>(
         std::count(c.hit_kind.begin(), c.hit_kind.end(), static_cast<uint8_t>(HitKind::kBody)));
   } else {
     out->body_pixels_alone =
-        CountBodyPixelsAlone(views[centre_scene], r.centre_camera, c, r.threads);
+        CountBodyPixelsAlone(views[centre_scene], r.centre_camera, c, body_rect.x0, body_rect.y0,
+                             body_rect.x1, body_rect.y1, r.threads);
   }
   return TakeError("tracing an exposure");
 }

@@ -176,22 +176,33 @@ void TracePixelPasses(const std::vector<PixelPass>& passes, int threads) {
 }
 
 void TraceExposureSamples(const std::vector<const EmbreeScene*>& scenes,
-                          const ExposureRequest& request, const std::vector<uint32_t>& pixels,
-                          int samples_per_pixel, ExposureFrame* out) {
+                          const EmbreeScene* centre_scene, const ExposureRequest& request,
+                          const std::vector<uint32_t>& pixels, int samples_per_pixel,
+                          ExposureFrame* out) {
   const int s = request.subsamples, s2 = s * s, instants = request.instants();
   const int n = samples_per_pixel;
   const int width = request.cameras[0].intrinsics.width;
+  const Camera& centre_camera = request.centre_camera;
   // one packet traces one instant's scene: the samples go instant by instant
   for (int k = 0; k < instants; ++k) {
     const EmbreeScene& scene = *scenes[k];
     const RayCamera cam(request.cameras[k]);
-    std::vector<int> js;  // the sample indices of instant k
+    // a sample at the pixel centre of the centre frame's scene and camera is its centre ray
+    const bool centre_instant = scenes[k] == centre_scene &&
+                                request.cameras[k].pose.R == centre_camera.pose.R &&
+                                request.cameras[k].pose.centre == centre_camera.pose.centre;
+    std::vector<int> js;  // the sample indices of instant k that need a ray
     std::vector<float> du, dv;
     for (int j = 0; j < n; ++j) {
       if (ExposureSampleInstant(j, s, instants) != k) continue;
+      const double ox = SubsampleOffset(j % s2 % s, s), oy = SubsampleOffset(j % s2 / s, s);
+      if (centre_instant && ox == 0 && oy == 0) {
+        for (uint32_t i : pixels) out->samples[out->first[i] + j] = SampleOf(out->centre, i);
+        continue;
+      }
       js.push_back(j);
-      du.push_back(static_cast<float>(SubsampleOffset(j % s2 % s, s)));
-      dv.push_back(static_cast<float>(SubsampleOffset(j % s2 / s, s)));
+      du.push_back(static_cast<float>(ox));
+      dv.push_back(static_cast<float>(oy));
     }
     const size_t per_pixel = js.size();
     if (per_pixel == 0) continue;
@@ -238,17 +249,22 @@ void TraceExposureSamples(const std::vector<const EmbreeScene*>& scenes,
 }
 
 size_t CountBodyPixelsAlone(const EmbreeScene& scene, const Camera& camera,
-                            const GeometryFrame& frame, int threads) {
+                            const GeometryFrame& frame, int x0, int y0, int x1, int y1,
+                            int threads) {
   const RayCamera cam(camera);
-  const size_t n = frame.pixel_count();
+  x0 = std::max(x0, 0), y0 = std::max(y0, 0);
+  x1 = std::min(x1, frame.width), y1 = std::min(y1, frame.height);
+  if (x0 >= x1 || y0 >= y1) return 0;
+  const size_t w = static_cast<size_t>(x1 - x0), n = w * static_cast<size_t>(y1 - y0);
   std::atomic<size_t> count{0};
   ParallelFor(
       n,
-      [&](size_t i0, size_t i1) {
+      [&](size_t q0, size_t q1) {
         RTCIntersectContext context;
         rtcInitIntersectContext(&context);
         size_t c = 0;
-        for (size_t i = i0; i < i1; ++i) {
+        for (size_t q = q0; q < q1; ++q) {
+          const size_t i = (y0 + q / w) * static_cast<size_t>(frame.width) + x0 + q % w;
           const auto kind = static_cast<HitKind>(frame.hit_kind[i]);
           if (kind == HitKind::kBody) ++c;
           if (kind != HitKind::kOccluder) continue;

@@ -51,14 +51,18 @@ void TracePixelPasses(const std::vector<PixelPass>& passes, int threads);
 
 /// Fills out->samples of the pixels in `pixels`, N = samples_per_pixel each, at
 /// out->first[pixel]: sample j at stratum j % S^2 and instant k = ExposureSampleInstant(j, S, K),
-/// traced in scenes[k] with request.cameras[k].
+/// traced in scenes[k] with request.cameras[k]. A sample at the centre of its pixel, in
+/// `centre_scene` seen by the centre camera, copies the pixel's ray of out->centre (the same ray).
 void TraceExposureSamples(const std::vector<const EmbreeScene*>& scenes,
-                          const ExposureRequest& request, const std::vector<uint32_t>& pixels,
-                          int samples_per_pixel, ExposureFrame* out);
+                          const EmbreeScene* centre_scene, const ExposureRequest& request,
+                          const std::vector<uint32_t>& pixels, int samples_per_pixel,
+                          ExposureFrame* out);
 
 /// Body pixels of `frame` plus its occluder pixels behind which the body lies: the body pixels of
 /// a render without occluders. Follows each occluder pixel's ray past its occluders.
+/// Only the pixels of [x0, x1) x [y0, y1) can see the body.
 size_t CountBodyPixelsAlone(const EmbreeScene& scene, const Camera& camera,
-                            const GeometryFrame& frame, int threads);
+                            const GeometryFrame& frame, int x0, int y0, int x1, int y1,
+                            int threads);
 
 }  // namespace posecast
