@@ -358,6 +358,7 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
   const CameraIntrinsics& k = r.centre_camera.intrinsics;
   const int instants = r.instants();
   const int n = r.samples_per_pixel();
+  const size_t pixels = static_cast<size_t>(k.width) * k.height;
   // the scene of each instant (one body: they share scene 0) and of the centre frame
   const size_t bodies = r.bodies.size();
   const size_t centre_scene = r.centre_body ? bodies : std::min<size_t>(instants / 2, bodies - 1);
@@ -399,12 +400,18 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
   PixelRect motion{0, 0, k.width, k.height};
   if (moving) motion = MotionRect(r, occluder_corners_, 2);
   if (moving) {
-    ResetGeometryFrame(k.width, k.height, &first_);
-    ResetGeometryFrame(k.width, k.height, &last_);
+    // only what the geometry-only passes write (labels = false)
+    for (GeometryFrame* g : {&first_, &last_}) {
+      g->width = k.width, g->height = k.height;
+      g->range_m.assign(pixels, 0.f);
+      g->depth_m.assign(pixels, 0.f);
+      g->hit_kind.assign(pixels, 0);
+    }
     PixelPass a{instant_scene[0], &r.cameras[0], 0.0, 0.0, &first_};
     PixelPass b{instant_scene[instants - 1], &r.cameras[instants - 1], 0.0, 0.0, &last_};
     SetRect(motion, &a);
     SetRect(motion, &b);
+    a.labels = b.labels = false;  // the flags read hit kind, range and depth alone
     passes.push_back(a);
     passes.push_back(b);
   }
@@ -413,7 +420,6 @@ Status EmbreeRenderer::RenderExposure(const ExposureRequest& r, ExposureFrame* o
   // which pixels get every sample (flags in parallel, then offsets); the others keep their
   // centre ray
   const GeometryFrame& c = out->centre;
-  const size_t pixels = out->pixel_count();
   const float threshold = static_cast<float>(r.edge_threshold_m);
   flags_.assign(pixels, 0);
   if (n > 1) {

@@ -110,6 +110,12 @@ void TraceTile(const PixelPass& pass, const RayCamera& cam, int x0, int y0) {
         if (!valid[j] || rh.hit.geomID[j] == RTC_INVALID_GEOMETRY_ID) continue;
         const int x = px + j % kPacketW, y = py + j / kPacketW;
         const size_t i = static_cast<size_t>(y) * k.width + x;
+        if (!pass.labels) {
+          f.range_m[i] = rh.ray.tfar[j];
+          f.depth_m[i] = rh.ray.tfar[j] * unit[j].z();
+          f.hit_kind[i] = static_cast<uint8_t>(scene.TagOf(rh.hit.geomID[j]).kind);
+          continue;
+        }
         const Hit h = HitOf(scene, cam, unit[j], rh, j);
         f.range_m[i] = h.range;
         f.depth_m[i] = h.depth;

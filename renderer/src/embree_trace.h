@@ -40,6 +40,8 @@ struct PixelPass {
   GeometryFrame* frame = nullptr;
   /// Only the tiles meeting the pixel rectangle [x0, x1) x [y0, y1); the default is all.
   int x0 = 0, y0 = 0, x1 = 1 << 30, y1 = 1 << 30;
+  /// False: only range_m, depth_m and hit_kind are written (the frame's other fields stay).
+  bool labels = true;
 };
 
 /// Sizes a frame and clears it to "no hit", reusing its buffers.

@@ -185,6 +185,7 @@ class PixelStages {
 
   void WrapPhase(PixelReading* px) const {
     if (!p_.phase_wrapping) return;
+    if (px->range_m >= 0 && px->range_m < r_amb_) return;  // what fmod would return
     px->range_m = std::fmod(px->range_m, r_amb_);
     if (px->range_m < 0) px->range_m += r_amb_;
   }
@@ -197,7 +198,7 @@ class PixelStages {
   // depth z of the pixel-centre ray at the reading's range, quantised (and the range with it);
   // a pixel without a positive depth is invalid
   double DepthOf(int x, int y, PixelReading* px) const {
-    const double dir_norm = preset_.intrinsics.Unproject(x, y).norm();
+    const double dir_norm = model_.RayLength(x, y);
     double depth = px->range_m / dir_norm;
     if (p_.quantisation && preset_.depth_step_m > 0) {
       depth = std::round(depth / preset_.depth_step_m) * preset_.depth_step_m;
@@ -216,6 +217,14 @@ class PixelStages {
 };
 
 }  // namespace
+
+ToFSensorModel::ToFSensorModel(const SensorPreset& preset) : preset_(preset) {
+  const CameraIntrinsics& k = preset_.intrinsics;
+  ray_length_.resize(static_cast<size_t>(k.width) * k.height);
+  for (int y = 0; y < k.height; ++y)
+    for (int x = 0; x < k.width; ++x)
+      ray_length_[static_cast<size_t>(y) * k.width + x] = k.Unproject(x, y).norm();
+}
 
 StatusOr<ToFSensorModel> ToFSensorModel::Create(const SensorPreset& preset) {
   POSECAST_RETURN_IF_ERROR(ValidateSensorPreset(preset));

@@ -51,6 +51,10 @@ class ToFSensorModel {
   double AxialSigma(double amplitude) const;
   /// The systematic wiggling error in metres at a range.
   double WigglingError(double range_m) const;
+  /// |Unproject(x, y)| of a pixel of the preset: the pixel-centre ray's range per metre of depth.
+  double RayLength(int x, int y) const {
+    return ray_length_[static_cast<size_t>(y) * preset_.intrinsics.width + x];
+  }
 
   /// One exposure without motion blur. `subsamples` are the S*S frames of
   /// DepthRenderer::RenderSubsamples (or a single Render() frame), rendered with the preset's
@@ -77,10 +81,12 @@ class ToFSensorModel {
   std::vector<double> SubframeTimes(int count) const;
 
  private:
-  explicit ToFSensorModel(const SensorPreset& preset) : preset_(preset) {}
+  explicit ToFSensorModel(const SensorPreset& preset);
   Status ApplyFrames(const std::vector<const std::vector<GeometryFrame>*>& subframes, uint64_t seed,
                      uint64_t frame_index, int threads, DepthFrame* out) const;
   SensorPreset preset_;
+  /// |Unproject(x, y)| of each pixel (row-major): range over depth of the pixel-centre ray.
+  std::vector<double> ray_length_;
 };
 
 /// The ideal DepthFrame of one GeometryFrame: depth, range and labels copied, every hit valid,
