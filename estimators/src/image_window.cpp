@@ -181,15 +181,38 @@ bool FromFew(const float* __restrict v, int n, int rank, uint32_t lo_b, uint32_t
 
 }  // namespace
 
-bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold) {
+bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold,
+                         float guess) {
   // thresholds as float bits: non-negative floats order as their bits. f(T) = CountBelow(T);
   // f(lo) < count <= f(hi) throughout
   uint32_t lo_b = 0, hi_b = Bits(hi) + 1;
-  int f_lo = 0, f_hi = CountBelow(v, n, FromBits(hi_b));
-  if (f_hi < count) return false;
+  int f_lo = 0, f_hi = -1;  // -1: f(hi) not counted yet
+  // the guess (a neighbouring pixel's threshold) and a proportional step from it: on a surface
+  // the count grows about linearly with the squared distance
+  for (int step = 0; step < 2 && guess > 0.f && Bits(guess) > lo_b && Bits(guess) < hi_b; ++step) {
+    const int c = CountBelow(v, n, guess);
+    if (c == count) {
+      *threshold = guess;
+      return true;
+    }
+    if (c < count) {
+      lo_b = Bits(guess);
+      f_lo = c;
+    } else {
+      hi_b = Bits(guess);
+      f_hi = c;
+    }
+    if (f_hi >= 0 && lo_b > 0) break;  // bracketed
+    // aim a little past the count so that the next guess brackets it
+    guess = c > 0 ? guess * ((c < count ? count + 1.5f : count - 0.5f) / c) : 2.f * guess;
+  }
+  if (f_hi < 0) {
+    f_hi = CountBelow(v, n, FromBits(hi_b));
+    if (f_hi < count) return false;
+  }
   // regula falsi on f - (count + 1/2) with the Illinois weights (an end kept twice in a row
   // counts half), a halving after two guesses that did not halve the bracket
-  float g_lo = -(count + 0.5f), g_hi = f_hi - (count + 0.5f);
+  float g_lo = f_lo - (count + 0.5f), g_hi = f_hi - (count + 0.5f);
   int kept_side = 0, slow = 0;
   while (f_hi != count) {
     const uint32_t width = hi_b - lo_b;
@@ -405,7 +428,11 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
     if (static_cast<int>(w.first_others.size()) == mean_k) break;
     w.first_others.push_back(t / side * padded + t % side);
   }
+  // the threshold of the point to the left, a guess for the next one
+  float left_threshold = 0.f;
   for (int i = 0; i < n; ++i) {
+    const float guess = i > 0 && w.grid.cell(i) == w.grid.cell(i - 1) + 1 ? left_threshold : 0.f;
+    left_threshold = 0.f;
     if (static_cast<int>(w.first_others.size()) == mean_k) {
       float* v = w.padded.data();
       w.grid.WindowDistances2Padded(i, window_px, v);
@@ -416,7 +443,8 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
         // an empty cell among them (a rim): the farthest point of the window bounds it
         bound = internal::LargestNonEmpty(v, cells);
       }
-      if (internal::ThresholdOfSmallest(v, cells, mean_k, bound, &threshold)) {
+      if (internal::ThresholdOfSmallest(v, cells, mean_k, bound, &threshold, guess)) {
+        left_threshold = threshold;
         // the k nearest in window order, row by row, as the general path sums them
         out[i] = internal::SumOfRootsBelow(v, cells, threshold) / mean_k;
         continue;
@@ -487,8 +515,11 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
   for (int j = 0; j < std::min(params.k, cells); ++j)
     w.first_others.push_back(order[j] / side * padded + order[j] % side);
   w.padded.resize(padded_cells);
+  float left_threshold = 0.f;  // as in MeanNeighbourDistancesImageWindow
   for (int i = 0; i < n; ++i) {
     const int first = w.grid.cell(i);
+    const float guess = i > 0 && first == w.grid.cell(i - 1) + 1 ? left_threshold : 0.f;
+    left_threshold = 0.f;
     kept.clear();
     int m = 0;
     if (params.k > 0 && params.k <= cells) {
@@ -499,7 +530,8 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
       float bound = 0.f, threshold;
       for (int t : w.first_others) bound = std::max(bound, v[t]);
       if (!(bound < internal::kEmptyDistance2)) bound = internal::LargestNonEmpty(v, padded_cells);
-      if (internal::ThresholdOfSmallest(v, padded_cells, params.k, bound, &threshold)) {
+      if (internal::ThresholdOfSmallest(v, padded_cells, params.k, bound, &threshold, guess)) {
+        left_threshold = threshold;
         for (int t = 0; t < padded_cells; ++t)
           if (v[t] < threshold) kept.push_back(first + padded_offset[t]);
         m = params.k;

@@ -59,9 +59,12 @@ constexpr int PaddedSide(int radius) { return (2 * radius + 1 + 3) / 4 * 4; }
 /// A threshold T with exactly `count` of v[0, n) below it, found by bracketing: [0, hi] holds
 /// at least `count` values (hi >= the count-th smallest), and the bracket shrinks by guesses
 /// that assume the count grows with the value (points on a surface), halving when a guess does
-/// not help. Returns false when no such T exists (ties at the count-th smallest value); the
+/// not help. A `guess` > 0 (a neighbouring pixel's threshold) is tried first and narrows the
+/// bracket; any T found is one with exactly `count` values below it, so the guess changes only
+/// the time. Returns false when no such T exists (ties at the count-th smallest value); the
 /// values must be non-negative and not NaN.
-bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold);
+bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold,
+                         float guess = 0.f);
 
 /// Window positions t (row-major in a (2 radius + 1)^2 window) ordered by pixel distance from
 /// the centre, then by t: the cells most likely to hold a point's nearest neighbours first.
