@@ -284,6 +284,12 @@ int KeepSmallest(const std::vector<float>& d2, int count, const std::vector<int>
     for (int t = 0; t < n; ++t) m += (keep[t] = d2[t] < kEmptyDistance2);
     return m;
   }
+  return KeepSmallestBelow(d2.data(), n, count, bound, s);
+}
+
+int KeepSmallestBelow(const float* d2, int n, int count, float bound, SmallestScratch* s) {
+  s->keep.resize(n);
+  uint8_t* __restrict keep = s->keep.data();
   // a counting selection: the cells at or below the bound go into kBuckets buckets by the
   // float bits of their distance^2 (exponent and three mantissa bits: a bucket spans 9 % of
   // distance^2; the lowest takes everything below bound / 2^31), bucket kBuckets those above.
@@ -294,7 +300,7 @@ int KeepSmallest(const std::vector<float>& d2, int count, const std::vector<int>
   s->bucket.resize(n);
   uint32_t* __restrict bits = s->bits.data();
   uint8_t* __restrict bucket = s->bucket.data();
-  std::memcpy(bits, d2.data(), sizeof(float) * n);
+  std::memcpy(bits, d2, sizeof(float) * n);
   uint32_t bound_bits;
   std::memcpy(&bound_bits, &bound, sizeof bound_bits);
   const int top = static_cast<int>(bound_bits >> 20);

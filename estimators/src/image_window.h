@@ -86,5 +86,9 @@ struct SmallestScratch {
 int KeepSmallest(const std::vector<float>& d2, int count, const std::vector<int>& order,
                  SmallestScratch* s);
 
+/// KeepSmallest of d2[0, n) given `bound`, a value with at least `count` of d2 at or below it
+/// (the largest of any `count` of them); returns `count`.
+int KeepSmallestBelow(const float* d2, int n, int count, float bound, SmallestScratch* s);
+
 }  // namespace internal
 }  // namespace posecast

@@ -16,23 +16,25 @@ namespace posecast {
 
 namespace {
 
-// the D of a point by the widening window search from `from_px` on, for the rare point whose
-// window holds fewer than k others (a rim, an isolated pixel): the window doubles up to the
-// whole image
 // per image row, how many pixels before each column hold a point: the count of a window in
-// one subtraction per row
+// one subtraction per row; and, for a cloud in pixel order, where each row's points start
 struct RowCounts {
-  int width = 0;
+  int width = 0, height = 0;
   std::vector<int> before;  // height x (width + 1)
+  std::vector<int> first;   // height + 1: the index of the row's first point (pixel order)
   void Reset(const PointCloud& cloud) {
     width = cloud.width;
-    before.assign(static_cast<size_t>(cloud.height) * (width + 1), 0);
+    height = cloud.height;
+    before.assign(static_cast<size_t>(height) * (width + 1), 0);
     for (int32_t p : cloud.pixel_index) before[p / width * (width + 1) + p % width + 1] = 1;
-    for (int r = 0; r < cloud.height; ++r)
+    first.assign(height + 1, 0);
+    for (int r = 0; r < height; ++r) {
       for (int c = 0; c < width; ++c)
         before[r * (width + 1) + c + 1] += before[r * (width + 1) + c];
+      first[r + 1] = first[r] + before[r * (width + 1) + width];
+    }
   }
-  int InWindow(int row, int col, int radius, int height) const {
+  int InWindow(int row, int col, int radius) const {
     const int c0 = std::max(0, col - radius), c1 = std::min(width - 1, col + radius);
     int m = 0;
     for (int r = std::max(0, row - radius); r <= std::min(height - 1, row + radius); ++r)
@@ -41,25 +43,76 @@ struct RowCounts {
   }
 };
 
-double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, const RowCounts& counts,
-                           int i, int mean_k, int from_px, std::vector<float>* dist) {
+// pixel indices strictly increasing: one point per pixel, row by row (DepthToPointCloud's
+// order, which the filters keep); then a window row's points are one run of the cloud
+bool InPixelOrder(const PointCloud& cloud) {
+  for (size_t i = 1; i < cloud.pixel_index.size(); ++i)
+    if (cloud.pixel_index[i] <= cloud.pixel_index[i - 1]) return false;
+  return true;
+}
+
+// the D of a point by the widening window search from `from_px` on, for the rare point whose
+// window holds fewer than k others (a rim, an isolated pixel): the window doubles up to the
+// whole image. The distances are gathered row by row in window order, from the row runs of a
+// cloud in pixel order or else through `grid`, and the k nearest summed in that order (as the
+// window paths sum them)
+double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid* grid, const RowCounts& counts,
+                           int i, int mean_k, int from_px, std::vector<float>* dist,
+                           internal::SmallestScratch* select) {
   const int widest = std::max(cloud.width, cloud.height);
   const Eigen::Vector3f p = cloud.points.col(i);
   // the first window of the doubling sequence that holds k others, found by counting
   const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
   int w = std::min(from_px, widest);
-  while (w < widest && counts.InWindow(row, col, w, cloud.height) - 1 < mean_k)
-    w = std::min(2 * w, widest);
+  while (w < widest && counts.InWindow(row, col, w) - 1 < mean_k) w = std::min(2 * w, widest);
   dist->clear();
-  grid.ForEachInWindow(i, w, [&](int j) {
-    if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
-  });
-  const int k = std::min(mean_k, static_cast<int>(dist->size()));
+  // the largest distance to the row runs nearest the point's row, until they hold k others,
+  // bounds the k-th smallest
+  float bound = 0.f;
+  if (grid) {
+    grid->ForEachInWindow(i, w, [&](int j) {
+      if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
+    });
+  } else {
+    const int stride = counts.width + 1;
+    const int c0 = std::max(0, col - w), c1 = std::min(counts.width - 1, col + w);
+    const int r0 = std::max(0, row - w), r1 = std::min(counts.height - 1, row + w);
+    const auto run = [&](int r) {
+      return std::pair{counts.first[r] + counts.before[r * stride + c0],
+                       counts.first[r] + counts.before[r * stride + c1 + 1]};
+    };
+    int bounded = 0;
+    for (int d = 0; bounded < mean_k && d <= w; ++d) {
+      for (int side = 0; side < (d == 0 ? 1 : 2); ++side) {
+        const int r = side == 0 ? row - d : row + d;
+        if (r < r0 || r > r1) continue;
+        const auto [a, b] = run(r);
+        for (int j = a; j < b; ++j) {
+          if (j == i) continue;
+          bound = std::max(bound, (cloud.points.col(j) - p).squaredNorm());
+          ++bounded;
+        }
+      }
+    }
+    if (bounded < mean_k) bound = std::numeric_limits<float>::max();
+    for (int r = r0; r <= r1; ++r) {
+      const auto [a, b] = run(r);
+      for (int j = a; j < b; ++j)
+        if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
+    }
+  }
+  const int m = static_cast<int>(dist->size());
+  const int k = std::min(mean_k, m);
   if (k == 0) return 0.0;
-  std::nth_element(dist->begin(), dist->begin() + (k - 1), dist->end());
-  double s = 0;
-  for (int j = 0; j < k; ++j) s += std::sqrt(static_cast<double>((*dist)[j]));
-  return s / k;
+  if (grid || k < mean_k) bound = *std::max_element(dist->begin(), dist->end());
+  internal::KeepSmallestBelow(dist->data(), m, k, bound, select);
+  // packed in window order, then summed
+  int kept = 0;
+  for (int j = 0; j < m; ++j) {
+    (*dist)[kept] = (*dist)[j];
+    kept += select->keep[j];
+  }
+  return internal::SumOfRoots(dist->data(), kept) / k;
 }
 
 // per-thread buffers of the window searches, kept across frames
@@ -96,6 +149,7 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
   std::optional<PixelGrid> wider;
   RowCounts counts;
   std::vector<float> dist;
+  const bool ordered = InPixelOrder(cloud);
   const std::vector<int>* orders[2] = {&internal::WindowOrderByPixelDistance(window_px),
                                        &internal::WindowOrderByPixelDistance(wide_px)};
   // the fast path: padded window rows, the first k others in pixel-distance order bound the
@@ -103,6 +157,7 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
   const int side = 2 * window_px + 1, padded = internal::PaddedSide(window_px);
   const int cells = padded * side;
   w.padded.resize(cells);
+  w.d2.resize(std::max(w.d2.size(), static_cast<size_t>(cells)));
   w.first_others.clear();
   for (int t : *orders[0]) {
     if (t == side * side / 2) continue;  // the point itself
@@ -127,26 +182,45 @@ StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud
       if (internal::ThresholdOfSmallest(v, cells, mean_k, bound, &threshold, guess)) {
         left_threshold = threshold;
         // the k nearest in window order, row by row, as the general path sums them
-        out[i] = internal::SumOfRootsBelow(v, cells, threshold) / mean_k;
+        out[i] = internal::SumOfRootsBelow(v, cells, threshold, w.d2.data()) / mean_k;
         continue;
       }
     }
     int kept = 0, searched = 0;
-    // the window, then once doubled (a rim, an isolated point); beyond that the slow search
-    for (int radius : {window_px, wide_px}) {
+    if (ordered) {
+      // the window, or once doubled when the counts say it holds fewer than k others (a rim,
+      // an isolated point), or the widening search beyond
+      if (counts.width == 0) counts.Reset(cloud);
+      const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
+      int radius = window_px;
+      if (radius < widest && counts.InWindow(row, col, radius) - 1 < mean_k) radius = wide_px;
+      if (radius == wide_px && wide_px < widest &&
+          counts.InWindow(row, col, wide_px) - 1 < mean_k) {
+        out[i] =
+            WidenedMeanDistance(cloud, nullptr, counts, i, mean_k, 2 * wide_px, &dist, &w.select);
+        continue;
+      }
       w.grid.WindowDistances2(i, radius, &w.d2);
       w.d2[w.d2.size() / 2] = std::numeric_limits<float>::infinity();  // the point itself
       kept = internal::KeepSmallest(w.d2, mean_k, *orders[radius == wide_px], &w.select);
-      searched = radius;
-      if (kept >= mean_k || radius >= widest) break;
-    }
-    if (kept < mean_k && searched < widest) {
-      if (!wider) {
-        wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
-        counts.Reset(cloud);
+    } else {
+      // the same search, the window's counts taken from the search itself
+      for (int radius : {window_px, wide_px}) {
+        w.grid.WindowDistances2(i, radius, &w.d2);
+        w.d2[w.d2.size() / 2] = std::numeric_limits<float>::infinity();  // the point itself
+        kept = internal::KeepSmallest(w.d2, mean_k, *orders[radius == wide_px], &w.select);
+        searched = radius;
+        if (kept >= mean_k || radius >= widest) break;
       }
-      out[i] = WidenedMeanDistance(cloud, *wider, counts, i, mean_k, 2 * wide_px, &dist);
-      continue;
+      if (kept < mean_k && searched < widest) {
+        if (!wider) {
+          wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
+          counts.Reset(cloud);
+        }
+        out[i] =
+            WidenedMeanDistance(cloud, &*wider, counts, i, mean_k, 2 * wide_px, &dist, &w.select);
+        continue;
+      }
     }
     if (kept == 0) continue;
     // the sum in window order, row by row

@@ -45,20 +45,34 @@ inline int CountBelow(const float* __restrict v, int n, float t) {
 #endif
 }
 
-// the sum of sqrt(v[j]) over v[j] < t, in order of j (n a multiple of 4)
-inline double SumOfRootsBelow(const float* __restrict v, int n, float t) {
+// the sum of sqrt(double(p[j])) for j in [0, m), in order; the roots two at a time (SSE2's
+// sqrtpd rounds as std::sqrt does), the sum one by one
+inline double SumOfRoots(const float* __restrict p, int m) {
   double s = 0;
+  int j = 0;
 #ifdef __SSE2__
-  const __m128 tt = _mm_set1_ps(t);
-  for (int j = 0; j < n; j += 4) {
-    for (int m = _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(v + j), tt)); m != 0; m &= m - 1)
-      s += std::sqrt(static_cast<double>(v[j + __builtin_ctz(m)]));
+  for (; j + 2 <= m; j += 2) {
+    alignas(16) double r[2];
+    _mm_store_pd(r, _mm_sqrt_pd(_mm_cvtps_pd(
+                        _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p + j))))));
+    s += r[0];
+    s += r[1];
   }
-#else
-  for (int j = 0; j < n; ++j)
-    if (v[j] < t) s += std::sqrt(static_cast<double>(v[j]));
 #endif
+  for (; j < m; ++j) s += std::sqrt(static_cast<double>(p[j]));
   return s;
+}
+
+// the sum of sqrt(v[j]) over v[j] < t, in order of j; `scratch` holds n floats. The values
+// are packed first without a branch, so the roots run without mispredictions
+inline double SumOfRootsBelow(const float* __restrict v, int n, float t,
+                              float* __restrict scratch) {
+  int m = 0;
+  for (int j = 0; j < n; ++j) {
+    scratch[m] = v[j];
+    m += v[j] < t;
+  }
+  return SumOfRoots(scratch, m);
 }
 
 // the largest of v[0, n) below kEmptyDistance2, 0 if none (n a multiple of 4)

@@ -120,6 +120,49 @@ TEST(ImageWindowDistances, ASmallImageWidensToTheWholeImage) {
   EXPECT_NEAR(fast[0], (1 + 2 + 1 + std::sqrt(5.0)) / 4, 1e-12);
 }
 
+// a widened window whose own row holds fewer than k others: the k nearest then include
+// points of far rows, and a bound taken from the row alone would miss them
+PointCloud RowAndTwoPlanes(bool shuffled) {
+  PointCloud c;
+  c.width = 60;
+  c.height = 60;
+  std::vector<Eigen::Vector3f> pts;
+  for (int row = 0; row < 60; ++row) {
+    for (int col = 0; col < 60; ++col) {
+      const bool plane = row < 5 || row >= 55, line = row == 30 && col >= 15 && col <= 45;
+      if (!plane && !line) continue;
+      pts.emplace_back(0.01f * col, plane ? 0.02f * row : 0.6f, plane ? 0.5f : 0.f);
+      c.pixel_index.push_back(row * 60 + col);
+    }
+  }
+  c.points.resize(3, static_cast<Eigen::Index>(pts.size()));
+  for (size_t i = 0; i < pts.size(); ++i) c.points.col(i) = pts[i];
+  if (shuffled) {  // not in pixel order: the search through the pixel grid
+    std::vector<int> order(pts.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(order.size() - 1 - i);
+    return SelectPoints(c, order);
+  }
+  return c;
+}
+
+TEST(ImageWindowDistances, AWidenedWindowFindsTheNearestBeyondItsOwnRow) {
+  for (bool shuffled : {false, true}) {
+    const PointCloud c = RowAndTwoPlanes(shuffled);
+    const std::vector<double> fast = *MeanNeighbourDistancesImageWindow(c, 50, 5);
+    const std::vector<double> ref = ReferenceDistances(c, 50, 5);
+    ASSERT_EQ(fast.size(), ref.size());
+    int line_points = 0;
+    for (int i = 0; i < c.size(); ++i) {
+      ASSERT_NEAR(fast[i], ref[i], 1e-12 * (1 + ref[i])) << "point " << i << " " << shuffled;
+      line_points += c.pixel_index[i] / 60 == 30;
+    }
+    ASSERT_EQ(line_points, 31);
+    // the line's centre: its 30 others, then 20 plane points at least 0.5 m away
+    for (int i = 0; i < c.size(); ++i)
+      if (c.pixel_index[i] == 30 * 60 + 30) EXPECT_GT(fast[i], 0.5 * 20 / 50);
+  }
+}
+
 TEST(ImageWindowNormals, EqualTheSlowWindowSearch) {
   const PointCloud cloud =
       *RemoveOutliers(NoisyScene(testing::StickPose::kBothArmsUp, 4), OutlierRemovalParams{});
