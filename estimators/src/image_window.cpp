@@ -168,10 +168,21 @@ bool FromFew(const float* __restrict v, int n, int rank, uint32_t lo_b, uint32_t
   for (int j = 0; j < n; ++j)
     if (v[j] >= lo_v && v[j] < hi_v) few[m++] = v[j];
 #endif
-  std::sort(few, few + m);
-  if (rank < m && few[rank] == few[rank - 1]) return false;  // ties
-  *threshold = FromBits(Bits(few[rank - 1]) + 1);
-  return true;
+  // the rank-th smallest x by counting, without a sort: #{< x} < rank <= #{<= x}; the next
+  // value equals it (a tie) when #{<= x} > rank
+  for (int j = 0; j < m; ++j) {
+    int lt = 0, le = 0;
+    for (int q = 0; q < m; ++q) {
+      lt += few[q] < few[j];
+      le += few[q] <= few[j];
+    }
+    if (lt < rank && rank <= le) {
+      if (le > rank) return false;  // ties
+      *threshold = FromBits(Bits(few[j]) + 1);
+      return true;
+    }
+  }
+  return false;  // not reached: rank <= m
 }
 
 }  // namespace
@@ -182,24 +193,37 @@ bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* thre
   // f(lo) < count <= f(hi) throughout
   uint32_t lo_b = 0, hi_b = Bits(hi) + 1;
   int f_lo = 0, f_hi = -1;  // -1: f(hi) not counted yet
-  // the guess (a neighbouring pixel's threshold) and a proportional step from it: on a surface
-  // the count grows about linearly with the squared distance
-  for (int step = 0; step < 2 && guess > 0.f && Bits(guess) > lo_b && Bits(guess) < hi_b; ++step) {
+  // the guess (a neighbouring pixel's threshold), then two thresholds about the count's
+  // proportional estimate from it, counted in one pass: on a surface the count grows about
+  // linearly with the squared distance
+  const auto narrow = [&](float t, int c) {
+    if (c < count) {
+      if (Bits(t) > lo_b) lo_b = Bits(t), f_lo = c;
+    } else if (Bits(t) < hi_b) {
+      hi_b = Bits(t), f_hi = c;
+    }
+  };
+  if (guess > 0.f && Bits(guess) < hi_b) {
     const int c = CountBelow(v, n, guess);
     if (c == count) {
       *threshold = guess;
       return true;
     }
-    if (c < count) {
-      lo_b = Bits(guess);
-      f_lo = c;
-    } else {
-      hi_b = Bits(guess);
-      f_hi = c;
+    narrow(guess, c);
+    if (c > 0) {
+      const float estimate = guess * ((count + 0.5f) / c), spread = 4.f / count;
+      const float t1 = estimate * (1.f - spread), t2 = estimate * (1.f + spread);
+      if (t1 > 0.f && Bits(t2) < hi_b) {
+        int c1, c2;
+        CountBelow2(v, n, t1, t2, &c1, &c2);
+        if (c1 == count || c2 == count) {
+          *threshold = c1 == count ? t1 : t2;
+          return true;
+        }
+        narrow(t1, c1);
+        narrow(t2, c2);
+      }
     }
-    if (f_hi >= 0 && lo_b > 0) break;  // bracketed
-    // aim a little past the count so that the next guess brackets it
-    guess = c > 0 ? guess * ((c < count ? count + 1.5f : count - 0.5f) / c) : 2.f * guess;
   }
   if (f_hi < 0) {
     f_hi = CountBelow(v, n, FromBits(hi_b));

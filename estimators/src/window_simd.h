@@ -45,6 +45,33 @@ inline int CountBelow(const float* __restrict v, int n, float t) {
 #endif
 }
 
+// how many of v[0, n) lie below t1 and below t2, in one pass (n a multiple of 4)
+inline void CountBelow2(const float* __restrict v, int n, float t1, float t2, int* c1, int* c2) {
+#ifdef __SSE2__
+  const __m128 a = _mm_set1_ps(t1), b = _mm_set1_ps(t2);
+  __m128i ca = _mm_setzero_si128(), cb = _mm_setzero_si128();
+  for (int j = 0; j < n; j += 4) {
+    const __m128 x = _mm_loadu_ps(v + j);
+    ca = _mm_sub_epi32(ca, _mm_castps_si128(_mm_cmplt_ps(x, a)));
+    cb = _mm_sub_epi32(cb, _mm_castps_si128(_mm_cmplt_ps(x, b)));
+  }
+  // the two sums side by side: (a0+a1, b0+b1, a2+a3, b2+b3) then across
+  const __m128i lo = _mm_unpacklo_epi32(ca, cb), hi = _mm_unpackhi_epi32(ca, cb);
+  const __m128i s = _mm_add_epi32(lo, hi);
+  const __m128i t = _mm_add_epi32(s, _mm_shuffle_epi32(s, _MM_SHUFFLE(1, 0, 3, 2)));
+  *c1 = _mm_cvtsi128_si32(t);
+  *c2 = _mm_cvtsi128_si32(_mm_shuffle_epi32(t, _MM_SHUFFLE(1, 1, 1, 1)));
+#else
+  int a = 0, b = 0;
+  for (int j = 0; j < n; ++j) {
+    a += v[j] < t1;
+    b += v[j] < t2;
+  }
+  *c1 = a;
+  *c2 = b;
+#endif
+}
+
 // the sum of sqrt(double(p[j])) for j in [0, m), in order; the roots two at a time (SSE2's
 // sqrtpd rounds as std::sqrt does), the sum one by one
 inline double SumOfRoots(const float* __restrict p, int m) {
