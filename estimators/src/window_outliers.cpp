@@ -105,6 +105,18 @@ double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid* grid, const
   const int k = std::min(mean_k, m);
   if (k == 0) return 0.0;
   if (grid || k < mean_k) bound = *std::max_element(dist->begin(), dist->end());
+  // the threshold search over whole SIMD registers; at a tie the counting selection
+  dist->resize((m + 3) / 4 * 4, std::numeric_limits<float>::infinity());
+  float threshold;
+  if (internal::ThresholdOfSmallest(dist->data(), static_cast<int>(dist->size()), k, bound,
+                                    &threshold)) {
+    int kept = 0;  // packed in place, in window order
+    for (int j = 0; j < m; ++j) {
+      (*dist)[kept] = (*dist)[j];
+      kept += (*dist)[j] < threshold;
+    }
+    return internal::SumOfRoots(dist->data(), kept) / k;
+  }
   internal::KeepSmallestBelow(dist->data(), m, k, bound, select);
   // packed in window order, then summed
   int kept = 0;
