@@ -199,7 +199,7 @@ class VishExtractor final : public FeatureExtractor {
   }
   StatusOr<Eigen::VectorXf> ExtractFromCloud(const PointCloud& cloud,
                                              const Camera& camera) const override {
-    return ComputeVish(cloud, camera, params_);
+    return ComputeVish(cloud, camera, params_, threads());
   }
 
  private:
@@ -245,7 +245,7 @@ class AgexExtractor final : public FeatureExtractor {
 
 StatusOr<Eigen::VectorXf> FeatureExtractor::Extract(const DepthImage& input) const {
   POSECAST_ASSIGN_OR_RETURN(PointCloud cloud, DepthToPointCloud(input));
-  POSECAST_ASSIGN_OR_RETURN(PointCloud pre, Preprocess(cloud, preprocess_));
+  POSECAST_ASSIGN_OR_RETURN(PointCloud pre, Preprocess(cloud, preprocess_, threads_));
   POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf f, ExtractFromCloud(pre, input.camera));
   if (f.size() != dimension()) {
     return InternalError(name() + ": produced " + std::to_string(f.size()) + " values, expected " +

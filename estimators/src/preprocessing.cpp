@@ -103,15 +103,17 @@ StatusOr<PointCloud> RemoveOutliersBruteForce(const PointCloud& cloud,
                       Inliers(MeanNeighbourDistancesBruteForce(cloud, params.mean_k), params));
 }
 
-StatusOr<PointCloud> RemoveOutliers(const PointCloud& cloud, const OutlierRemovalParams& params) {
+StatusOr<PointCloud> RemoveOutliers(const PointCloud& cloud, const OutlierRemovalParams& params,
+                                    int threads) {
   POSECAST_RETURN_IF_ERROR(params.Validate());
   if (cloud.size() < params.mean_k + 2) return cloud;
   if (!cloud.points.allFinite()) {
     return InvalidArgumentError("outlier removal: the cloud holds non-finite coordinates");
   }
   if (params.search == NeighbourSearch::kImageWindow) {
-    POSECAST_ASSIGN_OR_RETURN(std::vector<double> d, MeanNeighbourDistancesImageWindow(
-                                                         cloud, params.mean_k, params.window_px));
+    POSECAST_ASSIGN_OR_RETURN(
+        std::vector<double> d,
+        MeanNeighbourDistancesImageWindow(cloud, params.mean_k, params.window_px, threads));
     return SelectPoints(cloud, Inliers(d, params));
   }
   auto pcl_cloud = ToPcl(cloud);
@@ -146,11 +148,12 @@ Status PreprocessParams::Validate() const {
   return remove_outliers ? outliers.Validate() : Status::Ok();
 }
 
-StatusOr<PointCloud> Preprocess(const PointCloud& cloud, const PreprocessParams& params) {
+StatusOr<PointCloud> Preprocess(const PointCloud& cloud, const PreprocessParams& params,
+                                int threads) {
   POSECAST_RETURN_IF_ERROR(params.Validate());
   PointCloud a = params.region ? CropToRegion(cloud, *params.region) : cloud;
   if (!params.remove_outliers) return a;
-  return RemoveOutliers(a, params.outliers);
+  return RemoveOutliers(a, params.outliers, threads);
 }
 
 }  // namespace posecast

@@ -1,5 +1,8 @@
 #include "posecast/estimators/vish.h"
 
+#include <vector>
+
+#include "posecast/core/parallel.h"
 #include "posecast/estimators/shape_feature.h"
 
 namespace posecast {
@@ -23,28 +26,30 @@ Status VishParams::Validate() const {
 }
 
 StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& camera,
-                                      const VishParams& params) {
+                                      const VishParams& params, int threads) {
   POSECAST_RETURN_IF_ERROR(params.Validate());
   POSECAST_ASSIGN_OR_RETURN(Hierarchy tree, BuildHierarchy(cloud, camera.pose, params.hierarchy));
   const int node_dim = params.NodeDimension();
   Eigen::VectorXf f =
       Eigen::VectorXf::Zero(static_cast<Eigen::Index>(tree.nodes.size()) * node_dim);
   const Eigen::Vector3f viewpoint = camera.pose.centre.cast<float>();
-  Eigen::Matrix3Xf frame_normals, node_normals;
+  Eigen::Matrix3Xf frame_normals;
   if (params.frame_normals) {
-    POSECAST_ASSIGN_OR_RETURN(
-        frame_normals,
-        EstimateNormalsImageWindow(cloud, viewpoint, params.vfh.normals, params.normals_window_px));
+    POSECAST_ASSIGN_OR_RETURN(frame_normals,
+                              EstimateNormalsImageWindow(cloud, viewpoint, params.vfh.normals,
+                                                         params.normals_window_px, threads));
   }
-  Eigen::Matrix3Xf points;
-  for (size_t n = 0; n < tree.nodes.size(); ++n) {
+  // one node at a time on any thread, each writing its own segment of f; the first failing
+  // node in node order decides the error
+  std::vector<Status> failed(tree.nodes.size(), Status::Ok());
+  const auto node = [&](size_t n) -> Status {
     const std::vector<int>& idx = tree.nodes[n].points;
-    if (idx.empty()) continue;  // Sec. 4.4.1: an empty node's features are zeros
-    points.resize(3, static_cast<Eigen::Index>(idx.size()));
+    if (idx.empty()) return Status::Ok();  // Sec. 4.4.1: an empty node's features are zeros
+    Eigen::Matrix3Xf points(3, static_cast<Eigen::Index>(idx.size()));
     for (size_t j = 0; j < idx.size(); ++j) points.col(j) = cloud.points.col(idx[j]);
     Eigen::VectorXf vfh;
     if (params.frame_normals) {
-      node_normals.resize(3, static_cast<Eigen::Index>(idx.size()));
+      Eigen::Matrix3Xf node_normals(3, static_cast<Eigen::Index>(idx.size()));
       for (size_t j = 0; j < idx.size(); ++j) node_normals.col(j) = frame_normals.col(idx[j]);
       POSECAST_ASSIGN_OR_RETURN(vfh,
                                 ComputeVfhWithNormals(points, node_normals, viewpoint, params.vfh));
@@ -55,7 +60,15 @@ StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& cam
                               ComputeShapeFeature(points, camera, params.shape_w));
     f.segment(n * node_dim, kVfhBins) = vfh;
     f.segment(n * node_dim + kVfhBins, shape.size()) = shape;
-  }
+    return Status::Ok();
+  };
+  ParallelFor(
+      tree.nodes.size(),
+      [&](size_t begin, size_t end) {
+        for (size_t n = begin; n < end; ++n) failed[n] = node(n);
+      },
+      threads);
+  for (const Status& s : failed) POSECAST_RETURN_IF_ERROR(s);
   return f;
 }
 

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "image_window.h"
+#include "posecast/core/parallel.h"
 #include "window_simd.h"
 
 namespace posecast {
@@ -127,120 +128,131 @@ double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid* grid, const
   return internal::SumOfRoots(dist->data(), kept) / k;
 }
 
-// per-thread buffers of the window searches, kept across frames
-struct WindowScratch {
-  internal::WindowGrid grid;
-  std::vector<float> d2, padded;
-  std::vector<int> first_others, offset, padded_offset, kept;
+// the frame's padded coordinate images, kept across frames by the calling thread
+internal::WindowGrid& ThreadGrid() {
+  thread_local internal::WindowGrid grid;
+  return grid;
+}
+
+// per-thread buffers of one point's search, kept across frames
+struct PointBuffers {
+  std::vector<float> d2, padded, packed, dist;
   internal::SmallestScratch select;
 };
 
-WindowScratch& ThreadScratch() {
-  thread_local WindowScratch scratch;
-  return scratch;
+PointBuffers& ThreadBuffers() {
+  thread_local PointBuffers buffers;
+  return buffers;
 }
 
 }  // namespace
 
 StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud& cloud, int mean_k,
-                                                                int window_px) {
+                                                                int window_px, int threads) {
   if (mean_k < 1 || window_px < 1 || window_px > 50)
     return InvalidArgumentError(
         "outlier removal: k must be >= 1 and the window in [1, 50] pixels, "
         "got k " +
         std::to_string(mean_k) + ", window " + std::to_string(window_px));
-  WindowScratch& w = ThreadScratch();
+  internal::WindowGrid& grid = ThreadGrid();
   // a border for the first widening too
   const int wide_px = 2 * window_px;
   // (and the padded rows of the fast path)
   const int pad = std::max(wide_px, internal::PaddedSide(window_px) - 1 - window_px);
-  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, pad).WithContext("outlier removal"));
+  POSECAST_RETURN_IF_ERROR(grid.Reset(cloud, pad).WithContext("outlier removal"));
   const int widest = std::max(cloud.width, cloud.height);
   const int n = cloud.size();
   std::vector<double> out(n, 0.0);
-  std::optional<PixelGrid> wider;
-  RowCounts counts;
-  std::vector<float> dist;
+  // the rim searches' counts and, for a cloud not in pixel order, its pixel grid, made before
+  // the points are split between threads
   const bool ordered = InPixelOrder(cloud);
+  RowCounts counts;
+  counts.Reset(cloud);
+  std::optional<PixelGrid> wider;
+  if (!ordered) wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
   const std::vector<int>* orders[2] = {&internal::WindowOrderByPixelDistance(window_px),
                                        &internal::WindowOrderByPixelDistance(wide_px)};
   // the fast path: padded window rows, the first k others in pixel-distance order bound the
   // threshold of the k nearest
   const int side = 2 * window_px + 1, padded = internal::PaddedSide(window_px);
   const int cells = padded * side;
-  w.padded.resize(cells);
-  w.d2.resize(std::max(w.d2.size(), static_cast<size_t>(cells)));
-  w.first_others.clear();
+  std::vector<int> first_others;
   for (int t : *orders[0]) {
     if (t == side * side / 2) continue;  // the point itself
-    if (static_cast<int>(w.first_others.size()) == mean_k) break;
-    w.first_others.push_back(t / side * padded + t % side);
+    if (static_cast<int>(first_others.size()) == mean_k) break;
+    first_others.push_back(t / side * padded + t % side);
   }
-  // the threshold of the point to the left, a guess for the next one
-  float left_threshold = 0.f;
-  for (int i = 0; i < n; ++i) {
-    const float guess = i > 0 && w.grid.cell(i) == w.grid.cell(i - 1) + 1 ? left_threshold : 0.f;
-    left_threshold = 0.f;
-    if (static_cast<int>(w.first_others.size()) == mean_k) {
-      float* v = w.padded.data();
-      w.grid.WindowDistances2Padded(i, window_px, v);
-      v[side / 2 * padded + side / 2] = std::numeric_limits<float>::infinity();  // the point
-      float bound = 0.f, threshold;
-      for (int t : w.first_others) bound = std::max(bound, v[t]);
-      if (!(bound < internal::kEmptyDistance2)) {
-        // an empty cell among them (a rim): the farthest point of the window bounds it
-        bound = internal::LargestNonEmpty(v, cells);
-      }
-      if (internal::ThresholdOfSmallest(v, cells, mean_k, bound, &threshold, guess)) {
-        left_threshold = threshold;
-        // the k nearest in window order, row by row, as the general path sums them
-        out[i] = internal::SumOfRootsBelow(v, cells, threshold, w.d2.data()) / mean_k;
-        continue;
-      }
-    }
-    int kept = 0, searched = 0;
-    if (ordered) {
-      // the window, or once doubled when the counts say it holds fewer than k others (a rim,
-      // an isolated point), or the widening search beyond
-      if (counts.width == 0) counts.Reset(cloud);
-      const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
-      int radius = window_px;
-      if (radius < widest && counts.InWindow(row, col, radius) - 1 < mean_k) radius = wide_px;
-      if (radius == wide_px && wide_px < widest &&
-          counts.InWindow(row, col, wide_px) - 1 < mean_k) {
-        out[i] =
-            WidenedMeanDistance(cloud, nullptr, counts, i, mean_k, 2 * wide_px, &dist, &w.select);
-        continue;
-      }
-      w.grid.WindowDistances2(i, radius, &w.d2);
-      w.d2[w.d2.size() / 2] = std::numeric_limits<float>::infinity();  // the point itself
-      kept = internal::KeepSmallest(w.d2, mean_k, *orders[radius == wide_px], &w.select);
-    } else {
-      // the same search, the window's counts taken from the search itself
-      for (int radius : {window_px, wide_px}) {
-        w.grid.WindowDistances2(i, radius, &w.d2);
-        w.d2[w.d2.size() / 2] = std::numeric_limits<float>::infinity();  // the point itself
-        kept = internal::KeepSmallest(w.d2, mean_k, *orders[radius == wide_px], &w.select);
-        searched = radius;
-        if (kept >= mean_k || radius >= widest) break;
-      }
-      if (kept < mean_k && searched < widest) {
-        if (!wider) {
-          wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
-          counts.Reset(cloud);
+  const bool fast = static_cast<int>(first_others.size()) == mean_k;
+  // every point on its own: a chunk of points gives the same values on any thread
+  const auto points = [&](size_t begin, size_t end) {
+    PointBuffers& b = ThreadBuffers();
+    b.padded.resize(cells);
+    b.packed.resize(cells);
+    // the threshold of the point to the left, a guess for the next one
+    float left_threshold = 0.f;
+    for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
+      const float guess = i > static_cast<int>(begin) && grid.cell(i) == grid.cell(i - 1) + 1
+                              ? left_threshold
+                              : 0.f;
+      left_threshold = 0.f;
+      if (fast) {
+        float* v = b.padded.data();
+        grid.WindowDistances2Padded(i, window_px, v);
+        v[side / 2 * padded + side / 2] = std::numeric_limits<float>::infinity();  // the point
+        float bound = 0.f, threshold;
+        for (int t : first_others) bound = std::max(bound, v[t]);
+        if (!(bound < internal::kEmptyDistance2)) {
+          // an empty cell among them (a rim): the farthest point of the window bounds it
+          bound = internal::LargestNonEmpty(v, cells);
         }
-        out[i] =
-            WidenedMeanDistance(cloud, &*wider, counts, i, mean_k, 2 * wide_px, &dist, &w.select);
-        continue;
+        if (internal::ThresholdOfSmallest(v, cells, mean_k, bound, &threshold, guess)) {
+          left_threshold = threshold;
+          // the k nearest in window order, row by row, as the general path sums them
+          out[i] = internal::SumOfRootsBelow(v, cells, threshold, b.packed.data()) / mean_k;
+          continue;
+        }
       }
+      int kept = 0, searched = 0;
+      if (ordered) {
+        // the window, or once doubled when the counts say it holds fewer than k others (a
+        // rim, an isolated point), or the widening search beyond
+        const int row = cloud.pixel_index[i] / cloud.width;
+        const int col = cloud.pixel_index[i] % cloud.width;
+        int radius = window_px;
+        if (radius < widest && counts.InWindow(row, col, radius) - 1 < mean_k) radius = wide_px;
+        if (radius == wide_px && wide_px < widest &&
+            counts.InWindow(row, col, wide_px) - 1 < mean_k) {
+          out[i] = WidenedMeanDistance(cloud, nullptr, counts, i, mean_k, 2 * wide_px, &b.dist,
+                                       &b.select);
+          continue;
+        }
+        grid.WindowDistances2(i, radius, &b.d2);
+        b.d2[b.d2.size() / 2] = std::numeric_limits<float>::infinity();  // the point itself
+        kept = internal::KeepSmallest(b.d2, mean_k, *orders[radius == wide_px], &b.select);
+      } else {
+        // the same search, the window's counts taken from the search itself
+        for (int radius : {window_px, wide_px}) {
+          grid.WindowDistances2(i, radius, &b.d2);
+          b.d2[b.d2.size() / 2] = std::numeric_limits<float>::infinity();  // the point itself
+          kept = internal::KeepSmallest(b.d2, mean_k, *orders[radius == wide_px], &b.select);
+          searched = radius;
+          if (kept >= mean_k || radius >= widest) break;
+        }
+        if (kept < mean_k && searched < widest) {
+          out[i] = WidenedMeanDistance(cloud, &*wider, counts, i, mean_k, 2 * wide_px, &b.dist,
+                                       &b.select);
+          continue;
+        }
+      }
+      if (kept == 0) continue;
+      // the sum in window order, row by row
+      double s = 0;
+      for (size_t t = 0; t < b.d2.size(); ++t)
+        s += b.select.keep[t] ? std::sqrt(static_cast<double>(b.d2[t])) : 0.0;
+      out[i] = s / kept;
     }
-    if (kept == 0) continue;
-    // the sum in window order, row by row
-    double s = 0;
-    for (size_t t = 0; t < w.d2.size(); ++t)
-      s += w.select.keep[t] ? std::sqrt(static_cast<double>(w.d2[t])) : 0.0;
-    out[i] = s / kept;
-  }
+  };
+  ParallelFor(n, points, threads, /*min_chunk=*/512);
   return out;
 }
 

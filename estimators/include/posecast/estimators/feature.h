@@ -85,6 +85,12 @@ class FeatureExtractor {
 
   /// Depth frame -> world point cloud -> pre-processing (Sec. 2.2.1) -> feature.
   StatusOr<Eigen::VectorXf> Extract(const DepthImage& input) const;
+
+  /// Threads one Extract / ExtractFromCloud call may use inside (0 = DefaultThreadCount(),
+  /// default 1): VISH's organised-image pre-processing, frame normals and nodes. The vector
+  /// is the same for any count. Not part of the spec.
+  void set_threads(int threads) { threads_ = threads; }
+  int threads() const { return threads_; }
   /// The feature of an already pre-processed world-frame cloud seen by `camera`.
   virtual StatusOr<Eigen::VectorXf> ExtractFromCloud(const PointCloud& cloud,
                                                      const Camera& camera) const = 0;
@@ -96,6 +102,7 @@ class FeatureExtractor {
 
  private:
   PreprocessParams preprocess_;
+  int threads_ = 1;
 };
 
 /// The parameters of a spec written before the organised-image path became the default, with

@@ -79,12 +79,16 @@ std::vector<double> MeanNeighbourDistancesBruteForce(const PointCloud& cloud, in
 /// d > mean + mult * sigma), so that rule runs through PCL's kd-tree; kTwoSided runs the same
 /// k-d tree search and thresholds here. Clouds with fewer than mean_k + 2 points are returned
 /// unchanged (there is no distribution to fit). Keeps the order of the surviving points.
-StatusOr<PointCloud> RemoveOutliers(const PointCloud& cloud, const OutlierRemovalParams& params);
+/// kImageWindow uses up to `threads` threads (see MeanNeighbourDistancesImageWindow).
+StatusOr<PointCloud> RemoveOutliers(const PointCloud& cloud, const OutlierRemovalParams& params,
+                                    int threads = 1);
 
 /// The D of Eq. (2.3) for every point with the k nearest taken from the image window around
-/// its pixel (NeighbourSearch::kImageWindow); fails when the cloud has no pixel indices.
+/// its pixel (NeighbourSearch::kImageWindow); fails when the cloud has no pixel indices. The
+/// points are split between up to `threads` threads (0 = DefaultThreadCount()); each point's D
+/// is found on its own, so the result is the same for any thread count.
 StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud& cloud, int mean_k,
-                                                                int window_px);
+                                                                int window_px, int threads = 1);
 /// The same filter computed from MeanNeighbourDistancesBruteForce; O(N^2). For tests and the
 /// benchmark.
 StatusOr<PointCloud> RemoveOutliersBruteForce(const PointCloud& cloud,
@@ -100,7 +104,9 @@ struct PreprocessParams {
   Status Validate() const;
 };
 
-/// CropToRegion then RemoveOutliers, as configured: P -> P_A -> P_H.
-StatusOr<PointCloud> Preprocess(const PointCloud& cloud, const PreprocessParams& params);
+/// CropToRegion then RemoveOutliers, as configured: P -> P_A -> P_H; `threads` as in
+/// RemoveOutliers.
+StatusOr<PointCloud> Preprocess(const PointCloud& cloud, const PreprocessParams& params,
+                                int threads = 1);
 
 }  // namespace posecast

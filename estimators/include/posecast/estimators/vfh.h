@@ -61,10 +61,13 @@ StatusOr<Eigen::Matrix3Xf> EstimateNormals(const Eigen::Ref<const Eigen::Matrix3
 /// (smallest-eigenvalue eigenvector of the covariance) of the params.k nearest points among those
 /// whose pixels lie in the (2 window_px + 1)^2 window around its own pixel (the point included;
 /// with params.radius_m, every window point within the radius), oriented towards `viewpoint`.
-/// A point with fewer than 3 such points gets a NaN column. 3 x N, world frame.
+/// A point with fewer than 3 such points gets a NaN column. 3 x N, world frame. The points are
+/// split between up to `threads` threads (0 = DefaultThreadCount()); every point's normal is
+/// found on its own, so the result is the same for any thread count.
 StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
                                                       const Eigen::Vector3f& viewpoint,
-                                                      const NormalParams& params, int window_px);
+                                                      const NormalParams& params, int window_px,
+                                                      int threads = 1);
 /// The 308-bin VFH of `points` with the given normals (3 x N; NaN columns are skipped), seen
 /// from `viewpoint` (world frame). Fewer than 3 points with normals give all zeros (the
 /// empty-node rule of Sec. 4.4.1).

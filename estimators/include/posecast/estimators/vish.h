@@ -35,8 +35,10 @@ struct VishParams {
 /// F = (f(W_1), ..., f(W_|W|)) of Eq. (2.11) for a pre-processed cloud P_H (world frame) seen
 /// by `camera`. f(W_i) is the node's 308-bin VFH (normals estimated on the node's own points,
 /// viewpoint = camera centre) followed by its (2w + 1)^2 shape feature; a node with no points
-/// gives zeros for both (Sec. 4.4.1), one with fewer than 3 normals a zero VFH.
+/// gives zeros for both (Sec. 4.4.1), one with fewer than 3 normals a zero VFH. The frame
+/// normals' points and then the nodes are split between up to `threads` threads (0 =
+/// DefaultThreadCount()); every node fills its own part of F, so F is the same for any count.
 StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& camera,
-                                      const VishParams& params);
+                                      const VishParams& params, int threads = 1);
 
 }  // namespace posecast
