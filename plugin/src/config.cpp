@@ -84,7 +84,7 @@ const std::vector<ConfigKey>& ConfigKeys() {
         {"seed", "uint64", "", "", "random seed of the run; empty = the scenario's seed"},
         {"noise", "bool", "", "",
          "master switch of the ToF effects; empty = the scenario's noise.enabled"},
-        {"threads", "int", "0", "", "render threads in [0, 256]; 0 = one per core"},
+        {"threads", "int", "0", "", "render and estimate threads in [0, 256]; 0 = one per core"},
         {"backend", "enum", "embree", "", "renderer: embree or osmesa"},
     };
     for (const SensorPresetKey& p : SensorPresetKeys()) k->push_back(FromPresetKey(p));

@@ -38,6 +38,7 @@ struct posecast_instance {
   std::unique_ptr<posecast::PoseModel> model;
   std::unique_ptr<posecast::FeatureExtractor> extractor;
   std::string model_path;
+  int threads = 0;  // config key 'threads': the render's and the extractor's
   // the camera pose of the last render(), while the time and pose it was rendered at hold
   std::optional<CameraPose> rendered_pose;
   SimulatedFrame rendered;  // the last render(), its buffers reused by the next
@@ -197,6 +198,7 @@ Failure CreateImpl(const posecast_kv* config, uint32_t count, posecast_instance*
   auto instance = std::make_unique<posecast_instance>();
   instance->simulation = std::move(*simulation);
   instance->sequence = c->sequence;
+  instance->threads = c->options.threads;
   *out = instance.release();
   return {};
 }
@@ -416,6 +418,7 @@ posecast_status LoadModelEntry(posecast_instance* instance, const char* path) {
     if (!extractor.ok()) return Failure::Of(extractor.status().WithContext(path));
     instance->model = std::make_unique<posecast::PoseModel>(std::move(*model));
     instance->extractor = std::move(*extractor);
+    instance->extractor->set_threads(instance->threads);  // the same vector for any count
     instance->model_path = path;
     return {};
   });
