@@ -7,6 +7,8 @@
 //   whole VISH                              vs the sum of its parts timed one by one
 //   Extract(VISH), default spec             vs the k-d tree path (outlier_search=kdtree;
 //                                              frame_normals=0), alternating in one run
+//   Extract(VISH) on 2 threads              vs 1 thread (FeatureExtractor::set_threads), and
+//                                              whether the two vectors are the same bytes
 // and prints the normal-neighbourhood sizes that chose NormalParams' default.
 //
 //   posecast_bench_features [frames]
@@ -17,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <iterator>
 #include <vector>
@@ -241,6 +244,23 @@ int main(int argc, char** argv) {
     t_old_runs.push_back(TimeMs(1, [&] { (void)(*old_vish)->Extract(in); }));
   }
   const double t_new = Median(t_new_runs), t_old = Median(t_old_runs);
+  // the same spec on two threads inside one call, alternating with one thread; the vectors
+  // must be the same bytes
+  auto two_vish = MakeFeatureExtractor("VISH:" + region);
+  (*two_vish)->set_threads(2);
+  std::vector<double> t_one_runs, t_two_runs;
+  for (int r = 0; r < reps; ++r) {
+    t_one_runs.push_back(TimeMs(1, [&] { (void)(*new_vish)->Extract(in); }));
+    t_two_runs.push_back(TimeMs(1, [&] { (void)(*two_vish)->Extract(in); }));
+  }
+  const double t_one = Median(t_one_runs), t_two = Median(t_two_runs);
+  const Eigen::VectorXf f_one = *(*new_vish)->Extract(in), f_two = *(*two_vish)->Extract(in);
+  const bool same_bytes =
+      f_one.size() == f_two.size() &&
+      std::memcmp(f_one.data(), f_two.data(), sizeof(float) * f_one.size()) == 0;
+  // the organised path's vector against the k-d tree path's (different neighbours, normals)
+  const Eigen::VectorXf f_old = *(*old_vish)->Extract(in);
+  const double rel_l2_old = (f_one - f_old).norm() / f_old.norm();
   std::printf("\nExtract(VISH) end to end, default spec against the k-d tree path, %d runs each:\n",
               reps);
   std::printf("  organised-image path (default)    %8.3f   (%s)\n", t_new,
@@ -249,11 +269,21 @@ int main(int argc, char** argv) {
               t_new / t_old);
   std::printf("    of the new path: pre-processing %.3f, frame normals %.3f\n", t_pre_window,
               t_normals_w);
+  std::printf("  organised-image path, 2 threads   %8.3f   1 thread %8.3f   ratio %.3f\n", t_two,
+              t_one, t_two / t_one);
+  std::printf(
+      "    vectors of 1 and 2 threads byte-identical: %s; relative L2 to the k-d tree "
+      "path's %.4f\n",
+      same_bytes ? "yes" : "NO", rel_l2_old);
   json.Add("old_path_ms", t_old)
       .Add("vish_new_over_old", t_new / t_old)
       .Add("vish_end_to_end_new_ms", t_new)
       .Add("preprocess_ms", t_pre_window)
-      .Add("normals_ms", t_normals_w);
+      .Add("normals_ms", t_normals_w)
+      .Add("vish_end_to_end_2_threads_ms", t_two)
+      .Add("vish_2_threads_over_1", t_two / t_one)
+      .Add("vish_threads_same_bytes", same_bytes ? 1 : 0)
+      .Add("vish_rel_l2_to_old_path", rel_l2_old);
   json.Print();
   return 0;
 }
