@@ -126,6 +126,8 @@ StatusOr<Eigen::VectorXf> ComputeVfhWithNormals(const Eigen::Ref<const Eigen::Ma
   // PCL's viewpoint loop does not skip NaN normals: keep only points that have one
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   pcl::PointCloud<pcl::Normal>::Ptr pcl_normals(new pcl::PointCloud<pcl::Normal>);
+  cloud->reserve(points.cols());
+  pcl_normals->reserve(points.cols());
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     if (!normals.col(i).allFinite() || !points.col(i).allFinite()) continue;
     cloud->push_back(pcl::PointXYZ(points(0, i), points(1, i), points(2, i)));

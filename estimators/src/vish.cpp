@@ -1,5 +1,6 @@
 #include "posecast/estimators/vish.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "posecast/core/parallel.h"
@@ -62,12 +63,29 @@ StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& cam
     f.segment(n * node_dim + kVfhBins, shape.size()) = shape;
     return Status::Ok();
   };
+  // the nodes dealt to lanes largest first, each to the least loaded lane (the root holds
+  // every point, its children half each): a fixed schedule of the nodes' sizes alone
+  const int lanes = std::max(1, std::min(threads > 0 ? threads : DefaultThreadCount(),
+                                         static_cast<int>(tree.nodes.size())));
+  std::vector<size_t> by_size(tree.nodes.size());
+  for (size_t n = 0; n < by_size.size(); ++n) by_size[n] = n;
+  std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) {
+    return tree.nodes[a].points.size() > tree.nodes[b].points.size();
+  });
+  std::vector<std::vector<size_t>> lane_nodes(lanes);
+  std::vector<size_t> load(lanes, 0);
+  for (size_t n : by_size) {
+    const size_t l = std::min_element(load.begin(), load.end()) - load.begin();
+    lane_nodes[l].push_back(n);
+    load[l] += tree.nodes[n].points.size() + 1;
+  }
   ParallelFor(
-      tree.nodes.size(),
+      lanes,
       [&](size_t begin, size_t end) {
-        for (size_t n = begin; n < end; ++n) failed[n] = node(n);
+        for (size_t l = begin; l < end; ++l)
+          for (size_t n : lane_nodes[l]) failed[n] = node(n);
       },
-      threads);
+      lanes);
   for (const Status& s : failed) POSECAST_RETURN_IF_ERROR(s);
   return f;
 }

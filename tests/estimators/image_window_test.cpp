@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -179,6 +180,24 @@ TEST(ImageWindowNormals, EqualTheSlowWindowSearch) {
       ++compared;
     }
     EXPECT_GT(compared, cloud.size() * 9 / 10);
+  }
+}
+
+// every point on its own: the same bytes however the points are split between threads
+TEST(ImageWindowThreads, DistancesAndNormalsAreTheSameBytesOnAnyThreadCount) {
+  const PointCloud cloud = NoisyScene(testing::StickPose::kLeftArmUp, 9);
+  const Eigen::Vector3f vp = testing::Sr4000Camera().pose.centre.cast<float>();
+  const std::vector<double> d1 = *MeanNeighbourDistancesImageWindow(cloud, 50, 5, 1);
+  const Eigen::Matrix3Xf n1 = *EstimateNormalsImageWindow(cloud, vp, NormalParams{}, 3, 1);
+  ASSERT_GT(cloud.size(), 2000);
+  for (int threads : {2, 3, 0}) {
+    const std::vector<double> d = *MeanNeighbourDistancesImageWindow(cloud, 50, 5, threads);
+    const Eigen::Matrix3Xf n = *EstimateNormalsImageWindow(cloud, vp, NormalParams{}, 3, threads);
+    ASSERT_EQ(d.size(), d1.size());
+    EXPECT_EQ(std::memcmp(d.data(), d1.data(), sizeof(double) * d.size()), 0) << threads;
+    ASSERT_EQ(n.cols(), n1.cols());
+    // NaN columns compare by bytes too
+    EXPECT_EQ(std::memcmp(n.data(), n1.data(), sizeof(float) * n.size()), 0) << threads;
   }
 }
 

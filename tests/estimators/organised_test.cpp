@@ -222,5 +222,24 @@ TEST(OrganisedVish, TrainingRecordsEveryKeySoTheFileNeverDependsOnADefault) {
   EXPECT_EQ((*back)->spec(), (*MakeFeatureExtractor("VISH"))->spec());
 }
 
+// the nodes and the frame's points split between threads: the same vector, byte for byte
+TEST(OrganisedVish, ExtractGivesTheSameBytesOnAnyThreadCount) {
+  testing::SyntheticScene scene = testing::StickFigure(testing::StickPose::kBothArmsUp);
+  scene.floor = true;
+  const DepthImage in = testing::RenderSynthetic(scene, testing::Sr4000Camera(), 0.004, 5);
+  auto one = MakeFeatureExtractor("VISH:region=-1.5,-1,0.01,1.5,1.2,2.5");
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  const Eigen::VectorXf f1 = *(*one)->Extract(in);
+  EXPECT_GT(f1.squaredNorm(), 0.f);
+  for (int threads : {2, 0}) {
+    auto many = MakeFeatureExtractor("VISH:region=-1.5,-1,0.01,1.5,1.2,2.5");
+    (*many)->set_threads(threads);
+    EXPECT_EQ((*many)->spec(), (*one)->spec());  // not part of the spec
+    const Eigen::VectorXf f = *(*many)->Extract(in);
+    ASSERT_EQ(f.size(), f1.size());
+    EXPECT_EQ(std::memcmp(f.data(), f1.data(), sizeof(float) * f.size()), 0) << threads;
+  }
+}
+
 }  // namespace
 }  // namespace posecast
