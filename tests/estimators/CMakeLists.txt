@@ -18,3 +18,7 @@ posecast_test(estimators feature LIBS posecast::estimators posecast::testing)
 posecast_test(estimators pose_model LIBS posecast::estimators)
 posecast_test(estimators organised LIBS posecast::estimators posecast::testing)
 posecast_test(estimators image_window LIBS posecast::estimators posecast::testing)
+# the window searches' exact kernels, private to the library: its src/ on the include path
+posecast_test(estimators window_kernels LIBS posecast::estimators)
+target_include_directories(estimators_window_kernels_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/estimators/src)
