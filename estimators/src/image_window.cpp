@@ -1,18 +1,13 @@
 #include "image_window.h"
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <map>
 #include <mutex>
-#include <optional>
 #include <string>
 
-#include "posecast/estimators/preprocessing.h"
-#include "posecast/estimators/vfh.h"
 #include "window_simd.h"
 
 namespace posecast {
@@ -173,23 +168,70 @@ bool FromFew(const float* __restrict v, int n, int rank, uint32_t lo_b, uint32_t
   for (int j = 0; j < n; ++j)
     if (v[j] >= lo_v && v[j] < hi_v) few[m++] = v[j];
 #endif
-  std::sort(few, few + m);
-  if (rank < m && few[rank] == few[rank - 1]) return false;  // ties
-  *threshold = FromBits(Bits(few[rank - 1]) + 1);
-  return true;
+  // the rank-th smallest x by counting, without a sort: #{< x} < rank <= #{<= x}; the next
+  // value equals it (a tie) when #{<= x} > rank
+  for (int j = 0; j < m; ++j) {
+    int lt = 0, le = 0;
+    for (int q = 0; q < m; ++q) {
+      lt += few[q] < few[j];
+      le += few[q] <= few[j];
+    }
+    if (lt < rank && rank <= le) {
+      if (le > rank) return false;  // ties
+      *threshold = FromBits(Bits(few[j]) + 1);
+      return true;
+    }
+  }
+  return false;  // not reached: rank <= m
 }
 
 }  // namespace
 
-bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold) {
+bool ThresholdOfSmallest(const float* v, int n, int count, float hi, float* threshold,
+                         float guess) {
   // thresholds as float bits: non-negative floats order as their bits. f(T) = CountBelow(T);
   // f(lo) < count <= f(hi) throughout
   uint32_t lo_b = 0, hi_b = Bits(hi) + 1;
-  int f_lo = 0, f_hi = CountBelow(v, n, FromBits(hi_b));
-  if (f_hi < count) return false;
+  int f_lo = 0, f_hi = -1;  // -1: f(hi) not counted yet
+  // the guess (a neighbouring pixel's threshold), then two thresholds about the count's
+  // proportional estimate from it, counted in one pass: on a surface the count grows about
+  // linearly with the squared distance
+  const auto narrow = [&](float t, int c) {
+    if (c < count) {
+      if (Bits(t) > lo_b) lo_b = Bits(t), f_lo = c;
+    } else if (Bits(t) < hi_b) {
+      hi_b = Bits(t), f_hi = c;
+    }
+  };
+  if (guess > 0.f && Bits(guess) < hi_b) {
+    const int c = CountBelow(v, n, guess);
+    if (c == count) {
+      *threshold = guess;
+      return true;
+    }
+    narrow(guess, c);
+    if (c > 0) {
+      const float estimate = guess * ((count + 0.5f) / c), spread = 4.f / count;
+      const float t1 = estimate * (1.f - spread), t2 = estimate * (1.f + spread);
+      if (t1 > 0.f && Bits(t2) < hi_b) {
+        int c1, c2;
+        CountBelow2(v, n, t1, t2, &c1, &c2);
+        if (c1 == count || c2 == count) {
+          *threshold = c1 == count ? t1 : t2;
+          return true;
+        }
+        narrow(t1, c1);
+        narrow(t2, c2);
+      }
+    }
+  }
+  if (f_hi < 0) {
+    f_hi = CountBelow(v, n, FromBits(hi_b));
+    if (f_hi < count) return false;
+  }
   // regula falsi on f - (count + 1/2) with the Illinois weights (an end kept twice in a row
   // counts half), a halving after two guesses that did not halve the bracket
-  float g_lo = -(count + 0.5f), g_hi = f_hi - (count + 0.5f);
+  float g_lo = f_lo - (count + 0.5f), g_hi = f_hi - (count + 0.5f);
   int kept_side = 0, slow = 0;
   while (f_hi != count) {
     const uint32_t width = hi_b - lo_b;
@@ -266,6 +308,12 @@ int KeepSmallest(const std::vector<float>& d2, int count, const std::vector<int>
     for (int t = 0; t < n; ++t) m += (keep[t] = d2[t] < kEmptyDistance2);
     return m;
   }
+  return KeepSmallestBelow(d2.data(), n, count, bound, s);
+}
+
+int KeepSmallestBelow(const float* d2, int n, int count, float bound, SmallestScratch* s) {
+  s->keep.resize(n);
+  uint8_t* __restrict keep = s->keep.data();
   // a counting selection: the cells at or below the bound go into kBuckets buckets by the
   // float bits of their distance^2 (exponent and three mantissa bits: a bucket spans 9 % of
   // distance^2; the lowest takes everything below bound / 2^31), bucket kBuckets those above.
@@ -276,7 +324,7 @@ int KeepSmallest(const std::vector<float>& d2, int count, const std::vector<int>
   s->bucket.resize(n);
   uint32_t* __restrict bits = s->bits.data();
   uint8_t* __restrict bucket = s->bucket.data();
-  std::memcpy(bits, d2.data(), sizeof(float) * n);
+  std::memcpy(bits, d2, sizeof(float) * n);
   uint32_t bound_bits;
   std::memcpy(&bound_bits, &bound, sizeof bound_bits);
   const int top = static_cast<int>(bound_bits >> 20);
@@ -309,231 +357,4 @@ int KeepSmallest(const std::vector<float>& d2, int count, const std::vector<int>
 }
 
 }  // namespace internal
-
-namespace {
-
-// the D of a point by the widening window search from `from_px` on, for the rare point whose
-// window holds fewer than k others (a rim, an isolated pixel): the window doubles up to the
-// whole image
-// per image row, how many pixels before each column hold a point: the count of a window in
-// one subtraction per row
-struct RowCounts {
-  int width = 0;
-  std::vector<int> before;  // height x (width + 1)
-  void Reset(const PointCloud& cloud) {
-    width = cloud.width;
-    before.assign(static_cast<size_t>(cloud.height) * (width + 1), 0);
-    for (int32_t p : cloud.pixel_index) before[p / width * (width + 1) + p % width + 1] = 1;
-    for (int r = 0; r < cloud.height; ++r)
-      for (int c = 0; c < width; ++c)
-        before[r * (width + 1) + c + 1] += before[r * (width + 1) + c];
-  }
-  int InWindow(int row, int col, int radius, int height) const {
-    const int c0 = std::max(0, col - radius), c1 = std::min(width - 1, col + radius);
-    int m = 0;
-    for (int r = std::max(0, row - radius); r <= std::min(height - 1, row + radius); ++r)
-      m += before[r * (width + 1) + c1 + 1] - before[r * (width + 1) + c0];
-    return m;
-  }
-};
-
-double WidenedMeanDistance(const PointCloud& cloud, const PixelGrid& grid, const RowCounts& counts,
-                           int i, int mean_k, int from_px, std::vector<float>* dist) {
-  const int widest = std::max(cloud.width, cloud.height);
-  const Eigen::Vector3f p = cloud.points.col(i);
-  // the first window of the doubling sequence that holds k others, found by counting
-  const int row = cloud.pixel_index[i] / cloud.width, col = cloud.pixel_index[i] % cloud.width;
-  int w = std::min(from_px, widest);
-  while (w < widest && counts.InWindow(row, col, w, cloud.height) - 1 < mean_k)
-    w = std::min(2 * w, widest);
-  dist->clear();
-  grid.ForEachInWindow(i, w, [&](int j) {
-    if (j != i) dist->push_back((cloud.points.col(j) - p).squaredNorm());
-  });
-  const int k = std::min(mean_k, static_cast<int>(dist->size()));
-  if (k == 0) return 0.0;
-  std::nth_element(dist->begin(), dist->begin() + (k - 1), dist->end());
-  double s = 0;
-  for (int j = 0; j < k; ++j) s += std::sqrt(static_cast<double>((*dist)[j]));
-  return s / k;
-}
-
-// per-thread buffers of the window searches, kept across frames
-struct WindowScratch {
-  internal::WindowGrid grid;
-  std::vector<float> d2, padded;
-  std::vector<int> first_others, offset, padded_offset, kept;
-  internal::SmallestScratch select;
-};
-
-WindowScratch& ThreadScratch() {
-  thread_local WindowScratch scratch;
-  return scratch;
-}
-
-}  // namespace
-
-StatusOr<std::vector<double>> MeanNeighbourDistancesImageWindow(const PointCloud& cloud, int mean_k,
-                                                                int window_px) {
-  if (mean_k < 1 || window_px < 1 || window_px > 50)
-    return InvalidArgumentError(
-        "outlier removal: k must be >= 1 and the window in [1, 50] pixels, "
-        "got k " +
-        std::to_string(mean_k) + ", window " + std::to_string(window_px));
-  WindowScratch& w = ThreadScratch();
-  // a border for the first widening too
-  const int wide_px = 2 * window_px;
-  // (and the padded rows of the fast path)
-  const int pad = std::max(wide_px, internal::PaddedSide(window_px) - 1 - window_px);
-  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, pad).WithContext("outlier removal"));
-  const int widest = std::max(cloud.width, cloud.height);
-  const int n = cloud.size();
-  std::vector<double> out(n, 0.0);
-  std::optional<PixelGrid> wider;
-  RowCounts counts;
-  std::vector<float> dist;
-  const std::vector<int>* orders[2] = {&internal::WindowOrderByPixelDistance(window_px),
-                                       &internal::WindowOrderByPixelDistance(wide_px)};
-  // the fast path: padded window rows, the first k others in pixel-distance order bound the
-  // threshold of the k nearest
-  const int side = 2 * window_px + 1, padded = internal::PaddedSide(window_px);
-  const int cells = padded * side;
-  w.padded.resize(cells);
-  w.first_others.clear();
-  for (int t : *orders[0]) {
-    if (t == side * side / 2) continue;  // the point itself
-    if (static_cast<int>(w.first_others.size()) == mean_k) break;
-    w.first_others.push_back(t / side * padded + t % side);
-  }
-  for (int i = 0; i < n; ++i) {
-    if (static_cast<int>(w.first_others.size()) == mean_k) {
-      float* v = w.padded.data();
-      w.grid.WindowDistances2Padded(i, window_px, v);
-      v[side / 2 * padded + side / 2] = std::numeric_limits<float>::infinity();  // the point
-      float bound = 0.f, threshold;
-      for (int t : w.first_others) bound = std::max(bound, v[t]);
-      if (!(bound < internal::kEmptyDistance2)) {
-        // an empty cell among them (a rim): the farthest point of the window bounds it
-        bound = internal::LargestNonEmpty(v, cells);
-      }
-      if (internal::ThresholdOfSmallest(v, cells, mean_k, bound, &threshold)) {
-        // the k nearest in window order, row by row, as the general path sums them
-        out[i] = internal::SumOfRootsBelow(v, cells, threshold) / mean_k;
-        continue;
-      }
-    }
-    int kept = 0, searched = 0;
-    // the window, then once doubled (a rim, an isolated point); beyond that the slow search
-    for (int radius : {window_px, wide_px}) {
-      w.grid.WindowDistances2(i, radius, &w.d2);
-      w.d2[w.d2.size() / 2] = std::numeric_limits<float>::infinity();  // the point itself
-      kept = internal::KeepSmallest(w.d2, mean_k, *orders[radius == wide_px], &w.select);
-      searched = radius;
-      if (kept >= mean_k || radius >= widest) break;
-    }
-    if (kept < mean_k && searched < widest) {
-      if (!wider) {
-        wider.emplace(*PixelGrid::Of(cloud));  // Reset checked the indices
-        counts.Reset(cloud);
-      }
-      out[i] = WidenedMeanDistance(cloud, *wider, counts, i, mean_k, 2 * wide_px, &dist);
-      continue;
-    }
-    if (kept == 0) continue;
-    // the sum in window order, row by row
-    double s = 0;
-    for (size_t t = 0; t < w.d2.size(); ++t)
-      s += w.select.keep[t] ? std::sqrt(static_cast<double>(w.d2[t])) : 0.0;
-    out[i] = s / kept;
-  }
-  return out;
-}
-
-StatusOr<Eigen::Matrix3Xf> EstimateNormalsImageWindow(const PointCloud& cloud,
-                                                      const Eigen::Vector3f& viewpoint,
-                                                      const NormalParams& params, int window_px) {
-  POSECAST_RETURN_IF_ERROR(params.Validate());
-  if (window_px < 1 || window_px > 50)
-    return InvalidArgumentError("normals: the window must be in [1, 50] pixels, got " +
-                                std::to_string(window_px));
-  WindowScratch& w = ThreadScratch();
-  // a border wide enough for the padded rows of the fast path
-  const int pad = std::max(window_px, internal::PaddedSide(window_px) - 1 - window_px);
-  POSECAST_RETURN_IF_ERROR(w.grid.Reset(cloud, pad).WithContext("normals"));
-  const std::vector<int>& order = internal::WindowOrderByPixelDistance(window_px);
-  const int side = 2 * window_px + 1;
-  const int cells = side * side;
-  const int n = cloud.size();
-  Eigen::Matrix3Xf normals =
-      Eigen::Matrix3Xf::Constant(3, n, std::numeric_limits<float>::quiet_NaN());
-  const float r2 = params.radius_m * params.radius_m;
-  const float* gx = w.grid.x();
-  const float* gy = w.grid.y();
-  const float* gz = w.grid.z();
-  // cell offsets of the window positions from the centre, plain and in padded rows; the
-  // first k positions in pixel-distance order (the point itself first)
-  const int padded = internal::PaddedSide(window_px), padded_cells = padded * side;
-  std::vector<int>& offset = w.offset;
-  std::vector<int>& padded_offset = w.padded_offset;
-  std::vector<int>& kept = w.kept;
-  offset.resize(cells);
-  padded_offset.resize(padded_cells);
-  kept.reserve(cells);
-  for (int t = 0; t < cells; ++t)
-    offset[t] = (t / side - window_px) * w.grid.stride() + t % side - window_px;
-  for (int t = 0; t < padded_cells; ++t)
-    padded_offset[t] = (t / padded - window_px) * w.grid.stride() + t % padded - window_px;
-  w.first_others.clear();
-  for (int j = 0; j < std::min(params.k, cells); ++j)
-    w.first_others.push_back(order[j] / side * padded + order[j] % side);
-  w.padded.resize(padded_cells);
-  for (int i = 0; i < n; ++i) {
-    const int first = w.grid.cell(i);
-    kept.clear();
-    int m = 0;
-    if (params.k > 0 && params.k <= cells) {
-      // the fast path: the exact threshold of the k nearest over padded rows
-      float* v = w.padded.data();
-      w.grid.WindowDistances2Padded(i, window_px, v);
-      v[side / 2 * padded + side / 2] = 0.f;  // the point itself is one of them
-      float bound = 0.f, threshold;
-      for (int t : w.first_others) bound = std::max(bound, v[t]);
-      if (!(bound < internal::kEmptyDistance2)) bound = internal::LargestNonEmpty(v, padded_cells);
-      if (internal::ThresholdOfSmallest(v, padded_cells, params.k, bound, &threshold)) {
-        for (int t = 0; t < padded_cells; ++t)
-          if (v[t] < threshold) kept.push_back(first + padded_offset[t]);
-        m = params.k;
-      }
-    }
-    if (m == 0) {
-      w.grid.WindowDistances2(i, window_px, &w.d2);
-      if (params.k > 0) {
-        m = internal::KeepSmallest(w.d2, params.k, order, &w.select);
-      } else {
-        w.select.keep.resize(cells);
-        for (int t = 0; t < cells; ++t) m += (w.select.keep[t] = w.d2[t] <= r2);
-      }
-      for (int t = 0; t < cells; ++t)
-        if (w.select.keep[t]) kept.push_back(first + offset[t]);
-    }
-    if (m < 3) continue;
-    // the covariance of the neighbourhood about its mean, the points in window order
-    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-    for (int c : kept) mean += Eigen::Vector3f(gx[c], gy[c], gz[c]);
-    mean /= static_cast<float>(m);
-    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-    for (int c : kept) {
-      const Eigen::Vector3f d = Eigen::Vector3f(gx[c], gy[c], gz[c]) - mean;
-      cov.noalias() += d * d.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
-    eig.computeDirect(cov);
-    Eigen::Vector3f normal = eig.eigenvectors().col(0);
-    if (!normal.allFinite() || normal.squaredNorm() < 0.5f) continue;
-    if (normal.dot(viewpoint - cloud.points.col(i)) < 0) normal = -normal;
-    normals.col(i) = normal.normalized();
-  }
-  return normals;
-}
-
 }  // namespace posecast

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -120,6 +121,49 @@ TEST(ImageWindowDistances, ASmallImageWidensToTheWholeImage) {
   EXPECT_NEAR(fast[0], (1 + 2 + 1 + std::sqrt(5.0)) / 4, 1e-12);
 }
 
+// a widened window whose own row holds fewer than k others: the k nearest then include
+// points of far rows, and a bound taken from the row alone would miss them
+PointCloud RowAndTwoPlanes(bool shuffled) {
+  PointCloud c;
+  c.width = 60;
+  c.height = 60;
+  std::vector<Eigen::Vector3f> pts;
+  for (int row = 0; row < 60; ++row) {
+    for (int col = 0; col < 60; ++col) {
+      const bool plane = row < 5 || row >= 55, line = row == 30 && col >= 15 && col <= 45;
+      if (!plane && !line) continue;
+      pts.emplace_back(0.01f * col, plane ? 0.02f * row : 0.6f, plane ? 0.5f : 0.f);
+      c.pixel_index.push_back(row * 60 + col);
+    }
+  }
+  c.points.resize(3, static_cast<Eigen::Index>(pts.size()));
+  for (size_t i = 0; i < pts.size(); ++i) c.points.col(i) = pts[i];
+  if (shuffled) {  // not in pixel order: the search through the pixel grid
+    std::vector<int> order(pts.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(order.size() - 1 - i);
+    return SelectPoints(c, order);
+  }
+  return c;
+}
+
+TEST(ImageWindowDistances, AWidenedWindowFindsTheNearestBeyondItsOwnRow) {
+  for (bool shuffled : {false, true}) {
+    const PointCloud c = RowAndTwoPlanes(shuffled);
+    const std::vector<double> fast = *MeanNeighbourDistancesImageWindow(c, 50, 5);
+    const std::vector<double> ref = ReferenceDistances(c, 50, 5);
+    ASSERT_EQ(fast.size(), ref.size());
+    int line_points = 0;
+    for (int i = 0; i < c.size(); ++i) {
+      ASSERT_NEAR(fast[i], ref[i], 1e-12 * (1 + ref[i])) << "point " << i << " " << shuffled;
+      line_points += c.pixel_index[i] / 60 == 30;
+    }
+    ASSERT_EQ(line_points, 31);
+    // the line's centre: its 30 others, then 20 plane points at least 0.5 m away
+    for (int i = 0; i < c.size(); ++i)
+      if (c.pixel_index[i] == 30 * 60 + 30) EXPECT_GT(fast[i], 0.5 * 20 / 50);
+  }
+}
+
 TEST(ImageWindowNormals, EqualTheSlowWindowSearch) {
   const PointCloud cloud =
       *RemoveOutliers(NoisyScene(testing::StickPose::kBothArmsUp, 4), OutlierRemovalParams{});
@@ -136,6 +180,24 @@ TEST(ImageWindowNormals, EqualTheSlowWindowSearch) {
       ++compared;
     }
     EXPECT_GT(compared, cloud.size() * 9 / 10);
+  }
+}
+
+// every point on its own: the same bytes however the points are split between threads
+TEST(ImageWindowThreads, DistancesAndNormalsAreTheSameBytesOnAnyThreadCount) {
+  const PointCloud cloud = NoisyScene(testing::StickPose::kLeftArmUp, 9);
+  const Eigen::Vector3f vp = testing::Sr4000Camera().pose.centre.cast<float>();
+  const std::vector<double> d1 = *MeanNeighbourDistancesImageWindow(cloud, 50, 5, 1);
+  const Eigen::Matrix3Xf n1 = *EstimateNormalsImageWindow(cloud, vp, NormalParams{}, 3, 1);
+  ASSERT_GT(cloud.size(), 2000);
+  for (int threads : {2, 3, 0}) {
+    const std::vector<double> d = *MeanNeighbourDistancesImageWindow(cloud, 50, 5, threads);
+    const Eigen::Matrix3Xf n = *EstimateNormalsImageWindow(cloud, vp, NormalParams{}, 3, threads);
+    ASSERT_EQ(d.size(), d1.size());
+    EXPECT_EQ(std::memcmp(d.data(), d1.data(), sizeof(double) * d.size()), 0) << threads;
+    ASSERT_EQ(n.cols(), n1.cols());
+    // NaN columns compare by bytes too
+    EXPECT_EQ(std::memcmp(n.data(), n1.data(), sizeof(float) * n.size()), 0) << threads;
   }
 }
 
