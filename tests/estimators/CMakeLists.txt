@@ -2,6 +2,7 @@
 posecast_test(estimators knn LIBS posecast::estimators)
 posecast_test(estimators knn_index LIBS posecast::estimators)
 posecast_test(estimators kmeans LIBS posecast::estimators)
+posecast_test(estimators action_chain LIBS posecast::estimators)
 posecast_test(estimators svm LIBS posecast::estimators)
 posecast_test(estimators metrics LIBS posecast::estimators)
 posecast_test(estimators protocols LIBS posecast::estimators)
