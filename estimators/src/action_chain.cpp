@@ -9,24 +9,16 @@
 
 namespace posecast {
 
-StatusOr<double> NormalisedDtw(const Eigen::Ref<const Eigen::MatrixXf>& a,
-                               const Eigen::Ref<const Eigen::MatrixXf>& b) {
-  const Eigen::Index n = a.cols(), m = b.cols();
+StatusOr<double> NormalisedDtwFromCosts(const Eigen::Ref<const Eigen::MatrixXd>& costs) {
+  const Eigen::Index n = costs.rows(), m = costs.cols();
   if (n == 0 || m == 0) return InvalidArgumentError("DTW: a sequence has no frames");
-  if (a.rows() != b.rows())
-    return InvalidArgumentError("DTW: frames of " + std::to_string(a.rows()) + " and " +
-                                std::to_string(b.rows()) + " dimensions");
+  if (!costs.allFinite()) return InvalidArgumentError("DTW: a frame-to-frame cost is not finite");
   // row i of the table: the least cost of aligning a[0..i] with b[0..j] and, beside it, the
-  // number of pairs on that alignment (ties in cost go to the shorter alignment, then to the
-  // diagonal step)
+  // number of pairs on that alignment (ties in cost go to the shorter alignment)
   std::vector<double> cost(static_cast<size_t>(m)), prev(static_cast<size_t>(m));
   std::vector<int> len(static_cast<size_t>(m)), prev_len(static_cast<size_t>(m));
   for (Eigen::Index i = 0; i < n; ++i) {
     for (Eigen::Index j = 0; j < m; ++j) {
-      const double d = (a.col(i) - b.col(j)).cast<double>().norm();
-      if (!std::isfinite(d))
-        return InvalidArgumentError("DTW: frame " + std::to_string(i) + " or " + std::to_string(j) +
-                                    " is not finite");
       double best = 0;
       int best_len = 0;
       if (i > 0 || j > 0) {
@@ -38,13 +30,26 @@ StatusOr<double> NormalisedDtw(const Eigen::Ref<const Eigen::MatrixXf>& a,
         if (i > 0) consider(prev[j], prev_len[j]);
         if (j > 0) consider(cost[j - 1], len[j - 1]);
       }
-      cost[j] = best + d;
+      cost[j] = best + costs(i, j);
       len[j] = best_len + 1;
     }
     std::swap(cost, prev);
     std::swap(len, prev_len);
   }
   return prev[m - 1] / prev_len[m - 1];
+}
+
+StatusOr<double> NormalisedDtw(const Eigen::Ref<const Eigen::MatrixXf>& a,
+                               const Eigen::Ref<const Eigen::MatrixXf>& b) {
+  if (a.cols() == 0 || b.cols() == 0) return InvalidArgumentError("DTW: a sequence has no frames");
+  if (a.rows() != b.rows())
+    return InvalidArgumentError("DTW: frames of " + std::to_string(a.rows()) + " and " +
+                                std::to_string(b.rows()) + " dimensions");
+  Eigen::MatrixXd costs(a.cols(), b.cols());
+  for (Eigen::Index i = 0; i < a.cols(); ++i)
+    for (Eigen::Index j = 0; j < b.cols(); ++j)
+      costs(i, j) = (a.col(i) - b.col(j)).cast<double>().norm();
+  return NormalisedDtwFromCosts(costs);
 }
 
 StatusOr<Eigen::MatrixXd> ActionRates(const Eigen::Ref<const Eigen::MatrixXd>& dtw,

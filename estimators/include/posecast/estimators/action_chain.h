@@ -26,6 +26,11 @@ namespace posecast {
 StatusOr<double> NormalisedDtw(const Eigen::Ref<const Eigen::MatrixXf>& a,
                                const Eigen::Ref<const Eigen::MatrixXf>& b);
 
+/// The same from the frame-to-frame costs: cost(i, j) between frame i of one sequence and frame
+/// j of the other (e.g. rows of a precomputed distance matrix). Fails on an empty or non-finite
+/// cost matrix.
+StatusOr<double> NormalisedDtwFromCosts(const Eigen::Ref<const Eigen::MatrixXd>& cost);
+
 struct ActionRateOptions {
   double z1 = 1.0;  ///< Eq. (3.14)'s constant (the dissertation's 1)
   /// Eq. (3.14)'s threshold; NaN: the mean minus the standard deviation of the off-diagonal
