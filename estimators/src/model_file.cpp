@@ -4,9 +4,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "amm_file.h"
 #include "posecast/core/atomic_file.h"
 #include "posecast/core/byte_io.h"
 #include "posecast/core/hash.h"
+#include "posecast/core/parallel.h"
 
 namespace posecast {
 namespace {
@@ -36,7 +38,25 @@ StatusOr<std::vector<Pose15>> PoseModel::Estimate(const Eigen::Ref<const Feature
     o.threads = threads;
     return knn.Estimate(queries, o);
   }
-  return svm.Estimate(queries, threads);
+  if (kind == ModelKind::kSvm) return svm.Estimate(queries, threads);
+  if (!amm) return InvalidArgumentError("the AMM model is not trained");
+  std::vector<Pose15> out(static_cast<size_t>(queries.rows()));
+  std::vector<Status> status(out.size());
+  ParallelFor(
+      out.size(),
+      [&](size_t q0, size_t q1) {
+        for (size_t q = q0; q < q1; ++q) {
+          StatusOr<AmmEstimate> e = amm->Estimate(queries.row(q).transpose());
+          if (!e.ok()) {
+            status[q] = e.status();
+            continue;
+          }
+          out[q] = kinematic ? kinematic->Refine(e->pose) : e->pose;
+        }
+      },
+      threads, 1);
+  for (const Status& s : status) POSECAST_RETURN_IF_ERROR(s);
+  return out;
 }
 
 StatusOr<std::string> SerializeModel(const PoseModel& model) {
@@ -68,6 +88,14 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
     for (Eigen::Index d = 0; d < model.svm.scale().size(); ++d) p.F64(model.svm.scale()[d]);
     p.U64(model.svm.libsvm_model_text().size());
     p.Raw(model.svm.libsvm_model_text());
+  } else if (model.kind == ModelKind::kAmm) {
+    if (!model.amm) return InvalidArgumentError("model file: the AMM model is not trained");
+    const FeatureMatrix& f = model.amm->database().features;
+    p.U32(0);
+    p.U32(static_cast<uint32_t>(f.cols()));
+    p.U32(kJointCount);
+    p.U64(f.rows());
+    PutAmm(p, *model.amm, model.kinematic.get());
   } else {
     return InvalidArgumentError("model file: unknown model kind");
   }
@@ -75,7 +103,7 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
   ByteWriter h;
   for (char c : kModelFileMagic) h.U8(static_cast<uint8_t>(c));
   const bool indexed = model.kind == ModelKind::kKnn && !model.knn.index_spec().exact();
-  h.U32(indexed ? kModelFileVersion : 1);
+  h.U32(model.kind == ModelKind::kAmm ? 3 : indexed ? 2 : 1);
   h.U64(payload.size());
   h.U32(Crc32(payload.data(), payload.size()));
   h.U32(0);
@@ -171,8 +199,18 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     auto svm = SvmPoseEstimator::FromParts(std::move(prototypes), offset, scale, text);
     if (!svm.ok()) return bad(svm.status().message());
     m.svm = std::move(svm).value();
+  } else if (kind == static_cast<uint64_t>(ModelKind::kAmm)) {
+    if (version < 3)
+      return bad("an AMM model needs format version 3, the file says " + std::to_string(version));
+    m.kind = ModelKind::kAmm;
+    StatusOr<ParsedAmm> parsed = GetAmm(r, n, dim, name);
+    if (!parsed.ok()) return parsed.status();
+    if (!r.error().empty()) return InvalidArgumentError(r.error());
+    if (!r.at_end()) return bad("unexpected bytes after the AMM model");
+    m.amm = std::move(parsed->amm);
+    m.kinematic = std::move(parsed->kinematic);
   } else {
-    return bad("unknown model kind " + std::to_string(kind) + " (1 = k-NN, 2 = SVM)");
+    return bad("unknown model kind " + std::to_string(kind) + " (1 = k-NN, 2 = SVM, 3 = AMM)");
   }
   return m;
 }

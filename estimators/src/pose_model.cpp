@@ -1,6 +1,10 @@
 #include "posecast/estimators/pose_model.h"
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
+
+#include "posecast/core/rng.h"
 
 namespace posecast {
 namespace {
@@ -10,9 +14,63 @@ std::string Lower(std::string s) {
   return s;
 }
 
+// the rows of `set` listed in `rows`
+TrainingSet Subset(const TrainingSet& set, const std::vector<int>& rows) {
+  TrainingSet out;
+  out.features.resize(static_cast<Eigen::Index>(rows.size()), set.features.cols());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    out.features.row(static_cast<Eigen::Index>(i)) = set.features.row(rows[i]);
+    out.poses.push_back(set.poses[rows[i]]);
+    out.meta.push_back(set.meta[rows[i]]);
+  }
+  return out;
+}
+
+// the AMM's three databases drawn at random from the training set (Sec. 3.4), then the model
+Status TrainAmm(const TrainingSet& set, const ModelSpec& spec, PoseModel* model) {
+  if (set.meta.size() != set.size())
+    return InvalidArgumentError("an AMM needs the training frames' action labels (metadata)");
+  const double fp = spec.pose_fraction, fr = spec.refinement_fraction;
+  if (!(fp > 0) || !(fr >= 0) || !(fp + fr < 1))
+    return InvalidArgumentError(
+        "AMM: the pose and refinement fractions must be > 0, >= 0 and "
+        "sum to less than 1");
+  std::vector<int> rows(set.size());
+  for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
+  Rng rng = Rng::Stream(spec.amm.seed, 0x4D4D);
+  for (size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[rng.UniformInt(i)]);
+  const size_t n = rows.size();
+  const size_t np = static_cast<size_t>(std::llround(fp * n));
+  const size_t nr = static_cast<size_t>(std::llround(fr * n));
+  if (np < 1 || np + nr >= n)
+    return InvalidArgumentError("AMM: " + std::to_string(n) +
+                                " training frames are too few for its three databases");
+  auto part = [&](size_t b, size_t e) {
+    std::vector<int> r(rows.begin() + b, rows.begin() + e);
+    std::sort(r.begin(), r.end());
+    return Subset(set, r);
+  };
+  const TrainingSet poses = part(0, np), refinement = part(np, np + nr), actions = part(np + nr, n);
+  POSECAST_ASSIGN_OR_RETURN(ActionMixtureModel amm,
+                            ActionMixtureModel::Train(poses, actions, spec.amm));
+  model->amm = std::make_shared<ActionMixtureModel>(std::move(amm));
+  if (spec.kinematic) {
+    POSECAST_ASSIGN_OR_RETURN(KinematicModel km, KinematicModel::Fit(refinement.poses));
+    model->kinematic = std::make_shared<KinematicModel>(std::move(km));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
-const char* ModelSpec::model_name() const { return kind == ModelKind::kKnn ? "knn" : "svm"; }
+const char* ModelSpec::model_name() const {
+  switch (kind) {
+    case ModelKind::kKnn: return "knn";
+    case ModelKind::kSvm: return "svm";
+    case ModelKind::kAmm: return kinematic ? "amm+kinematic" : "amm";
+  }
+  return "?";
+}
 
 StatusOr<ModelSpec> ModelSpec::Parse(const std::string& text, int k) {
   // "FEATURE:knn:INDEX": a last part with '=' after a "knn" part is k-NN's index
@@ -29,20 +87,24 @@ StatusOr<ModelSpec> ModelSpec::Parse(const std::string& text, int k) {
     }
   }
   if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
-    return InvalidArgumentError("--model '" + text +
-                                "': expected FEATURE:MODEL, e.g. VISH:knn (FEATURE in VISH, VFH, "
-                                "AGEX; MODEL in knn, svm; knn optionally :INDEX, e.g. "
-                                "VISH:knn:index=hnsw)");
+    return InvalidArgumentError(
+        "--model '" + text +
+        "': expected FEATURE:MODEL, e.g. VISH:knn (FEATURE in VISH, VFH, "
+        "AGEX; MODEL in knn, svm, amm, amm+kinematic; knn optionally :INDEX, e.g. "
+        "VISH:knn:index=hnsw)");
   ModelSpec spec;
   const std::string model = Lower(text.substr(colon + 1, model_end - colon - 1));
   if (model == "knn") {
     spec.kind = ModelKind::kKnn;
   } else if (model == "svm") {
     spec.kind = ModelKind::kSvm;
+  } else if (model == "amm" || model == "amm+kinematic") {
+    spec.kind = ModelKind::kAmm;
+    spec.kinematic = model == "amm+kinematic";
   } else {
     return InvalidArgumentError("--model '" + text + "': model '" +
                                 text.substr(colon + 1, model_end - colon - 1) +
-                                "' must be knn or svm");
+                                "' must be knn, svm, amm or amm+kinematic");
   }
   if (!index_text.empty()) {
     StatusOr<KnnIndexSpec> index = KnnIndexSpec::Parse(index_text);
@@ -76,8 +138,10 @@ StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec
   if (spec.kind == ModelKind::kKnn) {
     POSECAST_ASSIGN_OR_RETURN(
         model.knn, KnnPoseEstimator::Train(set.features, set.poses, spec.k, spec.knn_index));
-  } else {
+  } else if (spec.kind == ModelKind::kSvm) {
     POSECAST_ASSIGN_OR_RETURN(model.svm, SvmPoseEstimator::Train(set.features, set.poses, svm));
+  } else {
+    POSECAST_RETURN_IF_ERROR(TrainAmm(set, spec, &model));
   }
   return model;
 }

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "posecast/core/rng.h"
+#include "posecast/estimators/model_file.h"
+#include "posecast/estimators/pose_model.h"
 
 namespace posecast {
 namespace {
@@ -178,6 +180,97 @@ TEST(ActionDtwMatrix, SymmetricAndSmallerForSimilarActions) {
   // a sequence against its own copy shifted by 0.01 in each of 6 dimensions
   EXPECT_NEAR(*NormalisedDtw(f.block(60, 0, 30, 6).transpose(), f.block(120, 0, 30, 6).transpose()),
               0.01 * std::sqrt(6.0), 1e-4);
+}
+
+// a pose model trained through the model choice, as `posecast train --model VISH:amm` does
+PoseModel TrainedAmmModel(bool kinematic) {
+  TrainingSet set = Actions(7, 3);
+  PoseModel m;
+  ModelSpec spec;
+  spec.kind = ModelKind::kAmm;
+  spec.kinematic = kinematic;
+  spec.amm.bagging.trees = 5;
+  const TrainingSet poses = Actions(8, 1), actions = Actions(9, 2);
+  auto amm = ActionMixtureModel::Train(poses, actions, spec.amm);
+  EXPECT_TRUE(amm.ok()) << amm.status().ToString();
+  m.feature_name = "vish";
+  m.feature_params = "test";
+  m.kind = ModelKind::kAmm;
+  m.amm = std::make_shared<ActionMixtureModel>(std::move(amm).value());
+  if (kinematic) {
+    auto km = KinematicModel::Fit(set.poses);
+    EXPECT_TRUE(km.ok()) << km.status().ToString();
+    m.kinematic = std::make_shared<KinematicModel>(std::move(km).value());
+  }
+  return m;
+}
+
+TEST(AmmModelFile, RoundTripGivesTheSameEstimates) {
+  for (bool kinematic : {false, true}) {
+    const PoseModel m = TrainedAmmModel(kinematic);
+    auto bytes = SerializeModel(m);
+    ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+    auto loaded = ParseModel(*bytes, "amm.model");
+    ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+    EXPECT_EQ(loaded->kind, ModelKind::kAmm);
+    EXPECT_EQ(loaded->kinematic != nullptr, kinematic);
+    // the same bytes again, and the same poses for every query
+    EXPECT_EQ(*SerializeModel(*loaded), *bytes);
+    const TrainingSet test = Actions(10, 1);
+    auto a = m.Estimate(test.features, 2);
+    auto b = loaded->Estimate(test.features, 1);
+    ASSERT_TRUE(a.ok() && b.ok());
+    for (size_t q = 0; q < a->size(); ++q)
+      for (int j = 0; j < kJointCount; ++j) EXPECT_EQ((*a)[q][j], (*b)[q][j]);
+  }
+}
+
+TEST(AmmModelFile, DamagedTreesAreRejectedWithAClearError) {
+  PoseModel m = TrainedAmmModel(false);
+  // a split whose child points back at the root: a valid CRC over an invalid tree
+  auto amm = std::make_shared<ActionMixtureModel>(*m.amm);
+  BaggedTrees bag = amm->classifier();
+  ASSERT_FALSE(bag.trees[0].nodes[0].leaf());
+  bag.trees[0].nodes[0].left = 0;
+  auto broken = ActionMixtureModel::FromParts(amm->actions(), amm->database(), bag, amm->chain(),
+                                              amm->options());
+  ASSERT_TRUE(broken.ok());
+  m.amm = std::make_shared<ActionMixtureModel>(std::move(broken).value());
+  auto bytes = SerializeModel(m);
+  ASSERT_TRUE(bytes.ok());
+  auto loaded = ParseModel(*bytes, "broken.model");
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find("broken.model: tree 0 node 0"), std::string::npos)
+      << loaded.status().message();
+}
+
+TEST(AmmModelFile, TrainPoseModelSplitsTheDatabasesAndParsesTheModelName) {
+  auto spec = ModelSpec::Parse("VISH:amm+kinematic");
+  ASSERT_TRUE(spec.ok()) << spec.status().ToString();
+  EXPECT_EQ(spec->kind, ModelKind::kAmm);
+  EXPECT_TRUE(spec->kinematic);
+  EXPECT_STREQ(spec->model_name(), "amm+kinematic");
+  EXPECT_STREQ(ModelSpec::Parse("vish:AMM")->model_name(), "amm");
+  EXPECT_FALSE(ModelSpec::Parse("VISH:amm+kin").ok());
+  spec->amm.bagging.trees = 5;
+  const TrainingSet set = Actions(11, 4);
+  auto model = TrainPoseModel(set, *spec, spec->feature);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  ASSERT_TRUE(model->amm && model->kinematic);
+  // 2/9 of the 360 frames are key poses
+  EXPECT_EQ(model->amm->database().features.rows(), 80);
+  // estimates land on the query's action
+  const TrainingSet test = Actions(12, 1);
+  auto est = model->Estimate(test.features, 0);
+  ASSERT_TRUE(est.ok());
+  int right = 0;
+  for (size_t q = 0; q < est->size(); ++q)
+    right += std::abs((*est)[q][0].x() - test.poses[q][0].x()) < 50;
+  EXPECT_GE(right, 0.9 * est->size());
+  // without metadata there are no actions to learn
+  TrainingSet bare = set;
+  bare.meta.clear();
+  EXPECT_FALSE(TrainPoseModel(bare, *spec, spec->feature).ok());
 }
 
 }  // namespace

@@ -25,7 +25,8 @@ TEST(ModelSpec, ParsesFeatureAndModelOnceAndNamesWhatIsWrong) {
       << bad_key.status().message();
   auto bad_model = ModelSpec::Parse("VFH:forest");
   ASSERT_FALSE(bad_model.ok());
-  EXPECT_NE(bad_model.status().message().find("'forest' must be knn or svm"), std::string::npos);
+  EXPECT_NE(bad_model.status().message().find("'forest' must be knn, svm, amm or amm+kinematic"),
+            std::string::npos);
   EXPECT_FALSE(ModelSpec::Parse("HOG:knn").ok());
   EXPECT_FALSE(ModelSpec::Parse("VISH").ok());
   EXPECT_FALSE(ModelSpec::Parse("VISH:knn", 0).ok());

@@ -20,21 +20,27 @@
 //                 version 2 only: str k-NN index spec (KnnIndexSpec::ToString(), non-empty)
 //       SVM:      N x 15 x 3 f64 prototypes (world metres), D f64 scaling offsets, D f64 scales,
 //                 u64 length + bytes of libsvm's svm_save_model text
+//       AMM:      (version 3) N key poses: the action-mixture model with its bagged trees,
+//                 action chain and optional kinematic model, laid out in src/amm_file.h
 //
-// Version 2 is written only for a k-NN model with a search index; exact k-NN and SVM models are
-// written as version 1, byte for byte as before. The index itself is not stored: loading
-// rebuilds it from the features with the recorded spec (seeded, one thread), which gives the
-// same index. Files are written under a temporary name and renamed into place. Loading checks the
-// size, magic, version, payload size and checksum before parsing, and parsing checks every length,
-// so a damaged file gives an error naming the file and what was wrong, never a crash.
+// Version 2 is written only for a k-NN model with a search index, version 3 only for an AMM;
+// exact k-NN and SVM models are written as version 1, byte for byte as before. The index itself is
+// not stored: loading rebuilds it from the features with the recorded spec (seeded, one thread),
+// which gives the same index. Files are written under a temporary name and renamed into place.
+// Loading checks the size, magic, version, payload size and checksum before parsing, and parsing
+// checks every length, so a damaged file gives an error naming the file and what was wrong, never a
+// crash.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "posecast/core/hash.h"  // Crc32, the payload checksum
 #include "posecast/core/status.h"
+#include "posecast/estimators/amm.h"
+#include "posecast/estimators/kinematic.h"
 #include "posecast/estimators/knn.h"
 #include "posecast/estimators/svm.h"
 
@@ -42,20 +48,30 @@ namespace posecast {
 
 inline constexpr char kModelFileMagic[12] = {'P', 'O', 'S', 'E', 'C', 'A',
                                              'S', 'T', 'M', 'D', 'L', '\0'};
-inline constexpr uint32_t kModelFileVersion = 2;
+inline constexpr uint32_t kModelFileVersion = 3;
 inline constexpr size_t kModelFileHeaderBytes = 32;
 
-enum class ModelKind : uint8_t { kKnn = 1, kSvm = 2 };
+enum class ModelKind : uint8_t { kKnn = 1, kSvm = 2, kAmm = 3 };
 
 /// A trained model with the feature it was trained on.
 struct PoseModel {
   std::string feature_name;    ///< e.g. "vish", "vfh", "agex"
   std::string feature_params;  ///< the feature extractor's parameter string
   ModelKind kind = ModelKind::kKnn;
-  KnnPoseEstimator knn;  ///< used when kind == kKnn
-  SvmPoseEstimator svm;  ///< used when kind == kSvm
+  KnnPoseEstimator knn;                           ///< used when kind == kKnn
+  SvmPoseEstimator svm;                           ///< used when kind == kSvm
+  std::shared_ptr<const ActionMixtureModel> amm;  ///< used when kind == kAmm
+  /// With an AMM: the kinematic refinement of its estimates, or none.
+  std::shared_ptr<const KinematicModel> kinematic;
 
-  int dimension() const { return kind == ModelKind::kKnn ? knn.dimension() : svm.dimension(); }
+  int dimension() const {
+    switch (kind) {
+      case ModelKind::kKnn: return knn.dimension();
+      case ModelKind::kSvm: return svm.dimension();
+      case ModelKind::kAmm: return amm ? static_cast<int>(amm->database().features.cols()) : 0;
+    }
+    return 0;
+  }
   /// Poses for each query row (M x D) with whichever estimator the model holds.
   StatusOr<std::vector<Pose15>> Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
                                          int threads = 0) const;

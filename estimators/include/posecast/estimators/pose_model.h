@@ -19,24 +19,31 @@
 namespace posecast {
 
 /// A model choice "FEATURE:MODEL", parsed once: FEATURE a feature spec (VISH, VFH, AGEX, or
-/// "VISH:key=value;..."), MODEL knn or svm (case-insensitive), k-NN optionally followed by
-/// ":INDEX", a KnnIndexSpec such as "index=hnsw;m=32" (knn_index.h).
+/// "VISH:key=value;..."), MODEL knn, svm, amm or amm+kinematic (case-insensitive), k-NN
+/// optionally followed by ":INDEX", a KnnIndexSpec such as "index=hnsw;m=32" (knn_index.h).
 struct ModelSpec {
   FeatureSpec feature;
   ModelKind kind = ModelKind::kKnn;
   int k = 3;               ///< k-NN's k
   KnnIndexSpec knn_index;  ///< k-NN's search; the exact default unless ":INDEX" is given
+  bool kinematic = false;  ///< amm+kinematic: the AMM refined by the kinematic model
+  AmmOptions amm;          ///< the AMM's parameters (Sec. 3.4.1's values by default)
+  /// The AMM's databases (Sec. 3.4): of the training frames, these fractions go to the
+  /// human-pose, refinement and action databases (the dissertation's 20 : 30 : 40), drawn at
+  /// random with amm.seed.
+  double pose_fraction = 2.0 / 9, refinement_fraction = 3.0 / 9;
 
   /// Parses "VISH:knn", "vfh:svm", "VISH:splits=3x2:knn", "VISH:knn:index=ivf;nprobe=8"; the
   /// feature's and the index's parameters are checked too. The message names the part that is
   /// wrong.
   static StatusOr<ModelSpec> Parse(const std::string& text, int k = 3);
-  /// "knn" or "svm".
+  /// "knn", "svm", "amm" or "amm+kinematic".
   const char* model_name() const;
 };
 
 /// Trains one model on a training set of the feature `feature`; the model records the feature's
-/// canonical parameters (every key explicit, see feature.h).
+/// canonical parameters (every key explicit, see feature.h). An AMM needs the set's meta (action
+/// labels, sequences and frame numbers).
 StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec,
                                    const FeatureSpec& feature, const SvmOptions& svm = {});
 /// The feature a model was trained with, as recorded in its file; parameters written before the
