@@ -73,7 +73,9 @@ Status Run(const TrainArgs& a) {
 
 void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
   CLI::App* cmd = app.add_subcommand(
-      "train", "Train a pose model (VISH/VFH/AGEX features, k-NN or SVM) on a scenario's frames");
+      "train",
+      "Train a pose model (VISH/VFH/AGEX features; k-NN, SVM or the action-mixture model) on a "
+      "scenario's frames");
   static TrainArgs args;
   static uint64_t seed = 0;
   cmd->add_option("SCENARIO", args.input,
@@ -81,7 +83,7 @@ void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
                   "embedded default scenario)");
   cmd->add_option("--model", args.model,
                   "FEATURE:MODEL, FEATURE in VISH, VFH, AGEX; MODEL in "
-                  "knn, svm (e.g. VISH:knn)")
+                  "knn, svm, amm, amm+kinematic (e.g. VISH:knn, VISH:amm)")
       ->required();
   cmd->add_option("--out", args.out, "Model file to write")->required();
   cmd->add_option("--k", args.k, "k of k-NN (default 3)")->check(CLI::Range(1, 100000));
