@@ -7,8 +7,7 @@ namespace {
 
 void PutMatrix(ByteWriter& w, const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
   for (Eigen::Index i = 0; i < rows; ++i)
-    for (Eigen::Index j = 0; j < cols; ++j)
-      w.F64(i < m.rows() && j < m.cols() ? m(i, j) : 0.0);
+    for (Eigen::Index j = 0; j < cols; ++j) w.F64(i < m.rows() && j < m.cols() ? m(i, j) : 0.0);
 }
 
 Eigen::MatrixXd GetMatrix(ByteReader& r, Eigen::Index rows, Eigen::Index cols, const char* what) {
@@ -85,7 +84,8 @@ StatusOr<ParsedAmm> GetAmm(ByteReader& r, uint64_t m, uint64_t d, const std::str
   for (Pose15& p : db.poses)
     for (Eigen::Vector3d& j : p)
       for (int k = 0; k < 3; ++k) j[k] = r.F64("the AMM key poses");
-  for (uint64_t k = 0; k < m; ++k) db.actions.push_back(static_cast<int>(r.U32("key-pose actions")));
+  for (uint64_t k = 0; k < m; ++k)
+    db.actions.push_back(static_cast<int>(r.U32("key-pose actions")));
   const Eigen::MatrixXd q = GetMatrix(r, n, n, "the action chain");
   if (!r.ok()) return read_error();
   if (!q.allFinite()) return bad("the action chain's generator is not finite");
@@ -93,7 +93,8 @@ StatusOr<ParsedAmm> GetAmm(ByteReader& r, uint64_t m, uint64_t d, const std::str
   bag.classes = static_cast<int>(n);
   const uint64_t trees = r.U32("the tree count");
   if (!r.ok()) return read_error();
-  if (trees == 0 || trees > 100000) return bad("tree count " + std::to_string(trees) + " is out of range");
+  if (trees == 0 || trees > 100000)
+    return bad("tree count " + std::to_string(trees) + " is out of range");
   for (uint64_t t = 0; t < trees; ++t) {
     const uint64_t nodes = r.U32("a tree's node count");
     if (!r.ok()) return read_error();
@@ -138,7 +139,8 @@ StatusOr<ParsedAmm> GetAmm(ByteReader& r, uint64_t m, uint64_t d, const std::str
     if (!r.ok() || count > 14) return bad("non-evidential part count out of range");
     for (uint64_t k = 0; k < count; ++k) {
       const uint64_t p = r.U8("a non-evidential part");
-      if (p == 0 || p >= kBodyPartCount) return bad("body part " + std::to_string(p) + " is not valid");
+      if (p == 0 || p >= kBodyPartCount)
+        return bad("body part " + std::to_string(p) + " is not valid");
       ko.non_evidential.push_back(static_cast<BodyPart>(p));
     }
     std::vector<GaussianTree::Node> nodes(14);

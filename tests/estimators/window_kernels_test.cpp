@@ -26,9 +26,9 @@ std::vector<float> RandomWindow(std::mt19937& rng, int n) {
   for (float& x : v) {
     x = 0.01f * u(rng);
     const float r = u(rng);
-    if (r < 0.05f) x = kEmptyDistance2 * 2;     // an empty cell
-    if (r > 0.97f) x = 0.005f;                  // a tie with its kind
-    if (r > 0.995f) x = 0.f;                    // the point itself, for normals
+    if (r < 0.05f) x = kEmptyDistance2 * 2;  // an empty cell
+    if (r > 0.97f) x = 0.005f;               // a tie with its kind
+    if (r > 0.995f) x = 0.f;                 // the point itself, for normals
   }
   for (int j = std::max(0, n - 4); j < n; ++j)
     if (u(rng) < 0.5f) v[j] = std::numeric_limits<float>::infinity();
