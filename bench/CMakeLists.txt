@@ -24,3 +24,6 @@ add_dependencies(posecast_bench_abi posecast_plugin)
 # what writing a dataset costs with rendering taken out: PNG levels, the writer's frames/s
 add_executable(posecast_bench_writer writer_bench.cpp)
 target_link_libraries(posecast_bench_writer PRIVATE posecast::datasets)
+# the action-mixture model's training and inference against k-NN on the default scenario's VISH
+add_executable(posecast_bench_amm amm_bench.cpp)
+target_link_libraries(posecast_bench_amm PRIVATE posecast::experiments posecast::scenarios)

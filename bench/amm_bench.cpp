@@ -1,0 +1,216 @@
+// The action-mixture model's cost against the k-NN baseline, in one run on the same VISH
+// features: VISH of every N-th frame of the default scenario (rendered with every ToF effect),
+// a random 20 : 30 : 40 split into the human-pose, refinement and action databases, then
+//  - training time of k-NN (k = 3, exact) and of the AMM (bagged CART, DTW, action chain) and the
+//    kinematic model;
+//  - inference per frame beyond feature extraction: k-NN, AMM, AMM + kinematic (median over the
+//    held-out frames, one thread);
+//  - how the AMM's inference and training grow with the human-pose database's size (1/4, 1/2,
+//    all of it) and with the number of actions (the frames of the first 2, 4, ... actions).
+//
+//   posecast_bench_amm [every] [trees]     (defaults 4 and 25)
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "posecast/core/rng.h"
+#include "posecast/estimators/amm.h"
+#include "posecast/estimators/kinematic.h"
+#include "posecast/estimators/knn.h"
+#include "posecast/experiments/extraction.h"
+#include "posecast/scenarios/scenario.h"
+#include "posecast/scenarios/simulation.h"
+
+#include "bench_json.h"
+
+using namespace posecast;
+
+namespace {
+
+double Seconds(const std::function<void()>& fn) {
+  const auto t0 = std::chrono::steady_clock::now();
+  fn();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+TrainingSet Rows(const TrainingSet& set, const std::vector<int>& rows) {
+  TrainingSet out;
+  out.features.resize(static_cast<Eigen::Index>(rows.size()), set.features.cols());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    out.features.row(static_cast<Eigen::Index>(i)) = set.features.row(rows[i]);
+    out.poses.push_back(set.poses[rows[i]]);
+    out.meta.push_back(set.meta[rows[i]]);
+  }
+  return out;
+}
+
+struct Split {
+  TrainingSet poses, refinement, actions, test;
+};
+
+// 20 : 30 : 40 : 10 at random (Sec. 3.4), the rows of each part in their original order
+Split RandomSplit(const TrainingSet& set, uint64_t seed) {
+  std::vector<int> rows(set.size());
+  std::iota(rows.begin(), rows.end(), 0);
+  Rng rng(seed);
+  for (size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[rng.UniformInt(i)]);
+  const size_t n = rows.size();
+  const size_t a = n * 2 / 10, b = n * 5 / 10, c = n * 9 / 10;
+  auto part = [&](size_t lo, size_t hi) {
+    std::vector<int> r(rows.begin() + lo, rows.begin() + hi);
+    std::sort(r.begin(), r.end());
+    return Rows(set, r);
+  };
+  return {part(0, a), part(a, b), part(b, c), part(c, n)};
+}
+
+// the rows whose action is among `keep`
+TrainingSet WithActions(const TrainingSet& set, const std::set<std::string>& keep) {
+  std::vector<int> rows;
+  for (size_t i = 0; i < set.size(); ++i)
+    if (keep.count(set.meta[i].action)) rows.push_back(static_cast<int>(i));
+  return Rows(set, rows);
+}
+
+// median per-frame inference of `fn` over the test rows
+double PerFrameMs(const TrainingSet& test, const std::function<void(const Eigen::VectorXf&)>& fn) {
+  std::vector<double> t;
+  for (size_t q = 0; q < test.size(); ++q) {
+    const Eigen::VectorXf x = test.features.row(static_cast<Eigen::Index>(q)).transpose();
+    t.push_back(1e3 * Seconds([&] { fn(x); }));
+  }
+  return Median(t);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int every = argc > 1 ? std::max(1, std::atoi(argv[1])) : 4;
+  const int trees = argc > 2 ? std::max(1, std::atoi(argv[2])) : 25;
+  auto scenario = DefaultScenario();
+  if (!scenario.ok()) {
+    std::fprintf(stderr, "posecast_bench_amm: %s\n", scenario.status().ToString().c_str());
+    return 1;
+  }
+  auto sim = Simulation::Create(*scenario, SimulationOptions{});
+  auto spec = FeatureSpec::Parse("VISH");
+  if (!sim.ok() || !spec.ok()) return 1;
+  ExtractionOptions eo;
+  eo.selection.every = every;
+  std::vector<TrainingSet> sets;
+  const double extract_s = Seconds([&] {
+    auto s = ExtractScenarioFeatures(**sim, {*spec}, eo);
+    if (s.ok()) sets = std::move(s).value();
+  });
+  if (sets.empty()) return 1;
+  const TrainingSet& all = sets[0];
+  std::set<std::string> action_names;
+  for (const FrameMetadata& m : all.meta) action_names.insert(m.action);
+  std::printf("VISH of every %d-th frame of the default scenario: %zu frames, %zu actions, %d "
+              "values each (%.1f s to render and extract)\n",
+              every, all.size(), action_names.size(), all.dimension(), extract_s);
+  const Split split = RandomSplit(all, 2016);
+  AmmOptions o;
+  o.bagging.trees = trees;
+
+  // training
+  KnnPoseEstimator knn;
+  const double knn_train_s = Seconds([&] {
+    auto k = KnnPoseEstimator::Train(split.poses.features, split.poses.poses, 3);
+    if (k.ok()) knn = std::move(k).value();
+  });
+  StatusOr<ActionMixtureModel> amm = InvalidArgumentError("not trained");
+  const double amm_train_s =
+      Seconds([&] { amm = ActionMixtureModel::Train(split.poses, split.actions, o); });
+  StatusOr<KinematicModel> km = InvalidArgumentError("not trained");
+  const double km_train_s = Seconds([&] { km = KinematicModel::Fit(split.refinement.poses); });
+  if (!amm.ok() || !km.ok()) {
+    std::fprintf(stderr, "posecast_bench_amm: %s\n",
+                 (!amm.ok() ? amm.status() : km.status()).ToString().c_str());
+    return 1;
+  }
+  std::printf("databases: %zu key poses, %zu refinement, %zu action, %zu test frames; %d trees\n",
+              split.poses.size(), split.refinement.size(), split.actions.size(), split.test.size(),
+              trees);
+  std::printf("training: k-NN %.4f s, AMM %.2f s (%.0fx k-NN), kinematic model %.4f s\n",
+              knn_train_s, amm_train_s, amm_train_s / std::max(1e-9, knn_train_s), km_train_s);
+
+  // inference per frame, beyond feature extraction
+  KnnSearchOptions one;
+  one.threads = 1;
+  const double knn_ms = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) {
+    FeatureMatrix q = x.transpose();
+    (void)knn.Estimate(q, one);
+  });
+  const double amm_ms = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) { (void)amm->Estimate(x); });
+  const double full_ms = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) {
+    auto e = amm->Estimate(x);
+    if (e.ok()) (void)km->Refine(e->pose);
+  });
+  std::printf("inference per frame (1 thread, median of %zu): k-NN %.3f ms, AMM %.3f ms (%.2fx), "
+              "AMM + kinematic %.3f ms (%.2fx)\n",
+              split.test.size(), knn_ms, amm_ms, amm_ms / knn_ms, full_ms, full_ms / knn_ms);
+
+  posecast::bench::JsonLine json("amm");
+  json.Add("frames", static_cast<double>(all.size()))
+      .Add("actions", static_cast<double>(action_names.size()))
+      .Add("key_poses", static_cast<double>(split.poses.size()))
+      .Add("knn_train_s", knn_train_s)
+      .Add("amm_train_s", amm_train_s)
+      .Add("kinematic_train_s", km_train_s)
+      .Add("knn_ms", knn_ms)
+      .Add("amm_ms", amm_ms)
+      .Add("amm_kinematic_ms", full_ms)
+      .Add("amm_over_knn_time", amm_ms / knn_ms);
+
+  // growth with the human-pose database (the action database fixed)
+  std::printf("\nhuman-pose database size: key poses, AMM ms/frame, k-NN ms/frame, AMM training s\n");
+  for (int part : {4, 2, 1}) {
+    std::vector<int> rows;
+    for (size_t i = 0; i < split.poses.size(); i += part) rows.push_back(static_cast<int>(i));
+    const TrainingSet db = Rows(split.poses, rows);
+    StatusOr<ActionMixtureModel> m = InvalidArgumentError("");
+    const double train_s = Seconds([&] { m = ActionMixtureModel::Train(db, split.actions, o); });
+    auto k = KnnPoseEstimator::Train(db.features, db.poses, 3);
+    if (!m.ok() || !k.ok()) return 1;
+    const double a = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) { (void)m->Estimate(x); });
+    const double b = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) {
+      FeatureMatrix q = x.transpose();
+      (void)k->Estimate(q, one);
+    });
+    std::printf("  %6zu  %.3f  %.3f  %.2f\n", db.size(), a, b, train_s);
+    json.Add("db_" + std::to_string(db.size()) + "_amm_ms", a)
+        .Add("db_" + std::to_string(db.size()) + "_knn_ms", b);
+  }
+
+  // growth with the number of actions
+  std::printf("\nactions: count, frames, AMM ms/frame, AMM training s\n");
+  std::vector<std::string> names(action_names.begin(), action_names.end());
+  for (size_t count = 2; count <= names.size(); count = count * 2 > names.size() && count < names.size() ? names.size() : count * 2) {
+    const std::set<std::string> keep(names.begin(), names.begin() + count);
+    const TrainingSet poses = WithActions(split.poses, keep), actions = WithActions(split.actions, keep);
+    const TrainingSet test = WithActions(split.test, keep);
+    StatusOr<ActionMixtureModel> m = InvalidArgumentError("");
+    const double train_s = Seconds([&] { m = ActionMixtureModel::Train(poses, actions, o); });
+    if (!m.ok()) return 1;
+    const double a = PerFrameMs(test, [&](const Eigen::VectorXf& x) { (void)m->Estimate(x); });
+    std::printf("  %2zu  %6zu  %.3f  %.2f\n", count, poses.size() + actions.size(), a, train_s);
+    json.Add("actions_" + std::to_string(count) + "_amm_ms", a)
+        .Add("actions_" + std::to_string(count) + "_train_s", train_s);
+    if (count == names.size()) break;
+  }
+  json.Print();
+  return 0;
+}
