@@ -24,6 +24,7 @@
 #include "posecast/estimators/amm.h"
 #include "posecast/estimators/kinematic.h"
 #include "posecast/estimators/knn.h"
+#include "posecast/estimators/metrics.h"
 #include "posecast/experiments/extraction.h"
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
@@ -118,9 +119,10 @@ int main(int argc, char** argv) {
   const TrainingSet& all = sets[0];
   std::set<std::string> action_names;
   for (const FrameMetadata& m : all.meta) action_names.insert(m.action);
-  std::printf("VISH of every %d-th frame of the default scenario: %zu frames, %zu actions, %d "
-              "values each (%.1f s to render and extract)\n",
-              every, all.size(), action_names.size(), all.dimension(), extract_s);
+  std::printf(
+      "VISH of every %d-th frame of the default scenario: %zu frames, %zu actions, %d "
+      "values each (%.1f s to render and extract)\n",
+      every, all.size(), action_names.size(), all.dimension(), extract_s);
   const Split split = RandomSplit(all, 2016);
   AmmOptions o;
   o.bagging.trees = trees;
@@ -154,16 +156,85 @@ int main(int argc, char** argv) {
     FeatureMatrix q = x.transpose();
     (void)knn.Estimate(q, one);
   });
-  const double amm_ms = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) { (void)amm->Estimate(x); });
+  const double amm_ms =
+      PerFrameMs(split.test, [&](const Eigen::VectorXf& x) { (void)amm->Estimate(x); });
   const double full_ms = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) {
     auto e = amm->Estimate(x);
     if (e.ok()) (void)km->Refine(e->pose);
   });
-  std::printf("inference per frame (1 thread, median of %zu): k-NN %.3f ms, AMM %.3f ms (%.2fx), "
-              "AMM + kinematic %.3f ms (%.2fx)\n",
-              split.test.size(), knn_ms, amm_ms, amm_ms / knn_ms, full_ms, full_ms / knn_ms);
+  std::printf(
+      "inference per frame (1 thread, median of %zu): k-NN %.3f ms, AMM %.3f ms (%.2fx), "
+      "AMM + kinematic %.3f ms (%.2fx)\n",
+      split.test.size(), knn_ms, amm_ms, amm_ms / knn_ms, full_ms, full_ms / knn_ms);
+
+  // accuracy on the held-out frames, one random split (one trial, not the dissertation's
+  // 10 x 5-fold protocol): zeta_1 of Eq. (3.27) for nearest neighbour, AMM and AMM + kinematic
+  auto knn1 = KnnPoseEstimator::Train(split.poses.features, split.poses.poses, 1);
+  if (!knn1.ok()) return 1;
+  std::vector<ScoredFrame> s_nn, s_amm, s_full, s_in_voted, s_in_true;
+  int classified = 0;
+  const AmmDatabase& db = amm->database();
+  // the nearest key pose among those of one action (the AMM's limit of a decisive vote)
+  auto nearest_of = [&](const Eigen::VectorXf& x, int action) {
+    int best = -1;
+    float best_d = 0;
+    for (Eigen::Index k = 0; k < db.features.rows(); ++k) {
+      if (db.actions[k] != action) continue;
+      const float d = (db.features.row(k).transpose() - x).squaredNorm();
+      if (best < 0 || d < best_d) best = static_cast<int>(k), best_d = d;
+    }
+    return best;
+  };
+  for (size_t q = 0; q < split.test.size(); ++q) {
+    const Eigen::VectorXf x = split.test.features.row(static_cast<Eigen::Index>(q)).transpose();
+    FeatureMatrix row = x.transpose();
+    auto nn = knn1->Estimate(row, one);
+    auto e = amm->Estimate(x);
+    if (!nn.ok() || !e.ok()) return 1;
+    ScoredFrame f;
+    f.sequence = split.test.meta[q].sequence;
+    f.frame = split.test.meta[q].frame;
+    f.truth = split.test.poses[q];
+    f.estimate = (*nn)[0];
+    s_nn.push_back(f);
+    f.estimate = e->pose;
+    s_amm.push_back(f);
+    f.estimate = km->Refine(e->pose);
+    s_full.push_back(f);
+    Eigen::Index voted = 0;
+    e->action_votes.maxCoeff(&voted);
+    const auto& names = amm->actions();
+    const int truth = static_cast<int>(
+        std::find(names.begin(), names.end(), split.test.meta[q].action) - names.begin());
+    classified += voted == truth;
+    const int kv = nearest_of(x, static_cast<int>(voted)), kt = nearest_of(x, truth);
+    f.estimate = kv >= 0 ? db.poses[kv] : (*nn)[0];
+    s_in_voted.push_back(f);
+    f.estimate = kt >= 0 ? db.poses[kt] : (*nn)[0];
+    s_in_true.push_back(f);
+  }
+  auto r_nn = EvaluatePoses(s_nn), r_amm = EvaluatePoses(s_amm), r_full = EvaluatePoses(s_full);
+  if (!r_nn.ok() || !r_amm.ok() || !r_full.ok()) return 1;
+  const double z_nn = r_nn->overall.zeta1_m, z_amm = r_amm->overall.zeta1_m,
+               z_full = r_full->overall.zeta1_m;
+  std::printf(
+      "zeta_1 on the %zu held-out frames (one random split): VISH 1-NN %.4f m, VISH+AMM "
+      "%.4f m (%+.1f %%), AMM + kinematic %.4f m (%+.1f %%)\n",
+      split.test.size(), z_nn, z_amm, 100 * (z_amm / z_nn - 1), z_full, 100 * (z_full / z_nn - 1));
+
+  const double z_voted = EvaluatePoses(s_in_voted)->overall.zeta1_m;
+  const double z_true = EvaluatePoses(s_in_true)->overall.zeta1_m;
+  const double accuracy = static_cast<double>(classified) / std::max<size_t>(1, split.test.size());
+  std::printf(
+      "  the bagged trees vote the true action for %.1f %% of them; 1-NN among the key "
+      "poses of the most voted action %.4f m, of the true action %.4f m\n",
+      100 * accuracy, z_voted, z_true);
 
   posecast::bench::JsonLine json("amm");
+  json.Add("classifier_accuracy", accuracy)
+      .Add("zeta1_nn_in_voted_action_m", z_voted)
+      .Add("zeta1_nn_in_true_action_m", z_true);
+  json.Add("zeta1_nn_m", z_nn).Add("zeta1_amm_m", z_amm).Add("zeta1_amm_kinematic_m", z_full);
   json.Add("frames", static_cast<double>(all.size()))
       .Add("actions", static_cast<double>(action_names.size()))
       .Add("key_poses", static_cast<double>(split.poses.size()))
@@ -176,7 +247,8 @@ int main(int argc, char** argv) {
       .Add("amm_over_knn_time", amm_ms / knn_ms);
 
   // growth with the human-pose database (the action database fixed)
-  std::printf("\nhuman-pose database size: key poses, AMM ms/frame, k-NN ms/frame, AMM training s\n");
+  std::printf(
+      "\nhuman-pose database size: key poses, AMM ms/frame, k-NN ms/frame, AMM training s\n");
   for (int part : {4, 2, 1}) {
     std::vector<int> rows;
     for (size_t i = 0; i < split.poses.size(); i += part) rows.push_back(static_cast<int>(i));
@@ -185,7 +257,8 @@ int main(int argc, char** argv) {
     const double train_s = Seconds([&] { m = ActionMixtureModel::Train(db, split.actions, o); });
     auto k = KnnPoseEstimator::Train(db.features, db.poses, 3);
     if (!m.ok() || !k.ok()) return 1;
-    const double a = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) { (void)m->Estimate(x); });
+    const double a =
+        PerFrameMs(split.test, [&](const Eigen::VectorXf& x) { (void)m->Estimate(x); });
     const double b = PerFrameMs(split.test, [&](const Eigen::VectorXf& x) {
       FeatureMatrix q = x.transpose();
       (void)k->Estimate(q, one);
@@ -198,9 +271,11 @@ int main(int argc, char** argv) {
   // growth with the number of actions
   std::printf("\nactions: count, frames, AMM ms/frame, AMM training s\n");
   std::vector<std::string> names(action_names.begin(), action_names.end());
-  for (size_t count = 2; count <= names.size(); count = count * 2 > names.size() && count < names.size() ? names.size() : count * 2) {
+  for (size_t count = 2; count <= names.size();
+       count = count * 2 > names.size() && count < names.size() ? names.size() : count * 2) {
     const std::set<std::string> keep(names.begin(), names.begin() + count);
-    const TrainingSet poses = WithActions(split.poses, keep), actions = WithActions(split.actions, keep);
+    const TrainingSet poses = WithActions(split.poses, keep),
+                      actions = WithActions(split.actions, keep);
     const TrainingSet test = WithActions(split.test, keep);
     StatusOr<ActionMixtureModel> m = InvalidArgumentError("");
     const double train_s = Seconds([&] { m = ActionMixtureModel::Train(poses, actions, o); });
