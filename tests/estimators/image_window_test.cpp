@@ -159,8 +159,11 @@ TEST(ImageWindowDistances, AWidenedWindowFindsTheNearestBeyondItsOwnRow) {
     }
     ASSERT_EQ(line_points, 31);
     // the line's centre: its 30 others, then 20 plane points at least 0.5 m away
-    for (int i = 0; i < c.size(); ++i)
-      if (c.pixel_index[i] == 30 * 60 + 30) EXPECT_GT(fast[i], 0.5 * 20 / 50);
+    for (int i = 0; i < c.size(); ++i) {
+      if (c.pixel_index[i] == 30 * 60 + 30) {
+        EXPECT_GT(fast[i], 0.5 * 20 / 50);
+      }
+    }
   }
 }
 
