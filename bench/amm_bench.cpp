@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
   // 10 x 5-fold protocol): zeta_1 of Eq. (3.27) for nearest neighbour, AMM and AMM + kinematic
   auto knn1 = KnnPoseEstimator::Train(split.poses.features, split.poses.poses, 1);
   if (!knn1.ok()) return 1;
-  std::vector<ScoredFrame> s_nn, s_amm, s_full, s_in_voted, s_in_true;
+  std::vector<ScoredFrame> s_nn, s_amm, s_full, s_in_voted, s_in_true, s_whole, s_map;
   int classified = 0;
   const AmmDatabase& db = amm->database();
   // the nearest key pose among those of one action (the AMM's limit of a decisive vote)
@@ -201,6 +201,26 @@ int main(int argc, char** argv) {
     s_amm.push_back(f);
     f.estimate = km->Refine(e->pose);
     s_full.push_back(f);
+    // the kinematic model's own pose, without Sec. 3.3's averaging with the estimate
+    f.estimate = km->MostLikelyPose(e->pose);
+    s_map.push_back(f);
+    // Eq. (3.19) normalised over the whole database instead of each action's key poses: each
+    // base distribution divided by its sum over every key pose (Z_a cancels)
+    {
+      Eigen::VectorXd d(db.features.rows());
+      for (Eigen::Index k = 0; k < d.size(); ++k)
+        d(k) = (db.features.row(k).transpose() - x).cast<double>().norm();
+      const Eigen::MatrixXd base = amm->BaseDistributions(d);
+      Eigen::VectorXd post = Eigen::VectorXd::Zero(d.size());
+      for (Eigen::Index a = 0; a < base.cols(); ++a) {
+        const double sum = base.col(a).sum();
+        if (sum > 0) post += e->action_votes(a) * base.col(a) / sum;
+      }
+      Eigen::Index best = 0;
+      post.maxCoeff(&best);
+      f.estimate = db.poses[best];
+      s_whole.push_back(f);
+    }
     Eigen::Index voted = 0;
     e->action_votes.maxCoeff(&voted);
     const auto& names = amm->actions();
@@ -225,12 +245,19 @@ int main(int argc, char** argv) {
   const double z_voted = EvaluatePoses(s_in_voted)->overall.zeta1_m;
   const double z_true = EvaluatePoses(s_in_true)->overall.zeta1_m;
   const double accuracy = static_cast<double>(classified) / std::max<size_t>(1, split.test.size());
+  const double z_whole = EvaluatePoses(s_whole)->overall.zeta1_m;
+  const double z_map = EvaluatePoses(s_map)->overall.zeta1_m;
+  std::printf(
+      "  variants: Eq. (3.19) normalised over the whole database %.4f m; the kinematic "
+      "model's pose without the averaging %.4f m\n",
+      z_whole, z_map);
   std::printf(
       "  the bagged trees vote the true action for %.1f %% of them; 1-NN among the key "
       "poses of the most voted action %.4f m, of the true action %.4f m\n",
       100 * accuracy, z_voted, z_true);
 
   posecast::bench::JsonLine json("amm");
+  json.Add("zeta1_amm_whole_database_m", z_whole).Add("zeta1_kinematic_only_m", z_map);
   json.Add("classifier_accuracy", accuracy)
       .Add("zeta1_nn_in_voted_action_m", z_voted)
       .Add("zeta1_nn_in_true_action_m", z_true);
