@@ -22,7 +22,7 @@ namespace {
 
 struct EvaluateArgs {
   std::string scenario, out, experiment = "chapter2", features, knn_index;
-  int every = 1, frames = 0, k = 3, threads = 0;
+  int every = 1, frames = 0, k = 3, threads = 0, trials = 10;
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
 };
@@ -48,6 +48,7 @@ Status Run(const EvaluateArgs& a) {
   o.svm = !a.no_svm;
   o.cross_validation = !a.no_cv;
   o.threads = a.threads;
+  o.trials = a.trials;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -65,8 +66,12 @@ Status Run(const EvaluateArgs& a) {
   POSECAST_ASSIGN_OR_RETURN(ExperimentResult r, RunExperiment(*sim, o));
   std::printf("%d frames of scenario '%s' (%s)\n\n", r.frames, scenario->name.c_str(),
               o.selection.ToString().c_str());
-  for (const ProtocolResult& p : r.protocols)
-    std::printf("%s", FormatProtocolTables(p, o.k).c_str());
+  if (!r.text.empty()) {
+    std::printf("%s\n", r.text.c_str());
+  } else {
+    for (const ProtocolResult& p : r.protocols)
+      std::printf("%s", FormatProtocolTables(p, o.k).c_str());
+  }
   std::printf("wrote:\n");
   for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
   std::printf("total %.1f s\n", elapsed());
@@ -107,6 +112,9 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
   cmd->add_option("--frames", args.frames, "At most N frames per sequence (0 = all)")
       ->check(CLI::Range(0, 10000000));
   cmd->add_option("--k", args.k, "k of the k-NN tables (default 3)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--trials", args.trials,
+                  "chapter3: trials of 5-fold CV under the dissertation's protocol (default 10)")
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--threads", args.threads, "Threads (0 = all cores)")->check(CLI::Range(0, 256));
   cmd->add_flag("--no-svm", args.no_svm, "Skip the SVM models");
   cmd->add_flag("--no-cv", args.no_cv, "Skip 5-fold cross-validation");

@@ -13,6 +13,9 @@ const std::vector<ExperimentInfo>& Experiments() {
       {"chapter2",
        "VISH, VFH, AGEX x k-NN and SVM under four protocols (Sec. 2.3, Tables 2.2 / 2.3)",
        &RunChapter2},
+      {"chapter3",
+       "VISH nearest neighbour, VISH + AMM and AMM + kinematic model (Sec. 3.4, Table 3.2)",
+       &RunChapter3},
   };
   return experiments;
 }

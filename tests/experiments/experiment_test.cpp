@@ -1,4 +1,5 @@
 #include "posecast/experiments/experiment.h"
+#include "posecast/experiments/protocol_runner.h"
 
 #include <gtest/gtest.h>
 
@@ -359,6 +360,49 @@ TEST(ExperimentTest, RunExperimentWritesResultsJsonRowsAndFigures) {
   EXPECT_EQ(again->extraction.frames_rendered, 0);
   EXPECT_EQ(again->protocols[0].rows[0].report.overall.zeta1_m,
             r->protocols[0].rows[0].report.overall.zeta1_m);
+  fs::remove_all(dir);
+}
+
+TEST(ExperimentTest, Chapter3RunsItsProtocolsAndOneActionMakesTheAmmANearestNeighbour) {
+  // the tiny scenario with 15 frames per clip: 30 frames, one action (walk)
+  std::string yaml = kTinyYaml;
+  yaml.replace(yaml.find("frames: 6"), 9, "frames: 15");
+  auto scenario = ParseScenario(yaml, "tiny3.yaml");
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  auto sim = Simulation::Create(*scenario);
+  ASSERT_TRUE(sim.ok());
+  const std::string dir = TempDir("chapter3");
+  ExperimentOptions o;
+  o.experiment = "chapter3";
+  o.out_dir = dir;
+  o.trials = 1;
+  auto r = RunExperiment(**sim, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->frames, 30);
+  std::vector<std::string> names;
+  for (const ProtocolResult& p : r->protocols) names.push_back(p.name);
+  // one body: no cross-body split
+  EXPECT_EQ(names, (std::vector<std::string>{"dissertation-trial-1", "dissertation-overall",
+                                             "held-out-clips"}));
+  for (const ProtocolResult& p : r->protocols) {
+    const ExperimentRow* nn = FindRow(p, "VISH", "knn", 1);
+    const ExperimentRow* amm = FindRow(p, "VISH", "amm", 0);
+    const ExperimentRow* full = FindRow(p, "VISH", "amm+kinematic", 0);
+    ASSERT_TRUE(nn && amm && full) << p.name;
+    // one action: the AMM's posterior is the inverse-distance weights, its arg max the nearest
+    // key pose, so its error is nearest neighbour's exactly
+    EXPECT_EQ(amm->report.overall.zeta1_m, nn->report.overall.zeta1_m) << p.name;
+    EXPECT_GT(full->report.overall.zeta1_m, 0.0);
+  }
+  // 5-fold CV tests every frame once per trial
+  EXPECT_EQ(r->protocols[1].rows[0].report.overall.frames, 30);
+  EXPECT_NE(r->text.find("Table 3.2"), std::string::npos);
+  EXPECT_NE(r->text.find("dissertation-overall"), std::string::npos);
+  std::ifstream f(dir + "/results.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j.at("protocols")[1].at("rows")[1].at("model"), "amm");
+  o.trials = 0;
+  EXPECT_FALSE(RunExperiment(**sim, o).ok());
   fs::remove_all(dir);
 }
 

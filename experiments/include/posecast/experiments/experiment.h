@@ -42,6 +42,7 @@ struct ExperimentOptions {
   bool svm = true;               ///< also train SVMs (Table 2.3)
   bool cross_validation = true;  ///< also run 5-fold CV
   uint64_t split_seed = 2016;
+  int trials = 10;  ///< chapter3: trials of 5-fold CV under the dissertation's protocol
   int threads = 0;
   std::function<void(int64_t, int64_t)> progress;
   std::function<void(const std::string&)> log;  ///< one line of progress text
@@ -71,6 +72,7 @@ struct ExperimentResult {
   std::vector<ProtocolResult> protocols;
   ExtractionReport extraction;
   std::vector<std::string> files;  ///< results.json and the PNGs written
+  std::string text;  ///< tables the experiment prints beside the protocols' (chapter3: Table 3.2)
 };
 
 /// An experiment as registered: a name for the command line, a line of help, and its runner.
@@ -103,5 +105,12 @@ StatusOr<ExperimentResult> RunExperiment(Simulation& simulation, const Experimen
 /// The chapter-2 experiment (chapter2.cpp): VISH, VFH and AGEX x k-NN (with the k sweep) and SVM
 /// under random 80/20, 5-fold CV, cross-body and held-out clips.
 StatusOr<ExperimentResult> RunChapter2(Simulation& simulation, const ExperimentOptions& options);
+
+/// The chapter-3 experiment (chapter3.cpp): VISH nearest neighbour, VISH + AMM and the full
+/// system under the dissertation's protocol (options.trials trials of 5-fold CV) and under
+/// held-out clips and cross-body.
+StatusOr<ExperimentResult> RunChapter3(Simulation& simulation, const ExperimentOptions& options);
+/// Table 3.2 from a chapter-3 result: one line per protocol.
+std::string FormatChapter3Table(const ExperimentResult& result);
 
 }  // namespace posecast
