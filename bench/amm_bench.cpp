@@ -46,17 +46,6 @@ double Median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
-TrainingSet Rows(const TrainingSet& set, const std::vector<int>& rows) {
-  TrainingSet out;
-  out.features.resize(static_cast<Eigen::Index>(rows.size()), set.features.cols());
-  for (size_t i = 0; i < rows.size(); ++i) {
-    out.features.row(static_cast<Eigen::Index>(i)) = set.features.row(rows[i]);
-    out.poses.push_back(set.poses[rows[i]]);
-    out.meta.push_back(set.meta[rows[i]]);
-  }
-  return out;
-}
-
 struct Split {
   TrainingSet poses, refinement, actions, test;
 };
@@ -72,7 +61,7 @@ Split RandomSplit(const TrainingSet& set, uint64_t seed) {
   auto part = [&](size_t lo, size_t hi) {
     std::vector<int> r(rows.begin() + lo, rows.begin() + hi);
     std::sort(r.begin(), r.end());
-    return Rows(set, r);
+    return SelectRows(set, r);
   };
   return {part(0, a), part(a, b), part(b, c), part(c, n)};
 }
@@ -82,7 +71,7 @@ TrainingSet WithActions(const TrainingSet& set, const std::set<std::string>& kee
   std::vector<int> rows;
   for (size_t i = 0; i < set.size(); ++i)
     if (keep.count(set.meta[i].action)) rows.push_back(static_cast<int>(i));
-  return Rows(set, rows);
+  return SelectRows(set, rows);
 }
 
 // median per-frame inference of `fn` over the test rows
@@ -279,7 +268,7 @@ int main(int argc, char** argv) {
   for (int part : {4, 2, 1}) {
     std::vector<int> rows;
     for (size_t i = 0; i < split.poses.size(); i += part) rows.push_back(static_cast<int>(i));
-    const TrainingSet db = Rows(split.poses, rows);
+    const TrainingSet db = SelectRows(split.poses, rows);
     StatusOr<ActionMixtureModel> m = InvalidArgumentError("");
     const double train_s = Seconds([&] { m = ActionMixtureModel::Train(db, split.actions, o); });
     auto k = KnnPoseEstimator::Train(db.features, db.poses, 3);

@@ -29,4 +29,16 @@ Pose15 UnflattenPose(const Eigen::Ref<const Eigen::VectorXd>& values) {
   return pose;
 }
 
+TrainingSet SelectRows(const TrainingSet& set, const std::vector<int>& rows) {
+  TrainingSet out;
+  out.features.resize(static_cast<Eigen::Index>(rows.size()), set.features.cols());
+  const bool meta = set.meta.size() == set.size();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    out.features.row(static_cast<Eigen::Index>(i)) = set.features.row(rows[i]);
+    out.poses.push_back(set.poses[rows[i]]);
+    if (meta) out.meta.push_back(set.meta[rows[i]]);
+  }
+  return out;
+}
+
 }  // namespace posecast

@@ -4,26 +4,12 @@
 #include <cctype>
 #include <cmath>
 
-#include "posecast/core/rng.h"
-
 namespace posecast {
 namespace {
 
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
-}
-
-// the rows of `set` listed in `rows`
-TrainingSet Subset(const TrainingSet& set, const std::vector<int>& rows) {
-  TrainingSet out;
-  out.features.resize(static_cast<Eigen::Index>(rows.size()), set.features.cols());
-  for (size_t i = 0; i < rows.size(); ++i) {
-    out.features.row(static_cast<Eigen::Index>(i)) = set.features.row(rows[i]);
-    out.poses.push_back(set.poses[rows[i]]);
-    out.meta.push_back(set.meta[rows[i]]);
-  }
-  return out;
 }
 
 // the AMM's three databases drawn at random from the training set (Sec. 3.4), then the model
@@ -37,25 +23,16 @@ Status TrainAmm(const TrainingSet& set, const ModelSpec& spec, PoseModel* model)
         "sum to less than 1");
   std::vector<int> rows(set.size());
   for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
-  Rng rng = Rng::Stream(spec.amm.seed, 0x4D4D);
-  for (size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[rng.UniformInt(i)]);
   const size_t n = rows.size();
-  const size_t np = static_cast<size_t>(std::llround(fp * n));
-  const size_t nr = static_cast<size_t>(std::llround(fr * n));
-  if (np < 1 || np + nr >= n)
-    return InvalidArgumentError("AMM: " + std::to_string(n) +
-                                " training frames are too few for its three databases");
-  auto part = [&](size_t b, size_t e) {
-    std::vector<int> r(rows.begin() + b, rows.begin() + e);
-    std::sort(r.begin(), r.end());
-    return Subset(set, r);
-  };
-  const TrainingSet poses = part(0, np), refinement = part(np, np + nr), actions = part(np + nr, n);
+  POSECAST_ASSIGN_OR_RETURN(
+      const AmmDatabases db,
+      DrawAmmDatabases(set, std::move(rows), static_cast<size_t>(std::llround(fp * n)),
+                       static_cast<size_t>(std::llround(fr * n)), spec.amm.seed));
   POSECAST_ASSIGN_OR_RETURN(ActionMixtureModel amm,
-                            ActionMixtureModel::Train(poses, actions, spec.amm));
+                            ActionMixtureModel::Train(db.poses, db.actions, spec.amm));
   model->amm = std::make_shared<ActionMixtureModel>(std::move(amm));
   if (spec.kinematic) {
-    POSECAST_ASSIGN_OR_RETURN(KinematicModel km, KinematicModel::Fit(refinement.poses));
+    POSECAST_ASSIGN_OR_RETURN(KinematicModel km, KinematicModel::Fit(db.refinement.poses));
     model->kinematic = std::make_shared<KinematicModel>(std::move(km));
   }
   return Status::Ok();

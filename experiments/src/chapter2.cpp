@@ -21,11 +21,7 @@ StatusOr<ExperimentResult> RunChapter2(Simulation& simulation, const ExperimentO
   auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
 
   ExperimentResult result;
-  ExtractionOptions eo;
-  eo.selection = o.selection;
-  eo.threads = o.threads;
-  eo.cache_dir = (fs::path(o.out_dir) / "cache").string();
-  eo.progress = o.progress;
+  const ExtractionOptions eo = o.Extraction();
   auto t0 = now();
   POSECAST_ASSIGN_OR_RETURN(
       std::vector<TrainingSet> sets,

@@ -28,17 +28,6 @@
 namespace posecast {
 namespace {
 
-TrainingSet Rows(const TrainingSet& set, const std::vector<int>& rows) {
-  TrainingSet out;
-  out.features.resize(static_cast<Eigen::Index>(rows.size()), set.features.cols());
-  for (size_t i = 0; i < rows.size(); ++i) {
-    out.features.row(static_cast<Eigen::Index>(i)) = set.features.row(rows[i]);
-    out.poses.push_back(set.poses[rows[i]]);
-    out.meta.push_back(set.meta[rows[i]]);
-  }
-  return out;
-}
-
 // the scored frames of the three models for one split
 struct SplitScores {
   std::vector<ScoredFrame> nn, amm, full;
@@ -46,20 +35,12 @@ struct SplitScores {
 
 Status RunSplit(const TrainingSet& set, const DataSplit& split, uint64_t seed,
                 const ExperimentOptions& o, SplitScores* out) {
-  // the training frames shuffled, then 2 : 3 : 4 into the three databases (each in frame order)
-  std::vector<int> train = split.train;
-  Rng rng = Rng::Stream(seed, 0x4D4D);
-  for (size_t i = train.size(); i > 1; --i) std::swap(train[i - 1], train[rng.UniformInt(i)]);
-  const size_t n = train.size(), np = n * 2 / 9, nr = n * 3 / 9;
-  if (np < 1 || np + nr >= n)
-    return InvalidArgumentError("chapter3: " + std::to_string(n) +
-                                " training frames are too few for the three databases");
-  auto part = [&](size_t b, size_t e) {
-    std::vector<int> r(train.begin() + b, train.begin() + e);
-    std::sort(r.begin(), r.end());
-    return Rows(set, r);
-  };
-  const TrainingSet poses = part(0, np), refinement = part(np, np + nr), actions = part(np + nr, n);
+  // the training frames drawn 2 : 3 : 4 into the three databases
+  const size_t n = split.train.size();
+  StatusOr<AmmDatabases> drawn = DrawAmmDatabases(set, split.train, n * 2 / 9, n * 3 / 9, seed);
+  if (!drawn.ok()) return drawn.status().WithContext("chapter3");
+  const TrainingSet &poses = drawn->poses, &refinement = drawn->refinement,
+                    &actions = drawn->actions;
   AmmOptions ao;
   ao.seed = seed;
   ao.bagging.seed = seed;
@@ -68,7 +49,7 @@ Status RunSplit(const TrainingSet& set, const DataSplit& split, uint64_t seed,
   POSECAST_ASSIGN_OR_RETURN(KinematicModel km, KinematicModel::Fit(refinement.poses));
   POSECAST_ASSIGN_OR_RETURN(KnnPoseEstimator nn,
                             KnnPoseEstimator::Train(poses.features, poses.poses, 1));
-  const TrainingSet test = Rows(set, split.test);
+  const TrainingSet test = SelectRows(set, split.test);
   KnnSearchOptions ko;
   ko.threads = o.threads;
   POSECAST_ASSIGN_OR_RETURN(std::vector<Pose15> nn_est, nn.Estimate(test.features, ko));
@@ -150,11 +131,7 @@ StatusOr<ExperimentResult> RunChapter3(Simulation& simulation, const ExperimentO
     if (o.log) o.log(s);
   };
   ExperimentResult result;
-  ExtractionOptions eo;
-  eo.selection = o.selection;
-  eo.threads = o.threads;
-  eo.cache_dir = (fs::path(o.out_dir) / "cache").string();
-  eo.progress = o.progress;
+  const ExtractionOptions eo = o.Extraction();
   const FeatureSpec vish{FeatureKind::kVish, ""};
   POSECAST_ASSIGN_OR_RETURN(std::vector<TrainingSet> sets,
                             ExtractScenarioFeatures(simulation, {vish}, eo, &result.extraction));

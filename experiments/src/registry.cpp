@@ -29,6 +29,15 @@ StatusOr<const ExperimentInfo*> FindExperiment(const std::string& name) {
   return InvalidArgumentError("unknown experiment '" + name + "' (expected one of: " + names + ")");
 }
 
+ExtractionOptions ExperimentOptions::Extraction() const {
+  ExtractionOptions eo;
+  eo.selection = selection;
+  eo.threads = threads;
+  eo.cache_dir = (std::filesystem::path(out_dir) / "cache").string();
+  eo.progress = progress;
+  return eo;
+}
+
 std::string ExperimentOptions::FeatureLabel(size_t i) const {
   if (i < feature_labels.size() && !feature_labels[i].empty()) return feature_labels[i];
   return features[i].name();

@@ -79,6 +79,18 @@ class ActionMixtureModel {
   AmmOptions options_;
 };
 
+/// The AMM's three databases (Sec. 3.4), drawn from the same frames.
+struct AmmDatabases {
+  TrainingSet poses, refinement, actions;
+};
+
+/// `rows` of `set` shuffled with Rng::Stream(seed, 0x4D4D): the first `pose_count` form the
+/// human-pose database, the next `refinement_count` the refinement database and the rest the
+/// action database, each in increasing row order. Fails unless pose_count >= 1 and the action
+/// database keeps at least one frame.
+StatusOr<AmmDatabases> DrawAmmDatabases(const TrainingSet& set, std::vector<int> rows,
+                                        size_t pose_count, size_t refinement_count, uint64_t seed);
+
 /// The N x N matrix of normalised DTW distances between actions: DTW(i, j) is the mean over
 /// every pair of a sequence of action i and one of action j (i != j) of NormalisedDtw on their
 /// features. `actions[r]` is row r's action, `sequence_of[r]` its sequence and `order[r]` its

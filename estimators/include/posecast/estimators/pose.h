@@ -44,6 +44,9 @@ struct TrainingSet {
   int dimension() const { return static_cast<int>(features.cols()); }
 };
 
+/// The frames of `set` listed in `rows`, in that order (meta too when the set has it).
+TrainingSet SelectRows(const TrainingSet& set, const std::vector<int>& rows);
+
 /// The mean of poses[indices[0..]], joint by joint; indices must be non-empty and in range.
 Pose15 MeanPose(const std::vector<Pose15>& poses, const std::vector<int>& indices);
 

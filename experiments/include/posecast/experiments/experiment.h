@@ -32,6 +32,9 @@ struct ExperimentOptions {
   std::vector<std::string> feature_labels;
   /// The label of feature i.
   std::string FeatureLabel(size_t i) const;
+  /// The extraction every experiment runs: the selection, threads and progress, cached in
+  /// out_dir/cache.
+  ExtractionOptions Extraction() const;
   int k = 3;                                    ///< the tables' k (dissertation: 3)
   std::vector<int> k_sweep = {1, 2, 4, 8, 16};  ///< Fig. 2.12
   /// k-NN search indexes tested beside the exact search at k (rows with `search` set): their
