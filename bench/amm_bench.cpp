@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -161,7 +162,7 @@ int main(int argc, char** argv) {
   auto knn1 = KnnPoseEstimator::Train(split.poses.features, split.poses.poses, 1);
   if (!knn1.ok()) return 1;
   std::vector<ScoredFrame> s_nn, s_amm, s_full, s_in_voted, s_in_true, s_whole, s_map;
-  int classified = 0;
+  int classified = 0, nn_classified = 0;
   const AmmDatabase& db = amm->database();
   // the nearest key pose among those of one action (the AMM's limit of a decisive vote)
   auto nearest_of = [&](const Eigen::VectorXf& x, int action) {
@@ -216,6 +217,15 @@ int main(int argc, char** argv) {
     const int truth = static_cast<int>(
         std::find(names.begin(), names.end(), split.test.meta[q].action) - names.begin());
     classified += voted == truth;
+    {  // the action of the nearest key pose: what 1-NN implicitly classifies
+      int best = 0;
+      float best_d = std::numeric_limits<float>::max();
+      for (Eigen::Index k = 0; k < db.features.rows(); ++k) {
+        const float d = (db.features.row(k).transpose() - x).squaredNorm();
+        if (d < best_d) best = static_cast<int>(k), best_d = d;
+      }
+      nn_classified += db.actions[best] == truth;
+    }
     const int kv = nearest_of(x, static_cast<int>(voted)), kt = nearest_of(x, truth);
     f.estimate = kv >= 0 ? db.poses[kv] : (*nn)[0];
     s_in_voted.push_back(f);
@@ -234,6 +244,8 @@ int main(int argc, char** argv) {
   const double z_voted = EvaluatePoses(s_in_voted)->overall.zeta1_m;
   const double z_true = EvaluatePoses(s_in_true)->overall.zeta1_m;
   const double accuracy = static_cast<double>(classified) / std::max<size_t>(1, split.test.size());
+  const double nn_accuracy =
+      static_cast<double>(nn_classified) / std::max<size_t>(1, split.test.size());
   const double z_whole = EvaluatePoses(s_whole)->overall.zeta1_m;
   const double z_map = EvaluatePoses(s_map)->overall.zeta1_m;
   std::printf(
@@ -242,12 +254,15 @@ int main(int argc, char** argv) {
       z_whole, z_map);
   std::printf(
       "  the bagged trees vote the true action for %.1f %% of them; 1-NN among the key "
-      "poses of the most voted action %.4f m, of the true action %.4f m\n",
-      100 * accuracy, z_voted, z_true);
+      "poses of the most voted action %.4f m, of the true action %.4f m; the nearest key pose "
+      "has the true action for %.1f %%\n",
+      100 * accuracy, z_voted, z_true, 100 * nn_accuracy);
 
   posecast::bench::JsonLine json("amm");
   json.Add("zeta1_amm_whole_database_m", z_whole).Add("zeta1_kinematic_only_m", z_map);
+
   json.Add("classifier_accuracy", accuracy)
+      .Add("nearest_key_pose_action_accuracy", nn_accuracy)
       .Add("zeta1_nn_in_voted_action_m", z_voted)
       .Add("zeta1_nn_in_true_action_m", z_true);
   json.Add("zeta1_nn_m", z_nn).Add("zeta1_amm_m", z_amm).Add("zeta1_amm_kinematic_m", z_full);

@@ -201,10 +201,11 @@ int main(int argc, char** argv) {
   const std::vector<std::string> index_specs = {
       "index=flat", "index=fp16", "index=hnsw;m=16;ef_construction=40;ef_search=64;refine=4",
       "index=ivf;nprobe=16;refine=4", "index=ivfpq;nprobe=16;refine=4"};
-  std::vector<Method> methods = {{"exact"}, {"brute"}, {"faiss-flat"}};
+  std::vector<Method> methods = {
+      {"exact", {}, {}, {}}, {"brute", {}, {}, {}}, {"faiss-flat", {}, {}, {}}};
   for (const std::string& s : index_specs)
     methods.push_back(
-        {posecast::KnnIndexSpec::Parse(s)->Label() + "+pca" + std::to_string(pca_dim)});
+        {posecast::KnnIndexSpec::Parse(s)->Label() + "+pca" + std::to_string(pca_dim), {}, {}, {}});
   omp_set_num_threads(1);
   posecast::KnnSearchOptions one;
   one.threads = 1;

@@ -23,6 +23,7 @@ namespace {
 struct EvaluateArgs {
   std::string scenario, out, experiment = "chapter2", features, knn_index;
   int every = 1, frames = 0, k = 3, threads = 0, trials = 10;
+  double vish_weights = 0.5;
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
 };
@@ -49,6 +50,7 @@ Status Run(const EvaluateArgs& a) {
   o.cross_validation = !a.no_cv;
   o.threads = a.threads;
   o.trials = a.trials;
+  o.vish_alpha = a.vish_weights;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -112,6 +114,10 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
   cmd->add_option("--frames", args.frames, "At most N frames per sequence (0 = all)")
       ->check(CLI::Range(0, 10000000));
   cmd->add_option("--k", args.k, "k of the k-NN tables (default 3)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--vish-weights", args.vish_weights,
+                  "chapter3: the weighted VISH, VFH : shape blocks ALPHA : 1 (default 0.5); 0 = "
+                  "the dissertation's plain concatenation")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--trials", args.trials,
                   "chapter3: trials of 5-fold CV under the dissertation's protocol (default 10)")
       ->check(CLI::Range(1, 1000));

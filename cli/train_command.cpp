@@ -25,11 +25,13 @@ struct TrainArgs {
   int every = 1;
   int frames = 0;
   int threads = 0;
+  double vish_weights = 0.5;
   std::optional<uint64_t> seed;
 };
 
 Status Run(const TrainArgs& a) {
   POSECAST_ASSIGN_OR_RETURN(ModelSpec spec, ModelSpec::Parse(a.model, a.k));
+  spec.vish_alpha = a.vish_weights;
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<FeatureExtractor> extractor,
                             MakeFeatureExtractor(spec.feature));
   ExtractionOptions eo;
@@ -92,6 +94,11 @@ void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
   cmd->add_option("--frames", args.frames, "At most N frames per sequence (0 = all)")
       ->check(CLI::Range(0, 10000000));
   cmd->add_option("--threads", args.threads, "Threads (0 = all cores)")->check(CLI::Range(0, 256));
+  cmd->add_option("--vish-weights", args.vish_weights,
+                  "VISH with k-NN or AMM: the blocks scaled from the training frames so that "
+                  "VFH : shape weigh ALPHA : 1 (default 0.5, chosen by `evaluate --experiment "
+                  "vish`); 0 = the dissertation's plain concatenation")
+      ->check(CLI::Range(0.0, 100.0));
   CLI::Option* seed_opt = cmd->add_option("--seed", seed, "Seed (default: the scenario's)");
   registry.Bind(cmd, [seed_opt] {
     if (seed_opt->count()) args.seed = seed;

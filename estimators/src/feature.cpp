@@ -195,6 +195,7 @@ class VishExtractor final : public FeatureExtractor {
     s += params_.frame_normals
              ? ";frame_normals=1;normals_window=" + std::to_string(params_.normals_window_px)
              : std::string(";frame_normals=0");
+    if (params_.shape_relative) s += ";shape_relative=1";  // absent = the dissertation's
     return s;
   }
   StatusOr<Eigen::VectorXf> ExtractFromCloud(const PointCloud& cloud,
@@ -372,8 +373,12 @@ StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const FeatureSp
     POSECAST_RETURN_IF_ERROR(p.Int("frame_normals", 0, 1, &frame_normals));
     v.frame_normals = frame_normals == 1;
     POSECAST_RETURN_IF_ERROR(p.Int("normals_window", 1, 50, &v.normals_window_px));
-    POSECAST_RETURN_IF_ERROR(
-        p.Finish(common + "splits, normals, vfh_f4, shape_w, frame_normals, normals_window"));
+    int shape_relative = 0;
+    POSECAST_RETURN_IF_ERROR(p.Int("shape_relative", 0, 1, &shape_relative));
+    v.shape_relative = shape_relative == 1;
+    POSECAST_RETURN_IF_ERROR(p.Finish(
+        common +
+        "splits, normals, vfh_f4, shape_w, shape_relative, frame_normals, normals_window"));
     return MakeVishExtractor(pre, v);
   }
   if (spec.kind == FeatureKind::kVfh) {

@@ -1,5 +1,6 @@
 #include "posecast/estimators/model_file.h"
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -29,34 +30,67 @@ std::vector<Pose15> GetPoses(ByteReader& r, uint64_t n, const char* what) {
   return out;
 }
 
-}  // namespace
+// version 4's column scales: D finite factors
+Status ReadScales(ByteReader& r, uint64_t version, uint64_t dim, const std::string& name,
+                  PoseModel* m) {
+  if (version < 4) return Status::Ok();
+  const uint64_t s = r.U32("the column scale count");
+  if (!r.error().empty()) return InvalidArgumentError(r.error());
+  if (s != dim)
+    return InvalidArgumentError(name + ": " + std::to_string(s) +
+                                " column scales for a feature of " + std::to_string(dim) +
+                                " values");
+  if (!r.Need(s * 4, "the column scales")) return InvalidArgumentError(r.error());
+  m->column_scales.resize(static_cast<Eigen::Index>(s));
+  r.F32Array(m->column_scales.data(), s, "the column scales");
+  for (Eigen::Index i = 0; i < m->column_scales.size(); ++i)
+    if (!std::isfinite(m->column_scales[i]) || m->column_scales[i] < 0)
+      return InvalidArgumentError(name + ": column scale " + std::to_string(i) +
+                                  " is not a finite factor >= 0");
+  return Status::Ok();
+}
 
-StatusOr<std::vector<Pose15>> PoseModel::Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
-                                                  int threads) const {
-  if (kind == ModelKind::kKnn) {
+// PoseModel::Estimate on features already scaled
+StatusOr<std::vector<Pose15>> EstimateRows(const PoseModel& model,
+                                           const Eigen::Ref<const FeatureMatrix>& queries,
+                                           int threads) {
+  if (model.kind == ModelKind::kKnn) {
     KnnSearchOptions o;
     o.threads = threads;
-    return knn.Estimate(queries, o);
+    return model.knn.Estimate(queries, o);
   }
-  if (kind == ModelKind::kSvm) return svm.Estimate(queries, threads);
-  if (!amm) return InvalidArgumentError("the AMM model is not trained");
+  if (model.kind == ModelKind::kSvm) return model.svm.Estimate(queries, threads);
+  if (!model.amm) return InvalidArgumentError("the AMM model is not trained");
   std::vector<Pose15> out(static_cast<size_t>(queries.rows()));
   std::vector<Status> status(out.size());
   ParallelFor(
       out.size(),
       [&](size_t q0, size_t q1) {
         for (size_t q = q0; q < q1; ++q) {
-          StatusOr<AmmEstimate> e = amm->Estimate(queries.row(q).transpose());
+          StatusOr<AmmEstimate> e = model.amm->Estimate(queries.row(q).transpose());
           if (!e.ok()) {
             status[q] = e.status();
             continue;
           }
-          out[q] = kinematic ? kinematic->Refine(e->pose) : e->pose;
+          out[q] = model.kinematic ? model.kinematic->Refine(e->pose) : e->pose;
         }
       },
       threads, 1);
   for (const Status& s : status) POSECAST_RETURN_IF_ERROR(s);
   return out;
+}
+
+}  // namespace
+
+StatusOr<std::vector<Pose15>> PoseModel::Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
+                                                  int threads) const {
+  if (column_scales.size() == 0) return EstimateRows(*this, queries, threads);
+  if (queries.cols() != column_scales.size())
+    return InvalidArgumentError("queries of " + std::to_string(queries.cols()) +
+                                " values, the model's scales cover " +
+                                std::to_string(column_scales.size()));
+  const FeatureMatrix scaled = queries * column_scales.asDiagonal();
+  return EstimateRows(*this, scaled, threads);
 }
 
 StatusOr<std::string> SerializeModel(const PoseModel& model) {
@@ -74,8 +108,12 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
     p.U64(f.rows());
     p.F32Array(f.data(), static_cast<size_t>(f.size()));  // row-major: row by row
     PutPoses(p, model.knn.poses());
-    // version 2 adds the index; an exact model keeps version 1's bytes
-    if (!model.knn.index_spec().exact()) p.Str(model.knn.index_spec().ToString());
+    // version 2 adds the index; an exact model keeps version 1's bytes; version 4 always
+    // names it ("" = exact)
+    if (model.column_scales.size() > 0)
+      p.Str(model.knn.index_spec().exact() ? std::string() : model.knn.index_spec().ToString());
+    else if (!model.knn.index_spec().exact())
+      p.Str(model.knn.index_spec().ToString());
   } else if (model.kind == ModelKind::kSvm) {
     if (model.svm.dimension() == 0)
       return InvalidArgumentError("model file: the SVM model is not trained");
@@ -99,11 +137,20 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
   } else {
     return InvalidArgumentError("model file: unknown model kind");
   }
+  const bool scaled = model.column_scales.size() > 0;
+  if (scaled) {
+    if (model.column_scales.size() != model.dimension())
+      return InvalidArgumentError("model file: " + std::to_string(model.column_scales.size()) +
+                                  " column scales for a feature of " +
+                                  std::to_string(model.dimension()));
+    p.U32(static_cast<uint32_t>(model.column_scales.size()));
+    p.F32Array(model.column_scales.data(), static_cast<size_t>(model.column_scales.size()));
+  }
   const std::string& payload = p.bytes();
   ByteWriter h;
   for (char c : kModelFileMagic) h.U8(static_cast<uint8_t>(c));
   const bool indexed = model.kind == ModelKind::kKnn && !model.knn.index_spec().exact();
-  h.U32(model.kind == ModelKind::kAmm ? 3 : indexed ? 2 : 1);
+  h.U32(scaled ? 4 : model.kind == ModelKind::kAmm ? 3 : indexed ? 2 : 1);
   h.U64(payload.size());
   h.U32(Crc32(payload.data(), payload.size()));
   h.U32(0);
@@ -175,11 +222,15 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     if (version >= 2) {
       const std::string text = r.Raw(r.U32("the k-NN index length"), "the k-NN index");
       if (!r.error().empty()) return InvalidArgumentError(r.error());
-      StatusOr<KnnIndexSpec> parsed = KnnIndexSpec::Parse(text);
-      if (!parsed.ok()) return bad("the k-NN index: " + parsed.status().message());
-      if (parsed->exact()) return bad("a version-2 k-NN model must name an index");
-      index = *parsed;
+      if (version < 4 || !text.empty()) {
+        StatusOr<KnnIndexSpec> parsed = KnnIndexSpec::Parse(text);
+        if (!parsed.ok()) return bad("the k-NN index: " + parsed.status().message());
+        if (parsed->exact())
+          return bad("a k-NN model's stored index spec must name an index (\"\" = exact)");
+        index = *parsed;
+      }
     }
+    POSECAST_RETURN_IF_ERROR(ReadScales(r, version, dim, name, &m));
     if (!r.error().empty()) return InvalidArgumentError(r.error());
     if (!r.at_end()) return bad("unexpected bytes after the k-NN model");
     // the index is rebuilt from the features (deterministic, one thread), not stored
@@ -194,6 +245,7 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     for (uint64_t d = 0; d < dim; ++d) offset[d] = r.F64("the feature scaling");
     for (uint64_t d = 0; d < dim; ++d) scale[d] = r.F64("the feature scaling");
     const std::string text = r.Raw(r.U64("the libsvm model length"), "the libsvm model");
+    POSECAST_RETURN_IF_ERROR(ReadScales(r, version, dim, name, &m));
     if (!r.error().empty()) return InvalidArgumentError(r.error());
     if (!r.at_end()) return bad("unexpected bytes after the libsvm model");
     auto svm = SvmPoseEstimator::FromParts(std::move(prototypes), offset, scale, text);
@@ -205,6 +257,7 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     m.kind = ModelKind::kAmm;
     StatusOr<ParsedAmm> parsed = GetAmm(r, n, dim, name);
     if (!parsed.ok()) return parsed.status();
+    POSECAST_RETURN_IF_ERROR(ReadScales(r, version, dim, name, &m));
     if (!r.error().empty()) return InvalidArgumentError(r.error());
     if (!r.at_end()) return bad("unexpected bytes after the AMM model");
     m.amm = std::move(parsed->amm);

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
+
+#include "posecast/estimators/feature_blocks.h"
 
 namespace posecast {
 namespace {
@@ -112,15 +115,42 @@ StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec
                             MakeFeatureExtractor(feature));
   model.feature_params = extractor->feature_spec().params;
   model.kind = spec.kind;
+  TrainingSet scaled_set;
+  if (feature.kind == FeatureKind::kVish && spec.kind != ModelKind::kSvm && spec.vish_alpha > 0) {
+    POSECAST_ASSIGN_OR_RETURN(
+        model.column_scales, VishColumnScales(set.features, model.feature_params, spec.vish_alpha));
+    scaled_set = set;
+    scaled_set.features = set.features * model.column_scales.asDiagonal();
+  }
+  const TrainingSet& train = model.column_scales.size() > 0 ? scaled_set : set;
   if (spec.kind == ModelKind::kKnn) {
     POSECAST_ASSIGN_OR_RETURN(
-        model.knn, KnnPoseEstimator::Train(set.features, set.poses, spec.k, spec.knn_index));
+        model.knn, KnnPoseEstimator::Train(train.features, train.poses, spec.k, spec.knn_index));
   } else if (spec.kind == ModelKind::kSvm) {
-    POSECAST_ASSIGN_OR_RETURN(model.svm, SvmPoseEstimator::Train(set.features, set.poses, svm));
+    POSECAST_ASSIGN_OR_RETURN(model.svm, SvmPoseEstimator::Train(train.features, train.poses, svm));
   } else {
-    POSECAST_RETURN_IF_ERROR(TrainAmm(set, spec, &model));
+    POSECAST_RETURN_IF_ERROR(TrainAmm(train, spec, &model));
   }
   return model;
+}
+
+StatusOr<Eigen::VectorXf> VishColumnScales(const Eigen::Ref<const FeatureMatrix>& features,
+                                           const std::string& params, double alpha) {
+  if (!(alpha > 0) || !std::isfinite(alpha))
+    return InvalidArgumentError("weighted VISH: alpha must be a positive number");
+  int shape_w = 8;
+  const size_t at = params.find("shape_w=");
+  if (at != std::string::npos && (at == 0 || params[at - 1] == ';'))
+    shape_w = std::atoi(params.c_str() + at + 8);
+  POSECAST_ASSIGN_OR_RETURN(std::vector<FeatureBlock> blocks,
+                            VishBlocks(static_cast<int>(features.cols()), shape_w));
+  POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXd mean_sq, MeanPairDistancesSq(features, blocks));
+  const Eigen::VectorXf s = EqualisingScales(mean_sq, blocks, {alpha, 1.0});
+  Eigen::VectorXf columns(features.cols());
+  for (size_t b = 0; b < blocks.size(); ++b)
+    columns.segment(blocks[b].offset, blocks[b].length)
+        .setConstant(s(static_cast<Eigen::Index>(b)));
+  return columns;
 }
 
 StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model) {

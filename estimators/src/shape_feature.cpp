@@ -8,7 +8,7 @@
 namespace posecast {
 
 StatusOr<Eigen::VectorXf> ComputeShapeFeature(const Eigen::Ref<const Eigen::Matrix3Xf>& points,
-                                              const Camera& camera, int w) {
+                                              const Camera& camera, int w, bool relative) {
   if (w < 0 || w > 1000) {
     return InvalidArgumentError("shape feature: 'shape_w' must be in [0, 1000], got " +
                                 std::to_string(w));
@@ -20,10 +20,12 @@ StatusOr<Eigen::VectorXf> ComputeShapeFeature(const Eigen::Ref<const Eigen::Matr
 
   Eigen::Vector2d uv;
   double z = 0;
-  if (!camera.ProjectWorld(Centroid(points).cast<double>(), &uv, &z)) return f;
+  const Eigen::Vector3f centroid = Centroid(points);
+  if (!camera.ProjectWorld(centroid.cast<double>(), &uv, &z)) return f;
   const long u0 = std::lround(uv.x()), v0 = std::lround(uv.y());
   const int width = camera.intrinsics.width, height = camera.intrinsics.height;
   const Eigen::Vector3f c = camera.pose.centre.cast<float>();
+  const float centroid_range = (centroid - c).norm();
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     const Eigen::Vector3d x = points.col(i).cast<double>();
     if (!camera.ProjectWorld(x, &uv, &z)) continue;
@@ -35,6 +37,9 @@ StatusOr<Eigen::VectorXf> ComputeShapeFeature(const Eigen::Ref<const Eigen::Matr
     float& pixel = f[(du + w) * side + (dv + w)];
     if (pixel == 0.f || range < pixel) pixel = range;
   }
+  if (relative)
+    for (Eigen::Index i = 0; i < f.size(); ++i)
+      if (f[i] != 0.f) f[i] = 1.f + (centroid_range - f[i]);
   return f;
 }
 

@@ -57,8 +57,9 @@ StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& cam
     } else {
       POSECAST_ASSIGN_OR_RETURN(vfh, ComputeVfh(points, viewpoint, params.vfh));
     }
-    POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf shape,
-                              ComputeShapeFeature(points, camera, params.shape_w));
+    POSECAST_ASSIGN_OR_RETURN(
+        Eigen::VectorXf shape,
+        ComputeShapeFeature(points, camera, params.shape_w, params.shape_relative));
     f.segment(n * node_dim, kVfhBins) = vfh;
     f.segment(n * node_dim + kVfhBins, shape.size()) = shape;
     return Status::Ok();

@@ -10,7 +10,9 @@
 //    tests a fifth). Nearest neighbour searches the human-pose database, the AMM's key poses.
 //  - held-out-clips and cross-body (chapter 2's splits), which the dissertation never ran: the
 //    three databases are drawn the same way from their training frames.
-// Each protocol has three rows: model "knn" (k = 1), "amm", "amm+kinematic".
+// Each protocol has three rows: model "knn" (k = 1), "amm", "amm+kinematic". The feature is the
+// weighted VISH (options.vish_alpha, scales from each split's training frames; feature label
+// "VISH") unless vish_alpha is 0, the dissertation's plain concatenation.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +23,7 @@
 #include "posecast/estimators/amm.h"
 #include "posecast/estimators/kinematic.h"
 #include "posecast/estimators/knn.h"
+#include "posecast/estimators/pose_model.h"
 #include "posecast/experiments/experiment.h"
 #include "posecast/experiments/protocol_runner.h"
 #include "posecast/experiments/results.h"
@@ -33,8 +36,18 @@ struct SplitScores {
   std::vector<ScoredFrame> nn, amm, full;
 };
 
-Status RunSplit(const TrainingSet& set, const DataSplit& split, uint64_t seed,
+Status RunSplit(const TrainingSet& plain, const DataSplit& split, uint64_t seed,
                 const ExperimentOptions& o, SplitScores* out) {
+  // the weighted VISH: block scales from this split's training frames only
+  TrainingSet weighted;
+  if (o.vish_alpha > 0) {
+    POSECAST_ASSIGN_OR_RETURN(
+        const Eigen::VectorXf scales,
+        VishColumnScales(SelectRows(plain, split.train).features, "", o.vish_alpha));
+    weighted = plain;
+    weighted.features = plain.features * scales.asDiagonal();
+  }
+  const TrainingSet& set = o.vish_alpha > 0 ? weighted : plain;
   // the training frames drawn 2 : 3 : 4 into the three databases
   const size_t n = split.train.size();
   StatusOr<AmmDatabases> drawn = DrawAmmDatabases(set, split.train, n * 2 / 9, n * 3 / 9, seed);
@@ -188,6 +201,11 @@ StatusOr<ExperimentResult> RunChapter3(Simulation& simulation, const ExperimentO
     result.protocols.push_back(std::move(pr));
   }
   result.text = FormatChapter3Table(result);
+  result.text +=
+      o.vish_alpha > 0
+          ? "(VISH: the weighted variant, VFH : shape = " + std::to_string(o.vish_alpha) +
+                " : 1, scales from each split's training frames)\n"
+          : std::string("(VISH: the dissertation's plain concatenation)\n");
   const std::string json_path = (fs::path(o.out_dir) / "results.json").string();
   POSECAST_RETURN_IF_ERROR(AtomicFile::WriteAll(json_path, ExperimentJson(result, o)));
   result.files.insert(result.files.begin(), json_path);

@@ -16,6 +16,9 @@ const std::vector<ExperimentInfo>& Experiments() {
       {"chapter3",
        "VISH nearest neighbour, VISH + AMM and AMM + kinematic model (Sec. 3.4, Table 3.2)",
        &RunChapter3},
+      {"vish",
+       "why VISH k-NN has a heavy tail (by action, block, node) and the weighted VISH variants",
+       &RunVishAnalysis},
   };
   return experiments;
 }

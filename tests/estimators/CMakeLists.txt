@@ -11,6 +11,7 @@ posecast_test(estimators svm LIBS posecast::estimators)
 posecast_test(estimators metrics LIBS posecast::estimators)
 posecast_test(estimators protocols LIBS posecast::estimators)
 posecast_test(estimators model_file LIBS posecast::estimators)
+posecast_test(estimators feature_blocks LIBS posecast::estimators)
 # features (Sec. 2.2): PCL stays inside the library, the tests see only posecast types
 posecast_test(estimators point_cloud LIBS posecast::estimators posecast::testing)
 posecast_test(estimators preprocessing LIBS posecast::estimators)

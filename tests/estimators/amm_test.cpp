@@ -253,6 +253,7 @@ TEST(AmmModelFile, TrainPoseModelSplitsTheDatabasesAndParsesTheModelName) {
   EXPECT_STREQ(ModelSpec::Parse("vish:AMM")->model_name(), "amm");
   EXPECT_FALSE(ModelSpec::Parse("VISH:amm+kin").ok());
   spec->amm.bagging.trees = 5;
+  spec->vish_alpha = 0;  // the made-up 6-value features are not VISH's blocks
   const TrainingSet set = Actions(11, 4);
   auto model = TrainPoseModel(set, *spec, spec->feature);
   ASSERT_TRUE(model.ok()) << model.status().ToString();

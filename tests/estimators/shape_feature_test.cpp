@@ -42,6 +42,28 @@ TEST(ShapeFeature, HandComputedWindow) {
   EXPECT_EQ((f->array() != 0).count(), 2);
 }
 
+TEST(ShapeFeature, RelativeWindowIsTheReliefAboutTheCentroidsRange) {
+  Eigen::Matrix3Xf pts(3, 2);
+  pts.col(0) = At(3, -2, 2.0f);
+  pts.col(1) = At(-3, 2, 2.5f);
+  const float c = Eigen::Vector3f((pts.col(0) + pts.col(1)) / 2).norm();
+  auto f = ComputeShapeFeature(pts, Simple(), 8, true);
+  ASSERT_TRUE(f.ok());
+  const int i0 = (3 + 8) * 17 + (-2 + 8), i1 = (-3 + 8) * 17 + (2 + 8);
+  EXPECT_FLOAT_EQ((*f)[i0], 1 + c - pts.col(0).norm());  // in front of the centroid: above 1
+  EXPECT_FLOAT_EQ((*f)[i1], 1 + c - pts.col(1).norm());  // behind it: below 1
+  EXPECT_GT((*f)[i0], 1.f);
+  EXPECT_LT((*f)[i1], 1.f);
+  EXPECT_EQ((f->array() != 0).count(), 2);  // empty pixels stay 0
+  // the same body 1 m further away gives about the same window
+  Eigen::Matrix3Xf far = pts;
+  for (int i = 0; i < 2; ++i) far.col(i) *= (pts.col(i).z() + 1) / pts.col(i).z();
+  auto g = ComputeShapeFeature(far, Simple(), 8, true);
+  ASSERT_TRUE(g.ok());
+  EXPECT_NEAR((*g)[i0], (*f)[i0], 0.01);
+  EXPECT_NEAR((*g)[i1], (*f)[i1], 0.01);
+}
+
 TEST(ShapeFeature, WindowFollowsTheRoundedCentroidAndClipsAtTheImage) {
   Eigen::Matrix3Xf pts(3, 3);
   pts.col(0) = At(-50, -50, 1.0f);  // pixel (0, 0)

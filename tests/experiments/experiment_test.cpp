@@ -406,6 +406,37 @@ TEST(ExperimentTest, Chapter3RunsItsProtocolsAndOneActionMakesTheAmmANearestNeig
   fs::remove_all(dir);
 }
 
+TEST(ExperimentTest, VishInvestigationReportsTheTailBlocksAndTheVariants) {
+  std::string yaml = kTinyYaml;
+  yaml.replace(yaml.find("frames: 6"), 9, "frames: 30");
+  auto scenario = ParseScenario(yaml, "tiny-vish.yaml");
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  auto sim = Simulation::Create(*scenario);
+  ASSERT_TRUE(sim.ok());
+  const std::string dir = TempDir("vish");
+  ExperimentOptions o;
+  o.experiment = "vish";
+  o.out_dir = dir;
+  auto r = RunExperiment(**sim, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->frames, 60);
+  for (const char* part :
+       {"1. The tail", "node 6 shape", "3. Feature change", "best on validation"})
+    EXPECT_NE(r->text.find(part), std::string::npos) << part;
+  ASSERT_EQ(r->protocols.size(), 1u);
+  // plain and weighted, for absolute and relative shape windows
+  ASSERT_EQ(r->protocols[0].rows.size(), 4u);
+  EXPECT_EQ(r->protocols[0].rows[0].feature, "VISH");
+  EXPECT_EQ(r->protocols[0].rows[2].feature, "VISH-relative");
+  for (const ExperimentRow& row : r->protocols[0].rows) {
+    EXPECT_GT(row.report.overall.zeta1_m, 0.0) << row.feature;
+    EXPECT_LT(row.report.overall.zeta1_m, 1.0) << row.feature;
+  }
+  EXPECT_NE(r->protocols[0].rows[1].feature.find("VISH-blocks-a"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir + "/results.json"));
+  fs::remove_all(dir);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Figs. 2.9 / 2.10: symmetric poses. The male body with the left arm raised sideways and,
 // mirrored, the right arm raised, seen by a noise-free SR4000 3 m in front.

@@ -14,7 +14,8 @@
 //   VISH: splits (HierarchyParams, "3x2", "3x2/2x2", "6") [3x2]; normals ("k16", "r0.03")
 //         [k16]; shape_w [8]; vfh_f4 (0/1, fill VFH's distance component) [1]; frame_normals
 //         (0/1: normals once per frame from pixel windows instead of a k-d tree per node) [1];
-//         normals_window (its half-width in pixels) [3]
+//         normals_window (its half-width in pixels) [3]; shape_relative (0/1: shape windows
+//         relative to each node centroid's range, ComputeShapeFeature's `relative`) [0]
 //   VFH:  normals [k16]; vfh_f4 [1]
 //   AGEX: extrema [5]; edge_m [0.1]
 // spec() gives every key in a fixed order with values that parse back to the same numbers, so

@@ -22,14 +22,18 @@
 //                 u64 length + bytes of libsvm's svm_save_model text
 //       AMM:      (version 3) N key poses: the action-mixture model with its bagged trees,
 //                 action chain and optional kinematic model, laid out in src/amm_file.h
+//       version 4 only, after the model's section: u32 S, then S f32 column scales (S = D;
+//                 PoseModel::column_scales); in version 4 a k-NN model always stores its
+//                 index spec, "" for the exact search
 //
-// Version 2 is written only for a k-NN model with a search index, version 3 only for an AMM;
-// exact k-NN and SVM models are written as version 1, byte for byte as before. The index itself is
-// not stored: loading rebuilds it from the features with the recorded spec (seeded, one thread),
-// which gives the same index. Files are written under a temporary name and renamed into place.
-// Loading checks the size, magic, version, payload size and checksum before parsing, and parsing
-// checks every length, so a damaged file gives an error naming the file and what was wrong, never a
-// crash.
+// Version 4 is written only for a model with column scales (the weighted VISH of
+// feature_blocks.h), version 2 only for a k-NN model with a search index, version 3 only for
+// an AMM; exact k-NN and SVM models are written as version 1, byte for byte as before. The index
+// itself is not stored: loading rebuilds it from the features with the recorded spec (seeded, one
+// thread), which gives the same index. Files are written under a temporary name and renamed into
+// place. Loading checks the size, magic, version, payload size and checksum before parsing, and
+// parsing checks every length, so a damaged file gives an error naming the file and what was wrong,
+// never a crash.
 #pragma once
 
 #include <cstdint>
@@ -48,7 +52,7 @@ namespace posecast {
 
 inline constexpr char kModelFileMagic[12] = {'P', 'O', 'S', 'E', 'C', 'A',
                                              'S', 'T', 'M', 'D', 'L', '\0'};
-inline constexpr uint32_t kModelFileVersion = 3;
+inline constexpr uint32_t kModelFileVersion = 4;
 inline constexpr size_t kModelFileHeaderBytes = 32;
 
 enum class ModelKind : uint8_t { kKnn = 1, kSvm = 2, kAmm = 3 };
@@ -63,6 +67,9 @@ struct PoseModel {
   std::shared_ptr<const ActionMixtureModel> amm;  ///< used when kind == kAmm
   /// With an AMM: the kinematic refinement of its estimates, or none.
   std::shared_ptr<const KinematicModel> kinematic;
+  /// Empty, or one factor per feature column applied to every feature before the estimator
+  /// (training and estimating alike): the weighted VISH's block scales (feature_blocks.h).
+  Eigen::VectorXf column_scales;
 
   int dimension() const {
     switch (kind) {
@@ -72,7 +79,8 @@ struct PoseModel {
     }
     return 0;
   }
-  /// Poses for each query row (M x D) with whichever estimator the model holds.
+  /// Poses for each query row (M x D, as extracted: column_scales are applied here) with
+  /// whichever estimator the model holds.
   StatusOr<std::vector<Pose15>> Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
                                          int threads = 0) const;
 };

@@ -32,6 +32,12 @@ struct ModelSpec {
   /// human-pose, refinement and action databases (the dissertation's 20 : 30 : 40), drawn at
   /// random with amm.seed.
   double pose_fraction = 2.0 / 9, refinement_fraction = 3.0 / 9;
+  /// The weighted VISH (feature_blocks.h) for the distance-based models (k-NN, AMM): the
+  /// blocks scaled from the training frames so that VFH : shape contribute alpha : 1 of a
+  /// typical distance. 0 = the dissertation's plain concatenation. The default 0.5 is the
+  /// alpha `posecast evaluate --experiment vish` chose on a validation fifth of the default
+  /// scenario's training frames. Ignored for VFH, AGEX and SVM (libsvm scales every column).
+  double vish_alpha = 0.5;
 
   /// Parses "VISH:knn", "vfh:svm", "VISH:splits=3x2:knn", "VISH:knn:index=ivf;nprobe=8"; the
   /// feature's and the index's parameters are checked too. The message names the part that is
@@ -42,10 +48,16 @@ struct ModelSpec {
 };
 
 /// Trains one model on a training set of the feature `feature`; the model records the feature's
-/// canonical parameters (every key explicit, see feature.h). An AMM needs the set's meta (action
-/// labels, sequences and frame numbers).
+/// canonical parameters (every key explicit, see feature.h) and, with spec.vish_alpha, the
+/// block scales learned from `set`. An AMM needs the set's meta (action labels, sequences and
+/// frame numbers).
 StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec,
                                    const FeatureSpec& feature, const SvmOptions& svm = {});
+/// The weighted VISH's column scales for a VISH feature of `params` (its canonical parameter
+/// string, for shape_w) learned from `features`: VishBlocks, MeanPairDistancesSq (a fixed
+/// seed) and EqualisingScales with group weights (alpha, 1), one factor per column.
+StatusOr<Eigen::VectorXf> VishColumnScales(const Eigen::Ref<const FeatureMatrix>& features,
+                                           const std::string& params, double alpha);
 /// The feature a model was trained with, as recorded in its file; parameters written before the
 /// organised-image default are read as the k-d tree path they meant (LegacyFeatureParams).
 StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model);

@@ -23,8 +23,13 @@ inline int ShapeFeatureLength(int w) { return (2 * w + 1) * (2 * w + 1); }
 /// (column) is the slow index, v (row) the fast one,
 ///   f[(du + w) * (2w + 1) + (dv + w)] = I(u* + du, v* + dv),   du, dv in [-w, w].
 /// An empty X, or a centroid behind the camera, gives all zeros (Sec. 4.4.1).
-/// Fails when w < 0 or the intrinsics are invalid.
+///
+/// `relative` (posecast's variant, not the dissertation's): an occupied pixel holds
+/// 1 + (|c - C| - I(u, v)) instead of I(u, v), i.e. 1 m plus how far the point lies in front of
+/// the centroid's range, so the window describes the body's relief whatever its distance to
+/// the sensor, and an empty pixel (0) differs from an occupied one by about 1 m instead of the
+/// whole range. Fails when w < 0 or the intrinsics are invalid.
 StatusOr<Eigen::VectorXf> ComputeShapeFeature(const Eigen::Ref<const Eigen::Matrix3Xf>& points,
-                                              const Camera& camera, int w);
+                                              const Camera& camera, int w, bool relative = false);
 
 }  // namespace posecast

@@ -19,6 +19,9 @@ struct VishParams {
   HierarchyParams hierarchy;
   VfhParams vfh;
   int shape_w = 8;  ///< w of Eq. (2.10)
+  /// Shape windows relative to the node centroid's range (ComputeShapeFeature's `relative`),
+  /// posecast's variant; false = the dissertation's absolute ranges.
+  bool shape_relative = false;
   /// Normals once per frame from the organised image (EstimateNormalsImageWindow over the
   /// whole cloud, every node's VFH taking its points' normals) instead of a k-d tree per node.
   /// Needs a cloud with pixel indices.

@@ -46,6 +46,8 @@ struct ExperimentOptions {
   bool cross_validation = true;  ///< also run 5-fold CV
   uint64_t split_seed = 2016;
   int trials = 10;  ///< chapter3: trials of 5-fold CV under the dissertation's protocol
+  /// chapter3: the weighted VISH's alpha (ModelSpec::vish_alpha), 0 = plain concatenation
+  double vish_alpha = 0.5;
   int threads = 0;
   std::function<void(int64_t, int64_t)> progress;
   std::function<void(const std::string&)> log;  ///< one line of progress text
@@ -113,6 +115,11 @@ StatusOr<ExperimentResult> RunChapter2(Simulation& simulation, const ExperimentO
 /// system under the dissertation's protocol (options.trials trials of 5-fold CV) and under
 /// held-out clips and cross-body.
 StatusOr<ExperimentResult> RunChapter3(Simulation& simulation, const ExperimentOptions& options);
+/// The VISH investigation (vish_analysis.cpp): the tail of VISH k-NN by action and sequence,
+/// the nearest neighbour's distance by block, the cuboids' stability between frames, and the
+/// plain against the block-scaled and relative-shape variants.
+StatusOr<ExperimentResult> RunVishAnalysis(Simulation& simulation,
+                                           const ExperimentOptions& options);
 /// Table 3.2 from a chapter-3 result: one line per protocol.
 std::string FormatChapter3Table(const ExperimentResult& result);
 
