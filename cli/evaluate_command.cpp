@@ -24,6 +24,8 @@ struct EvaluateArgs {
   std::string scenario, out, experiment = "chapter2", features, knn_index;
   int every = 1, frames = 0, k = 3, threads = 0, trials = 10;
   double vish_weights = 0.5;
+  int amm_subspace = -1;
+  std::string actions = "label";
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
 };
@@ -51,6 +53,8 @@ Status Run(const EvaluateArgs& a) {
   o.threads = a.threads;
   o.trials = a.trials;
   o.vish_alpha = a.vish_weights;
+  o.amm_features_per_split = a.amm_subspace;
+  o.chapter3_actions = a.actions;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -118,6 +122,15 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
                   "chapter3: the weighted VISH, VFH : shape blocks ALPHA : 1 (default 0.5); 0 = "
                   "the dissertation's plain concatenation")
       ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--actions", args.actions,
+                  "chapter3: label (the clips' action labels, default) or clip (every clip its "
+                  "own action, as the dissertation's sequences)")
+      ->check(CLI::IsMember({"label", "clip"}));
+  cmd->add_option("--amm-subspace", args.amm_subspace,
+                  "chapter3: dimensions each CART split of the AMM's classifier searches, drawn "
+                  "at random (default -1 = sqrt of the feature's; 0 = all, the dissertation's "
+                  "bagging)")
+      ->check(CLI::Range(-1, 1000000));
   cmd->add_option("--trials", args.trials,
                   "chapter3: trials of 5-fold CV under the dissertation's protocol (default 10)")
       ->check(CLI::Range(1, 1000));

@@ -239,6 +239,11 @@ Eigen::MatrixXd ActionMixtureModel::BaseDistributions(
 
 StatusOr<AmmEstimate> ActionMixtureModel::Estimate(
     const Eigen::Ref<const Eigen::VectorXf>& feature) const {
+  return Estimate(feature, options_.top_actions);
+}
+
+StatusOr<AmmEstimate> ActionMixtureModel::Estimate(const Eigen::Ref<const Eigen::VectorXf>& feature,
+                                                   int top_actions) const {
   if (feature.size() != database_.features.cols())
     return InvalidArgumentError("AMM: a feature of " + std::to_string(feature.size()) +
                                 " values, the model's have " +
@@ -257,7 +262,7 @@ StatusOr<AmmEstimate> ActionMixtureModel::Estimate(
   std::iota(ranked.begin(), ranked.end(), 0);
   std::stable_sort(ranked.begin(), ranked.end(),
                    [&](int a, int b) { return e.action_votes(a) > e.action_votes(b); });
-  const int top = options_.top_actions > 0 ? std::min(options_.top_actions, n) : n;
+  const int top = top_actions > 0 ? std::min(top_actions, n) : n;
   const Eigen::MatrixXd base = BaseDistributions(d);
   e.posterior = Eigen::VectorXd::Zero(d.size());
   for (int r = 0; r < top; ++r) e.posterior += e.action_votes(ranked[r]) * base.col(ranked[r]);

@@ -36,9 +36,16 @@ class Grower {
   Grower(const Eigen::Ref<const FeatureMatrix>& x, const std::vector<int>& labels,
          const std::vector<double>& weights, int classes, const CartOptions& options,
          const std::vector<int>& presorted)
-      : x_(x), labels_(labels), weights_(weights), classes_(classes), options_(options) {
+      : x_(x),
+        labels_(labels),
+        weights_(weights),
+        classes_(classes),
+        options_(options),
+        rng_(options.seed) {
     const int n_all = static_cast<int>(x.rows());
     dims_ = static_cast<int>(x.cols());
+    candidates_.resize(static_cast<size_t>(dims_));
+    for (int d = 0; d < dims_; ++d) candidates_[d] = d;
     for (int r = 0; r < n_all; ++r) n_ += weights[r] > 0;
     order_.resize(static_cast<size_t>(n_) * dims_);
     values_.resize(order_.size());
@@ -59,7 +66,25 @@ class Grower {
 
   int rows() const { return n_; }
 
-  CartSplit FindSplit(int begin, int end) const {
+  // the dimensions this node searches, ascending: all, or a random subset (partial shuffle)
+  int DrawCandidates() {
+    const int m = options_.features_per_split < 0
+                      ? static_cast<int>(std::lround(std::sqrt(static_cast<double>(dims_))))
+                      : options_.features_per_split;
+    if (m <= 0 || m >= dims_) {
+      for (int d = 0; d < dims_; ++d) candidates_[d] = d;
+      return dims_;
+    }
+    for (int i = 0; i < m; ++i) {
+      const int j = i + static_cast<int>(rng_.UniformInt(static_cast<uint64_t>(dims_ - i)));
+      std::swap(candidates_[i], candidates_[j]);
+    }
+    std::sort(candidates_.begin(), candidates_.begin() + m);
+    return m;
+  }
+
+  CartSplit FindSplit(int begin, int end) {
+    const int searched = DrawCandidates();
     std::vector<double> total(classes_, 0.0), left(classes_), right(classes_);
     double n = 0;
     for (int k = begin; k < end; ++k) {
@@ -68,7 +93,8 @@ class Grower {
       n += weights_[r];
     }
     CartSplit best;
-    for (int d = 0; d < dims_; ++d) {
+    for (int ci = 0; ci < searched; ++ci) {
+      const int d = candidates_[ci];
       const size_t base = static_cast<size_t>(d) * n_;
       std::fill(left.begin(), left.end(), 0.0);
       double n_left = 0;
@@ -154,6 +180,8 @@ class Grower {
   const int classes_;
   const CartOptions options_;
   int dims_ = 0, n_ = 0;
+  Rng rng_;
+  std::vector<int> candidates_;
   std::vector<int> order_;
   std::vector<float> values_;
   std::vector<char> go_left_;
@@ -325,7 +353,9 @@ StatusOr<BaggedTrees> TrainBaggedTrees(const Eigen::Ref<const FeatureMatrix>& x,
           Rng rng = Rng::Stream(options.seed, b);
           std::vector<double> w(static_cast<size_t>(n), 0.0);
           for (int i = 0; i < n; ++i) w[rng.UniformInt(n)] += 1.0;
-          StatusOr<CartTree> grown = GrowWith(x, labels, w, classes, options.cart, presorted);
+          CartOptions co = options.cart;
+          co.seed = rng.NextU64();  // the subspace draws, when features_per_split is set
+          StatusOr<CartTree> grown = GrowWith(x, labels, w, classes, co, presorted);
           if (!grown.ok()) {
             status[b] = grown.status();
             continue;

@@ -289,4 +289,49 @@ StatusOr<RgbImage> LineChart(const std::string& title, const std::string& x_labe
   return im;
 }
 
+StatusOr<RgbImage> ConfusionChart(const std::string& title, const std::vector<std::string>& labels,
+                                  const std::vector<std::vector<long>>& counts) {
+  const int n = static_cast<int>(labels.size());
+  if (n < 1 || counts.size() != labels.size())
+    return InvalidArgumentError("confusion chart '" + title +
+                                "': " + std::to_string(counts.size()) + " rows for " +
+                                std::to_string(n) + " labels");
+  for (const auto& row : counts)
+    if (row.size() != labels.size())
+      return InvalidArgumentError("confusion chart '" + title + "': a row is not " +
+                                  std::to_string(n) + " long");
+  int label_w = 0;
+  for (int r = 0; r < n; ++r)
+    label_w = std::max(label_w, TextWidth(std::to_string(r + 1) + " " + labels[r]));
+  const int cell = 44, left = label_w + 30, top = 90;
+  const int width = std::max(left + n * cell + 30, TextWidth(title, 3) + 40);
+  const int height = top + n * cell + 60;
+  RgbImage im(width, height, 255, 255, 255);
+  DrawText(&im, (width - TextWidth(title, 3)) / 2, 12, title, kBlack, 3);
+  DrawText(&im, left, top - 44, "GIVEN CLASS (COLUMNS); TRUE CLASS (ROWS)", kBlack);
+  for (int r = 0; r < n; ++r) {
+    long total = 0;
+    for (long v : counts[r]) total += v;
+    const std::string name = std::to_string(r + 1) + " " + labels[r];
+    DrawText(&im, left - 10 - TextWidth(name), top + r * cell + cell / 2 - 7, name, kBlack);
+    const std::string col = std::to_string(r + 1);
+    DrawText(&im, left + r * cell + (cell - TextWidth(col)) / 2, top - 20, col, kBlack);
+    for (int c = 0; c < n; ++c) {
+      const double share = total > 0 ? static_cast<double>(counts[r][c]) / total : 0.0;
+      const auto shade = [&](int white, int full) {
+        return static_cast<uint8_t>(std::lround(white + (full - white) * share));
+      };
+      const Colour fill{shade(255, 20), shade(255, 60), shade(255, 160)};
+      const int x0 = left + c * cell, y0 = top + r * cell;
+      FillRect(&im, x0, y0, x0 + cell - 2, y0 + cell - 2, fill);
+      if (counts[r][c] > 0) {
+        const std::string pct = std::to_string(static_cast<int>(std::lround(100 * share)));
+        const Colour ink = share > 0.5 ? Colour{255, 255, 255} : kBlack;
+        DrawText(&im, x0 + (cell - 2 - TextWidth(pct)) / 2, y0 + cell / 2 - 8, pct, ink);
+      }
+    }
+  }
+  return im;
+}
+
 }  // namespace posecast::plot

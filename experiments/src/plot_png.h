@@ -39,4 +39,11 @@ StatusOr<RgbImage> LineChart(const std::string& title, const std::string& x_labe
                              const std::string& y_label, const std::vector<double>& x,
                              const std::vector<Series>& series, bool x_ticks_at_points);
 
+/// A confusion matrix: counts[r][c] = frames of true class r given class c. Rows are labelled
+/// "r NAME" on the left, columns by number; a cell's shade is its share of the row (white 0,
+/// dark blue 1) with that share in per cent written inside. Fails unless counts is square and
+/// matches the labels.
+StatusOr<RgbImage> ConfusionChart(const std::string& title, const std::vector<std::string>& labels,
+                                  const std::vector<std::vector<long>>& counts);
+
 }  // namespace posecast::plot

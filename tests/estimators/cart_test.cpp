@@ -164,5 +164,50 @@ TEST(BaggedTrees, ClassifiesHeldOutPointsAndIsDeterministic) {
   EXPECT_LT(pruned_leaves, o.trees * full->LeafCount());
 }
 
+TEST(BaggedTrees, RandomSubspaceSearchesOnlyItsDrawAndIsDeterministic) {
+  // 3 informative columns among 40 noise columns: a split searching every column uses column
+  // 1 (the only informative one); with one random column per node the trees must also use
+  // noise columns, and all of them, the same on any thread count
+  FeatureMatrix x3, test3;
+  std::vector<int> labels, test_labels;
+  Blobs(300, 5, 0.6, &x3, &labels);
+  Blobs(300, 6, 0.6, &test3, &test_labels);
+  Rng rng(3);
+  FeatureMatrix x(300, 40), test(300, 40);
+  for (int r = 0; r < 300; ++r)
+    for (int c = 0; c < 40; ++c) {
+      x(r, c) = c < 3 ? x3(r, c) : static_cast<float>(rng.Normal());
+      test(r, c) = c < 3 ? test3(r, c) : static_cast<float>(rng.Normal());
+    }
+  BaggingOptions o;
+  o.trees = 9;
+  o.threads = 2;
+  auto all = TrainBaggedTrees(x, labels, 3, o);
+  o.cart.features_per_split = 40;  // every column: the same trees as 0
+  auto every = TrainBaggedTrees(x, labels, 3, o);
+  ASSERT_TRUE(all.ok() && every.ok());
+  for (int r = 0; r < test.rows(); ++r)
+    EXPECT_EQ(all->Votes(&test(r, 0)), every->Votes(&test(r, 0)));
+  o.cart.features_per_split = 1;
+  auto one = TrainBaggedTrees(x, labels, 3, o);
+  o.threads = 1;
+  auto one_again = TrainBaggedTrees(x, labels, 3, o);
+  ASSERT_TRUE(one.ok() && one_again.ok());
+  std::set<int> used;
+  for (const CartTree& t : one->trees)
+    for (const CartTree::Node& n : t.nodes)
+      if (!n.leaf()) used.insert(n.dim);
+  EXPECT_GT(used.size(), 5u);  // noise columns too
+  for (int r = 0; r < test.rows(); ++r)
+    EXPECT_EQ(one->Votes(&test(r, 0)), one_again->Votes(&test(r, 0)));
+  // sqrt(40) ~ 6 columns per node still finds the informative one most of the time
+  o.cart.features_per_split = -1;
+  auto sqrt_d = TrainBaggedTrees(x, labels, 3, o);
+  ASSERT_TRUE(sqrt_d.ok());
+  int right = 0;
+  for (int r = 0; r < test.rows(); ++r) right += sqrt_d->Predict(&test(r, 0)) == test_labels[r];
+  EXPECT_GT(right, 0.75 * test.rows());
+}
+
 }  // namespace
 }  // namespace posecast

@@ -398,9 +398,25 @@ TEST(ExperimentTest, Chapter3RunsItsProtocolsAndOneActionMakesTheAmmANearestNeig
   EXPECT_EQ(r->protocols[1].rows[0].report.overall.frames, 30);
   EXPECT_NE(r->text.find("Table 3.2"), std::string::npos);
   EXPECT_NE(r->text.find("dissertation-overall"), std::string::npos);
+  for (const char* part : {"Table 3.3", "Fig. 3.11", "classifier right", "0.0618"})
+    EXPECT_NE(r->text.find(part), std::string::npos) << part;
+  EXPECT_TRUE(fs::exists(dir + "/fig3_confusion.png"));
+  // one action: Fig. 3.11 has one point, so no line chart
+  EXPECT_FALSE(fs::exists(dir + "/fig3_11_actions_sweep.png"));
   std::ifstream f(dir + "/results.json");
   const auto j = nlohmann::json::parse(f);
   EXPECT_EQ(j.at("protocols")[1].at("rows")[1].at("model"), "amm");
+  // every clip its own action (the dissertation's sequences): two actions, a sweep of two
+  o.chapter3_actions = "clip";
+  auto clips = RunExperiment(**sim, o);
+  ASSERT_TRUE(clips.ok()) << clips.status().ToString();
+  EXPECT_NE(clips->text.find("Actions (2, from the clips)"), std::string::npos) << clips->text;
+  EXPECT_TRUE(fs::exists(dir + "/fig3_11_actions_sweep.png"));
+  o.chapter3_actions = "sequence";
+  auto bad = RunExperiment(**sim, o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("label or clip"), std::string::npos);
+  o.chapter3_actions = "label";
   o.trials = 0;
   EXPECT_FALSE(RunExperiment(**sim, o).ok());
   fs::remove_all(dir);

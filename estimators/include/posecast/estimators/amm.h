@@ -19,14 +19,24 @@
 
 namespace posecast {
 
+/// The AMM's classifier by default: the bagged CART trees of Sec. 3.2.1, each split searching a
+/// random sqrt(D) of the dimensions (CartOptions::features_per_split = -1), posecast's choice
+/// by measurement (the chapter-3 experiment's --amm-subspace 0 gives the dissertation's
+/// all-dimension search).
+inline BaggingOptions AmmBagging() {
+  BaggingOptions b;
+  b.cart.features_per_split = -1;
+  return b;
+}
+
 struct AmmOptions {
-  double z = 0.1;               ///< Eq. (3.10)'s constant (the dissertation's 0.1)
-  double u_f = 1.0, u_a = 1.0;  ///< Eq. (3.18)'s weights (the dissertation's 1 and 1)
-  int top_actions = 0;          ///< N_a of Sec. 3.4.2: actions in the mixture, 0 = all
-  BaggingOptions bagging;       ///< the action classifier
-  ActionRateOptions rates;      ///< Eq. (3.14)
-  uint64_t seed = 2016;         ///< r of Eq. (3.14)
-  int threads = 0;              ///< training; 0 = DefaultThreadCount()
+  double z = 0.1;                         ///< Eq. (3.10)'s constant (the dissertation's 0.1)
+  double u_f = 1.0, u_a = 1.0;            ///< Eq. (3.18)'s weights (the dissertation's 1 and 1)
+  int top_actions = 0;                    ///< N_a of Sec. 3.4.2: actions in the mixture, 0 = all
+  BaggingOptions bagging = AmmBagging();  ///< the action classifier
+  ActionRateOptions rates;                ///< Eq. (3.14)
+  uint64_t seed = 2016;                   ///< r of Eq. (3.14)
+  int threads = 0;                        ///< training; 0 = DefaultThreadCount()
 };
 
 /// The human-pose database D: key poses with their features and action indices.
@@ -59,6 +69,10 @@ class ActionMixtureModel {
 
   /// The estimate for one feature of the database's dimension.
   StatusOr<AmmEstimate> Estimate(const Eigen::Ref<const Eigen::VectorXf>& feature) const;
+  /// The same with N_a = `top_actions` instead of options().top_actions (0 = all): the sweep of
+  /// Sec. 3.4.2 on one trained model.
+  StatusOr<AmmEstimate> Estimate(const Eigen::Ref<const Eigen::VectorXf>& feature,
+                                 int top_actions) const;
 
   /// The base distributions p(y' | a, x) (Eq. 3.19) given the feature distances to the M key
   /// poses: M x N, column a summing to 1 over the key poses of action a.

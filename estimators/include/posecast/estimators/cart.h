@@ -57,6 +57,11 @@ struct CartTree {
 struct CartOptions {
   int max_depth = 24;   ///< the root is depth 0
   double min_leaf = 1;  ///< each side of a split holds at least this much weight
+  /// Dimensions a node's split search sees: 0 = every one (CART, the dissertation's bagging);
+  /// m > 0 = m drawn at random per node without replacement (a random forest's subspace,
+  /// posecast's variant), from `seed`; m < 0 = round(sqrt(D)).
+  int features_per_split = 0;
+  uint64_t seed = 0;
 };
 
 /// The best twoing split of `rows` (with multiplicities `weights`, one per row of x) of x

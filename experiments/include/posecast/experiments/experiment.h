@@ -48,6 +48,12 @@ struct ExperimentOptions {
   int trials = 10;  ///< chapter3: trials of 5-fold CV under the dissertation's protocol
   /// chapter3: the weighted VISH's alpha (ModelSpec::vish_alpha), 0 = plain concatenation
   double vish_alpha = 0.5;
+  /// chapter3: the AMM's CART split search, CartOptions::features_per_split (-1 = sqrt(D),
+  /// posecast's default; 0 = every dimension, the dissertation's bagging)
+  int amm_features_per_split = -1;
+  /// chapter3: the actions, "label" (data/mocap/actions.yaml's labels) or "clip" (every clip
+  /// its own action, as the dissertation's 28 sequences were its 28 actions)
+  std::string chapter3_actions = "label";
   int threads = 0;
   std::function<void(int64_t, int64_t)> progress;
   std::function<void(const std::string&)> log;  ///< one line of progress text
