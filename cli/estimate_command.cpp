@@ -16,13 +16,22 @@ namespace posecast::cli {
 namespace {
 
 // {"frame": ..., "joints": [{"name": "head", "world_m": [x, y, z]}, ...]} in ITOP order
-std::string PoseJson(const Pose15& world) {
+// the joints and, for an AMM, the action probabilities g_a
+std::string PoseJson(const Pose15& world, const std::vector<std::string>& actions,
+                     const Eigen::VectorXd& votes) {
   using json = nlohmann::json;
   json joints = json::array();
   for (int j = 0; j < kJointCount; ++j)
     joints.push_back({{"name", std::string(kJointNames[j])},
                       {"world_m", {world[j].x(), world[j].y(), world[j].z()}}});
-  return json{{"frame", "world, Z up, metres"}, {"joints", joints}}.dump(2);
+  json out{{"frame", "world, Z up, metres"}, {"joints", joints}};
+  if (!actions.empty() && votes.size() == static_cast<Eigen::Index>(actions.size())) {
+    json a = json::array();
+    for (size_t i = 0; i < actions.size(); ++i)
+      a.push_back({{"action", actions[i]}, {"probability", votes(static_cast<Eigen::Index>(i))}});
+    out["actions"] = a;
+  }
+  return out.dump(2);
 }
 
 struct EstimateArgs {
@@ -45,9 +54,10 @@ Status Run(const EstimateArgs& a) {
   }
   POSECAST_ASSIGN_OR_RETURN(Camera camera, LoadSequenceCamera(a.camera, frame));
   POSECAST_ASSIGN_OR_RETURN(DepthImage input, LoadDepthImage(a.depth, camera));
-  StatusOr<Pose15> pose = EstimateWorldPose(model, *extractor, input);
+  Eigen::VectorXd votes;
+  StatusOr<Pose15> pose = EstimateWorldPose(model, *extractor, input, &votes);
   if (!pose.ok()) return pose.status().WithContext(a.depth);
-  std::printf("%s\n", PoseJson(*pose).c_str());
+  std::printf("%s\n", PoseJson(*pose, model.actions(), votes).c_str());
   return Status::Ok();
 }
 
@@ -55,7 +65,9 @@ Status Run(const EstimateArgs& a) {
 
 void AddEstimateCommand(CLI::App& app, CommandRegistry& registry) {
   CLI::App* cmd = app.add_subcommand(
-      "estimate", "Estimate the 15 joints of a 16-bit depth PNG with a trained model (JSON)");
+      "estimate",
+      "Estimate the 15 joints of a 16-bit depth PNG with a trained model (JSON; an AMM model "
+      "adds the action probabilities)");
   static EstimateArgs args;
   cmd->add_option("--model", args.model, "Model file written by `posecast train`")->required();
   cmd->add_option("--depth", args.depth, "16-bit depth PNG in millimetres (depth/NNNNNN.png)")

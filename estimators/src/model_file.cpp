@@ -53,7 +53,7 @@ Status ReadScales(ByteReader& r, uint64_t version, uint64_t dim, const std::stri
 // PoseModel::Estimate on features already scaled
 StatusOr<std::vector<Pose15>> EstimateRows(const PoseModel& model,
                                            const Eigen::Ref<const FeatureMatrix>& queries,
-                                           int threads) {
+                                           int threads, Eigen::MatrixXd* votes) {
   if (model.kind == ModelKind::kKnn) {
     KnnSearchOptions o;
     o.threads = threads;
@@ -62,6 +62,7 @@ StatusOr<std::vector<Pose15>> EstimateRows(const PoseModel& model,
   if (model.kind == ModelKind::kSvm) return model.svm.Estimate(queries, threads);
   if (!model.amm) return InvalidArgumentError("the AMM model is not trained");
   std::vector<Pose15> out(static_cast<size_t>(queries.rows()));
+  if (votes) votes->setZero(queries.rows(), static_cast<Eigen::Index>(model.amm->actions().size()));
   std::vector<Status> status(out.size());
   ParallelFor(
       out.size(),
@@ -73,6 +74,7 @@ StatusOr<std::vector<Pose15>> EstimateRows(const PoseModel& model,
             continue;
           }
           out[q] = model.kinematic ? model.kinematic->Refine(e->pose) : e->pose;
+          if (votes) votes->row(static_cast<Eigen::Index>(q)) = e->action_votes.transpose();
         }
       },
       threads, 1);
@@ -84,13 +86,24 @@ StatusOr<std::vector<Pose15>> EstimateRows(const PoseModel& model,
 
 StatusOr<std::vector<Pose15>> PoseModel::Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
                                                   int threads) const {
-  if (column_scales.size() == 0) return EstimateRows(*this, queries, threads);
+  return Estimate(queries, threads, nullptr);
+}
+
+std::vector<std::string> PoseModel::actions() const {
+  if (kind == ModelKind::kAmm && amm) return amm->actions();
+  return {};
+}
+
+StatusOr<std::vector<Pose15>> PoseModel::Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
+                                                  int threads, Eigen::MatrixXd* votes) const {
+  if (votes) votes->resize(0, 0);
+  if (column_scales.size() == 0) return EstimateRows(*this, queries, threads, votes);
   if (queries.cols() != column_scales.size())
     return InvalidArgumentError("queries of " + std::to_string(queries.cols()) +
                                 " values, the model's scales cover " +
                                 std::to_string(column_scales.size()));
   const FeatureMatrix scaled = queries * column_scales.asDiagonal();
-  return EstimateRows(*this, scaled, threads);
+  return EstimateRows(*this, scaled, threads, votes);
 }
 
 StatusOr<std::string> SerializeModel(const PoseModel& model) {

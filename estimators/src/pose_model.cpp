@@ -167,13 +167,20 @@ StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseMode
 }
 
 StatusOr<Pose15> EstimateWorldPose(const PoseModel& model, const FeatureExtractor& extractor,
-                                   const DepthImage& input) {
+                                   const DepthImage& input, Eigen::VectorXd* action_votes) {
   POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf f, extractor.Extract(input));
   if (f.size() != model.dimension())
     return InvalidArgumentError("feature of " + std::to_string(f.size()) +
                                 " values, the model expects " + std::to_string(model.dimension()));
   FeatureMatrix q = f.transpose();
-  POSECAST_ASSIGN_OR_RETURN(std::vector<Pose15> est, model.Estimate(q, 1));
+  Eigen::MatrixXd votes;
+  POSECAST_ASSIGN_OR_RETURN(std::vector<Pose15> est, model.Estimate(q, 1, &votes));
+  if (action_votes) {
+    if (votes.rows() == 1)
+      *action_votes = votes.row(0).transpose();
+    else
+      action_votes->resize(0);
+  }
   Pose15 world;
   for (int j = 0; j < kJointCount; ++j) world[j] = input.camera.pose.CameraToWorld(est[0][j]);
   return world;

@@ -15,11 +15,14 @@
 
 /* the size of the table in ABI 1.0: a table shorter than this lacks entry points */
 #define POSECAST_TABLE_SIZE_1_0 (offsetof(posecast_plugin, last_error) + sizeof(void*))
-/* ABI 1.1 appended load_model and estimate */
+/* ABI 1.1 appended load_model and estimate (1.2 appended fields to posecast_instance_info only) */
 #define POSECAST_TABLE_SIZE_1_1 (offsetof(posecast_plugin, estimate) + sizeof(void*))
+/* ABI 1.3 appended model_action_count, model_action_name and last_action_votes */
+#define POSECAST_TABLE_SIZE_1_3 (offsetof(posecast_plugin, last_action_votes) + sizeof(void*))
 
 /* the table size a plug-in of `minor` must report (minors this loader knows) */
 static size_t table_size_of_minor(unsigned minor) {
+  if (minor >= 3) return POSECAST_TABLE_SIZE_1_3;
   return minor >= 1 ? POSECAST_TABLE_SIZE_1_1 : POSECAST_TABLE_SIZE_1_0;
 }
 

@@ -38,7 +38,9 @@ struct posecast_instance {
   std::unique_ptr<posecast::PoseModel> model;
   std::unique_ptr<posecast::FeatureExtractor> extractor;
   std::string model_path;
-  int threads = 0;  // config key 'threads': the render's and the extractor's
+  std::vector<std::string> model_actions;  // ABI 1.3: the AMM's actions, else empty
+  Eigen::VectorXd action_votes;            // ABI 1.3: g_a of the last estimate(); empty = none
+  int threads = 0;                         // config key 'threads': the render's and the extractor's
   // the camera pose of the last render(), while the time and pose it was rendered at hold
   std::optional<CameraPose> rendered_pose;
   SimulatedFrame rendered;  // the last render(), its buffers reused by the next
@@ -409,6 +411,8 @@ posecast_status LoadModelEntry(posecast_instance* instance, const char* path) {
     instance->model.reset();
     instance->extractor.reset();
     instance->model_path.clear();
+    instance->model_actions.clear();
+    instance->action_votes.resize(0);
     if (path == nullptr) return Failure::Invalid("'path' is NULL");
     if (*path == '\0') return Failure::Invalid("'path' is empty, expected a model file");
     StatusOr<posecast::PoseModel> model = posecast::LoadModel(path);
@@ -420,6 +424,7 @@ posecast_status LoadModelEntry(posecast_instance* instance, const char* path) {
     instance->extractor = std::move(*extractor);
     instance->extractor->set_threads(instance->threads);  // the same vector for any count
     instance->model_path = path;
+    instance->model_actions = instance->model->actions();
     return {};
   });
 }
@@ -461,11 +466,45 @@ posecast_status Estimate(posecast_instance* instance, const float* depth_m, uint
     // a non-finite reading is no reading, as 0 is
     for (float& d : input.depth_m)
       if (!std::isfinite(d)) d = 0.f;
+    Eigen::VectorXd votes;
     StatusOr<posecast::Pose15> pose =
-        posecast::EstimateWorldPose(*instance->model, *instance->extractor, input);
+        posecast::EstimateWorldPose(*instance->model, *instance->extractor, input, &votes);
     if (!pose.ok()) return Failure::Of(pose.status().WithContext(instance->model_path));
+    instance->action_votes = std::move(votes);
     for (int j = 0; j < POSECAST_JOINT_COUNT; ++j)
       for (int a = 0; a < 3; ++a) joints_world_m[3 * j + a] = (*pose)[j][a];
+    return {};
+  });
+}
+
+// ---- ABI 1.3 ----
+
+uint32_t ModelActionCount(const posecast_instance* instance) {
+  return instance ? static_cast<uint32_t>(instance->model_actions.size()) : 0;
+}
+
+const char* ModelActionName(const posecast_instance* instance, uint32_t index) {
+  if (instance == nullptr || index >= instance->model_actions.size()) return nullptr;
+  return instance->model_actions[index].c_str();
+}
+
+posecast_status LastActionVotes(posecast_instance* instance, double* votes, uint32_t capacity) {
+  return Guard(instance, "last_action_votes", [&]() -> Failure {
+    if (!instance->model)
+      return Failure::Invalid("no model is loaded; call load_model() with a model file first");
+    const size_t n = instance->model_actions.size();
+    if (n == 0)
+      return Failure::Invalid(instance->model_path +
+                              ": the model classifies no actions (only VISH:amm and "
+                              "VISH:amm+kinematic models do)");
+    if (instance->action_votes.size() != static_cast<Eigen::Index>(n))
+      return Failure::Invalid("no estimate() since the model was loaded");
+    if (votes == nullptr) return Failure::Invalid("'votes' is NULL");
+    if (capacity < n)
+      return {POSECAST_ERROR_BUFFER_TOO_SMALL, "capacity " + std::to_string(capacity) +
+                                                   " is less than the model's " +
+                                                   std::to_string(n) + " actions"};
+    for (size_t a = 0; a < n; ++a) votes[a] = instance->action_votes(static_cast<Eigen::Index>(a));
     return {};
   });
 }
@@ -497,6 +536,9 @@ const posecast_plugin kPlugin = {
     LastError,
     LoadModelEntry,
     Estimate,
+    ModelActionCount,
+    ModelActionName,
+    LastActionVotes,
 };
 
 }  // namespace

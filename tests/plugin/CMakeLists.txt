@@ -70,7 +70,7 @@ add_test(NAME plugin.exports_only_query COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM
 # `posecast plugin info` prints the table
 add_test(NAME plugin.cli_info COMMAND posecast plugin info ${plugin_file})
 set_tests_properties(plugin.cli_info PROPERTIES
-  PASS_REGULAR_EXPRESSION "abi: +1\\.2.*sensor\\.fov_x_deg +number")
+  PASS_REGULAR_EXPRESSION "abi: +1\\.3.*sensor\\.fov_x_deg +number")
 add_test(NAME plugin.cli_info_refuses COMMAND posecast plugin info
   ${CMAKE_CURRENT_BINARY_DIR}/fakes/libfake_major2.so)
 set_tests_properties(plugin.cli_info_refuses PROPERTIES WILL_FAIL ON)

@@ -83,6 +83,12 @@ struct PoseModel {
   /// whichever estimator the model holds.
   StatusOr<std::vector<Pose15>> Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
                                          int threads = 0) const;
+  /// The same, and with an AMM the action probabilities g_a(x) of Eq. (3.6) of each query in
+  /// *action_votes (M x actions().size()); other models leave it 0 x 0.
+  StatusOr<std::vector<Pose15>> Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
+                                         int threads, Eigen::MatrixXd* action_votes) const;
+  /// The actions an AMM classifies (the columns of action_votes); empty for k-NN and SVM.
+  std::vector<std::string> actions() const;
 };
 
 /// The file's bytes for a model. Fails when the model is untrained.

@@ -64,7 +64,10 @@ StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model);
 /// The extractor a model was trained with.
 StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseModel& model);
 /// The model's camera-frame estimate for one frame, mapped to the world with the frame's camera.
+/// With an AMM and `action_votes`, also g_a(x) per action (PoseModel::actions()); other models
+/// leave it empty.
 StatusOr<Pose15> EstimateWorldPose(const PoseModel& model, const FeatureExtractor& extractor,
-                                   const DepthImage& input);
+                                   const DepthImage& input,
+                                   Eigen::VectorXd* action_votes = nullptr);
 
 }  // namespace posecast

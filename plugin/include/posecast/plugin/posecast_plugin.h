@@ -5,9 +5,11 @@
  * key-value configuration, poses the sensor, and renders synthetic time-of-flight depth frames
  * with their ground truth. The header is C99 and C++; nothing C++ crosses it.
  *
- * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.2 (1.0
+ * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.3 (1.0
  * plus load_model() and estimate() in 1.1, plus the sequence's scenario indices and preset in
- * posecast_instance_info in 1.2). A new major breaks the layout; a new minor only appends
+ * posecast_instance_info in 1.2, plus the action-mixture model's action probabilities in 1.3:
+ * model_action_count(), model_action_name(), last_action_votes()). A new major breaks the
+ * layout; a new minor only appends
  * fields at the end of the structs below. Every struct starts
  * with struct_size: the side that fills it (the plug-in for posecast_plugin, the host for the
  * others) sets it to the sizeof() it was compiled with, and the reader uses a field only when
@@ -36,7 +38,7 @@ extern "C" {
 #endif
 
 #define POSECAST_PLUGIN_ABI_MAJOR 1
-#define POSECAST_PLUGIN_ABI_MINOR 2
+#define POSECAST_PLUGIN_ABI_MINOR 3
 #define POSECAST_PLUGIN_ABI_VERSION \
   ((uint32_t)(((uint32_t)POSECAST_PLUGIN_ABI_MAJOR << 16) | (uint32_t)POSECAST_PLUGIN_ABI_MINOR))
 #define POSECAST_ABI_MAJOR_OF(v) ((uint32_t)(v) >> 16)
@@ -202,7 +204,7 @@ typedef struct posecast_plugin {
   /* ---- ABI 1.1: appended; a host reads them only when POSECAST_HAS_FIELD(table,
    * posecast_plugin, <field>) holds (a 1.0 plug-in's table ends at last_error). ---- */
 
-  /* Loads the model file at `path` (written by `posecast train`: a k-NN or SVM model of VISH,
+  /* Loads the model file at `path` (written by `posecast train`: a k-NN, SVM or AMM model of VISH,
    * VFH or AGEX features, posecast/estimators/model_file.h) for the instance, replacing any
    * model loaded before. A missing file is POSECAST_ERROR_NOT_FOUND; a damaged file or one of
    * another format version fails with a message naming the file; on failure the instance keeps
@@ -219,6 +221,23 @@ typedef struct posecast_plugin {
   posecast_status (*estimate)(posecast_instance* instance, const float* depth_m,
                               uint64_t pixel_count, const posecast_pose* camera_pose,
                               double joints_world_m[3 * POSECAST_JOINT_COUNT]);
+
+  /* ---- ABI 1.3: appended; read them only when POSECAST_HAS_FIELD(table, posecast_plugin,
+   * <field>) holds. estimate() itself does not change with the model inside. ---- */
+
+  /* The actions the loaded model classifies: an action-mixture model's (VISH:amm,
+   * VISH:amm+kinematic) count, 0 for k-NN and SVM models and when no model is loaded. */
+  uint32_t (*model_action_count)(const posecast_instance* instance);
+  /* The name of action `index` in [0, model_action_count()), e.g. "walk"; NULL out of range.
+   * Valid until the next load_model() or destroy(). */
+  const char* (*model_action_name)(const posecast_instance* instance, uint32_t index);
+  /* The action probabilities g_a (dissertation Eq. 3.6: the share of the bagged trees voting
+   * each action) of the last successful estimate(), in model_action_name() order, written to
+   * votes[0, model_action_count()). capacity below the count is
+   * POSECAST_ERROR_BUFFER_TOO_SMALL; a model without actions, or no estimate() since the last
+   * load_model(), is POSECAST_ERROR_INVALID_ARGUMENT. Nothing is written on failure. */
+  posecast_status (*last_action_votes)(posecast_instance* instance, double* votes,
+                                       uint32_t capacity);
 } posecast_plugin;
 
 /* The exported query. Returns the plug-in's table, or NULL when the host's major ABI version
