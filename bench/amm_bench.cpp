@@ -8,7 +8,8 @@
 //  - how the AMM's inference and training grow with the human-pose database's size (1/4, 1/2,
 //    all of it) and with the number of actions (the frames of the first 2, 4, ... actions).
 //
-//   posecast_bench_amm [every] [trees] [features_per_split]   (defaults 4, 25 and 0 = all)
+//   posecast_bench_amm [every] [trees] [features_per_split]   (defaults 4, 25 and -1 = sqrt(D),
+//   the AMM's default; 0 = every dimension, the dissertation's bagging)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -90,7 +91,7 @@ double PerFrameMs(const TrainingSet& test, const std::function<void(const Eigen:
 int main(int argc, char** argv) {
   const int every = argc > 1 ? std::max(1, std::atoi(argv[1])) : 4;
   const int trees = argc > 2 ? std::max(1, std::atoi(argv[2])) : 25;
-  const int subspace = argc > 3 ? std::max(0, std::atoi(argv[3])) : 0;
+  const int subspace = argc > 3 ? std::max(-1, std::atoi(argv[3])) : -1;
   auto scenario = DefaultScenario();
   if (!scenario.ok()) {
     std::fprintf(stderr, "posecast_bench_amm: %s\n", scenario.status().ToString().c_str());
