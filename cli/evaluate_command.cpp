@@ -25,6 +25,7 @@ struct EvaluateArgs {
   int every = 1, frames = 0, k = 3, threads = 0, trials = 10;
   double vish_weights = 0.5;
   int amm_subspace = -1;
+  double amm_z = 0.1;
   std::string actions = "label";
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
@@ -54,6 +55,7 @@ Status Run(const EvaluateArgs& a) {
   o.trials = a.trials;
   o.vish_alpha = a.vish_weights;
   o.amm_features_per_split = a.amm_subspace;
+  o.amm_z = a.amm_z;
   o.chapter3_actions = a.actions;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
@@ -126,6 +128,10 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
                   "chapter3: label (the clips' action labels, default) or clip (every clip its "
                   "own action, as the dissertation's sequences)")
       ->check(CLI::IsMember({"label", "clip"}));
+  cmd->add_option("--amm-z", args.amm_z,
+                  "chapter3: Eq. (3.10)'s z, added to every feature distance (default 0.1, the "
+                  "dissertation's)")
+      ->check(CLI::Range(1e-9, 1e9));
   cmd->add_option("--amm-subspace", args.amm_subspace,
                   "chapter3: dimensions each CART split of the AMM's classifier searches, drawn "
                   "at random (default -1 = sqrt of the feature's; 0 = all, the dissertation's "

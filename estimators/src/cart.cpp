@@ -66,25 +66,22 @@ class Grower {
 
   int rows() const { return n_; }
 
-  // the dimensions this node searches, ascending: all, or a random subset (partial shuffle)
-  int DrawCandidates() {
+  // the number of dimensions a node's split search draws (all when m <= 0 or m >= D)
+  int SubspaceSize() const {
     const int m = options_.features_per_split < 0
                       ? static_cast<int>(std::lround(std::sqrt(static_cast<double>(dims_))))
                       : options_.features_per_split;
-    if (m <= 0 || m >= dims_) {
-      for (int d = 0; d < dims_; ++d) candidates_[d] = d;
-      return dims_;
-    }
-    for (int i = 0; i < m; ++i) {
-      const int j = i + static_cast<int>(rng_.UniformInt(static_cast<uint64_t>(dims_ - i)));
-      std::swap(candidates_[i], candidates_[j]);
-    }
-    std::sort(candidates_.begin(), candidates_.begin() + m);
-    return m;
+    return m <= 0 || m >= dims_ ? dims_ : m;
+  }
+
+  // candidates_[i] becomes a dimension drawn at random from candidates_[i, D) (a partial
+  // Fisher-Yates shuffle: candidates_ stays a permutation of every dimension)
+  void Draw(int i) {
+    const int j = i + static_cast<int>(rng_.UniformInt(static_cast<uint64_t>(dims_ - i)));
+    std::swap(candidates_[i], candidates_[j]);
   }
 
   CartSplit FindSplit(int begin, int end) {
-    const int searched = DrawCandidates();
     std::vector<double> total(classes_, 0.0), left(classes_), right(classes_);
     double n = 0;
     for (int k = begin; k < end; ++k) {
@@ -93,8 +90,7 @@ class Grower {
       n += weights_[r];
     }
     CartSplit best;
-    for (int ci = 0; ci < searched; ++ci) {
-      const int d = candidates_[ci];
+    const auto search = [&](int d) {
       const size_t base = static_cast<size_t>(d) * n_;
       std::fill(left.begin(), left.end(), 0.0);
       double n_left = 0;
@@ -113,6 +109,21 @@ class Grower {
           best = {d, mid, t};
         }
       }
+    };
+    const int m = SubspaceSize();
+    if (m == dims_) {
+      for (int d = 0; d < dims_; ++d) search(d);
+      return best;
+    }
+    // m dimensions at random, searched in ascending order (ties go to the lower dimension);
+    // when none of them splits the node, further random dimensions one at a time until one
+    // does, so that a node stops only when no dimension can split it
+    for (int i = 0; i < m; ++i) Draw(i);
+    std::sort(candidates_.begin(), candidates_.begin() + m);
+    for (int i = 0; i < m; ++i) search(candidates_[i]);
+    for (int i = m; best.dim < 0 && i < dims_; ++i) {
+      Draw(i);
+      search(candidates_[i]);
     }
     return best;
   }

@@ -60,14 +60,24 @@ StatusOr<Eigen::VectorXd> MeanPairDistancesSq(const Eigen::Ref<const FeatureMatr
 Eigen::VectorXf EqualisingScales(const Eigen::VectorXd& mean_sq,
                                  const std::vector<FeatureBlock>& blocks,
                                  const std::vector<double>& group_weights) {
+  // a block that never varies in training carries no information: scale 0, and it does not
+  // take a share of its group's weight
   std::vector<int> in_group(group_weights.size(), 0);
-  for (const FeatureBlock& b : blocks)
-    if (b.group >= 0 && b.group < static_cast<int>(in_group.size())) ++in_group[b.group];
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    const int g = blocks[k].group;
+    if (g >= 0 && g < static_cast<int>(in_group.size()) &&
+        mean_sq(static_cast<Eigen::Index>(k)) > 0)
+      ++in_group[g];
+  }
   Eigen::VectorXf s = Eigen::VectorXf::Ones(static_cast<Eigen::Index>(blocks.size()));
   for (size_t k = 0; k < blocks.size(); ++k) {
     const int g = blocks[k].group;
     const double m = mean_sq(static_cast<Eigen::Index>(k));
-    if (g < 0 || g >= static_cast<int>(in_group.size()) || !(m > 0)) continue;
+    if (g < 0 || g >= static_cast<int>(in_group.size())) continue;  // outside the groups: as is
+    if (!(m > 0)) {
+      s(static_cast<Eigen::Index>(k)) = 0.f;
+      continue;
+    }
     s(static_cast<Eigen::Index>(k)) =
         static_cast<float>(std::sqrt(group_weights[g] / in_group[g] / m));
   }

@@ -156,6 +156,10 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
       return InvalidArgumentError("model file: " + std::to_string(model.column_scales.size()) +
                                   " column scales for a feature of " +
                                   std::to_string(model.dimension()));
+    for (Eigen::Index i = 0; i < model.column_scales.size(); ++i)
+      if (!std::isfinite(model.column_scales[i]) || model.column_scales[i] < 0)
+        return InvalidArgumentError("model file: column scale " + std::to_string(i) +
+                                    " is not a finite factor >= 0");
     p.U32(static_cast<uint32_t>(model.column_scales.size()));
     p.F32Array(model.column_scales.data(), static_cast<size_t>(model.column_scales.size()));
   }

@@ -138,10 +138,18 @@ StatusOr<Eigen::VectorXf> VishColumnScales(const Eigen::Ref<const FeatureMatrix>
                                            const std::string& params, double alpha) {
   if (!(alpha > 0) || !std::isfinite(alpha))
     return InvalidArgumentError("weighted VISH: alpha must be a positive number");
+  // the canonical parameter string writes shape_w=N (feature.cpp); "" = the default 8
   int shape_w = 8;
-  const size_t at = params.find("shape_w=");
-  if (at != std::string::npos && (at == 0 || params[at - 1] == ';'))
-    shape_w = std::atoi(params.c_str() + at + 8);
+  for (size_t at = params.find("shape_w="); at != std::string::npos;
+       at = params.find("shape_w=", at + 1)) {
+    if (at != 0 && params[at - 1] != ';') continue;
+    char* end = nullptr;
+    const long w = std::strtol(params.c_str() + at + 8, &end, 10);
+    if (end == params.c_str() + at + 8 || (*end != '\0' && *end != ';') || w < 0 || w > 1000)
+      return InvalidArgumentError("weighted VISH: 'shape_w' in '" + params +
+                                  "' is not an integer in [0, 1000]");
+    shape_w = static_cast<int>(w);
+  }
   POSECAST_ASSIGN_OR_RETURN(std::vector<FeatureBlock> blocks,
                             VishBlocks(static_cast<int>(features.cols()), shape_w));
   POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXd mean_sq, MeanPairDistancesSq(features, blocks));

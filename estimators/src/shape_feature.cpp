@@ -1,5 +1,6 @@
 #include "posecast/estimators/shape_feature.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -39,7 +40,8 @@ StatusOr<Eigen::VectorXf> ComputeShapeFeature(const Eigen::Ref<const Eigen::Matr
   }
   if (relative)
     for (Eigen::Index i = 0; i < f.size(); ++i)
-      if (f[i] != 0.f) f[i] = 1.f + (centroid_range - f[i]);
+      // a point a metre or more behind the centroid stays occupied (never 0, "empty")
+      if (f[i] != 0.f) f[i] = std::max(1e-3f, 1.f + (centroid_range - f[i]));
   return f;
 }
 

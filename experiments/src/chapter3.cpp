@@ -80,6 +80,7 @@ Status RunSplit(const TrainingSet& plain, const DataSplit& split, uint64_t seed,
   ao.seed = seed;
   ao.bagging.seed = seed;
   ao.bagging.cart.features_per_split = o.amm_features_per_split;
+  ao.z = o.amm_z;
   ao.threads = o.threads;
   POSECAST_ASSIGN_OR_RETURN(ActionMixtureModel amm, ActionMixtureModel::Train(poses, actions, ao));
   POSECAST_ASSIGN_OR_RETURN(KinematicModel km, KinematicModel::Fit(refinement.poses));

@@ -146,7 +146,8 @@ StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split
   out += "   by action: frames, mean error, share of the tail frames\n";
   for (const auto& [name, g] : by_action)
     out += "     " + Pad(name, 14) +
-           Format("%6.0f  %.4f m  %5.1f %%\n", g.frames, g.sum / g.frames, 100.0 * g.tail / tail);
+           Format("%6.0f  %.4f m  %5.1f %%\n", g.frames, g.sum / g.frames,
+                  100.0 * g.tail / std::max(1, tail));
   std::vector<std::pair<double, std::string>> worst;
   for (const auto& [name, g] : by_sequence) worst.push_back({g.sum / g.frames, name});
   std::sort(worst.rbegin(), worst.rend());
@@ -154,7 +155,7 @@ StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split
   for (size_t i = 0; i < std::min<size_t>(5, worst.size()); ++i) {
     const Group& g = by_sequence[worst[i].second];
     out += "     " + worst[i].second +
-           Format("  %.4f m  %5.1f %%\n", worst[i].first, 100.0 * g.tail / tail);
+           Format("  %.4f m  %5.1f %%\n", worst[i].first, 100.0 * g.tail / std::max(1, tail));
   }
 
   // 2. the nearest neighbour's distance by block
@@ -223,7 +224,7 @@ StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split
     if (motion < 1e-4) continue;
     const Eigen::VectorXd d = BlockDistancesSq(set.features, a, set.features, b, blocks);
     for (int n = 0; n < nodes; ++n) {
-      // each block over its own scale (its median change), so VFH and shape weigh alike
+      // the node's whole block (VFH and shape as extracted, as the distance sees them)
       ratio[n].push_back(std::sqrt(d(2 * n) + d(2 * n + 1)) / motion);
     }
   }

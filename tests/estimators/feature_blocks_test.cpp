@@ -50,9 +50,12 @@ TEST(FeatureBlocks, ScalesEqualiseTheBlocksMeanPairDistance) {
   ASSERT_TRUE(after.ok());
   EXPECT_NEAR((*after)(0), 0.5, 1e-4);  // the same pairs: exactly the target
   EXPECT_NEAR((*after)(1), 1.0, 1e-4);
-  // a constant block keeps scale 1
-  const Eigen::VectorXf k = EqualisingScales(Eigen::Vector2d(0, 1), blocks);
-  EXPECT_EQ(k(0), 1.f);
+  // a constant block gets scale 0 and no share: the other block of its group takes it all
+  const std::vector<FeatureBlock> three = {{"a", 0, 2, 0}, {"b", 2, 2, 1}, {"c", 4, 2, 0}};
+  const Eigen::VectorXf k = EqualisingScales(Eigen::Vector3d(0, 1, 4), three, {0.5, 1.0});
+  EXPECT_EQ(k(0), 0.f);
+  EXPECT_FLOAT_EQ(k(1), 1.f);
+  EXPECT_FLOAT_EQ(k(2), std::sqrt(0.5f / 4));
   EXPECT_FALSE(MeanPairDistancesSq(f.topRows(1), blocks).ok());
 }
 
@@ -66,7 +69,7 @@ TrainingSet VishLike() {
     for (int j = 0; j < kJointCount; ++j) p[j] = Eigen::Vector3d(r, j, 0.1 * r);
     set.poses.push_back(p);
     for (int c = 0; c < 317; ++c)
-      set.features(r, c) = static_cast<float>(c < 308 ? 50 * rng.Uniform() : 3 + r * 0.01);
+      set.features(r, c) = static_cast<float>(c < 308 ? 50 * rng.Uniform() : 3 + rng.Uniform());
   }
   return set;
 }
@@ -80,10 +83,21 @@ TEST(FeatureBlocks, WeightedKnnModelScalesItsQueriesAndKeepsItsScalesOnDisk) {
   ASSERT_EQ(model->column_scales.size(), 317);
   // the shape block now weighs twice the VFH block: its scale is far above the VFH's
   EXPECT_GT(model->column_scales(308), 10 * model->column_scales(0));
-  // a query equal to a training row finds it, scaled or not
+  // a query equal to a training row finds it
   auto est = model->Estimate(set.features.row(17), 1);
   ASSERT_TRUE(est.ok());
   EXPECT_NEAR((*est)[0][0].x(), 17, 1e-9);
+  // a new query is scaled before the search: row 10's shape with row 50's VFH is row 10 to the
+  // weighted distance (the shape block weighs twice the VFH's) and row 50 to the plain one
+  FeatureMatrix q = set.features.row(50);
+  q.rightCols(9) = set.features.row(10).rightCols(9);
+  for (int c = 0; c < 308; ++c) q(0, c) += 0.5f;
+  auto weighted = model->Estimate(q, 1);
+  ASSERT_TRUE(weighted.ok());
+  auto by_hand = model->knn.Estimate(q * model->column_scales.asDiagonal());
+  ASSERT_TRUE(by_hand.ok());
+  EXPECT_EQ((*weighted)[0][0].x(), (*by_hand)[0][0].x());
+  EXPECT_NEAR((*weighted)[0][0].x(), 10, 1e-9);
   // the file round trip keeps the scales and the estimates; version 4
   auto bytes = SerializeModel(*model);
   ASSERT_TRUE(bytes.ok());
@@ -99,6 +113,9 @@ TEST(FeatureBlocks, WeightedKnnModelScalesItsQueriesAndKeepsItsScalesOnDisk) {
   auto plain = TrainPoseModel(set, *spec, spec->feature);
   ASSERT_TRUE(plain.ok());
   EXPECT_EQ(plain->column_scales.size(), 0);
+  auto plain_est = plain->Estimate(q, 1);
+  ASSERT_TRUE(plain_est.ok());
+  EXPECT_NEAR((*plain_est)[0][0].x(), 50, 1e-9);
   auto plain_bytes = SerializeModel(*plain);
   std::memcpy(&version, plain_bytes->data() + 12, 4);
   EXPECT_EQ(version, 1u);
@@ -113,13 +130,39 @@ TEST(FeatureBlocks, DamagedScalesAreRejected) {
   auto spec = ModelSpec::Parse("VISH:shape_w=1:knn", 1);
   auto model = TrainPoseModel(set, *spec, spec->feature);
   ASSERT_TRUE(model.ok());
+  // a file whose scale 3 reads -1 under a valid checksum: the scales end the payload
+  auto good = SerializeModel(*model);
+  ASSERT_TRUE(good.ok());
+  // the writer refuses a negative scale
   model->column_scales(3) = -1;
-  auto bytes = SerializeModel(*model);
-  ASSERT_TRUE(bytes.ok());
-  auto loaded = ParseModel(*bytes, "neg.model");
+  auto refused = SerializeModel(*model);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("column scale 3"), std::string::npos);
+  std::string bytes = *good;
+  const float minus_one = -1.f;
+  std::memcpy(&bytes[bytes.size() - 317 * 4 + 3 * 4], &minus_one, 4);
+  const uint32_t crc =
+      Crc32(bytes.data() + kModelFileHeaderBytes, bytes.size() - kModelFileHeaderBytes);
+  std::memcpy(&bytes[24], &crc, 4);
+  auto loaded = ParseModel(bytes, "neg.model");
   ASSERT_FALSE(loaded.ok());
   EXPECT_NE(loaded.status().message().find("neg.model: column scale 3"), std::string::npos)
       << loaded.status().message();
+  // the same with a NaN, and with the count of scales wrong
+  const float nan = std::nanf("");
+  std::memcpy(&bytes[bytes.size() - 317 * 4 + 3 * 4], &nan, 4);
+  uint32_t crc2 = Crc32(bytes.data() + kModelFileHeaderBytes, bytes.size() - kModelFileHeaderBytes);
+  std::memcpy(&bytes[24], &crc2, 4);
+  EXPECT_FALSE(ParseModel(bytes, "nan.model").ok());
+  bytes = *good;
+  const uint32_t count = 316;
+  std::memcpy(&bytes[bytes.size() - 317 * 4 - 4], &count, 4);
+  crc2 = Crc32(bytes.data() + kModelFileHeaderBytes, bytes.size() - kModelFileHeaderBytes);
+  std::memcpy(&bytes[24], &crc2, 4);
+  auto miscounted = ParseModel(bytes, "count.model");
+  ASSERT_FALSE(miscounted.ok());
+  EXPECT_NE(miscounted.status().message().find("316 column scales"), std::string::npos)
+      << miscounted.status().message();
 }
 
 }  // namespace

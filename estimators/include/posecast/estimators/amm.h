@@ -69,8 +69,8 @@ class ActionMixtureModel {
 
   /// The estimate for one feature of the database's dimension.
   StatusOr<AmmEstimate> Estimate(const Eigen::Ref<const Eigen::VectorXf>& feature) const;
-  /// The same with N_a = `top_actions` instead of options().top_actions (0 = all): the sweep of
-  /// Sec. 3.4.2 on one trained model.
+  /// The same with N_a = `top_actions` instead of options().top_actions (0 or less = all): the
+  /// sweep of Sec. 3.4.2 on one trained model.
   StatusOr<AmmEstimate> Estimate(const Eigen::Ref<const Eigen::VectorXf>& feature,
                                  int top_actions) const;
 

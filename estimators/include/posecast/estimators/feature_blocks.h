@@ -32,7 +32,7 @@ struct FeatureBlock {
 /// (group 1). Fails unless `dimension` is a whole number of nodes of 308 + (2w + 1)^2 values.
 StatusOr<std::vector<FeatureBlock>> VishBlocks(int dimension, int shape_w = 8);
 
-/// Per block, the squared distance between rows a and b of `features`.
+/// Per block, the squared distance between row a of `features` and row b of `other`.
 Eigen::VectorXd BlockDistancesSq(const Eigen::Ref<const FeatureMatrix>& features, Eigen::Index a,
                                  const Eigen::Ref<const FeatureMatrix>& other, Eigen::Index b,
                                  const std::vector<FeatureBlock>& blocks);
@@ -43,8 +43,10 @@ StatusOr<Eigen::VectorXd> MeanPairDistancesSq(const Eigen::Ref<const FeatureMatr
                                               const std::vector<FeatureBlock>& blocks,
                                               int pairs = 20000, uint64_t seed = 2016);
 
-/// The scales that give block b a mean squared pair distance of group_weights[g] / (blocks in
-/// g): sqrt of that over `mean_sq[b]`; a constant block (mean 0) keeps scale 1.
+/// The scales that give block b a mean squared pair distance of group_weights[g] / (varying
+/// blocks in g): sqrt of that over `mean_sq[b]`. A block constant in training (mean 0) gets
+/// scale 0 (it told the training frames nothing apart) and no share; a block of a group without
+/// a weight keeps scale 1.
 Eigen::VectorXf EqualisingScales(const Eigen::VectorXd& mean_sq,
                                  const std::vector<FeatureBlock>& blocks,
                                  const std::vector<double>& group_weights = {1.0, 1.0});

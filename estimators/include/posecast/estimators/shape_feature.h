@@ -26,7 +26,8 @@ inline int ShapeFeatureLength(int w) { return (2 * w + 1) * (2 * w + 1); }
 ///
 /// `relative` (posecast's variant, not the dissertation's): an occupied pixel holds
 /// 1 + (|c - C| - I(u, v)) instead of I(u, v), i.e. 1 m plus how far the point lies in front of
-/// the centroid's range, so the window describes the body's relief whatever its distance to
+/// the centroid's range (at least 0.001, so that no occupied pixel reads as empty), so the
+/// window describes the body's relief whatever its distance to
 /// the sensor, and an empty pixel (0) differs from an occupied one by about 1 m instead of the
 /// whole range. Fails when w < 0 or the intrinsics are invalid.
 StatusOr<Eigen::VectorXf> ComputeShapeFeature(const Eigen::Ref<const Eigen::Matrix3Xf>& points,

@@ -51,6 +51,7 @@ struct ExperimentOptions {
   /// chapter3: the AMM's CART split search, CartOptions::features_per_split (-1 = sqrt(D),
   /// posecast's default; 0 = every dimension, the dissertation's bagging)
   int amm_features_per_split = -1;
+  double amm_z = 0.1;  ///< chapter3: Eq. (3.10)'s z (the dissertation's 0.1)
   /// chapter3: the actions, "label" (data/mocap/actions.yaml's labels) or "clip" (every clip
   /// its own action, as the dissertation's 28 sequences were its 28 actions)
   std::string chapter3_actions = "label";
