@@ -196,6 +196,9 @@ Status WriteChapter3Figures(const SplitScores& s, const SplitSetup& setup,
         full_std{"FULL SYSTEM STD", {}, plot::SeriesColour(2)};
     result->text +=
         "Fig. 3.11 (dissertation-overall): N_a, VISH+AMM zeta_1 (std), full system zeta_1 (std)\n";
+    // nearest neighbour does not depend on N_a: a flat reference line
+    POSECAST_ASSIGN_OR_RETURN(PoseErrorReport rn, EvaluatePoses(s.nn));
+    plot::Series nn{"VISH NN", {}, plot::SeriesColour(4)};
     for (size_t i = 0; i < setup.sweep.size(); ++i) {
       POSECAST_ASSIGN_OR_RETURN(PoseErrorReport ra, EvaluatePoses(s.sweep_amm[i]));
       POSECAST_ASSIGN_OR_RETURN(PoseErrorReport rf, EvaluatePoses(s.sweep_full[i]));
@@ -204,6 +207,7 @@ Status WriteChapter3Figures(const SplitScores& s, const SplitSetup& setup,
       amm_std.y.push_back(ra.overall.zeta1_std_m);
       full.y.push_back(rf.overall.zeta1_m);
       full_std.y.push_back(rf.overall.zeta1_std_m);
+      nn.y.push_back(rn.overall.zeta1_m);
       char buf[160];
       std::snprintf(buf, sizeof buf, "  %3d  %.4f (%.4f)  %.4f (%.4f)\n", setup.sweep[i],
                     ra.overall.zeta1_m, ra.overall.zeta1_std_m, rf.overall.zeta1_m,
@@ -212,9 +216,9 @@ Status WriteChapter3Figures(const SplitScores& s, const SplitSetup& setup,
     }
     if (x.size() >= 2) {  // a line needs two points
       POSECAST_ASSIGN_OR_RETURN(
-          RgbImage im,
-          plot::LineChart("FIG. 3.11: ERROR AGAINST THE NUMBER OF ACTIONS N_A", "N_A",
-                          "OVERALL ERROR AND STD (M)", x, {amm, amm_std, full, full_std}, true));
+          RgbImage im, plot::LineChart("FIG. 3.11: ERROR AGAINST THE NUMBER OF ACTIONS N_A", "N_A",
+                                       "OVERALL ERROR AND STD (M)", x,
+                                       {amm, amm_std, full, full_std, nn}, true));
       const std::string path = (fs::path(o.out_dir) / "fig3_11_actions_sweep.png").string();
       POSECAST_RETURN_IF_ERROR(WritePngRgb8(path, im));
       result->files.push_back(path);

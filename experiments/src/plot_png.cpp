@@ -248,7 +248,8 @@ StatusOr<RgbImage> LineChart(const std::string& title, const std::string& x_labe
                                   std::to_string(x.size()) + " x values");
   Frame f;
   RgbImage im(f.width, f.height, 255, 255, 255);
-  const double top = DrawAxes(&im, f, title, y_label, MaxOf(series) * 1.1);
+  // headroom above the highest point for the legend (top right)
+  const double top = DrawAxes(&im, f, title, y_label, MaxOf(series) * 1.35);
   // x positions: evenly spaced points (k sweep) or a linear axis
   std::vector<int> px(x.size());
   const double xmin = x.front(), xmax = x.back();
