@@ -15,7 +15,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
-#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -167,12 +166,13 @@ int main(int argc, char** argv) {
   std::vector<ScoredFrame> s_nn, s_amm, s_full, s_in_voted, s_in_true, s_whole, s_map;
   int classified = 0, nn_classified = 0;
   const AmmDatabase& db = amm->database();
-  // the nearest key pose among those of one action (the AMM's limit of a decisive vote)
+  // the nearest key pose among those of one action (the AMM's limit of a decisive vote), or of
+  // every action when `action` < 0
   auto nearest_of = [&](const Eigen::VectorXf& x, int action) {
     int best = -1;
     float best_d = 0;
     for (Eigen::Index k = 0; k < db.features.rows(); ++k) {
-      if (db.actions[k] != action) continue;
+      if (action >= 0 && db.actions[k] != action) continue;
       const float d = (db.features.row(k).transpose() - x).squaredNorm();
       if (best < 0 || d < best_d) best = static_cast<int>(k), best_d = d;
     }
@@ -220,15 +220,8 @@ int main(int argc, char** argv) {
     const int truth = static_cast<int>(
         std::find(names.begin(), names.end(), split.test.meta[q].action) - names.begin());
     classified += voted == truth;
-    {  // the action of the nearest key pose: what 1-NN implicitly classifies
-      int best = 0;
-      float best_d = std::numeric_limits<float>::max();
-      for (Eigen::Index k = 0; k < db.features.rows(); ++k) {
-        const float d = (db.features.row(k).transpose() - x).squaredNorm();
-        if (d < best_d) best = static_cast<int>(k), best_d = d;
-      }
-      nn_classified += db.actions[best] == truth;
-    }
+    // the action of the nearest key pose: what 1-NN implicitly classifies
+    nn_classified += db.actions[nearest_of(x, -1)] == truth;
     const int kv = nearest_of(x, static_cast<int>(voted)), kt = nearest_of(x, truth);
     f.estimate = kv >= 0 ? db.poses[kv] : (*nn)[0];
     s_in_voted.push_back(f);

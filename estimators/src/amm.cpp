@@ -244,6 +244,13 @@ StatusOr<AmmEstimate> ActionMixtureModel::Estimate(
 
 StatusOr<AmmEstimate> ActionMixtureModel::Estimate(const Eigen::Ref<const Eigen::VectorXf>& feature,
                                                    int top_actions) const {
+  POSECAST_ASSIGN_OR_RETURN(std::vector<AmmEstimate> e,
+                            Estimate(feature, std::vector<int>{top_actions}));
+  return std::move(e[0]);
+}
+
+StatusOr<std::vector<AmmEstimate>> ActionMixtureModel::Estimate(
+    const Eigen::Ref<const Eigen::VectorXf>& feature, const std::vector<int>& top_actions) const {
   if (feature.size() != database_.features.cols())
     return InvalidArgumentError("AMM: a feature of " + std::to_string(feature.size()) +
                                 " values, the model's have " +
@@ -254,28 +261,33 @@ StatusOr<AmmEstimate> ActionMixtureModel::Estimate(const Eigen::Ref<const Eigen:
   Eigen::VectorXd d(dots.size());
   for (Eigen::Index k = 0; k < d.size(); ++k)
     d(k) = std::sqrt(std::max(0.0, fn + squared_norms_(k) - 2.0 * dots(k)));
-  AmmEstimate e;
-  e.action_votes = classifier_.Votes(feature.data());
+  // the votes and the base distributions once; the mixture per N_a
+  const Eigen::VectorXd votes = classifier_.Votes(feature.data());
+  const Eigen::MatrixXd base = BaseDistributions(d);
   const int n = static_cast<int>(actions_.size());
   // the N_a most likely actions (ties to the lower action)
   std::vector<int> ranked(n);
   std::iota(ranked.begin(), ranked.end(), 0);
-  std::stable_sort(ranked.begin(), ranked.end(),
-                   [&](int a, int b) { return e.action_votes(a) > e.action_votes(b); });
-  const int top = top_actions > 0 ? std::min(top_actions, n) : n;
-  const Eigen::MatrixXd base = BaseDistributions(d);
-  e.posterior = Eigen::VectorXd::Zero(d.size());
-  for (int r = 0; r < top; ++r) e.posterior += e.action_votes(ranked[r]) * base.col(ranked[r]);
-  // no vote for any action in the mixture (a classifier without trees): every action equally
-  if (!(e.posterior.sum() > 0)) e.posterior = base.rowwise().sum();
-  const double total = e.posterior.sum();
-  if (total > 0) e.posterior /= total;
-  Eigen::Index best = 0;
-  for (Eigen::Index k = 1; k < e.posterior.size(); ++k)
-    if (e.posterior(k) > e.posterior(best)) best = k;
-  e.key_pose = static_cast<int>(best);
-  e.pose = database_.poses[best];
-  return e;
+  std::stable_sort(ranked.begin(), ranked.end(), [&](int a, int b) { return votes(a) > votes(b); });
+  std::vector<AmmEstimate> out;
+  for (const int top_n : top_actions) {
+    AmmEstimate e;
+    e.action_votes = votes;
+    const int top = top_n > 0 ? std::min(top_n, n) : n;
+    e.posterior = Eigen::VectorXd::Zero(d.size());
+    for (int r = 0; r < top; ++r) e.posterior += votes(ranked[r]) * base.col(ranked[r]);
+    // no vote for any action in the mixture (a classifier without trees): every action equally
+    if (!(e.posterior.sum() > 0)) e.posterior = base.rowwise().sum();
+    const double total = e.posterior.sum();
+    if (total > 0) e.posterior /= total;
+    Eigen::Index best = 0;
+    for (Eigen::Index k = 1; k < e.posterior.size(); ++k)
+      if (e.posterior(k) > e.posterior(best)) best = k;
+    e.key_pose = static_cast<int>(best);
+    e.pose = database_.poses[best];
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 }  // namespace posecast

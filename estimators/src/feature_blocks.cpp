@@ -84,11 +84,21 @@ Eigen::VectorXf EqualisingScales(const Eigen::VectorXd& mean_sq,
   return s;
 }
 
-void ScaleBlocks(const std::vector<FeatureBlock>& blocks, const Eigen::VectorXf& scales,
-                 FeatureMatrix* features) {
+Eigen::VectorXf BlockColumnScales(const std::vector<FeatureBlock>& blocks,
+                                  const Eigen::VectorXf& scales, int dimension) {
+  Eigen::VectorXf columns = Eigen::VectorXf::Ones(dimension);
   for (size_t k = 0; k < blocks.size(); ++k)
-    features->middleCols(blocks[k].offset, blocks[k].length) *=
-        scales(static_cast<Eigen::Index>(k));
+    columns.segment(blocks[k].offset, blocks[k].length)
+        .setConstant(scales(static_cast<Eigen::Index>(k)));
+  return columns;
+}
+
+TrainingSet ScaleColumns(const TrainingSet& set, const Eigen::VectorXf& columns) {
+  TrainingSet out;
+  out.features = set.features * columns.asDiagonal();
+  out.poses = set.poses;
+  out.meta = set.meta;
+  return out;
 }
 
 }  // namespace posecast

@@ -119,8 +119,7 @@ StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec
   if (feature.kind == FeatureKind::kVish && spec.kind != ModelKind::kSvm && spec.vish_alpha > 0) {
     POSECAST_ASSIGN_OR_RETURN(
         model.column_scales, VishColumnScales(set.features, model.feature_params, spec.vish_alpha));
-    scaled_set = set;
-    scaled_set.features = set.features * model.column_scales.asDiagonal();
+    scaled_set = ScaleColumns(set, model.column_scales);
   }
   const TrainingSet& train = model.column_scales.size() > 0 ? scaled_set : set;
   if (spec.kind == ModelKind::kKnn) {
@@ -135,7 +134,7 @@ StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec
 }
 
 StatusOr<Eigen::VectorXf> VishColumnScales(const Eigen::Ref<const FeatureMatrix>& features,
-                                           const std::string& params, double alpha) {
+                                           const std::string& params, double alpha, uint64_t seed) {
   if (!(alpha > 0) || !std::isfinite(alpha))
     return InvalidArgumentError("weighted VISH: alpha must be a positive number");
   // the canonical parameter string writes shape_w=N (feature.cpp); "" = the default 8
@@ -152,13 +151,10 @@ StatusOr<Eigen::VectorXf> VishColumnScales(const Eigen::Ref<const FeatureMatrix>
   }
   POSECAST_ASSIGN_OR_RETURN(std::vector<FeatureBlock> blocks,
                             VishBlocks(static_cast<int>(features.cols()), shape_w));
-  POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXd mean_sq, MeanPairDistancesSq(features, blocks));
-  const Eigen::VectorXf s = EqualisingScales(mean_sq, blocks, {alpha, 1.0});
-  Eigen::VectorXf columns(features.cols());
-  for (size_t b = 0; b < blocks.size(); ++b)
-    columns.segment(blocks[b].offset, blocks[b].length)
-        .setConstant(s(static_cast<Eigen::Index>(b)));
-  return columns;
+  POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXd mean_sq,
+                            MeanPairDistancesSq(features, blocks, 20000, seed));
+  return BlockColumnScales(blocks, EqualisingScales(mean_sq, blocks, {alpha, 1.0}),
+                           static_cast<int>(features.cols()));
 }
 
 StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model) {

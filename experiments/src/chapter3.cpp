@@ -25,6 +25,7 @@
 #include "posecast/core/atomic_file.h"
 #include "posecast/core/rng.h"
 #include "posecast/estimators/amm.h"
+#include "posecast/estimators/feature_blocks.h"
 #include "posecast/estimators/kinematic.h"
 #include "posecast/estimators/knn.h"
 #include "posecast/estimators/pose_model.h"
@@ -66,8 +67,7 @@ Status RunSplit(const TrainingSet& plain, const DataSplit& split, uint64_t seed,
     POSECAST_ASSIGN_OR_RETURN(
         const Eigen::VectorXf scales,
         VishColumnScales(SelectRows(plain, split.train).features, "", o.vish_alpha));
-    weighted = plain;
-    weighted.features = plain.features * scales.asDiagonal();
+    weighted = ScaleColumns(plain, scales);
   }
   const TrainingSet& set = o.vish_alpha > 0 ? weighted : plain;
   // the training frames drawn 2 : 3 : 4 into the three databases
@@ -97,7 +97,11 @@ Status RunSplit(const TrainingSet& plain, const DataSplit& split, uint64_t seed,
   out->sweep_full.resize(setup.sweep.size());
   for (size_t q = 0; q < test.size(); ++q) {
     const Eigen::VectorXf x = test.features.row(static_cast<Eigen::Index>(q)).transpose();
-    POSECAST_ASSIGN_OR_RETURN(AmmEstimate e, amm.Estimate(x));
+    // the model's own N_a first, then the sweep's, from one set of distances and votes
+    std::vector<int> tops = {ao.top_actions};
+    tops.insert(tops.end(), setup.sweep.begin(), setup.sweep.end());
+    POSECAST_ASSIGN_OR_RETURN(std::vector<AmmEstimate> estimates, amm.Estimate(x, tops));
+    const AmmEstimate& e = estimates[0];
     // the classifier and the nearest key pose as action classifiers
     Eigen::Index voted = 0;
     e.action_votes.maxCoeff(&voted);
@@ -119,10 +123,9 @@ Status RunSplit(const TrainingSet& plain, const DataSplit& split, uint64_t seed,
     f.estimate = km.Refine(e.pose);
     out->full.push_back(f);
     for (size_t i = 0; i < setup.sweep.size(); ++i) {
-      POSECAST_ASSIGN_OR_RETURN(AmmEstimate s, amm.Estimate(x, setup.sweep[i]));
-      f.estimate = s.pose;
+      f.estimate = estimates[i + 1].pose;
       out->sweep_amm[i].push_back(f);
-      f.estimate = km.Refine(s.pose);
+      f.estimate = km.Refine(estimates[i + 1].pose);
       out->sweep_full[i].push_back(f);
     }
   }

@@ -24,6 +24,7 @@
 #include "posecast/core/atomic_file.h"
 #include "posecast/estimators/feature_blocks.h"
 #include "posecast/estimators/knn.h"
+#include "posecast/estimators/pose_model.h"
 #include "posecast/estimators/protocols.h"
 #include "posecast/experiments/experiment.h"
 #include "posecast/experiments/protocol_runner.h"
@@ -50,53 +51,44 @@ std::string Format(const char* fmt, double a, double b = 0, double c = 0, double
   return buf;
 }
 
-// k-NN of `test` rows against `train` rows of `features`; per test frame its scored frame
-StatusOr<std::vector<ScoredFrame>> KnnScores(const TrainingSet& set, const FeatureMatrix& features,
-                                             const std::vector<int>& train,
-                                             const std::vector<int>& test, int k, int threads) {
-  FeatureMatrix tf(static_cast<Eigen::Index>(train.size()), features.cols());
-  std::vector<Pose15> tp;
-  for (size_t i = 0; i < train.size(); ++i) {
-    tf.row(static_cast<Eigen::Index>(i)) = features.row(train[i]);
-    tp.push_back(set.poses[train[i]]);
-  }
-  FeatureMatrix q(static_cast<Eigen::Index>(test.size()), features.cols());
-  for (size_t i = 0; i < test.size(); ++i)
-    q.row(static_cast<Eigen::Index>(i)) = features.row(test[i]);
-  POSECAST_ASSIGN_OR_RETURN(KnnPoseEstimator knn, KnnPoseEstimator::Train(tf, tp, k));
+// k-NN of the `test` rows against the `train` rows of `set`: per test frame its scored frame
+// and its neighbours (nearest first) as indices into `train`
+struct KnnRun {
+  std::vector<ScoredFrame> scored;
+  std::vector<std::vector<Neighbour>> neighbours;
+  PoseErrorReport report;
+};
+
+StatusOr<KnnRun> RunKnn(const TrainingSet& set, const std::vector<int>& train,
+                        const std::vector<int>& test, int k, int threads) {
+  const TrainingSet tr = SelectRows(set, train), te = SelectRows(set, test);
+  POSECAST_ASSIGN_OR_RETURN(KnnPoseEstimator knn,
+                            KnnPoseEstimator::Train(tr.features, tr.poses, k));
   KnnSearchOptions ko;
   ko.threads = threads;
-  POSECAST_ASSIGN_OR_RETURN(std::vector<Pose15> est, knn.Estimate(q, ko));
-  std::vector<ScoredFrame> out(test.size());
+  KnnRun run;
+  // one search: the estimate is its neighbours' mean pose, as KnnPoseEstimator::Estimate's
+  POSECAST_ASSIGN_OR_RETURN(run.neighbours, knn.Neighbours(te.features, ko));
+  run.scored.resize(test.size());
+  std::vector<int> idx;
   for (size_t i = 0; i < test.size(); ++i) {
-    out[i].sequence = set.meta[test[i]].sequence;
-    out[i].frame = set.meta[test[i]].frame;
-    out[i].truth = set.poses[test[i]];
-    out[i].estimate = est[i];
+    idx.clear();
+    for (const Neighbour& nb : run.neighbours[i]) idx.push_back(nb.index);
+    run.scored[i].sequence = te.meta[i].sequence;
+    run.scored[i].frame = te.meta[i].frame;
+    run.scored[i].truth = te.poses[i];
+    run.scored[i].estimate = MeanPose(tr.poses, idx);
   }
-  return out;
+  POSECAST_ASSIGN_OR_RETURN(run.report, EvaluatePoses(run.scored));
+  return run;
 }
 
-StatusOr<double> KnnZeta(const TrainingSet& set, const FeatureMatrix& features,
-                         const std::vector<int>& train, const std::vector<int>& test, int k,
-                         int threads) {
-  POSECAST_ASSIGN_OR_RETURN(std::vector<ScoredFrame> s,
-                            KnnScores(set, features, train, test, k, threads));
-  POSECAST_ASSIGN_OR_RETURN(PoseErrorReport r, EvaluatePoses(s));
-  return r.overall.zeta1_m;
-}
-
-// features with the blocks scaled from `fit` rows' pair distances, VFH : shape = alpha : 1
-StatusOr<FeatureMatrix> Scaled(const FeatureMatrix& features, const std::vector<int>& fit,
-                               const std::vector<FeatureBlock>& blocks, double alpha,
-                               uint64_t seed) {
-  FeatureMatrix f(static_cast<Eigen::Index>(fit.size()), features.cols());
-  for (size_t i = 0; i < fit.size(); ++i)
-    f.row(static_cast<Eigen::Index>(i)) = features.row(fit[i]);
-  POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXd m, MeanPairDistancesSq(f, blocks, 20000, seed));
-  FeatureMatrix out = features;
-  ScaleBlocks(blocks, EqualisingScales(m, blocks, {alpha, 1.0}), &out);
-  return out;
+// the set with its blocks scaled from the `fit` rows' pair distances, VFH : shape = alpha : 1
+StatusOr<TrainingSet> Scaled(const TrainingSet& set, const std::vector<int>& fit, double alpha,
+                             uint64_t seed) {
+  POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf columns,
+                            VishColumnScales(SelectRows(set, fit).features, "", alpha, seed));
+  return ScaleColumns(set, columns);
 }
 
 struct Variant {
@@ -106,12 +98,11 @@ struct Variant {
 };
 
 // the tail, block shares and split stability of the plain features, as text
-StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split,
+StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split, const KnnRun& run,
                                   const std::vector<FeatureBlock>& blocks,
                                   const ExperimentOptions& o) {
   std::string out;
-  POSECAST_ASSIGN_OR_RETURN(std::vector<ScoredFrame> scored,
-                            KnnScores(set, set.features, split.train, split.test, o.k, o.threads));
+  const std::vector<ScoredFrame>& scored = run.scored;
   std::vector<double> err(scored.size());
   for (size_t i = 0; i < scored.size(); ++i)
     err[i] = FrameError(scored[i].truth, scored[i].estimate);
@@ -159,15 +150,9 @@ StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split
   }
 
   // 2. the nearest neighbour's distance by block
-  FeatureMatrix train(static_cast<Eigen::Index>(split.train.size()), set.features.cols());
-  for (size_t i = 0; i < split.train.size(); ++i)
-    train.row(static_cast<Eigen::Index>(i)) = set.features.row(split.train[i]);
-  FeatureMatrix test(static_cast<Eigen::Index>(split.test.size()), set.features.cols());
-  for (size_t i = 0; i < split.test.size(); ++i)
-    test.row(static_cast<Eigen::Index>(i)) = set.features.row(split.test[i]);
-  KnnSearchOptions ko;
-  ko.threads = o.threads;
-  const auto nn = NearestNeighbours(train, test, 1, ko);
+  const FeatureMatrix train = SelectRows(set, split.train).features;
+  const FeatureMatrix test = SelectRows(set, split.test).features;
+  const auto& nn = run.neighbours;  // nearest first
   const Eigen::Index nb = static_cast<Eigen::Index>(blocks.size());
   Eigen::VectorXd share_all = Eigen::VectorXd::Zero(nb), share_tail = Eigen::VectorXd::Zero(nb);
   double silhouette_all = 0, silhouette_tail = 0;
@@ -271,7 +256,11 @@ StatusOr<ExperimentResult> RunVishAnalysis(Simulation& simulation, const Experim
   std::string text = "VISH investigation on " + std::to_string(plain.size()) +
                      " frames, one random 80/20 split (seed " + std::to_string(o.split_seed) +
                      "), k-NN k = " + std::to_string(o.k) + "\n";
-  POSECAST_ASSIGN_OR_RETURN(std::string investigation, Investigate(plain, split, blocks, o));
+  // the plain VISH's test run serves the investigation and its own row
+  POSECAST_ASSIGN_OR_RETURN(KnnRun plain_test,
+                            RunKnn(plain, split.train, split.test, o.k, o.threads));
+  POSECAST_ASSIGN_OR_RETURN(std::string investigation,
+                            Investigate(plain, split, plain_test, blocks, o));
   text += investigation;
 
   // 4. the variants
@@ -279,43 +268,46 @@ StatusOr<ExperimentResult> RunVishAnalysis(Simulation& simulation, const Experim
   const double alphas[] = {0.25, 0.5, 1, 2, 4};
   Protocol protocol{"random-80-20", "random 80/20 frame split", {split}};
   ProtocolResult pr = StartProtocolResult(protocol);
+  const auto add_row = [&](const Variant& v, PoseErrorReport report) {
+    ExperimentRow row;
+    row.feature = v.label;
+    row.model = "knn";
+    row.k = o.k;
+    row.report = std::move(report);
+    pr.rows.push_back(std::move(row));
+  };
   for (size_t s = 0; s < sets.size(); ++s) {
     const TrainingSet& set = sets[s];
     const std::string name = s == 0 ? "VISH" : "VISH-relative";
     Variant v{name, 0};
-    POSECAST_ASSIGN_OR_RETURN(v.validation, KnnZeta(set, set.features, validation.train,
-                                                    validation.test, o.k, o.threads));
-    POSECAST_ASSIGN_OR_RETURN(v.test,
-                              KnnZeta(set, set.features, split.train, split.test, o.k, o.threads));
+    POSECAST_ASSIGN_OR_RETURN(KnnRun val,
+                              RunKnn(set, validation.train, validation.test, o.k, o.threads));
+    v.validation = val.report.overall.zeta1_m;
+    KnnRun test_run;
+    if (s == 0) {
+      test_run = std::move(plain_test);
+    } else {
+      POSECAST_ASSIGN_OR_RETURN(test_run, RunKnn(set, split.train, split.test, o.k, o.threads));
+    }
+    v.test = test_run.report.overall.zeta1_m;
     variants.push_back(v);
+    add_row(v, std::move(test_run.report));
     // alpha on validation: scales from the validation's training rows only
     Variant best{name + "-blocks", 0, 1e30, 0};
     for (double a : alphas) {
-      POSECAST_ASSIGN_OR_RETURN(FeatureMatrix f,
-                                Scaled(set.features, validation.train, blocks, a, o.split_seed));
-      POSECAST_ASSIGN_OR_RETURN(double z,
-                                KnnZeta(set, f, validation.train, validation.test, o.k, o.threads));
+      POSECAST_ASSIGN_OR_RETURN(TrainingSet f, Scaled(set, validation.train, a, o.split_seed));
+      POSECAST_ASSIGN_OR_RETURN(KnnRun r,
+                                RunKnn(f, validation.train, validation.test, o.k, o.threads));
+      const double z = r.report.overall.zeta1_m;
       text += "   " + name + Format(" blocks, alpha %.2f: validation zeta_1 %.4f m\n", a, z);
       if (z < best.validation) best.validation = z, best.alpha = a;
     }
-    POSECAST_ASSIGN_OR_RETURN(FeatureMatrix f,
-                              Scaled(set.features, split.train, blocks, best.alpha, o.split_seed));
-    POSECAST_ASSIGN_OR_RETURN(best.test, KnnZeta(set, f, split.train, split.test, o.k, o.threads));
+    POSECAST_ASSIGN_OR_RETURN(TrainingSet f, Scaled(set, split.train, best.alpha, o.split_seed));
+    POSECAST_ASSIGN_OR_RETURN(KnnRun r, RunKnn(f, split.train, split.test, o.k, o.threads));
+    best.test = r.report.overall.zeta1_m;
     best.label += Format("-a%g", best.alpha);
     variants.push_back(best);
-    // the rows
-    for (const Variant* r : {&variants[variants.size() - 2], &variants.back()}) {
-      const FeatureMatrix* feats = &set.features;
-      if (r->alpha > 0) feats = &f;
-      POSECAST_ASSIGN_OR_RETURN(std::vector<ScoredFrame> sc,
-                                KnnScores(set, *feats, split.train, split.test, o.k, o.threads));
-      ExperimentRow row;
-      row.feature = r->label;
-      row.model = "knn";
-      row.k = o.k;
-      POSECAST_ASSIGN_OR_RETURN(row.report, EvaluatePoses(sc));
-      pr.rows.push_back(std::move(row));
-    }
+    add_row(best, std::move(r.report));
   }
   result.protocols.push_back(std::move(pr));
   size_t chosen = 0;

@@ -44,8 +44,10 @@ TEST(FeatureBlocks, ScalesEqualiseTheBlocksMeanPairDistance) {
   EXPECT_NEAR((*m)(0), 2 * 100 / 6.0, 2.0);
   EXPECT_NEAR((*m)(1), 2 * 1 / 6.0, 0.02);
   const Eigen::VectorXf s = EqualisingScales(*m, blocks, {0.5, 1.0});
-  FeatureMatrix g = f;
-  ScaleBlocks(blocks, s, &g);
+  const Eigen::VectorXf columns = BlockColumnScales(blocks, s, 4);
+  EXPECT_EQ(columns(0), s(0));
+  EXPECT_EQ(columns(3), s(1));
+  const FeatureMatrix g = f * columns.asDiagonal();
   auto after = MeanPairDistancesSq(g, blocks, 20000, 3);
   ASSERT_TRUE(after.ok());
   EXPECT_NEAR((*after)(0), 0.5, 1e-4);  // the same pairs: exactly the target

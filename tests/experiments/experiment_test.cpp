@@ -61,8 +61,11 @@ std::string TempDir(const std::string& name) {
   return p.string();
 }
 
-std::unique_ptr<Simulation> TinySimulation() {
-  auto scenario = ParseScenario(kTinyYaml, "tiny.yaml");
+// the tiny scenario with `frames` frames per clip
+std::unique_ptr<Simulation> TinySimulation(int frames = 6) {
+  std::string yaml = kTinyYaml;
+  yaml.replace(yaml.find("frames: 6"), 9, "frames: " + std::to_string(frames));
+  auto scenario = ParseScenario(yaml, "tiny.yaml");
   EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
   if (!scenario.ok()) return nullptr;
   auto sim = Simulation::Create(*scenario);
@@ -365,18 +368,14 @@ TEST(ExperimentTest, RunExperimentWritesResultsJsonRowsAndFigures) {
 
 TEST(ExperimentTest, Chapter3RunsItsProtocolsAndOneActionMakesTheAmmANearestNeighbour) {
   // the tiny scenario with 15 frames per clip: 30 frames, one action (walk)
-  std::string yaml = kTinyYaml;
-  yaml.replace(yaml.find("frames: 6"), 9, "frames: 15");
-  auto scenario = ParseScenario(yaml, "tiny3.yaml");
-  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
-  auto sim = Simulation::Create(*scenario);
-  ASSERT_TRUE(sim.ok());
+  const auto sim = TinySimulation(15);
+  ASSERT_TRUE(sim);
   const std::string dir = TempDir("chapter3");
   ExperimentOptions o;
   o.experiment = "chapter3";
   o.out_dir = dir;
   o.trials = 1;
-  auto r = RunExperiment(**sim, o);
+  auto r = RunExperiment(*sim, o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->frames, 30);
   std::vector<std::string> names;
@@ -408,32 +407,28 @@ TEST(ExperimentTest, Chapter3RunsItsProtocolsAndOneActionMakesTheAmmANearestNeig
   EXPECT_EQ(j.at("protocols")[1].at("rows")[1].at("model"), "amm");
   // every clip its own action (the dissertation's sequences): two actions, a sweep of two
   o.chapter3_actions = "clip";
-  auto clips = RunExperiment(**sim, o);
+  auto clips = RunExperiment(*sim, o);
   ASSERT_TRUE(clips.ok()) << clips.status().ToString();
   EXPECT_NE(clips->text.find("Actions (2, from the clips)"), std::string::npos) << clips->text;
   EXPECT_TRUE(fs::exists(dir + "/fig3_11_actions_sweep.png"));
   o.chapter3_actions = "sequence";
-  auto bad = RunExperiment(**sim, o);
+  auto bad = RunExperiment(*sim, o);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("label or clip"), std::string::npos);
   o.chapter3_actions = "label";
   o.trials = 0;
-  EXPECT_FALSE(RunExperiment(**sim, o).ok());
+  EXPECT_FALSE(RunExperiment(*sim, o).ok());
   fs::remove_all(dir);
 }
 
 TEST(ExperimentTest, VishInvestigationReportsTheTailBlocksAndTheVariants) {
-  std::string yaml = kTinyYaml;
-  yaml.replace(yaml.find("frames: 6"), 9, "frames: 30");
-  auto scenario = ParseScenario(yaml, "tiny-vish.yaml");
-  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
-  auto sim = Simulation::Create(*scenario);
-  ASSERT_TRUE(sim.ok());
+  const auto sim = TinySimulation(30);
+  ASSERT_TRUE(sim);
   const std::string dir = TempDir("vish");
   ExperimentOptions o;
   o.experiment = "vish";
   o.out_dir = dir;
-  auto r = RunExperiment(**sim, o);
+  auto r = RunExperiment(*sim, o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->frames, 60);
   for (const char* part :

@@ -73,6 +73,10 @@ class ActionMixtureModel {
   /// sweep of Sec. 3.4.2 on one trained model.
   StatusOr<AmmEstimate> Estimate(const Eigen::Ref<const Eigen::VectorXf>& feature,
                                  int top_actions) const;
+  /// One estimate per N_a of `top_actions`, the distances, votes and base distributions
+  /// computed once: the sweep of Sec. 3.4.2 at the cost of little more than one estimate.
+  StatusOr<std::vector<AmmEstimate>> Estimate(const Eigen::Ref<const Eigen::VectorXf>& feature,
+                                              const std::vector<int>& top_actions) const;
 
   /// The base distributions p(y' | a, x) (Eq. 3.19) given the feature distances to the M key
   /// poses: M x N, column a summing to 1 over the key poses of action a.

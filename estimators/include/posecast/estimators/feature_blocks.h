@@ -51,8 +51,12 @@ Eigen::VectorXf EqualisingScales(const Eigen::VectorXd& mean_sq,
                                  const std::vector<FeatureBlock>& blocks,
                                  const std::vector<double>& group_weights = {1.0, 1.0});
 
-/// Multiplies every block's columns of `features` by its scale.
-void ScaleBlocks(const std::vector<FeatureBlock>& blocks, const Eigen::VectorXf& scales,
-                 FeatureMatrix* features);
+/// One factor per column of a `dimension`-wide feature: each block's columns its block's scale,
+/// columns outside every block 1.
+Eigen::VectorXf BlockColumnScales(const std::vector<FeatureBlock>& blocks,
+                                  const Eigen::VectorXf& scales, int dimension);
+
+/// The set with every feature column multiplied by its factor (poses and meta as they are).
+TrainingSet ScaleColumns(const TrainingSet& set, const Eigen::VectorXf& columns);
 
 }  // namespace posecast

@@ -54,10 +54,12 @@ struct ModelSpec {
 StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec,
                                    const FeatureSpec& feature, const SvmOptions& svm = {});
 /// The weighted VISH's column scales for a VISH feature of `params` (its canonical parameter
-/// string, for shape_w) learned from `features`: VishBlocks, MeanPairDistancesSq (a fixed
-/// seed) and EqualisingScales with group weights (alpha, 1), one factor per column.
+/// string, for shape_w) learned from `features`: VishBlocks, MeanPairDistancesSq (pairs drawn
+/// with `seed`; models use the fixed default) and EqualisingScales with group weights
+/// (alpha, 1), one factor per column.
 StatusOr<Eigen::VectorXf> VishColumnScales(const Eigen::Ref<const FeatureMatrix>& features,
-                                           const std::string& params, double alpha);
+                                           const std::string& params, double alpha,
+                                           uint64_t seed = 2016);
 /// The feature a model was trained with, as recorded in its file; parameters written before the
 /// organised-image default are read as the k-d tree path they meant (LegacyFeatureParams).
 StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model);
