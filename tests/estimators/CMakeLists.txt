@@ -28,3 +28,4 @@ posecast_test(estimators image_window LIBS posecast::estimators posecast::testin
 posecast_test(estimators window_kernels LIBS posecast::estimators)
 target_include_directories(estimators_window_kernels_test PRIVATE
   ${PROJECT_SOURCE_DIR}/estimators/src)
+posecast_test(estimators neural_net LIBS posecast::estimators)

@@ -19,7 +19,7 @@ enum class NnRole : uint8_t { kInput = 0, kHidden = 1, kOutput = 2 };
 /// A group's activation. Inputs are not activated (kLinear).
 enum class NnActivation : uint8_t { kLinear = 0, kSoftmax = 1, kTanh = 2, kRelu = 3, kSigmoid = 4 };
 
-const char* NnRoleName(NnRole role);              ///< "input", "hidden", "output"
+const char* NnRoleName(NnRole role);             ///< "input", "hidden", "output"
 const char* NnActivationName(NnActivation act);  ///< "linear", "softmax", ...
 
 struct NnGroup {
