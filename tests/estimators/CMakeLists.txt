@@ -29,3 +29,5 @@ posecast_test(estimators window_kernels LIBS posecast::estimators)
 target_include_directories(estimators_window_kernels_test PRIVATE
   ${PROJECT_SOURCE_DIR}/estimators/src)
 posecast_test(estimators neural_net LIBS posecast::estimators)
+# the Bayesian-network-to-neural-network mapping (Sec. 4.2)
+posecast_test(estimators bayes_to_nn LIBS posecast::estimators)
