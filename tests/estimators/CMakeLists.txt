@@ -31,3 +31,5 @@ target_include_directories(estimators_window_kernels_test PRIVATE
 posecast_test(estimators neural_net LIBS posecast::estimators)
 # the Bayesian-network-to-neural-network mapping (Sec. 4.2)
 posecast_test(estimators bayes_to_nn LIBS posecast::estimators)
+# the NND-AMM's key-pose clustering (Sec. 4.3.3)
+posecast_test(estimators key_pose_clusters LIBS posecast::estimators)
