@@ -196,6 +196,8 @@ class VishExtractor final : public FeatureExtractor {
              ? ";frame_normals=1;normals_window=" + std::to_string(params_.normals_window_px)
              : std::string(";frame_normals=0");
     if (params_.shape_relative) s += ";shape_relative=1";  // absent = the dissertation's
+    // absent = not occluded, so the specs of every other extractor stay as they were
+    if (params_.occlude_leaf >= 0) s += ";occlude_leaf=" + std::to_string(params_.occlude_leaf);
     return s;
   }
   StatusOr<Eigen::VectorXf> ExtractFromCloud(const PointCloud& cloud,
@@ -376,9 +378,11 @@ StatusOr<std::unique_ptr<FeatureExtractor>> MakeFeatureExtractor(const FeatureSp
     int shape_relative = 0;
     POSECAST_RETURN_IF_ERROR(p.Int("shape_relative", 0, 1, &shape_relative));
     v.shape_relative = shape_relative == 1;
-    POSECAST_RETURN_IF_ERROR(p.Finish(
-        common +
-        "splits, normals, vfh_f4, shape_w, shape_relative, frame_normals, normals_window"));
+    // the leaves of the splits given above
+    POSECAST_RETURN_IF_ERROR(
+        p.Int("occlude_leaf", -1, v.hierarchy.LeafCount() - 1, &v.occlude_leaf));
+    POSECAST_RETURN_IF_ERROR(p.Finish(common + "splits, normals, vfh_f4, shape_w, shape_relative, "
+                                               "frame_normals, normals_window, occlude_leaf"));
     return MakeVishExtractor(pre, v);
   }
   if (spec.kind == FeatureKind::kVfh) {

@@ -29,6 +29,15 @@ int HierarchyParams::NodeCount() const {
   return static_cast<int>(total);
 }
 
+int HierarchyParams::LeafCount() const {
+  long long leaves = 1;
+  for (const CuboidSplit& s : splits) {
+    leaves *= s.count();
+    if (leaves > (1 << 30)) return 1 << 30;
+  }
+  return static_cast<int>(leaves);
+}
+
 Status HierarchyParams::Validate() const {
   for (size_t i = 0; i < splits.size(); ++i) {
     if (splits[i].rows < 1 || splits[i].cols < 1) {
@@ -157,6 +166,28 @@ StatusOr<Hierarchy> BuildHierarchy(const PointCloud& cloud, const CameraPose& po
     level_begin = level_end;
   }
   return tree;
+}
+
+PointCloud OccludeNode(const PointCloud& cloud, int node, Hierarchy* tree) {
+  POSECAST_CHECK(tree != nullptr && node >= 0 && node < static_cast<int>(tree->nodes.size()));
+  // new index of every point, -1 = removed
+  std::vector<int> renumber(cloud.size(), 0);
+  for (int i : tree->nodes[node].points) renumber[i] = -1;
+  std::vector<int> kept;
+  kept.reserve(cloud.size());
+  for (int i = 0; i < cloud.size(); ++i) {
+    if (renumber[i] < 0) continue;
+    renumber[i] = static_cast<int>(kept.size());
+    kept.push_back(i);
+  }
+  // ascending old indices map to ascending new ones, so every node stays sorted
+  for (HierarchyNode& n : tree->nodes) {
+    size_t m = 0;
+    for (int i : n.points)
+      if (renumber[i] >= 0) n.points[m++] = renumber[i];
+    n.points.resize(m);
+  }
+  return SelectPoints(cloud, kept);
 }
 
 }  // namespace posecast

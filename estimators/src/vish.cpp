@@ -19,6 +19,11 @@ Status VishParams::Validate() const {
     return InvalidArgumentError("vish: 'normals_window' must be in [1, 50] pixels, got " +
                                 std::to_string(normals_window_px));
   }
+  if (occlude_leaf < -1 || occlude_leaf >= hierarchy.LeafCount()) {
+    return InvalidArgumentError("vish: 'occlude_leaf' must be -1 (none) or a leaf in [0, " +
+                                std::to_string(hierarchy.LeafCount() - 1) + "] of splits " +
+                                hierarchy.ToString() + ", got " + std::to_string(occlude_leaf));
+  }
   if (shape_w < 0 || shape_w > 1000) {
     return InvalidArgumentError("vish: 'shape_w' must be in [0, 1000], got " +
                                 std::to_string(shape_w));
@@ -26,10 +31,17 @@ Status VishParams::Validate() const {
   return Status::Ok();
 }
 
-StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& cloud, const Camera& camera,
+StatusOr<Eigen::VectorXf> ComputeVish(const PointCloud& whole, const Camera& camera,
                                       const VishParams& params, int threads) {
   POSECAST_RETURN_IF_ERROR(params.Validate());
-  POSECAST_ASSIGN_OR_RETURN(Hierarchy tree, BuildHierarchy(cloud, camera.pose, params.hierarchy));
+  POSECAST_ASSIGN_OR_RETURN(Hierarchy tree, BuildHierarchy(whole, camera.pose, params.hierarchy));
+  // Sec. 4.4.1: the cuboids are fitted to the whole cloud, then one leaf's points go
+  PointCloud occluded;
+  if (params.occlude_leaf >= 0) {
+    const int first_leaf = params.hierarchy.NodeCount() - params.hierarchy.LeafCount();
+    occluded = OccludeNode(whole, first_leaf + params.occlude_leaf, &tree);
+  }
+  const PointCloud& cloud = params.occlude_leaf >= 0 ? occluded : whole;
   const int node_dim = params.NodeDimension();
   Eigen::VectorXf f =
       Eigen::VectorXf::Zero(static_cast<Eigen::Index>(tree.nodes.size()) * node_dim);

@@ -94,6 +94,80 @@ TEST(FeatureFactory, ErrorsNameTheKey) {
   }
 }
 
+// The canonical specs of extractors that do not occlude are those written before occlude_leaf
+// existed: model files and feature caches are keyed by them.
+TEST(FeatureFactory, SpecsWithoutOcclusionAreUnchanged) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"VISH",
+       "VISH:region=none;outlier_k=50;outlier_sigma=1;outlier_rule=upper;outlier_search=window;"
+       "outlier_window=5;splits=3x2;normals=k16;vfh_f4=1;shape_w=8;frame_normals=1;"
+       "normals_window=3"},
+      {"VISH:outlier_search=kdtree;frame_normals=0;occlude_leaf=-1",
+       "VISH:region=none;outlier_k=50;outlier_sigma=1;outlier_rule=upper;outlier_search=kdtree;"
+       "splits=3x2;normals=k16;vfh_f4=1;shape_w=8;frame_normals=0"},
+      {"VISH:shape_relative=1;splits=3x2/2x2",
+       "VISH:region=none;outlier_k=50;outlier_sigma=1;outlier_rule=upper;outlier_search=window;"
+       "outlier_window=5;splits=3x2/2x2;normals=k16;vfh_f4=1;shape_w=8;frame_normals=1;"
+       "normals_window=3;shape_relative=1"},
+  };
+  for (const auto& [spec, canonical] : cases) {
+    auto e = MakeFeatureExtractor(spec);
+    ASSERT_TRUE(e.ok()) << spec << ": " << e.status().ToString();
+    EXPECT_EQ((*e)->spec(), canonical) << spec;
+  }
+}
+
+TEST(FeatureFactory, OccludeLeafRoundTripsAndIsCheckedAgainstTheSplits) {
+  auto a = MakeFeatureExtractor("VISH:occlude_leaf=3;outlier_search=kdtree;frame_normals=0");
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  EXPECT_EQ((*a)->spec(),
+            "VISH:region=none;outlier_k=50;outlier_sigma=1;outlier_rule=upper;"
+            "outlier_search=kdtree;splits=3x2;normals=k16;vfh_f4=1;shape_w=8;frame_normals=0;"
+            "occlude_leaf=3");
+  EXPECT_EQ((*a)->dimension(), 4179);
+  auto b = MakeFeatureExtractor((*a)->spec());
+  ASSERT_TRUE(b.ok());
+  EXPECT_EQ((*b)->spec(), (*a)->spec());
+  EXPECT_EQ((*a)->feature_spec().ToString(), (*a)->spec());
+  // the leaves are those of the splits, whatever the order of the keys
+  auto deep = MakeFeatureExtractor("VISH:occlude_leaf=23;splits=3x2/2x2");
+  ASSERT_TRUE(deep.ok()) << deep.status().ToString();
+  EXPECT_NE((*deep)->spec().find(";occlude_leaf=23"), std::string::npos);
+  const std::pair<const char*, const char*> bad[] = {
+      {"VISH:occlude_leaf=-2", "key 'occlude_leaf' = '-2', expected an integer in [-1, 5]"},
+      {"VISH:occlude_leaf=6", "key 'occlude_leaf' = '6', expected an integer in [-1, 5]"},
+      {"VISH:occlude_leaf=x", "key 'occlude_leaf' = 'x', expected an integer in [-1, 5]"},
+      {"VISH:occlude_leaf=", "key 'occlude_leaf' = '', expected an integer in [-1, 5]"},
+      {"VISH:splits=3x2/2x2;occlude_leaf=24", "expected an integer in [-1, 23]"},
+      {"VFH:occlude_leaf=1", "unknown key 'occlude_leaf'"},
+  };
+  for (const auto& [spec, needle] : bad) {
+    auto r = MakeFeatureExtractor(spec);
+    ASSERT_FALSE(r.ok()) << spec;
+    EXPECT_NE(r.status().message().find(needle), std::string::npos)
+        << spec << " -> " << r.status().message();
+  }
+}
+
+// Through the front door: a depth frame's occluded VISH, on the default organised-image path.
+TEST(FeatureExtractor, OccludedVishOfAFrameHasTheLeafZeroAndTheShapesOfTheOthers) {
+  const Camera cam = testing::Sr4000Camera();
+  const DepthImage frame =
+      testing::RenderSynthetic(testing::StickFigure(testing::StickPose::kLeftArmUp), cam, 0.004, 3);
+  auto plain = MakeFeatureExtractor("VISH");
+  auto occluded = MakeFeatureExtractor("VISH:occlude_leaf=4");
+  ASSERT_TRUE(plain.ok() && occluded.ok());
+  auto a = (*plain)->Extract(frame);
+  auto b = (*occluded)->Extract(frame);
+  ASSERT_TRUE(a.ok() && b.ok()) << b.status().ToString();
+  EXPECT_GT(a->segment(5 * 597, 597).cwiseAbs().maxCoeff(), 0.f);
+  EXPECT_EQ(b->segment(5 * 597, 597).cwiseAbs().maxCoeff(), 0.f);
+  // shape features depend on a node's own points only
+  for (int n : {1, 2, 3, 4, 6})
+    EXPECT_EQ(b->segment(n * 597 + 308, 289), a->segment(n * 597 + 308, 289)) << n;
+  EXPECT_GT((b->segment(0, 597) - a->segment(0, 597)).norm(), 0.f);
+}
+
 TEST(FeatureExtractor, ExtractGivesTheDimensionAndTheRegionRemovesTheRoom) {
   const Camera cam = testing::Sr4000Camera();
   testing::SyntheticScene room = testing::StickFigure(testing::StickPose::kLeftArmSide);

@@ -117,6 +117,58 @@ TEST(BuildHierarchy, EmptyCellsAndEmptyClouds) {
   for (const auto& n : empty->nodes) EXPECT_TRUE(n.points.empty());
 }
 
+TEST(HierarchyParams, LeafCountIsTheLastLevel) {
+  EXPECT_EQ(HierarchyParams{}.LeafCount(), 6);
+  EXPECT_EQ((HierarchyParams{{{3, 2}, {2, 2}}}.LeafCount()), 24);
+  EXPECT_EQ(HierarchyParams{{}}.LeafCount(), 1);
+}
+
+TEST(OccludeNode, EmptiesTheNodeAndItsAncestorsKeepingTheCuboids) {
+  PointCloud c = SixCells();
+  c.width = 4;
+  c.height = 2;
+  c.pixel_index = {0, 1, 2, 3, 4, 5, 6, 7};
+  c.labels = {10, 11, 12, 13, 14, 15, 16, 17};
+  auto tree = BuildHierarchy(c, FrontCamera(), HierarchyParams{});
+  ASSERT_TRUE(tree.ok());
+  const Hierarchy before = *tree;
+  // node 2 (top-right) holds point 1 and the corner 7 that fixes the cuboid's top and right
+  ASSERT_EQ(tree->nodes[2].points, (std::vector<int>{1, 7}));
+  const PointCloud rest = OccludeNode(c, 2, &*tree);
+  ASSERT_EQ(rest.size(), 6);
+  const std::vector<int> kept = {0, 2, 3, 4, 5, 6};
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_EQ(rest.points.col(j), c.points.col(kept[j])) << j;
+    EXPECT_EQ(rest.pixel_index[j], kept[j]);
+    EXPECT_EQ(rest.labels[j], 10 + kept[j]);
+  }
+  EXPECT_EQ(rest.width, 4);
+  EXPECT_EQ(rest.height, 2);
+  EXPECT_EQ(tree->nodes[0].points, (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(tree->nodes[1].points, (std::vector<int>{0}));
+  EXPECT_TRUE(tree->nodes[2].points.empty());
+  EXPECT_EQ(tree->nodes[3].points, (std::vector<int>{1}));
+  EXPECT_EQ(tree->nodes[5].points, (std::vector<int>{3, 5}));
+  for (size_t n = 0; n < tree->nodes.size(); ++n) {
+    EXPECT_EQ(tree->nodes[n].lo, before.nodes[n].lo) << n;
+    EXPECT_EQ(tree->nodes[n].hi, before.nodes[n].hi) << n;
+  }
+  // a tree fitted to the remaining points would be smaller: the cuboids are the whole cloud's
+  auto refit = BuildHierarchy(rest, FrontCamera(), HierarchyParams{});
+  ASSERT_TRUE(refit.ok());
+  EXPECT_LT(refit->nodes[0].hi.y(), before.nodes[0].hi.y());
+
+  // an inner node takes its descendants' points with it
+  auto deep = BuildHierarchy(c, FrontCamera(), HierarchyParams{{{3, 2}, {2, 2}}});
+  ASSERT_TRUE(deep.ok());
+  const std::vector<int> removed = deep->nodes[3].points;  // the middle-left cuboid
+  ASSERT_FALSE(removed.empty());
+  const PointCloud deep_rest = OccludeNode(c, 3, &*deep);
+  EXPECT_EQ(deep_rest.size(), c.size() - static_cast<int>(removed.size()));
+  for (int child = 7 + 2 * 4; child < 7 + 3 * 4; ++child)
+    EXPECT_TRUE(deep->nodes[child].points.empty()) << child;
+}
+
 TEST(BodyAxes, LateralIsImageRightOnTheFloor) {
   // a camera looking down at 40 degrees, rotated about Z
   const CameraPose pose = CameraPose::LookAt(Eigen::Vector3d(2, -2, 2.5), Eigen::Vector3d(0, 0, 1));

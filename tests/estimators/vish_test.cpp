@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 
 #include "posecast/estimators/feature.h"
 #include "posecast/estimators/preprocessing.h"
@@ -72,6 +74,149 @@ TEST(ComputeVish, EmptyNodesGiveZeros) {
   ASSERT_TRUE(empty.ok());
   EXPECT_EQ(empty->size(), 4179);
   EXPECT_EQ(empty->cwiseAbs().sum(), 0.f);
+}
+
+// The cloud without the points of one node of the whole cloud's tree.
+PointCloud Without(const PointCloud& cloud, const std::vector<int>& removed) {
+  std::vector<bool> gone(cloud.size(), false);
+  for (int i : removed) gone[i] = true;
+  std::vector<int> keep;
+  for (int i = 0; i < cloud.size(); ++i)
+    if (!gone[i]) keep.push_back(i);
+  return SelectPoints(cloud, keep);
+}
+
+// Sec. 4.4.1 on the k-d tree path: each node's normals come from its own points, so only the
+// emptied leaf and the root change, and the root is the VISH of the remaining points in the
+// whole cloud's cuboids.
+TEST(ComputeVish, OccludedLeafIsZeroAndOnlyItsAncestorsChange) {
+  const Camera cam = testing::Sr4000Camera();
+  const PointCloud cloud = Body(StickPose::kLeftArmUp, cam, 0.003);
+  const VishParams plain;
+  ASSERT_FALSE(plain.frame_normals);
+  auto full = ComputeVish(cloud, cam, plain);
+  auto tree = BuildHierarchy(cloud, cam.pose, plain.hierarchy);
+  ASSERT_TRUE(full.ok() && tree.ok());
+  int refit_differs = 0;
+  for (int k = 0; k < 6; ++k) {
+    VishParams p = plain;
+    p.occlude_leaf = k;
+    auto f = ComputeVish(cloud, cam, p, 2);
+    ASSERT_TRUE(f.ok()) << f.status().ToString();
+    ASSERT_EQ(f->size(), 4179);
+    ASSERT_FALSE(tree->nodes[1 + k].points.empty());
+    EXPECT_EQ(f->segment((1 + k) * 597, 597).cwiseAbs().maxCoeff(), 0.f) << k;
+    for (int j = 1; j <= 6; ++j) {
+      if (j == 1 + k) continue;
+      EXPECT_EQ(f->segment(j * 597, 597), full->segment(j * 597, 597)) << k << " " << j;
+    }
+    const PointCloud rest = Without(cloud, tree->nodes[1 + k].points);
+    auto vfh = ComputeVfh(rest.points, cam.pose.centre.cast<float>(), p.vfh);
+    auto shape = ComputeShapeFeature(rest.points, cam, p.shape_w);
+    ASSERT_TRUE(vfh.ok() && shape.ok());
+    EXPECT_EQ(f->segment(0, 308), *vfh) << k;
+    EXPECT_EQ(f->segment(308, 289), *shape) << k;
+    EXPECT_GT((f->segment(0, 597) - full->segment(0, 597)).norm(), 0.f) << k;
+    // the same points with the cuboids re-fitted to them differ wherever the leaf held an
+    // extreme of the cloud: the occlusion keeps the whole cloud's cuboids
+    auto refit = ComputeVish(rest, cam, plain);
+    ASSERT_TRUE(refit.ok());
+    refit_differs += (*refit - *f).cwiseAbs().maxCoeff() > 0.f;
+  }
+  EXPECT_GT(refit_differs, 0);
+}
+
+// Sec. 4.4.1 on the organised-image path: the removed points are missing pixels of the frame,
+// so a leaf keeps its VFH exactly when none of its points has a removed one in its normal
+// window, and always keeps its shape feature.
+TEST(ComputeVish, OccludedLeafWithFrameNormalsChangesOnlyTheNeighboursWindows) {
+  const Camera cam = testing::Sr4000Camera();
+  const PointCloud cloud = Body(StickPose::kLeftArmUp, cam, 0.003);
+  VishParams plain;
+  plain.frame_normals = true;
+  auto full = ComputeVish(cloud, cam, plain);
+  auto tree = BuildHierarchy(cloud, cam.pose, plain.hierarchy);
+  ASSERT_TRUE(full.ok() && tree.ok());
+  const int w = cloud.width, r = plain.normals_window_px;
+  int untouched = 0, near = 0, near_changed = 0;
+  for (int k = 0; k < 6; ++k) {
+    VishParams p = plain;
+    p.occlude_leaf = k;
+    auto f = ComputeVish(cloud, cam, p, 2);
+    ASSERT_TRUE(f.ok()) << f.status().ToString();
+    EXPECT_EQ(f->segment((1 + k) * 597, 597).cwiseAbs().maxCoeff(), 0.f) << k;
+    std::vector<bool> removed_pixel(static_cast<size_t>(w) * cloud.height, false);
+    for (int i : tree->nodes[1 + k].points) removed_pixel[cloud.pixel_index[i]] = true;
+    for (int j = 1; j <= 6; ++j) {
+      if (j == 1 + k) continue;
+      bool touched = false;
+      for (int i : tree->nodes[j].points) {
+        const int row = cloud.pixel_index[i] / w, col = cloud.pixel_index[i] % w;
+        for (int y = std::max(0, row - r); y <= std::min(cloud.height - 1, row + r); ++y)
+          for (int x = std::max(0, col - r); x <= std::min(w - 1, col + r); ++x)
+            touched = touched || removed_pixel[static_cast<size_t>(y) * w + x];
+      }
+      EXPECT_EQ(f->segment(j * 597 + 308, 289), full->segment(j * 597 + 308, 289)) << k << j;
+      const bool same_vfh = f->segment(j * 597, 308) == full->segment(j * 597, 308);
+      if (!touched) {
+        EXPECT_TRUE(same_vfh) << "leaf " << k << " occluded, node " << j;
+        ++untouched;
+      } else {
+        ++near;
+        near_changed += !same_vfh;
+      }
+    }
+  }
+  std::printf(
+      "of 30 (occluded, other) leaf pairs: %d apart (same VFH), %d within the normal "
+      "window, %d of them with another VFH\n",
+      untouched, near, near_changed);
+  EXPECT_GT(untouched, 0);
+  EXPECT_GT(near_changed, 0);
+}
+
+TEST(ComputeVish, OccludedLeafOfTwoLevelsEmptiesItsParentsShare) {
+  const Camera cam = testing::Sr4000Camera();
+  const PointCloud cloud = Body(StickPose::kArmsDown, cam);
+  VishParams p;
+  p.hierarchy.splits = {{3, 2}, {2, 2}};
+  p.shape_w = 3;
+  const int dim = p.NodeDimension();
+  auto full = ComputeVish(cloud, cam, p);
+  ASSERT_TRUE(full.ok());
+  // leaf 9 = node 7 + 9 = 16, the second child of node 3 (middle-left)
+  p.occlude_leaf = 9;
+  auto f = ComputeVish(cloud, cam, p);
+  ASSERT_TRUE(f.ok());
+  const auto block = [&](const Eigen::VectorXf& v, int n) { return v.segment(n * dim, dim); };
+  EXPECT_EQ(block(*f, 16).cwiseAbs().maxCoeff(), 0.f);
+  EXPECT_GT(block(*full, 16).cwiseAbs().maxCoeff(), 0.f);
+  for (int n = 0; n < 31; ++n) {
+    const bool changed = block(*f, n) != block(*full, n);
+    EXPECT_EQ(changed, n == 0 || n == 3 || n == 16) << n;
+  }
+}
+
+TEST(VishParams, OccludeLeafMustBeALeaf) {
+  VishParams p;
+  for (int ok : {-1, 0, 5}) {
+    p.occlude_leaf = ok;
+    EXPECT_TRUE(p.Validate().ok()) << ok;
+  }
+  for (int bad : {-2, 6}) {
+    p.occlude_leaf = bad;
+    const Status s = p.Validate();
+    ASSERT_FALSE(s.ok()) << bad;
+    EXPECT_NE(s.message().find("'occlude_leaf'"), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find("[0, 5]"), std::string::npos) << s.message();
+  }
+  p.hierarchy.splits = {{3, 2}, {2, 2}};
+  p.occlude_leaf = 23;
+  EXPECT_TRUE(p.Validate().ok());
+  p.hierarchy.splits.pop_back();
+  auto r = ComputeVish(PointCloud{}, testing::Sr4000Camera(), p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("'occlude_leaf'"), std::string::npos);
 }
 
 // The synthetic version of Fig. 2.9 / 2.10: a figure raising its left arm and its mirror image

@@ -15,11 +15,16 @@
 //         [k16]; shape_w [8]; vfh_f4 (0/1, fill VFH's distance component) [1]; frame_normals
 //         (0/1: normals once per frame from pixel windows instead of a k-d tree per node) [1];
 //         normals_window (its half-width in pixels) [3]; shape_relative (0/1: shape windows
-//         relative to each node centroid's range, ComputeShapeFeature's `relative`) [0]
+//         relative to each node centroid's range, ComputeShapeFeature's `relative`) [0];
+//         occlude_leaf (the occluded VISH of Sec. 4.4.1: -1 = none, or the leaf k in
+//         [0, leaves - 1], leaves = the nodes of the last level of splits, 6 for 3x2, counted
+//         in node order; its points are removed after pre-processing, VishParams) [-1]
 //   VFH:  normals [k16]; vfh_f4 [1]
 //   AGEX: extrema [5]; edge_m [0.1]
 // spec() gives every key in a fixed order with values that parse back to the same numbers, so
-// it can go into a cache key or a model file and recreate the extractor.
+// it can go into a cache key or a model file and recreate the extractor; shape_relative and
+// occlude_leaf are written only when not at their defaults, so the spec of every extractor
+// without them is the same as before they existed.
 //
 // The organised-image path (outlier_search=window; for VISH frame_normals=1) is the default of a
 // spec since spec() began to write outlier_search and frame_normals always; the k-d tree path

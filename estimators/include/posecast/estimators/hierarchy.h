@@ -53,6 +53,9 @@ struct HierarchyParams {
   int height() const { return static_cast<int>(splits.size()); }
   /// |W| = 1 + n_1 + n_1 n_2 + ... + n_1 ... n_h.
   int NodeCount() const;
+  /// N_c of Sec. 4.4.1, the nodes of the last level: n_1 ... n_h (1 when h = 0, the root).
+  /// They are the last LeafCount() nodes of the breadth-first order.
+  int LeafCount() const;
   /// Checks every split has rows, cols >= 1 and the tree at most 100000 nodes.
   Status Validate() const;
   /// "3x2" or "3x2/2x2" (levels separated by '/').
@@ -83,5 +86,13 @@ Eigen::Matrix3f BodyAxes(const CameraPose& pose);
 /// NodeCount() empty nodes with zero-size cuboids.
 StatusOr<Hierarchy> BuildHierarchy(const PointCloud& cloud, const CameraPose& pose,
                                    const HierarchyParams& params);
+
+/// The occlusion step of Sec. 4.4.1: the points of node `node` of `tree` (built over `cloud`)
+/// are removed from the cloud and from every node that holds them (the node itself, its
+/// ancestors and its descendants), so P_H(node) = empty. The cuboids (lo, hi) and the axes stay
+/// those of the whole cloud. Returns the cloud without those points, in their original order
+/// with their pixel indices and labels (SelectPoints); the nodes' indices are renumbered into
+/// it. `node` must lie in [0, tree->nodes.size()) (checked precondition).
+PointCloud OccludeNode(const PointCloud& cloud, int node, Hierarchy* tree);
 
 }  // namespace posecast
