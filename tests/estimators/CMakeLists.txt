@@ -33,3 +33,5 @@ posecast_test(estimators neural_net LIBS posecast::estimators)
 posecast_test(estimators bayes_to_nn LIBS posecast::estimators)
 # the NND-AMM's key-pose clustering (Sec. 4.3.3)
 posecast_test(estimators key_pose_clusters LIBS posecast::estimators)
+# the reconstructed VISH of Sec. 4.4.2
+posecast_test(estimators feature_reconstruction LIBS posecast::estimators)
