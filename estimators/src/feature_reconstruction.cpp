@@ -1,6 +1,7 @@
 #include "posecast/estimators/feature_reconstruction.h"
 
-#include <omp.h>
+#include "omp_threads.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -27,20 +28,12 @@ Index Blocks(Index n) { return (n + kBlock - 1) / kBlock; }
 // faiss), in an arithmetic that depends on their count, and nested in ParallelFor they
 // oversubscribe the cores (the tests' small fits ran 13x slower). Here every product runs on
 // the thread that calls it: OpenMP's thread count for the calling thread is 1 inside fn.
-class OneOmpThread {
- public:
-  OneOmpThread() : saved_(omp_get_max_threads()) { omp_set_num_threads(1); }
-  ~OneOmpThread() { omp_set_num_threads(saved_); }
-
- private:
-  int saved_;
-};
 
 void ForEachBlock(size_t n, const std::function<void(size_t)>& fn, int threads) {
   ParallelFor(
       n,
       [&](size_t begin, size_t end) {
-        const OneOmpThread one;
+        const OmpThreads one(1);
         for (size_t i = begin; i < end; ++i) fn(i);
       },
       threads);
@@ -210,7 +203,7 @@ StatusOr<LinearReconstruction> LinearReconstruction::Fit(
 
   // K = Q T Q^T once for every lambda; the training rows rotated to Q^T Xo_c, Q^T Xn_c
   {
-    const OneOmpThread one;
+    const OmpThreads one(1);
     const Eigen::Tridiagonalization<Eigen::MatrixXd> tri(gram);
     gram.resize(0, 0);
     r.diagonal_ = tri.diagonal();

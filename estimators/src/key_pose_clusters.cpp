@@ -163,10 +163,9 @@ StatusOr<Linkage> SingleLinkage(const Eigen::Ref<const Eigen::MatrixXd>& points,
     }
   }
 
-  std::stable_sort(edges.begin(), edges.end(),
-                   [](const Linkage::Merge& u, const Linkage::Merge& v) {
-                     return u.distance < v.distance;
-                   });
+  std::stable_sort(
+      edges.begin(), edges.end(),
+      [](const Linkage::Merge& u, const Linkage::Merge& v) { return u.distance < v.distance; });
   ClusterUnionFind uf(l.points);
   for (Linkage::Merge& e : edges) {
     const int ra = uf.Find(e.a), rb = uf.Find(e.b);
@@ -249,8 +248,8 @@ StatusOr<std::vector<std::vector<int>>> SelectClusters(const Linkage& linkage,
 
 StatusOr<Eigen::MatrixXd> ClusterPrototypes(const Eigen::Ref<const Eigen::MatrixXd>& points,
                                             const std::vector<std::vector<int>>& clusters) {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(clusters.size()),
-                                              points.cols());
+  Eigen::MatrixXd out =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(clusters.size()), points.cols());
   for (size_t h = 0; h < clusters.size(); ++h) {
     const std::string where = "cluster prototypes: cluster " + std::to_string(h);
     if (clusters[h].empty()) return InvalidArgumentError(where + " is empty");

@@ -1,6 +1,8 @@
 // KnnIndex over faiss. faiss types stay in this file; faiss exceptions become Status here.
 #include "posecast/estimators/knn_index.h"
 
+#include "omp_threads.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -23,14 +25,6 @@ namespace posecast {
 namespace {
 
 // sets OpenMP's thread count for the calling thread's parallel regions, restored on exit
-class OmpThreads {
- public:
-  explicit OmpThreads(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
-  ~OmpThreads() { omp_set_num_threads(saved_); }
-
- private:
-  int saved_;
-};
 
 // counts the bytes faiss would write, without keeping them
 struct CountingWriter : faiss::IOWriter {

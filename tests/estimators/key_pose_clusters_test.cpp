@@ -41,8 +41,8 @@ const std::vector<std::vector<double>> kSetA = {{0, 0}, {1, 0}, {0, 2},  {5, 5},
 
 // twelve points in 3-D: three groups of four, three and four points and an outlier
 const std::vector<std::vector<double>> kSetC = {
-    {0.3, 1.2, -0.5}, {0.9, 1.0, -0.2}, {2.5, -1.1, 0.4}, {2.2, -0.7, 0.9},
-    {0.1, 1.9, -0.8}, {-3.0, 0.2, 1.1}, {-2.6, 0.5, 1.6}, {2.9, -1.4, 0.1},
+    {0.3, 1.2, -0.5},  {0.9, 1.0, -0.2}, {2.5, -1.1, 0.4}, {2.2, -0.7, 0.9},
+    {0.1, 1.9, -0.8},  {-3.0, 0.2, 1.1}, {-2.6, 0.5, 1.6}, {2.9, -1.4, 0.1},
     {-2.8, -0.1, 1.3}, {0.6, 1.5, -0.4}, {5.0, 5.0, 5.0},  {1.4, 0.3, 0.0}};
 
 void ExpectMerges(const Linkage& l, const std::vector<Linkage::Merge>& want) {
@@ -249,14 +249,14 @@ TEST(InconsistencyCoefficients, MatchScipy) {
 
   auto c = SingleLinkage(Rows(kSetC));
   ASSERT_TRUE(c.ok());
-  ExpectNear(InconsistencyCoefficients(*c),
-             {0, 0, 0, 0.7071067811865499, 0.70710678118654613, 0.70710678118655013,
-              0.70710678118655268, 0.70710678118654757, 1.1327107442790272, 1.1066508934730084,
-              0.70710678118654702});
-  ExpectNear(InconsistencyCoefficients(*c, 3),
-             {0, 0, 0, 0.7071067811865499, 0.70710678118654613, 0.70710678118655013,
-              0.95336578413210227, 0.98681897591222345, 1.7188214141475859, 1.9332975418193599,
-              1.3715132055073407});
+  ExpectNear(
+      InconsistencyCoefficients(*c),
+      {0, 0, 0, 0.7071067811865499, 0.70710678118654613, 0.70710678118655013, 0.70710678118655268,
+       0.70710678118654757, 1.1327107442790272, 1.1066508934730084, 0.70710678118654702});
+  ExpectNear(
+      InconsistencyCoefficients(*c, 3),
+      {0, 0, 0, 0.7071067811865499, 0.70710678118654613, 0.70710678118655013, 0.95336578413210227,
+       0.98681897591222345, 1.7188214141475859, 1.9332975418193599, 1.3715132055073407});
   // depth 1: the link alone, sigma 0 everywhere
   EXPECT_EQ(InconsistencyCoefficients(*c, 1), std::vector<double>(11, 0.0));
 }

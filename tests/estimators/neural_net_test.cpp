@@ -10,7 +10,8 @@ namespace posecast {
 namespace {
 
 // X (5) -> H (4, tanh) -> Y (3, softmax, classes); X -> Y; H -> S (2, sigmoid) -> J (2, linear,
-// values); X -> R (3, relu) -> J; every activation and both losses
+// values); X -> R (3, relu) -> J; X -> Q (3, softmax, no target) -> J: every activation and
+// both losses
 NnGraph TestGraph() {
   NnGraph g;
   g.groups = {{"X", 5, NnRole::kInput, NnActivation::kLinear},
@@ -18,8 +19,9 @@ NnGraph TestGraph() {
               {"Y", 3, NnRole::kOutput, NnActivation::kSoftmax},
               {"S", 2, NnRole::kHidden, NnActivation::kSigmoid},
               {"R", 3, NnRole::kHidden, NnActivation::kRelu},
-              {"J", 2, NnRole::kOutput, NnActivation::kLinear}};
-  g.edges = {{0, 1}, {1, 2}, {0, 2}, {1, 3}, {3, 5}, {0, 4}, {4, 5}};
+              {"J", 2, NnRole::kOutput, NnActivation::kLinear},
+              {"Q", 3, NnRole::kHidden, NnActivation::kSoftmax}};
+  g.edges = {{0, 1}, {1, 2}, {0, 2}, {1, 3}, {3, 5}, {0, 4}, {4, 5}, {0, 6}, {6, 5}};
   return g;
 }
 
