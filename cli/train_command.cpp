@@ -26,12 +26,17 @@ struct TrainArgs {
   int frames = 0;
   int threads = 0;
   double vish_weights = 0.5;
+  double threshold = 0.5;
+  int nn_components = 256;
   std::optional<uint64_t> seed;
 };
 
 Status Run(const TrainArgs& a) {
   POSECAST_ASSIGN_OR_RETURN(ModelSpec spec, ModelSpec::Parse(a.model, a.k));
   spec.vish_alpha = a.vish_weights;
+  spec.nn.threshold = a.threshold;
+  spec.nn.input_components = a.nn_components;
+  spec.nn.threads = a.threads;
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<FeatureExtractor> extractor,
                             MakeFeatureExtractor(spec.feature));
   ExtractionOptions eo;
@@ -76,8 +81,8 @@ Status Run(const TrainArgs& a) {
 void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
   CLI::App* cmd = app.add_subcommand(
       "train",
-      "Train a pose model (VISH/VFH/AGEX features; k-NN, SVM or the action-mixture model) on a "
-      "scenario's frames");
+      "Train a pose model (VISH/VFH/AGEX features; k-NN, SVM, the action-mixture model or its "
+      "networks NN-AMM / NND-AMM) on a scenario's frames");
   static TrainArgs args;
   static uint64_t seed = 0;
   cmd->add_option("SCENARIO", args.input,
@@ -85,7 +90,8 @@ void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
                   "embedded default scenario)");
   cmd->add_option("--model", args.model,
                   "FEATURE:MODEL, FEATURE in VISH, VFH, AGEX; MODEL in "
-                  "knn, svm, amm, amm+kinematic (e.g. VISH:knn, VISH:amm)")
+                  "knn, svm, amm, amm+kinematic, nn-amm, nnd-amm (e.g. VISH:knn, VISH:amm, "
+                  "VISH:nnd-amm)")
       ->required();
   cmd->add_option("--out", args.out, "Model file to write")->required();
   cmd->add_option("--k", args.k, "k of k-NN (default 3)")->check(CLI::Range(1, 100000));
@@ -99,6 +105,13 @@ void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
                   "VFH : shape weigh ALPHA : 1 (default 0.5, chosen by `evaluate --experiment "
                   "vish`); 0 = the dissertation's plain concatenation")
       ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--threshold", args.threshold,
+                  "nnd-amm: the clustering-inconsistency threshold of its key poses (default 0.5; the dissertation's 0.6 keeps one prototype on posecast's data)")
+      ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--nn-components", args.nn_components,
+                  "nn-amm, nnd-amm: principal components of the feature in the input layer "
+                  "(default 256; 0 = every column, standardised)")
+      ->check(CLI::Range(0, 100000));
   CLI::Option* seed_opt = cmd->add_option("--seed", seed, "Seed (default: the scenario's)");
   registry.Bind(cmd, [seed_opt] {
     if (seed_opt->count()) args.seed = seed;

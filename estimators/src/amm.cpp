@@ -102,8 +102,8 @@ StatusOr<Eigen::MatrixXd> ActionDtwMatrix(const Eigen::Ref<const FeatureMatrix>&
   return dtw;
 }
 
-StatusOr<AmmDatabases> DrawAmmDatabases(const TrainingSet& set, std::vector<int> rows,
-                                        size_t pose_count, size_t refinement_count, uint64_t seed) {
+StatusOr<AmmDatabaseRows> DrawAmmDatabaseRows(std::vector<int> rows, size_t pose_count,
+                                              size_t refinement_count, uint64_t seed) {
   const size_t n = rows.size();
   if (pose_count < 1 || pose_count + refinement_count >= n)
     return InvalidArgumentError("AMM: " + std::to_string(n) +
@@ -111,12 +111,21 @@ StatusOr<AmmDatabases> DrawAmmDatabases(const TrainingSet& set, std::vector<int>
   Rng rng = Rng::Stream(seed, 0x4D4D);
   for (size_t i = n; i > 1; --i) std::swap(rows[i - 1], rows[rng.UniformInt(i)]);
   auto part = [&](size_t b, size_t e) {
-    std::vector<int> r(rows.begin() + b, rows.begin() + e);
+    std::vector<int> r(rows.begin() + static_cast<long>(b), rows.begin() + static_cast<long>(e));
     std::sort(r.begin(), r.end());
-    return SelectRows(set, r);
+    return r;
   };
   const size_t split = pose_count + refinement_count;
-  return AmmDatabases{part(0, pose_count), part(pose_count, split), part(split, n)};
+  return AmmDatabaseRows{part(0, pose_count), part(pose_count, split), part(split, n)};
+}
+
+StatusOr<AmmDatabases> DrawAmmDatabases(const TrainingSet& set, std::vector<int> rows,
+                                        size_t pose_count, size_t refinement_count, uint64_t seed) {
+  POSECAST_ASSIGN_OR_RETURN(
+      const AmmDatabaseRows r,
+      DrawAmmDatabaseRows(std::move(rows), pose_count, refinement_count, seed));
+  return AmmDatabases{SelectRows(set, r.poses), SelectRows(set, r.refinement),
+                      SelectRows(set, r.actions)};
 }
 
 StatusOr<ActionMixtureModel> ActionMixtureModel::FromParts(std::vector<std::string> actions,

@@ -36,6 +36,7 @@ Status ReadScales(ByteReader& r, uint64_t version, uint64_t dim, const std::stri
   if (version < 4) return Status::Ok();
   const uint64_t s = r.U32("the column scale count");
   if (!r.error().empty()) return InvalidArgumentError(r.error());
+  if (version >= 5 && s == 0) return Status::Ok();  // version 5 writes 0 for none
   if (s != dim)
     return InvalidArgumentError(name + ": " + std::to_string(s) +
                                 " column scales for a feature of " + std::to_string(dim) +
@@ -60,6 +61,10 @@ StatusOr<std::vector<Pose15>> EstimateRows(const PoseModel& model,
     return model.knn.Estimate(queries, o);
   }
   if (model.kind == ModelKind::kSvm) return model.svm.Estimate(queries, threads);
+  if (model.kind == ModelKind::kNeural) {
+    if (!model.nn) return InvalidArgumentError("the NN-AMM model is not trained");
+    return model.nn->Estimate(queries, threads, votes);
+  }
   if (!model.amm) return InvalidArgumentError("the AMM model is not trained");
   std::vector<Pose15> out(static_cast<size_t>(queries.rows()));
   if (votes) votes->setZero(queries.rows(), static_cast<Eigen::Index>(model.amm->actions().size()));
@@ -91,6 +96,7 @@ StatusOr<std::vector<Pose15>> PoseModel::Estimate(const Eigen::Ref<const Feature
 
 std::vector<std::string> PoseModel::actions() const {
   if (kind == ModelKind::kAmm && amm) return amm->actions();
+  if (kind == ModelKind::kNeural && nn) return nn->actions();
   return {};
 }
 
@@ -147,10 +153,18 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
     p.U32(kJointCount);
     p.U64(f.rows());
     PutAmm(p, *model.amm, model.kinematic.get());
+  } else if (model.kind == ModelKind::kNeural) {
+    if (!model.nn) return InvalidArgumentError("model file: the NN-AMM model is not trained");
+    p.U32(0);
+    p.U32(static_cast<uint32_t>(model.nn->dimension()));
+    p.U32(kJointCount);
+    p.U64(model.nn->key_poses().size());
+    model.nn->Put(p);
   } else {
     return InvalidArgumentError("model file: unknown model kind");
   }
   const bool scaled = model.column_scales.size() > 0;
+  if (!scaled && model.kind == ModelKind::kNeural) p.U32(0);  // version 5: no column scales
   if (scaled) {
     if (model.column_scales.size() != model.dimension())
       return InvalidArgumentError("model file: " + std::to_string(model.column_scales.size()) +
@@ -167,7 +181,8 @@ StatusOr<std::string> SerializeModel(const PoseModel& model) {
   ByteWriter h;
   for (char c : kModelFileMagic) h.U8(static_cast<uint8_t>(c));
   const bool indexed = model.kind == ModelKind::kKnn && !model.knn.index_spec().exact();
-  h.U32(scaled ? 4 : model.kind == ModelKind::kAmm ? 3 : indexed ? 2 : 1);
+  const bool neural = model.kind == ModelKind::kNeural;
+  h.U32(neural ? 5 : scaled ? 4 : model.kind == ModelKind::kAmm ? 3 : indexed ? 2 : 1);
   h.U64(payload.size());
   h.U32(Crc32(payload.data(), payload.size()));
   h.U32(0);
@@ -279,8 +294,20 @@ StatusOr<PoseModel> ParseModel(const std::string& bytes, const std::string& name
     if (!r.at_end()) return bad("unexpected bytes after the AMM model");
     m.amm = std::move(parsed->amm);
     m.kinematic = std::move(parsed->kinematic);
+  } else if (kind == static_cast<uint64_t>(ModelKind::kNeural)) {
+    if (version < 5)
+      return bad("an NN-AMM model needs format version 5, the file says " +
+                 std::to_string(version));
+    m.kind = ModelKind::kNeural;
+    StatusOr<NnAmmModel> parsed = NnAmmModel::Get(r, n, dim, name);
+    if (!parsed.ok()) return parsed.status();
+    POSECAST_RETURN_IF_ERROR(ReadScales(r, version, dim, name, &m));
+    if (!r.error().empty()) return InvalidArgumentError(r.error());
+    if (!r.at_end()) return bad("unexpected bytes after the NN-AMM model");
+    m.nn = std::make_shared<NnAmmModel>(std::move(parsed).value());
   } else {
-    return bad("unknown model kind " + std::to_string(kind) + " (1 = k-NN, 2 = SVM, 3 = AMM)");
+    return bad("unknown model kind " + std::to_string(kind) +
+               " (1 = k-NN, 2 = SVM, 3 = AMM, 4 = NN-AMM)");
   }
   return m;
 }

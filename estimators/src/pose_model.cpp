@@ -41,6 +41,27 @@ Status TrainAmm(const TrainingSet& set, const ModelSpec& spec, PoseModel* model)
   return Status::Ok();
 }
 
+// NN-AMM / NND-AMM on the AMM's databases: key poses, validation (the refinement share), training
+Status TrainNeural(const TrainingSet& set, const ModelSpec& spec, PoseModel* model) {
+  if (set.meta.size() != set.size())
+    return InvalidArgumentError("an NN-AMM needs the training frames' action labels (metadata)");
+  const double fp = spec.pose_fraction, fr = spec.refinement_fraction;
+  if (!(fp > 0) || !(fr >= 0) || !(fp + fr < 1))
+    return InvalidArgumentError(
+        "NN-AMM: the pose and validation fractions must be > 0, >= 0 and sum to less than 1");
+  std::vector<int> rows(set.size());
+  for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
+  const size_t n = rows.size();
+  POSECAST_ASSIGN_OR_RETURN(
+      const AmmDatabases db,
+      DrawAmmDatabases(set, std::move(rows), static_cast<size_t>(std::llround(fp * n)),
+                       static_cast<size_t>(std::llround(fr * n)), spec.nn.seed));
+  POSECAST_ASSIGN_OR_RETURN(NnAmmModel nn,
+                            NnAmmModel::Train(db.poses, db.actions, db.refinement, spec.nn));
+  model->nn = std::make_shared<NnAmmModel>(std::move(nn));
+  return Status::Ok();
+}
+
 }  // namespace
 
 const char* ModelSpec::model_name() const {
@@ -48,6 +69,7 @@ const char* ModelSpec::model_name() const {
     case ModelKind::kKnn: return "knn";
     case ModelKind::kSvm: return "svm";
     case ModelKind::kAmm: return kinematic ? "amm+kinematic" : "amm";
+    case ModelKind::kNeural: return NnAmmKindName(nn.kind);
   }
   return "?";
 }
@@ -70,7 +92,8 @@ StatusOr<ModelSpec> ModelSpec::Parse(const std::string& text, int k) {
     return InvalidArgumentError(
         "--model '" + text +
         "': expected FEATURE:MODEL, e.g. VISH:knn (FEATURE in VISH, VFH, "
-        "AGEX; MODEL in knn, svm, amm, amm+kinematic; knn optionally :INDEX, e.g. "
+        "AGEX; MODEL in knn, svm, amm, amm+kinematic, nn-amm, nnd-amm; knn optionally :INDEX, "
+        "e.g. "
         "VISH:knn:index=hnsw)");
   ModelSpec spec;
   const std::string model = Lower(text.substr(colon + 1, model_end - colon - 1));
@@ -81,10 +104,13 @@ StatusOr<ModelSpec> ModelSpec::Parse(const std::string& text, int k) {
   } else if (model == "amm" || model == "amm+kinematic") {
     spec.kind = ModelKind::kAmm;
     spec.kinematic = model == "amm+kinematic";
+  } else if (model == "nn-amm" || model == "nnd-amm") {
+    spec.kind = ModelKind::kNeural;
+    spec.nn.kind = model == "nn-amm" ? NnAmmKind::kNnAmm : NnAmmKind::kNndAmm;
   } else {
     return InvalidArgumentError("--model '" + text + "': model '" +
                                 text.substr(colon + 1, model_end - colon - 1) +
-                                "' must be knn, svm, amm or amm+kinematic");
+                                "' must be knn, svm, amm, amm+kinematic, nn-amm or nnd-amm");
   }
   if (!index_text.empty()) {
     StatusOr<KnnIndexSpec> index = KnnIndexSpec::Parse(index_text);
@@ -127,6 +153,8 @@ StatusOr<PoseModel> TrainPoseModel(const TrainingSet& set, const ModelSpec& spec
         model.knn, KnnPoseEstimator::Train(train.features, train.poses, spec.k, spec.knn_index));
   } else if (spec.kind == ModelKind::kSvm) {
     POSECAST_ASSIGN_OR_RETURN(model.svm, SvmPoseEstimator::Train(train.features, train.poses, svm));
+  } else if (spec.kind == ModelKind::kNeural) {
+    POSECAST_RETURN_IF_ERROR(TrainNeural(train, spec, &model));
   } else {
     POSECAST_RETURN_IF_ERROR(TrainAmm(train, spec, &model));
   }

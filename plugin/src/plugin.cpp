@@ -495,8 +495,8 @@ posecast_status LastActionVotes(posecast_instance* instance, double* votes, uint
     const size_t n = instance->model_actions.size();
     if (n == 0)
       return Failure::Invalid(instance->model_path +
-                              ": the model classifies no actions (only VISH:amm and "
-                              "VISH:amm+kinematic models do)");
+                              ": the model classifies no actions (only VISH:amm, "
+                              "VISH:amm+kinematic, VISH:nn-amm and VISH:nnd-amm models do)");
     if (instance->action_votes.size() != static_cast<Eigen::Index>(n))
       return Failure::Invalid("no estimate() since the model was loaded");
     if (votes == nullptr) return Failure::Invalid("'votes' is NULL");

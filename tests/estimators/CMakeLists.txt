@@ -29,6 +29,7 @@ posecast_test(estimators window_kernels LIBS posecast::estimators)
 target_include_directories(estimators_window_kernels_test PRIVATE
   ${PROJECT_SOURCE_DIR}/estimators/src)
 posecast_test(estimators neural_net LIBS posecast::estimators)
+posecast_test(estimators nn_amm LIBS posecast::estimators)
 # the Bayesian-network-to-neural-network mapping (Sec. 4.2)
 posecast_test(estimators bayes_to_nn LIBS posecast::estimators)
 # the NND-AMM's key-pose clustering (Sec. 4.3.3)

@@ -25,7 +25,8 @@ TEST(ModelSpec, ParsesFeatureAndModelOnceAndNamesWhatIsWrong) {
       << bad_key.status().message();
   auto bad_model = ModelSpec::Parse("VFH:forest");
   ASSERT_FALSE(bad_model.ok());
-  EXPECT_NE(bad_model.status().message().find("'forest' must be knn, svm, amm or amm+kinematic"),
+  EXPECT_NE(bad_model.status().message().find(
+                "'forest' must be knn, svm, amm, amm+kinematic, nn-amm or nnd-amm"),
             std::string::npos);
   EXPECT_FALSE(ModelSpec::Parse("HOG:knn").ok());
   EXPECT_FALSE(ModelSpec::Parse("VISH").ok());

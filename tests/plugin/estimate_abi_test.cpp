@@ -281,78 +281,87 @@ TEST_F(Estimate, BadArgumentsAndFilesFailWithMessages) {
 
 // ABI 1.3: an action-mixture model (two clips, two actions) reports its actions and the g_a of
 // each estimate, equal to EstimateWorldPose's; a k-NN model has none
-TEST_F(Estimate, AnAmmModelReportsItsActionsAndTheirVotes) {
-  ASSERT_TRUE(POSECAST_HAS_FIELD(api_, posecast_plugin, last_action_votes));
-  std::string yaml = kYaml;
-  yaml.replace(yaml.find("clips:\n"), 7,
-               "clips:\n  - {file: mocap/cmu-3dsmax/131_03.bvh, action: hop}\n");
-  yaml.replace(yaml.find("frames: 4"), 9, "frames: 9");
-  auto scenario = ParseScenario(yaml, "amm_abi.yaml");
-  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
-  auto sim = Simulation::Create(*scenario);
-  ASSERT_TRUE(sim.ok());
-  auto spec = ModelSpec::Parse("VISH:amm");
-  ASSERT_TRUE(spec.ok());
-  spec->amm.bagging.trees = 5;
-  auto extractor = MakeFeatureExtractor(spec->feature);
-  ASSERT_TRUE(extractor.ok());
-  ExtractionOptions eo;
-  eo.threads = 2;
-  auto sets = ExtractScenarioFeatures(**sim, {(*extractor)->feature_spec()}, eo);
-  ASSERT_TRUE(sets.ok()) << sets.status().ToString();
-  auto model = TrainPoseModel((*sets)[0], *spec, (*extractor)->feature_spec());
-  ASSERT_TRUE(model.ok()) << model.status().ToString();
-  const std::string path = *model_path_ + ".amm";
-  ASSERT_TRUE(SaveModel(path, *model).ok());
+// the AMM and its networks (chapters 3 and 4) through the same ABI calls
+TEST_F(Estimate, ActionModelsReportTheirActionsAndTheirVotes) {
+  for (const char* model_text : {"VISH:amm", "VISH:nn-amm", "VISH:nnd-amm"}) {
+    SCOPED_TRACE(model_text);
+    ASSERT_TRUE(POSECAST_HAS_FIELD(api_, posecast_plugin, last_action_votes));
+    std::string yaml = kYaml;
+    yaml.replace(yaml.find("clips:\n"), 7,
+                 "clips:\n  - {file: mocap/cmu-3dsmax/131_03.bvh, action: hop}\n");
+    yaml.replace(yaml.find("frames: 4"), 9, "frames: 9");
+    auto scenario = ParseScenario(yaml, "amm_abi.yaml");
+    ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+    auto sim = Simulation::Create(*scenario);
+    ASSERT_TRUE(sim.ok());
+    auto spec = ModelSpec::Parse(model_text);
+    ASSERT_TRUE(spec.ok());
+    spec->amm.bagging.trees = 5;
+    spec->nn.train.epochs = 10;
+    auto extractor = MakeFeatureExtractor(spec->feature);
+    ASSERT_TRUE(extractor.ok());
+    ExtractionOptions eo;
+    eo.threads = 2;
+    auto sets = ExtractScenarioFeatures(**sim, {(*extractor)->feature_spec()}, eo);
+    ASSERT_TRUE(sets.ok()) << sets.status().ToString();
+    auto model = TrainPoseModel((*sets)[0], *spec, (*extractor)->feature_spec());
+    ASSERT_TRUE(model.ok()) << model.status().ToString();
+    const std::string path = *model_path_ + ".amm";
+    ASSERT_TRUE(SaveModel(path, *model).ok());
 
-  // before a model, and with a k-NN model: no actions
-  EXPECT_EQ(api_->model_action_count(sim_), 0u);
-  EXPECT_EQ(api_->model_action_name(sim_, 0), nullptr);
-  double votes[4] = {-1, -1, -1, -1};
-  EXPECT_EQ(api_->last_action_votes(sim_, votes, 4), POSECAST_ERROR_INVALID_ARGUMENT);
-  ASSERT_EQ(api_->load_model(sim_, model_path_->c_str()), POSECAST_OK) << Error();
-  EXPECT_EQ(api_->model_action_count(sim_), 0u);
-  EXPECT_EQ(api_->last_action_votes(sim_, votes, 4), POSECAST_ERROR_INVALID_ARGUMENT);
-  EXPECT_NE(Error().find("classifies no actions"), std::string::npos) << Error();
-
-  ASSERT_EQ(api_->load_model(sim_, path.c_str()), POSECAST_OK) << Error();
-  ASSERT_EQ(api_->model_action_count(sim_), 2u);
-  EXPECT_STREQ(api_->model_action_name(sim_, 0), "hop");
-  EXPECT_STREQ(api_->model_action_name(sim_, 1), "walk");
-  EXPECT_EQ(api_->model_action_name(sim_, 2), nullptr);
-  EXPECT_EQ(api_->last_action_votes(sim_, votes, 4), POSECAST_ERROR_INVALID_ARGUMENT);
-  EXPECT_NE(Error().find("no estimate()"), std::string::npos) << Error();
-  Render(2);
-  double joints[45];
-  ASSERT_EQ(api_->estimate(sim_, depth_.data(), pixels_, nullptr, joints), POSECAST_OK) << Error();
-  EXPECT_EQ(api_->last_action_votes(sim_, votes, 1), POSECAST_ERROR_BUFFER_TOO_SMALL);
-  EXPECT_EQ(votes[0], -1);  // nothing written on failure
-  ASSERT_EQ(api_->last_action_votes(sim_, votes, 4), POSECAST_OK) << Error();
-  EXPECT_NEAR(votes[0] + votes[1], 1.0, 1e-12);
-  EXPECT_EQ(votes[2], -1);
-  // the same votes and joints as the library's own call on the same frame
-  auto loaded = LoadModel(path);
-  ASSERT_TRUE(loaded.ok());
-  auto ex = ModelFeatureExtractor(*loaded);
-  ASSERT_TRUE(ex.ok());
-  DepthImage input;
-  input.width = frame_.width;
-  input.height = frame_.height;
-  input.camera.intrinsics = (*sim)->preset(0).intrinsics;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) input.camera.pose.R(r, c) = frame_.camera_pose.R[3 * r + c];
-  input.camera.pose.centre = Eigen::Vector3d(
-      frame_.camera_pose.centre[0], frame_.camera_pose.centre[1], frame_.camera_pose.centre[2]);
-  input.depth_m = depth_;
-  Eigen::VectorXd direct;
-  auto pose = EstimateWorldPose(*loaded, **ex, input, &direct);
-  ASSERT_TRUE(pose.ok()) << pose.status().ToString();
-  ASSERT_EQ(direct.size(), 2);
-  EXPECT_EQ(direct(0), votes[0]);
-  EXPECT_EQ(direct(1), votes[1]);
-  for (int j = 0; j < 15; ++j)
-    for (int k = 0; k < 3; ++k) EXPECT_EQ((*pose)[j][k], joints[3 * j + k]);
-  std::remove(path.c_str());
+    // before a model, and with a k-NN model: no actions
+    double votes[4] = {-1, -1, -1, -1};
+    if (std::string(model_text) == "VISH:amm") {
+      EXPECT_EQ(api_->model_action_count(sim_), 0u);
+      EXPECT_EQ(api_->model_action_name(sim_, 0), nullptr);
+      EXPECT_EQ(api_->last_action_votes(sim_, votes, 4), POSECAST_ERROR_INVALID_ARGUMENT);
+      ASSERT_EQ(api_->load_model(sim_, model_path_->c_str()), POSECAST_OK) << Error();
+      EXPECT_EQ(api_->model_action_count(sim_), 0u);
+      EXPECT_EQ(api_->last_action_votes(sim_, votes, 4), POSECAST_ERROR_INVALID_ARGUMENT);
+      EXPECT_NE(Error().find("classifies no actions"), std::string::npos) << Error();
+    }
+    // a k-NN model in between: its load forgets the last model's votes
+    ASSERT_EQ(api_->load_model(sim_, model_path_->c_str()), POSECAST_OK) << Error();
+    ASSERT_EQ(api_->load_model(sim_, path.c_str()), POSECAST_OK) << Error();
+    ASSERT_EQ(api_->model_action_count(sim_), 2u);
+    EXPECT_STREQ(api_->model_action_name(sim_, 0), "hop");
+    EXPECT_STREQ(api_->model_action_name(sim_, 1), "walk");
+    EXPECT_EQ(api_->model_action_name(sim_, 2), nullptr);
+    EXPECT_EQ(api_->last_action_votes(sim_, votes, 4), POSECAST_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(Error().find("no estimate()"), std::string::npos) << Error();
+    Render(2);
+    double joints[45];
+    ASSERT_EQ(api_->estimate(sim_, depth_.data(), pixels_, nullptr, joints), POSECAST_OK)
+        << Error();
+    EXPECT_EQ(api_->last_action_votes(sim_, votes, 1), POSECAST_ERROR_BUFFER_TOO_SMALL);
+    EXPECT_EQ(votes[0], -1);  // nothing written on failure
+    ASSERT_EQ(api_->last_action_votes(sim_, votes, 4), POSECAST_OK) << Error();
+    EXPECT_NEAR(votes[0] + votes[1], 1.0, 1e-6);  // an NN-AMM's softmax is float
+    EXPECT_EQ(votes[2], -1);
+    // the same votes and joints as the library's own call on the same frame
+    auto loaded = LoadModel(path);
+    ASSERT_TRUE(loaded.ok());
+    auto ex = ModelFeatureExtractor(*loaded);
+    ASSERT_TRUE(ex.ok());
+    DepthImage input;
+    input.width = frame_.width;
+    input.height = frame_.height;
+    input.camera.intrinsics = (*sim)->preset(0).intrinsics;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) input.camera.pose.R(r, c) = frame_.camera_pose.R[3 * r + c];
+    input.camera.pose.centre = Eigen::Vector3d(
+        frame_.camera_pose.centre[0], frame_.camera_pose.centre[1], frame_.camera_pose.centre[2]);
+    input.depth_m = depth_;
+    Eigen::VectorXd direct;
+    auto pose = EstimateWorldPose(*loaded, **ex, input, &direct);
+    ASSERT_TRUE(pose.ok()) << pose.status().ToString();
+    ASSERT_EQ(direct.size(), 2);
+    EXPECT_EQ(direct(0), votes[0]);
+    EXPECT_EQ(direct(1), votes[1]);
+    for (int j = 0; j < 15; ++j)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ((*pose)[j][k], joints[3 * j + k]);
+    std::remove(path.c_str());
+  }
 }
 
 TEST_F(Estimate, OneZeroSizedTableHidesTheNewFields) {

@@ -102,6 +102,13 @@ struct AmmDatabases {
   TrainingSet poses, refinement, actions;
 };
 
+/// The rows of the three databases, each in increasing order (DrawAmmDatabases' draw).
+struct AmmDatabaseRows {
+  std::vector<int> poses, refinement, actions;
+};
+StatusOr<AmmDatabaseRows> DrawAmmDatabaseRows(std::vector<int> rows, size_t pose_count,
+                                              size_t refinement_count, uint64_t seed);
+
 /// `rows` of `set` shuffled with Rng::Stream(seed, 0x4D4D): the first `pose_count` form the
 /// human-pose database, the next `refinement_count` the refinement database and the rest the
 /// action database, each in increasing row order. Fails unless pose_count >= 1 and the action

@@ -22,11 +22,15 @@
 //                 u64 length + bytes of libsvm's svm_save_model text
 //       AMM:      (version 3) N key poses: the action-mixture model with its bagged trees,
 //                 action chain and optional kinematic model, laid out in src/amm_file.h
-//       version 4 only, after the model's section: u32 S, then S f32 column scales (S = D;
+//       NN-AMM / NND-AMM: (version 5) N key poses or prototypes: the network with its input
+//                 layer, laid out in nn_amm.h (NnAmmModel::Put)
+//       version 4 and later, after the model's section: u32 S, then S f32 column scales (S = D,
+//                 or in version 5 S = 0 for none;
 //                 PoseModel::column_scales); in version 4 a k-NN model always stores its
 //                 index spec, "" for the exact search
 //
-// Version 4 is written only for a model with column scales (the weighted VISH of
+// Version 5 is written only for an NN-AMM or NND-AMM (which may carry column scales too),
+// version 4 only for another model with column scales (the weighted VISH of
 // feature_blocks.h), version 2 only for a k-NN model with a search index, version 3 only for
 // an AMM; exact k-NN and SVM models are written as version 1, byte for byte as before. The index
 // itself is not stored: loading rebuilds it from the features with the recorded spec (seeded, one
@@ -46,16 +50,17 @@
 #include "posecast/estimators/amm.h"
 #include "posecast/estimators/kinematic.h"
 #include "posecast/estimators/knn.h"
+#include "posecast/estimators/nn_amm.h"
 #include "posecast/estimators/svm.h"
 
 namespace posecast {
 
 inline constexpr char kModelFileMagic[12] = {'P', 'O', 'S', 'E', 'C', 'A',
                                              'S', 'T', 'M', 'D', 'L', '\0'};
-inline constexpr uint32_t kModelFileVersion = 4;
+inline constexpr uint32_t kModelFileVersion = 5;
 inline constexpr size_t kModelFileHeaderBytes = 32;
 
-enum class ModelKind : uint8_t { kKnn = 1, kSvm = 2, kAmm = 3 };
+enum class ModelKind : uint8_t { kKnn = 1, kSvm = 2, kAmm = 3, kNeural = 4 };
 
 /// A trained model with the feature it was trained on.
 struct PoseModel {
@@ -67,6 +72,8 @@ struct PoseModel {
   std::shared_ptr<const ActionMixtureModel> amm;  ///< used when kind == kAmm
   /// With an AMM: the kinematic refinement of its estimates, or none.
   std::shared_ptr<const KinematicModel> kinematic;
+  /// NN-AMM or NND-AMM (chapter 4), used when kind == kNeural.
+  std::shared_ptr<const NnAmmModel> nn;
   /// Empty, or one factor per feature column applied to every feature before the estimator
   /// (training and estimating alike): the weighted VISH's block scales (feature_blocks.h).
   Eigen::VectorXf column_scales;
@@ -76,6 +83,7 @@ struct PoseModel {
       case ModelKind::kKnn: return knn.dimension();
       case ModelKind::kSvm: return svm.dimension();
       case ModelKind::kAmm: return amm ? static_cast<int>(amm->database().features.cols()) : 0;
+      case ModelKind::kNeural: return nn ? nn->dimension() : 0;
     }
     return 0;
   }
@@ -83,11 +91,13 @@ struct PoseModel {
   /// whichever estimator the model holds.
   StatusOr<std::vector<Pose15>> Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
                                          int threads = 0) const;
-  /// The same, and with an AMM the action probabilities g_a(x) of Eq. (3.6) of each query in
+  /// The same, and with an AMM the action probabilities g_a(x) of Eq. (3.6) (an NN-AMM's or
+  /// NND-AMM's p(a | x)) of each query in
   /// *action_votes (M x actions().size()); other models leave it 0 x 0.
   StatusOr<std::vector<Pose15>> Estimate(const Eigen::Ref<const FeatureMatrix>& queries,
                                          int threads, Eigen::MatrixXd* action_votes) const;
-  /// The actions an AMM classifies (the columns of action_votes); empty for k-NN and SVM.
+  /// The actions an AMM, NN-AMM or NND-AMM classifies (the columns of action_votes); empty for
+  /// k-NN and SVM.
   std::vector<std::string> actions() const;
 };
 

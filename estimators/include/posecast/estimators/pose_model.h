@@ -19,7 +19,8 @@
 namespace posecast {
 
 /// A model choice "FEATURE:MODEL", parsed once: FEATURE a feature spec (VISH, VFH, AGEX, or
-/// "VISH:key=value;..."), MODEL knn, svm, amm or amm+kinematic (case-insensitive), k-NN
+/// "VISH:key=value;..."), MODEL knn, svm, amm, amm+kinematic, nn-amm or nnd-amm
+/// (case-insensitive), k-NN
 /// optionally followed by ":INDEX", a KnnIndexSpec such as "index=hnsw;m=32" (knn_index.h).
 struct ModelSpec {
   FeatureSpec feature;
@@ -28,6 +29,9 @@ struct ModelSpec {
   KnnIndexSpec knn_index;  ///< k-NN's search; the exact default unless ":INDEX" is given
   bool kinematic = false;  ///< amm+kinematic: the AMM refined by the kinematic model
   AmmOptions amm;          ///< the AMM's parameters (Sec. 3.4.1's values by default)
+  /// NN-AMM / NND-AMM (chapter 4): kind kNeural, nn.kind which of the two. They draw the
+  /// same three databases as the AMM: key poses, validation (the refinement share) and training.
+  NnAmmOptions nn;
   /// The AMM's databases (Sec. 3.4): of the training frames, these fractions go to the
   /// human-pose, refinement and action databases (the dissertation's 20 : 30 : 40), drawn at
   /// random with amm.seed.
@@ -43,7 +47,7 @@ struct ModelSpec {
   /// feature's and the index's parameters are checked too. The message names the part that is
   /// wrong.
   static StatusOr<ModelSpec> Parse(const std::string& text, int k = 3);
-  /// "knn", "svm", "amm" or "amm+kinematic".
+  /// "knn", "svm", "amm", "amm+kinematic", "nn-amm" or "nnd-amm".
   const char* model_name() const;
 };
 

@@ -226,13 +226,15 @@ typedef struct posecast_plugin {
    * <field>) holds. estimate() itself does not change with the model inside. ---- */
 
   /* The actions the loaded model classifies: an action-mixture model's (VISH:amm,
-   * VISH:amm+kinematic) count, 0 for k-NN and SVM models and when no model is loaded. */
+   * VISH:amm+kinematic) or its networks' (VISH:nn-amm, VISH:nnd-amm) count, 0 for k-NN and SVM
+   * models and when no model is loaded. */
   uint32_t (*model_action_count)(const posecast_instance* instance);
   /* The name of action `index` in [0, model_action_count()), e.g. "walk"; NULL out of range.
    * Valid until the next load_model() or destroy(). */
   const char* (*model_action_name)(const posecast_instance* instance, uint32_t index);
   /* The action probabilities g_a (dissertation Eq. 3.6: the share of the bagged trees voting
-   * each action) of the last successful estimate(), in model_action_name() order, written to
+   * each action; for NN-AMM and NND-AMM the action layer's p(a | x)) of the last successful
+   * estimate(), in model_action_name() order, written to
    * votes[0, model_action_count()). capacity below the count is
    * POSECAST_ERROR_BUFFER_TOO_SMALL; a model without actions, or no estimate() since the last
    * load_model(), is POSECAST_ERROR_INVALID_ARGUMENT. Nothing is written on failure. */
