@@ -27,6 +27,10 @@ struct EvaluateArgs {
   int amm_subspace = -1;
   double amm_z = 0.1;
   std::string actions = "label";
+  double threshold = 0.5;
+  int nn_components = 256;
+  std::vector<double> real_occlusion = {0.3};
+  bool no_sweep = false;
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
 };
@@ -57,6 +61,12 @@ Status Run(const EvaluateArgs& a) {
   o.amm_features_per_split = a.amm_subspace;
   o.amm_z = a.amm_z;
   o.chapter3_actions = a.actions;
+  o.chapter4_threshold = a.threshold;
+  o.nn_components = a.nn_components;
+  o.chapter4_sweep = !a.no_sweep;
+  o.chapter4_real_fractions = a.real_occlusion;
+  if (o.chapter4_real_fractions.size() == 1 && o.chapter4_real_fractions[0] == 0)
+    o.chapter4_real_fractions.clear();
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -138,8 +148,22 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
                   "bagging)")
       ->check(CLI::Range(-1, 1000000));
   cmd->add_option("--trials", args.trials,
-                  "chapter3: trials of 5-fold CV under the dissertation's protocol (default 10)")
+                  "chapter3/4: trials of 5-fold CV under the dissertation's protocol (default 10)")
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--threshold", args.threshold,
+                  "chapter4: NND-AMM's clustering-inconsistency threshold (default 0.5; the dissertation's 0.6 keeps one prototype on posecast's data)")
+      ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--nn-components", args.nn_components,
+                  "chapter4: principal components of VISH in the networks' input layer "
+                  "(default 256; 0 = every column, standardised)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--real-occlusion", args.real_occlusion,
+                  "chapter4: target fractions of the body hidden by random box occluders for "
+                  "Table 4.4's real occlusion (default 0.3; 0 = none)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 0.95));
+  cmd->add_flag("--no-sweep", args.no_sweep,
+                "chapter4: skip NND-AMM at every threshold 0 .. 1.1 (Fig. 4.20-4.23)");
   cmd->add_option("--threads", args.threads, "Threads (0 = all cores)")->check(CLI::Range(0, 256));
   cmd->add_flag("--no-svm", args.no_svm, "Skip the SVM models");
   cmd->add_flag("--no-cv", args.no_cv, "Skip 5-fold cross-validation");

@@ -27,6 +27,7 @@ std::string ExperimentJson(const ExperimentResult& result, const ExperimentOptio
                       {"zeta2_curve", r.report.overall.zeta2},
                       {"test_frames", r.report.overall.frames},
                       {"sequences", seqs}});
+      if (!r.variant.empty()) rows.back()["variant"] = r.variant;
       if (!r.search.empty()) {
         rows.back()["search"] = r.search;
         rows.back()["recall_at_k"] = r.recall;

@@ -55,6 +55,16 @@ struct ExperimentOptions {
   /// chapter3: the actions, "label" (data/mocap/actions.yaml's labels) or "clip" (every clip
   /// its own action, as the dissertation's 28 sequences were its 28 actions)
   std::string chapter3_actions = "label";
+  /// chapter4: NND-AMM's clustering-inconsistency threshold (NnAmmOptions::threshold's 0.5;
+  /// the dissertation's 0.6 selects the root on posecast's key poses)
+  double chapter4_threshold = 0.5;
+  /// chapter4: the networks' input layer, principal components of VISH (0 = every column)
+  int nn_components = 256;
+  /// chapter4: NND-AMM at every threshold 0 .. 1.1 on trial 1 (Fig. 4.20-4.23)
+  bool chapter4_sweep = true;
+  /// chapter4: Table 4.4 also on the frames rendered with random box occluders hiding these
+  /// target fractions of the body (empty = the cuboid occlusion only)
+  std::vector<double> chapter4_real_fractions = {0.3};
   int threads = 0;
   std::function<void(int64_t, int64_t)> progress;
   std::function<void(const std::string&)> log;  ///< one line of progress text
@@ -68,6 +78,8 @@ struct ExperimentRow {
   std::string search;   ///< k-NN's index label ("hnsw+pca256"), empty for the exact search
   double recall = 0;    ///< with `search`: share of the exact k neighbours the index found
   PoseErrorReport report;
+  /// chapter4: "non-occluded", "occluded" or "reconstructed"; empty elsewhere
+  std::string variant = {};
 };
 
 /// One protocol's rows.
@@ -127,6 +139,10 @@ StatusOr<ExperimentResult> RunChapter3(Simulation& simulation, const ExperimentO
 /// plain against the block-scaled and relative-shape variants.
 StatusOr<ExperimentResult> RunVishAnalysis(Simulation& simulation,
                                            const ExperimentOptions& options);
+/// The chapter-4 experiment (chapter4.cpp): AMM, NN-AMM and NND-AMM under the dissertation's
+/// protocol and held-out clips (Table 4.2), the threshold sweep (Fig. 4.20-4.23), and
+/// non-occluded, occluded and reconstructed VISH (Table 4.4) for cuboid and real occlusion.
+StatusOr<ExperimentResult> RunChapter4(Simulation& simulation, const ExperimentOptions& options);
 /// Table 3.2 from a chapter-3 result: one line per protocol.
 std::string FormatChapter3Table(const ExperimentResult& result);
 
