@@ -151,7 +151,8 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
                   "chapter3/4: trials of 5-fold CV under the dissertation's protocol (default 10)")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--threshold", args.threshold,
-                  "chapter4: NND-AMM's clustering-inconsistency threshold (default 0.5; the dissertation's 0.6 keeps one prototype on posecast's data)")
+                  "chapter4: NND-AMM's clustering-inconsistency threshold (default 0.5; the "
+                  "dissertation's 0.6 keeps one prototype on posecast's data)")
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--nn-components", args.nn_components,
                   "chapter4: principal components of VISH in the networks' input layer "

@@ -106,7 +106,8 @@ void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
                   "vish`); 0 = the dissertation's plain concatenation")
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--threshold", args.threshold,
-                  "nnd-amm: the clustering-inconsistency threshold of its key poses (default 0.5; the dissertation's 0.6 keeps one prototype on posecast's data)")
+                  "nnd-amm: the clustering-inconsistency threshold of its key poses (default 0.5; "
+                  "the dissertation's 0.6 keeps one prototype on posecast's data)")
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--nn-components", args.nn_components,
                   "nn-amm, nnd-amm: principal components of the feature in the input layer "

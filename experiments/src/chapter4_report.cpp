@@ -64,8 +64,7 @@ std::string FormatChapter4Tables(const ExperimentResult& result, const Chapter4S
   std::snprintf(buf, sizeof buf,
                 "Key poses: %.0f in the human-pose database, %.0f NND-AMM prototypes at threshold "
                 "%.2f (mean over folds; the dissertation's 1,214 -> 836 at 0.6)\n",
-                Mean(overall.key_poses), Mean(overall.prototypes),
-                setup.threshold);
+                Mean(overall.key_poses), Mean(overall.prototypes), setup.threshold);
   out += buf;
   const double folds = std::max(1, overall.trained[0]);
   std::snprintf(buf, sizeof buf,
