@@ -64,9 +64,10 @@ Status Run(const EvaluateArgs& a) {
   o.chapter4_threshold = a.threshold;
   o.nn_components = a.nn_components;
   o.chapter4_sweep = !a.no_sweep;
-  o.chapter4_real_fractions = a.real_occlusion;
-  if (o.chapter4_real_fractions.size() == 1 && o.chapter4_real_fractions[0] == 0)
-    o.chapter4_real_fractions.clear();
+  // 0 stands for none
+  o.chapter4_real_fractions.clear();
+  for (double f : a.real_occlusion)
+    if (f > 0) o.chapter4_real_fractions.push_back(f);
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

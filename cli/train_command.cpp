@@ -37,6 +37,7 @@ Status Run(const TrainArgs& a) {
   spec.nn.threshold = a.threshold;
   spec.nn.input_components = a.nn_components;
   spec.nn.threads = a.threads;
+  if (a.seed) spec.amm.seed = spec.amm.bagging.seed = spec.nn.seed = *a.seed;  // else 2016
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<FeatureExtractor> extractor,
                             MakeFeatureExtractor(spec.feature));
   ExtractionOptions eo;
@@ -113,7 +114,10 @@ void AddTrainCommand(CLI::App& app, CommandRegistry& registry) {
                   "nn-amm, nnd-amm: principal components of the feature in the input layer "
                   "(default 256; 0 = every column, standardised)")
       ->check(CLI::Range(0, 100000));
-  CLI::Option* seed_opt = cmd->add_option("--seed", seed, "Seed (default: the scenario's)");
+  CLI::Option* seed_opt = cmd->add_option(
+      "--seed", seed,
+      "Seed of the rendering and of the model's draws and initial weights (default: the "
+      "scenario's for the rendering, 2016 for the model)");
   registry.Bind(cmd, [seed_opt] {
     if (seed_opt->count()) args.seed = seed;
     return Run(args);

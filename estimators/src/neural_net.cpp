@@ -315,6 +315,12 @@ Status CheckData(const NnGraph& graph, const NnBatchData& data) {
     } else if (t.values.cols() != g.size || !t.values.allFinite()) {
       return InvalidArgumentError("neural network: the targets of group '" + g.name + "' need " +
                                   std::to_string(g.size) + " finite values per row");
+    } else if (g.activation == NnActivation::kSoftmax) {
+      for (Eigen::Index r = 0; r < t.values.rows(); ++r)
+        if (t.values.row(r).minCoeff() < 0 || std::abs(t.values.row(r).sum() - 1.0f) > 1e-4f)
+          return InvalidArgumentError("neural network: row " + std::to_string(r) +
+                                      " of the targets of softmax group '" + g.name +
+                                      "' is not a distribution (values >= 0 summing to 1)");
     }
     if (!(t.weight >= 0) || !std::isfinite(t.weight))
       return InvalidArgumentError("neural network: the loss weight of group '" + g.name +
@@ -478,7 +484,12 @@ Status NeuralNet::Train(const NnBatchData& train, const NnBatchData* validation,
   ZeroLike(weights_, biases_, &v);
   std::vector<Eigen::MatrixXf> best_w = weights_;
   std::vector<Eigen::VectorXf> best_b = biases_;
+  // the weights the part starts from are a candidate too (the previous part's result)
   double best = std::numeric_limits<double>::infinity();
+  if (validation) {
+    POSECAST_ASSIGN_OR_RETURN(best, Loss(*validation, edges, nullptr, o.threads));
+    if (!std::isfinite(best)) best = std::numeric_limits<double>::infinity();
+  }
   int since_best = 0;
   long step = 0;
   Rng rng = Rng::Stream(o.seed, 0x4E54);
@@ -536,6 +547,9 @@ Status NeuralNet::Train(const NnBatchData& train, const NnBatchData* validation,
       break;
     }
   }
+  if (validation && o.patience > 0 && !std::isfinite(best))
+    return InvalidArgumentError("neural network: no validation loss is finite");
+  if (validation && o.patience == 0) rep.best_epoch = static_cast<int>(rep.train_loss.size()) - 1;
   if (validation && o.patience > 0) {
     weights_ = std::move(best_w);
     biases_ = std::move(best_b);

@@ -42,9 +42,12 @@ StatusOr<NeuralNet> NeuralNet::Get(ByteReader& r, const std::string& name) {
     const uint64_t role = r.U8("a group role");
     const uint64_t act = r.U8("a group activation");
     if (!r.ok()) return InvalidArgumentError(r.error());
-    if (size == 0 || size > (1u << 24) || role > 2 || act > 4)
-      return bad("group " + std::to_string(i) + " has size " + std::to_string(size) + ", role " +
-                 std::to_string(role) + ", activation " + std::to_string(act));
+    if (size == 0 || size > (1u << 24))
+      return bad("group " + std::to_string(i) + " has " + std::to_string(size) +
+                 " neurons, expected 1 .. 2^24");
+    if (role > 2 || act > 4)
+      return bad("group " + std::to_string(i) + " has role " + std::to_string(role) +
+                 " (expected 0 .. 2) and activation " + std::to_string(act) + " (expected 0 .. 4)");
     g.size = static_cast<int>(size);
     g.role = static_cast<NnRole>(role);
     g.activation = static_cast<NnActivation>(act);
@@ -60,9 +63,12 @@ StatusOr<NeuralNet> NeuralNet::Get(ByteReader& r, const std::string& name) {
     const uint64_t from = r.U32("an edge"), to = r.U32("an edge");
     const uint64_t fz = r.U8("an edge's frozen flag");
     if (!r.ok()) return InvalidArgumentError(r.error());
-    if (from >= groups || to >= groups || fz > 1)
+    if (from >= groups || to >= groups)
       return bad("edge " + std::to_string(e) + " names group " + std::to_string(from) + " -> " +
                  std::to_string(to) + " of " + std::to_string(groups));
+    if (fz > 1)
+      return bad("edge " + std::to_string(e) + "'s frozen flag is " + std::to_string(fz) +
+                 ", expected 0 or 1");
     edge.from = static_cast<int>(from);
     edge.to = static_cast<int>(to);
     const uint64_t count = static_cast<uint64_t>(graph.groups[from].size) *
@@ -74,6 +80,11 @@ StatusOr<NeuralNet> NeuralNet::Get(ByteReader& r, const std::string& name) {
     frozen.push_back(fz == 1);
     graph.edges.push_back(edge);
   }
+  // the biases follow: their bytes must be there before anything is allocated for them
+  uint64_t bias_bytes = 0;
+  for (const NnGroup& g : graph.groups)
+    if (g.role != NnRole::kInput) bias_bytes += 1 + 4 * static_cast<uint64_t>(g.size);
+  if (!r.Need(bias_bytes, "the groups' biases")) return InvalidArgumentError(r.error());
   StatusOr<NeuralNet> made = Create(graph, 0);
   if (!made.ok()) return bad(made.status().message());
   NeuralNet net = std::move(made).value();

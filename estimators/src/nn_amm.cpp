@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 
+#include "omp_threads.h"
 #include "posecast/core/parallel.h"
 #include "posecast/estimators/bayes_to_nn.h"
 #include "posecast/estimators/key_pose_clusters.h"
@@ -126,6 +127,8 @@ StatusOr<NnAmmModel> NnAmmModel::Train(const TrainingSet& poses, const TrainingS
                                        const TrainingSet& validation, const NnAmmOptions& o,
                                        NnAmmReport* report) {
   const auto start = std::chrono::steady_clock::now();
+  // the products below on this thread: their bits must not depend on OpenMP's thread count
+  const OmpThreads one(1);
   if (poses.size() == 0 || train.size() == 0)
     return InvalidArgumentError("NN-AMM: needs key poses and training frames");
   const Eigen::Index d = poses.features.cols();
@@ -210,6 +213,13 @@ StatusOr<NnAmmModel> NnAmmModel::Train(const TrainingSet& poses, const TrainingS
     m.net_.set_bias_frozen(m.j_, true);
   }
   POSECAST_ASSIGN_OR_RETURN(const std::vector<NnPart> parts, PartSequence(graph, desired));
+  // an edge a later part adds starts at zero: that part starts from the function the previous
+  // part learned (Algorithm 2's "initial values of synaptic weights in Part_{i-1}")
+  for (size_t e = 0; e < graph.edges.size(); ++e)
+    if (!parts.empty() &&
+        !std::binary_search(parts[0].edges.begin(), parts[0].edges.end(), static_cast<int>(e)) &&
+        !m.net_.edge_frozen(static_cast<int>(e)))
+      m.net_.weights(static_cast<int>(e)).setZero();
 
   // the data: the key poses' own frames and the training frames; validation for early stopping
   auto data_of = [&](const std::vector<const TrainingSet*>& sets) -> StatusOr<NnBatchData> {
@@ -269,6 +279,7 @@ StatusOr<NnAmmModel> NnAmmModel::Train(const TrainingSet& poses, const TrainingS
 StatusOr<std::vector<Pose15>> NnAmmModel::Estimate(const Eigen::Ref<const FeatureMatrix>& q,
                                                    int threads, Eigen::MatrixXd* votes) const {
   if (x_ < 0) return InvalidArgumentError("NN-AMM: the model is not trained");
+  const OmpThreads one(1);  // as in Train: the same bits for any OpenMP thread count
   NnBatchData b;
   b.input_groups = {x_};
   POSECAST_ASSIGN_OR_RETURN(FeatureMatrix in, InputLayer(q));
@@ -364,6 +375,27 @@ StatusOr<NnAmmModel> NnAmmModel::Get(ByteReader& r, uint64_t key_poses, uint64_t
   for (size_t i = 0; i < g.groups.size(); ++i)
     if (g.groups[i].role == NnRole::kInput && static_cast<int>(i) != m.x_)
       return bad("the network has an input group besides X");
+  // exactly the structure Train builds (Fig. 4.9 / 4.11), so that every output is computed
+  const NnActivation softmax = NnActivation::kSoftmax;
+  if (g.groups[static_cast<size_t>(m.a_)].activation != softmax ||
+      g.groups[static_cast<size_t>(m.y_)].activation != softmax ||
+      (nnd && g.groups[static_cast<size_t>(m.j_)].activation != NnActivation::kLinear))
+    return bad("the network's A and Y must be softmax groups" +
+               std::string(nnd ? " and J linear" : ""));
+  std::vector<std::pair<int, int>> want = {{m.x_, m.a_}, {m.x_, m.y_}, {m.a_, m.y_}};
+  if (nnd) want.push_back({m.y_, m.j_});
+  std::vector<std::pair<int, int>> have;
+  for (const NnEdge& e : g.edges) have.push_back({e.from, e.to});
+  std::sort(want.begin(), want.end());
+  std::sort(have.begin(), have.end());
+  if (have != want)
+    return bad("the network's edges are not X -> A, X -> Y, A -> Y" +
+               std::string(nnd ? ", Y -> J" : "") + " (" + std::to_string(have.size()) + " edges)");
+  for (const Pose15& p : m.key_poses_)
+    for (const Eigen::Vector3d& j : p)
+      if (!j.allFinite()) return bad("a key pose is not finite");
+  if (!std::isfinite(m.threshold_) || m.threshold_ < 0)
+    return bad("the threshold is not a finite number >= 0");
   return m;
 }
 

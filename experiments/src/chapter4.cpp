@@ -38,6 +38,10 @@ StatusOr<ExperimentResult> RunChapter4(Simulation& simulation, const ExperimentO
   if (o.chapter3_actions != "label" && o.chapter3_actions != "clip")
     return InvalidArgumentError("chapter4: 'actions' must be label or clip, got '" +
                                 o.chapter3_actions + "'");
+  for (double f : o.chapter4_real_fractions)
+    if (!(f > 0 && f < 1))
+      return InvalidArgumentError(
+          "chapter4: every real occlusion fraction must be in (0, 1), got " + std::to_string(f));
   auto log = [&](const std::string& s) {
     if (o.log) o.log(s);
   };

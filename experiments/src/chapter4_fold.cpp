@@ -9,6 +9,7 @@
 #include "posecast/estimators/amm.h"
 #include "posecast/estimators/feature_blocks.h"
 #include "posecast/estimators/feature_reconstruction.h"
+#include "posecast/estimators/key_pose_clusters.h"
 #include "posecast/estimators/nn_amm.h"
 #include "posecast/estimators/pose_model.h"
 #include "posecast/experiments/protocol_runner.h"
@@ -178,17 +179,31 @@ Status RunChapter4Fold(const Chapter4Fold& fold, const ExperimentOptions& o,
   if (fold.sweep) {
     out->sweep.resize(setup.thresholds.size());
     out->sweep_prototypes.resize(setup.thresholds.size());
+    // thresholds that select the same clusters train the same model (same seed): train it once
+    Eigen::MatrixXd keys(static_cast<Eigen::Index>(poses.size()), 3 * kJointCount);
+    for (size_t k = 0; k < poses.size(); ++k)
+      for (int j = 0; j < kJointCount; ++j)
+        keys.row(static_cast<Eigen::Index>(k)).segment<3>(3 * j) = poses.poses[k][j].transpose();
+    POSECAST_ASSIGN_OR_RETURN(const Linkage linkage, SingleLinkage(keys, o.threads));
+    const std::vector<double> coefficients = InconsistencyCoefficients(linkage);
+    POSECAST_ASSIGN_OR_RETURN(const std::vector<std::vector<int>> main_clusters,
+                              SelectClusters(linkage, coefficients, o.chapter4_threshold));
+    std::vector<std::pair<std::vector<std::vector<int>>, std::vector<Pose15>>> trained = {
+        {main_clusters, nnd_est}};
     for (size_t i = 0; i < setup.thresholds.size(); ++i) {
       const double t = setup.thresholds[i];
+      POSECAST_ASSIGN_OR_RETURN(const std::vector<std::vector<int>> clusters,
+                                SelectClusters(linkage, coefficients, t));
       std::vector<Pose15> e;
-      int h = 0;
-      if (std::abs(t - o.chapter4_threshold) < 1e-12) {
-        e = nnd_est;
-        h = static_cast<int>(nnd.key_poses().size());
+      const int h = static_cast<int>(clusters.size());
+      auto same = std::find_if(trained.begin(), trained.end(),
+                               [&](const auto& c) { return c.first == clusters; });
+      if (same != trained.end()) {
+        e = same->second;
       } else {
         POSECAST_ASSIGN_OR_RETURN(const NnAmmModel swept, train_nn(NnAmmKind::kNndAmm, t));
         POSECAST_ASSIGN_OR_RETURN(e, swept.Estimate(test.features, o.threads));
-        h = static_cast<int>(swept.key_poses().size());
+        trained.push_back({clusters, e});
       }
       std::vector<ScoredFrame> s = Score(test, e);
       out->sweep[i].insert(out->sweep[i].end(), s.begin(), s.end());
@@ -263,6 +278,13 @@ StatusOr<TrainingSet> ExtractWithRealOccluders(Simulation& simulation, const Exp
   if (real.size() != clean.size())
     return InternalError("chapter4: the occluded frames (" + std::to_string(real.size()) +
                          ") are not the clean ones (" + std::to_string(clean.size()) + ")");
+  for (size_t r = 0; r < real.size(); ++r)
+    if (real.meta[r].sequence != clean.meta[r].sequence ||
+        real.meta[r].frame != clean.meta[r].frame)
+      return InternalError("chapter4: occluded row " + std::to_string(r) + " is " +
+                           real.meta[r].sequence + " frame " + std::to_string(real.meta[r].frame) +
+                           ", the clean row " + clean.meta[r].sequence + " frame " +
+                           std::to_string(clean.meta[r].frame));
   // the same frames, the same ground truth and labels: only the features differ
   real.meta = clean.meta;
   real.poses = clean.poses;

@@ -96,13 +96,16 @@ std::string FormatChapter4Tables(const ExperimentResult& result, const Chapter4S
   }
   // the threshold sweep (Fig. 4.20, 4.22)
   if (!overall.sweep.empty()) {
-    const ExperimentRow* amm = all ? Find(*all, "amm", "non-occluded") : nullptr;
+    const ProtocolResult* first = nullptr;
+    for (const ProtocolResult& p : result.protocols)
+      if (p.name == "dissertation-trial-1") first = &p;
+    const ExperimentRow* amm = first ? Find(*first, "amm", "non-occluded") : nullptr;
     out +=
         "Fig. 4.20 / 4.22 (trial 1): threshold, NND-AMM prototypes (mean over folds), zeta_1 "
         "(std), zeta_2 at 0.2 m";
     if (amm) {
-      std::snprintf(buf, sizeof buf, "; AMM overall %.4f (%.4f)", amm->report.overall.zeta1_m,
-                    amm->report.overall.zeta1_std_m);
+      std::snprintf(buf, sizeof buf, "; AMM on the same folds %.4f (%.4f)",
+                    amm->report.overall.zeta1_m, amm->report.overall.zeta1_std_m);
       out += buf;
     }
     out += "\n";
@@ -157,7 +160,6 @@ Status WriteChapter4Figures(const Chapter4Scores& overall, const Chapter4Scores&
                             const std::vector<Chapter4Variant>& variants,
                             const ExperimentOptions& o, ExperimentResult* result) {
   namespace fs = std::filesystem;
-  (void)trial1;
   auto write = [&](const std::string& name, const RgbImage& im) -> Status {
     const std::string path = (fs::path(o.out_dir) / name).string();
     POSECAST_RETURN_IF_ERROR(WritePngRgb8(path, im));
@@ -194,7 +196,8 @@ Status WriteChapter4Figures(const Chapter4Scores& overall, const Chapter4Scores&
     plot::Series err{"NND-AMM", {}, plot::SeriesColour(0)},
         err_std{"NND-AMM STD", {}, plot::SeriesColour(3)}, amm{"AMM", {}, plot::SeriesColour(1)},
         amm_std{"AMM STD", {}, plot::SeriesColour(2)};
-    POSECAST_ASSIGN_OR_RETURN(PoseErrorReport ra, EvaluatePoses(overall.models[0]));
+    // the sweep ran on trial 1's folds: so does its AMM reference
+    POSECAST_ASSIGN_OR_RETURN(PoseErrorReport ra, EvaluatePoses(trial1.models[0]));
     std::vector<plot::Series> curves;
     for (size_t i = 0; i < overall.sweep.size(); ++i) {
       protos.y.push_back(Mean(overall.sweep_prototypes[i]));

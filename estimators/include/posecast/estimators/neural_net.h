@@ -65,7 +65,9 @@ struct NnTrainOptions {
 struct NnTrainReport {
   std::vector<double> train_loss;       ///< per epoch, mean over its batches
   std::vector<double> validation_loss;  ///< per epoch, with validation data
-  int best_epoch = -1;                  ///< the epoch whose weights were kept (0-based)
+  /// The epoch whose weights were kept (0-based); -1 = the weights training started from
+  /// validated best, and were kept.
+  int best_epoch = -1;
 };
 
 class NeuralNet {
