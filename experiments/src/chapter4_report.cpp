@@ -185,7 +185,7 @@ Status WriteChapter4Figures(const Chapter4Scores& overall, const Chapter4Scores&
       series.push_back(std::move(s));
     }
     POSECAST_ASSIGN_OR_RETURN(
-        RgbImage im, plot::LineChart("FIG. 4.19: TRUE POSES WITHIN D (ZETA_2), NON-OCCLUDED VISH",
+        RgbImage im, plot::LineChart("FIG. 4.19: ZETA_2, NON-OCCLUDED VISH",
                                      "D (M)", "ZETA_2", d, series, false));
     POSECAST_RETURN_IF_ERROR(write("fig4_19_zeta2.png", im));
   }

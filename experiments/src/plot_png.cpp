@@ -262,7 +262,11 @@ StatusOr<RgbImage> LineChart(const std::string& title, const std::string& x_labe
     DrawText(&im, xp - TextWidth(label) / 2, f.y0() + 10, label, kBlack);
   };
   if (x_ticks_at_points) {
-    for (size_t i = 0; i < x.size(); ++i) tick(px[i], TickLabel(x[i], 1));
+    // labels as fine as the points' spacing (1 for whole numbers, 0.1 for thresholds)
+    double spacing = 1;
+    for (size_t i = 1; i < x.size(); ++i)
+      if (x[i] - x[i - 1] > 1e-12) spacing = std::min(spacing, x[i] - x[i - 1]);
+    for (size_t i = 0; i < x.size(); ++i) tick(px[i], TickLabel(x[i], spacing));
   } else {
     double xtop, step;
     NiceAxis(xmax - xmin, &xtop, &step);
