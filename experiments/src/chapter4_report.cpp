@@ -184,9 +184,8 @@ Status WriteChapter4Figures(const Chapter4Scores& overall, const Chapter4Scores&
                                 zeta2(overall.models[m], Upper(kChapter4Models[m]), m));
       series.push_back(std::move(s));
     }
-    POSECAST_ASSIGN_OR_RETURN(
-        RgbImage im, plot::LineChart("FIG. 4.19: ZETA_2, NON-OCCLUDED VISH",
-                                     "D (M)", "ZETA_2", d, series, false));
+    POSECAST_ASSIGN_OR_RETURN(RgbImage im, plot::LineChart("FIG. 4.19: ZETA_2, NON-OCCLUDED VISH",
+                                                           "D (M)", "ZETA_2", d, series, false));
     POSECAST_RETURN_IF_ERROR(write("fig4_19_zeta2.png", im));
   }
   if (overall.sweep.size() >= 2) {

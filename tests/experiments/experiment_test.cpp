@@ -366,6 +366,60 @@ TEST(ExperimentTest, RunExperimentWritesResultsJsonRowsAndFigures) {
   fs::remove_all(dir);
 }
 
+TEST(ExperimentTest, Chapter4RunsTablesFiguresAndVariantsTheSameTwice) {
+  // 25 frames per clip: 50 frames, the fewest chapter 4 takes is 40
+  const auto sim = TinySimulation(25);
+  ASSERT_TRUE(sim);
+  const std::string dir = TempDir("chapter4");
+  ExperimentOptions o;
+  o.experiment = "chapter4";
+  o.out_dir = dir;
+  o.trials = 1;
+  auto r = RunExperiment(*sim, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->frames, 50);
+  std::vector<std::string> names;
+  for (const ProtocolResult& p : r->protocols) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"dissertation-trial-1", "dissertation-overall",
+                                             "held-out-clips", "occlusion-cuboid",
+                                             "occlusion-real-0.30"}));
+  for (const ProtocolResult& p : r->protocols) {
+    const bool occlusion = p.name.rfind("occlusion", 0) == 0;
+    ASSERT_EQ(p.rows.size(), occlusion ? 9u : 3u) << p.name;
+    for (const ExperimentRow& row : p.rows) {
+      EXPECT_GT(row.report.overall.zeta1_m, 0.0) << p.name << " " << row.model;
+      EXPECT_FALSE(row.variant.empty());
+    }
+  }
+  // the occluded rows differ from the non-occluded ones: the variant reached the models
+  const ProtocolResult& cuboid = r->protocols[3];
+  EXPECT_NE(cuboid.rows[0].report.overall.zeta1_m, cuboid.rows[3].report.overall.zeta1_m);
+  for (const char* part : {"Table 4.2", "Table 4.3", "Table 4.4", "Fig. 4.20", "0.0235",
+                           "prototypes", "inference per frame"})
+    EXPECT_NE(r->text.find(part), std::string::npos) << part;
+  for (const char* file : {"fig4_19_zeta2.png", "fig4_20_key_poses.png",
+                           "fig4_22_threshold_error.png", "fig4_23_zeta2_thresholds.png",
+                           "fig4_24_occlusion-cuboid.png", "fig4_24_occlusion-real-0.30.png"})
+    EXPECT_TRUE(fs::exists(dir + "/" + file)) << file;
+  std::ifstream f(dir + "/results.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j.at("protocols")[3].at("rows")[4].at("model"), "nn-amm");
+  EXPECT_EQ(j.at("protocols")[3].at("rows")[4].at("variant"), "occluded");
+  // one seed, the same tables (the second run reads the features from the cache)
+  auto again = RunExperiment(*sim, o);
+  ASSERT_TRUE(again.ok());
+  ASSERT_EQ(again->protocols.size(), r->protocols.size());
+  for (size_t p = 0; p < r->protocols.size(); ++p)
+    for (size_t k = 0; k < r->protocols[p].rows.size(); ++k)
+      EXPECT_EQ(again->protocols[p].rows[k].report.overall.zeta1_m,
+                r->protocols[p].rows[k].report.overall.zeta1_m)
+          << r->protocols[p].name << " row " << k;
+  o.chapter4_real_fractions = {1.5};
+  auto bad = RunExperiment(*sim, o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("(0, 1)"), std::string::npos);
+}
+
 TEST(ExperimentTest, Chapter3RunsItsProtocolsAndOneActionMakesTheAmmANearestNeighbour) {
   // the tiny scenario with 15 frames per clip: 30 frames, one action (walk)
   const auto sim = TinySimulation(15);
