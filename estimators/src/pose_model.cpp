@@ -15,22 +15,29 @@ std::string Lower(std::string s) {
   return s;
 }
 
-// the AMM's three databases drawn at random from the training set (Sec. 3.4), then the model
-Status TrainAmm(const TrainingSet& set, const ModelSpec& spec, PoseModel* model) {
+// the AMM's three databases drawn at random from the training set (Sec. 3.4) with `seed`, for
+// the AMM and its networks alike; `who` and `third` name the model and the second share's use
+// in the messages
+StatusOr<AmmDatabases> DrawModelDatabases(const TrainingSet& set, const ModelSpec& spec,
+                                          const std::string& who, const std::string& third,
+                                          uint64_t seed) {
   if (set.meta.size() != set.size())
-    return InvalidArgumentError("an AMM needs the training frames' action labels (metadata)");
+    return InvalidArgumentError("an " + who +
+                                " needs the training frames' action labels (metadata)");
   const double fp = spec.pose_fraction, fr = spec.refinement_fraction;
   if (!(fp > 0) || !(fr >= 0) || !(fp + fr < 1))
-    return InvalidArgumentError(
-        "AMM: the pose and refinement fractions must be > 0, >= 0 and "
-        "sum to less than 1");
+    return InvalidArgumentError(who + ": the pose and " + third +
+                                " fractions must be > 0, >= 0 and sum to less than 1");
   std::vector<int> rows(set.size());
   for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
   const size_t n = rows.size();
-  POSECAST_ASSIGN_OR_RETURN(
-      const AmmDatabases db,
-      DrawAmmDatabases(set, std::move(rows), static_cast<size_t>(std::llround(fp * n)),
-                       static_cast<size_t>(std::llround(fr * n)), spec.amm.seed));
+  return DrawAmmDatabases(set, std::move(rows), static_cast<size_t>(std::llround(fp * n)),
+                          static_cast<size_t>(std::llround(fr * n)), seed);
+}
+
+Status TrainAmm(const TrainingSet& set, const ModelSpec& spec, PoseModel* model) {
+  POSECAST_ASSIGN_OR_RETURN(const AmmDatabases db,
+                            DrawModelDatabases(set, spec, "AMM", "refinement", spec.amm.seed));
   POSECAST_ASSIGN_OR_RETURN(ActionMixtureModel amm,
                             ActionMixtureModel::Train(db.poses, db.actions, spec.amm));
   model->amm = std::make_shared<ActionMixtureModel>(std::move(amm));
@@ -43,19 +50,8 @@ Status TrainAmm(const TrainingSet& set, const ModelSpec& spec, PoseModel* model)
 
 // NN-AMM / NND-AMM on the AMM's databases: key poses, validation (the refinement share), training
 Status TrainNeural(const TrainingSet& set, const ModelSpec& spec, PoseModel* model) {
-  if (set.meta.size() != set.size())
-    return InvalidArgumentError("an NN-AMM needs the training frames' action labels (metadata)");
-  const double fp = spec.pose_fraction, fr = spec.refinement_fraction;
-  if (!(fp > 0) || !(fr >= 0) || !(fp + fr < 1))
-    return InvalidArgumentError(
-        "NN-AMM: the pose and validation fractions must be > 0, >= 0 and sum to less than 1");
-  std::vector<int> rows(set.size());
-  for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
-  const size_t n = rows.size();
-  POSECAST_ASSIGN_OR_RETURN(
-      const AmmDatabases db,
-      DrawAmmDatabases(set, std::move(rows), static_cast<size_t>(std::llround(fp * n)),
-                       static_cast<size_t>(std::llround(fr * n)), spec.nn.seed));
+  POSECAST_ASSIGN_OR_RETURN(const AmmDatabases db,
+                            DrawModelDatabases(set, spec, "NN-AMM", "validation", spec.nn.seed));
   POSECAST_ASSIGN_OR_RETURN(NnAmmModel nn,
                             NnAmmModel::Train(db.poses, db.actions, db.refinement, spec.nn));
   model->nn = std::make_shared<NnAmmModel>(std::move(nn));
