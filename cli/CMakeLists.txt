@@ -3,7 +3,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(posecast ${cli_sources})
-target_link_libraries(posecast PRIVATE posecast::experiments posecast::datasets
+target_link_libraries(posecast PRIVATE posecast::experiments posecast::datasets posecast::viewpoint
   posecast::plugin_loader CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(posecast PRIVATE
   POSECAST_PLUGIN_INSTALL_SUBDIR="${POSECAST_PLUGIN_INSTALL_SUBDIR}")

@@ -97,18 +97,6 @@ FrameMetadata SimulatedMeta(const Simulation& simulation, const SequenceSpec& se
 
 }  // namespace
 
-DepthImage ToDepthImage(const SimulatedFrame& frame) {
-  DepthImage in;
-  in.width = frame.depth.width;
-  in.height = frame.depth.height;
-  in.depth_m = frame.depth.depth_m;
-  for (size_t i = 0; i < in.depth_m.size() && i < frame.depth.valid.size(); ++i)
-    if (!frame.depth.valid[i]) in.depth_m[i] = 0.f;
-  in.labels = frame.depth.body_part;
-  in.camera = frame.camera;
-  return in;
-}
-
 std::vector<int> SelectedFrames(int frame_count, const FrameSelection& s) {
   std::vector<int> out;
   for (int f = 0; f < frame_count; f += std::max(1, s.every)) {

@@ -290,6 +290,17 @@ const std::vector<TriangleMesh>& Simulation::occluders(int sequence) const {
   return impl_->occluders.at(sequence);
 }
 
+StatusOr<JointPositions15> Simulation::JointsAt(int sequence, double time_s) const {
+  if (sequence < 0 || sequence >= static_cast<int>(impl_->sequences.size()))
+    return InvalidArgumentError("'sequence' must be in [0, " +
+                                std::to_string(impl_->sequences.size()) + "), got " +
+                                std::to_string(sequence));
+  SkeletonPose pose;
+  JointPositions15 joints;
+  impl_->PoseAt(sequence, time_s, &pose, &joints);
+  return joints;
+}
+
 StatusOr<TriangleMesh> Simulation::PosedBody(int sequence, double time_s) const {
   if (sequence < 0 || sequence >= static_cast<int>(impl_->sequences.size()))
     return InvalidArgumentError("'sequence' must be in [0, " +
@@ -455,6 +466,18 @@ Status Simulation::RenderAtInto(int sequence, double time_s, const CameraPose* p
         body_alone ? 1.0 - static_cast<double>(CountBody(out.ideal)) / body_alone : 0.0;
   }
   return Status::Ok();
+}
+
+DepthImage ToDepthImage(const SimulatedFrame& frame) {
+  DepthImage in;
+  in.width = frame.depth.width;
+  in.height = frame.depth.height;
+  in.depth_m = frame.depth.depth_m;
+  for (size_t i = 0; i < in.depth_m.size() && i < frame.depth.valid.size(); ++i)
+    if (!frame.depth.valid[i]) in.depth_m[i] = 0.f;
+  in.labels = frame.depth.body_part;
+  in.camera = frame.camera;
+  return in;
 }
 
 }  // namespace posecast

@@ -12,8 +12,8 @@ import re
 import sys
 
 ROOT = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
-MODULES = ["core", "bodies", "renderer", "estimators", "scenarios", "datasets", "experiments",
-           "plugin", "cli", "testing"]
+MODULES = ["core", "bodies", "renderer", "estimators", "scenarios", "datasets", "viewpoint",
+           "experiments", "plugin", "cli", "testing"]
 MAX_LINES = 600
 problems = []
 

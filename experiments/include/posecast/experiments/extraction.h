@@ -40,9 +40,6 @@ struct ExtractionReport {
   std::vector<std::string> notes;  ///< e.g. "cache file X is corrupt (...): recomputed"
 };
 
-/// The depth image of a simulated frame (its noisy depth, 0 where invalid, labels and camera).
-DepthImage ToDepthImage(const SimulatedFrame& frame);
-
 /// The indices 0, every, 2 every, ... of `frame_count` frames that `selection` keeps.
 std::vector<int> SelectedFrames(int frame_count, const FrameSelection& selection);
 

@@ -15,6 +15,7 @@
 
 #include "posecast/bodies/body.h"
 #include "posecast/core/camera.h"
+#include "posecast/core/depth_image.h"
 #include "posecast/core/joints.h"
 #include "posecast/core/status.h"
 #include "posecast/core/triangle_mesh.h"
@@ -57,6 +58,10 @@ struct SimulatedFrame {
   double occluded_fraction = 0;
 };
 
+/// The depth image an estimator reads from a simulated frame: its noisy depth (0 where
+/// invalid), its body-part labels and its camera.
+DepthImage ToDepthImage(const SimulatedFrame& frame);
+
 /// How far in front of a joint the visible surface may lie: the largest body radius.
 inline constexpr double kVisibleSurfaceDepthM = 0.15;
 
@@ -97,6 +102,9 @@ class Simulation {
   Status RenderFrameInto(int sequence, int frame, SimulatedFrame* out);
   Status RenderAtInto(int sequence, double time_s, const CameraPose* pose, int noise_index,
                       SimulatedFrame* out);
+  /// The ground-truth joints (world metres) of a sequence at a time (clamped to the clip), as
+  /// a frame rendered at that truth instant reports them; nothing is rendered.
+  StatusOr<JointPositions15> JointsAt(int sequence, double time_s) const;
   /// The posed body mesh (world metres, with body parts) of a sequence at a time.
   StatusOr<TriangleMesh> PosedBody(int sequence, double time_s) const;
 

@@ -1,0 +1,98 @@
+// The viewpoint model: what `posecast viewpoint train` learns and `viewpoint evaluate`, the
+// plug-in's suggest_viewpoint() and the moving-sensor loop use (Sec. 5.2's viewpoint
+// evaluation, which maps a human pose directly to its best viewpoint).
+//
+// Training renders every training pose from every candidate of a ViewpointGrid and records the
+// estimator's error there: one row of candidate errors per pose, beside the pose's descriptor
+// (viewpoints.h) and, for the pose predictor, where the same body is `horizon_s` later in the
+// person frame of now. The mappings read those rows:
+// - discrete (the paper's): the mean error row of the k nearest training poses, minimised over
+//   the grid;
+// - continuous: a Gaussian-weighted mean row over more neighbours (a smooth function of the
+//   pose), interpolated between grid points (periodic Catmull-Rom in azimuth, linear in
+//   distance and height: it passes through the grid values) and minimised over a fine sampling
+//   of azimuth and distance.
+// The model file embeds the pose model it was trained with, so a viewpoint model is all a
+// user or the plug-in needs.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "posecast/core/status.h"
+#include "posecast/estimators/model_file.h"
+#include "posecast/estimators/pose.h"
+#include "posecast/viewpoint/viewpoints.h"
+
+namespace posecast {
+
+/// The mappings' parameters.
+struct ViewMappingOptions {
+  int discrete_k = 5;     ///< neighbours of the discrete mapping
+  int continuous_k = 15;  ///< neighbours of the continuous mapping's kernel mean
+  /// The continuous mapping's sampling: azimuth step (degrees) and steps per distance interval.
+  double azimuth_step_deg = 1;
+  int distance_steps = 8;
+};
+
+/// A learned viewpoint model.
+struct ViewModel {
+  ViewpointGrid grid;
+  ViewMappingOptions mapping;
+  double horizon_s = 0.5;        ///< how far ahead `successors` look
+  std::string estimator;         ///< the pose model's "FEATURE:MODEL", for reports
+  std::string pose_model_bytes;  ///< the pose model's file bytes (SerializeModel)
+  std::vector<std::string> actions;
+  /// Per training pose: descriptor (45), candidate errors (grid.size(), metres; NaN where the
+  /// estimator failed), action index, and the pose horizon_s later in this pose's person
+  /// frame (45 values, PoseDescriptor layout).
+  Eigen::MatrixXd descriptors;  ///< rows x 45
+  Eigen::MatrixXf errors;       ///< rows x grid.size()
+  std::vector<int> action;
+  Eigen::MatrixXd successors;  ///< rows x 45
+
+  int rows() const { return static_cast<int>(descriptors.rows()); }
+  /// Checks shapes and values; the message names what is wrong.
+  Status Validate() const;
+  /// The embedded pose model.
+  StatusOr<PoseModel> LoadPoseModel() const;
+
+  /// Indices of the k nearest training descriptors, nearest first (ties by index).
+  std::vector<int> Nearest(const Eigen::VectorXd& descriptor, int k) const;
+  /// The discrete mapping's error row for a pose descriptor.
+  Eigen::VectorXd DiscreteErrors(const Eigen::VectorXd& descriptor) const;
+  /// The continuous mapping's error row (kernel-weighted).
+  Eigen::VectorXd ContinuousErrors(const Eigen::VectorXd& descriptor) const;
+  /// The pose `horizon_s` after `joints` (world), by matching it in the known motion.
+  Pose15 PredictByMatching(const Pose15& joints) const;
+};
+
+/// Interpolates a grid error row at any viewpoint: periodic Catmull-Rom over azimuth, linear
+/// over distance and height, clamped outside their ranges. Equals row[i] at candidate i.
+double InterpolateError(const ViewpointGrid& grid, const Eigen::VectorXd& row,
+                        const Viewpoint& viewpoint);
+
+/// Whether a viewpoint may be chosen (e.g. outside obstacles, within the height band).
+using ViewpointFilter = std::function<bool(const Viewpoint&)>;
+
+/// The grid candidate with the lowest error among those the filter allows (all when empty);
+/// -1 when none is allowed. NaN errors are never chosen.
+int BestCandidate(const ViewpointGrid& grid, const Eigen::VectorXd& row,
+                  const ViewpointFilter& allowed = {});
+/// The continuous minimum of InterpolateError over the sampling of `mapping` (azimuth every
+/// azimuth_step_deg, distance_steps per distance interval, the grid's heights). Returns false
+/// when nothing is allowed.
+bool BestContinuous(const ViewpointGrid& grid, const ViewMappingOptions& mapping,
+                    const Eigen::VectorXd& row, const ViewpointFilter& allowed, Viewpoint* out);
+
+/// Writes a viewpoint model atomically ("POSECASTVPM" header, version, payload size, CRC-32).
+Status SaveViewModel(const std::string& path, const ViewModel& model);
+/// Reads and checks a viewpoint model; errors name the file and the field.
+StatusOr<ViewModel> LoadViewModel(const std::string& path);
+StatusOr<std::string> SerializeViewModel(const ViewModel& model);
+StatusOr<ViewModel> ParseViewModel(const std::string& bytes, const std::string& name);
+
+}  // namespace posecast

@@ -1,0 +1,139 @@
+// Training a viewpoint model and running the moving-sensor loop (Sec. 5.2 and its future work).
+//
+// ViewpointScorer renders a scenario's sequences from any sensor pose and scores the pose
+// model's estimate there against the ground truth: what training (every training pose from
+// every candidate), the oracle and the loop share. The loop, at each frame: the sensor renders
+// from where it is, the model estimates, a predictor forecasts the pose horizon_s ahead, the
+// policy picks where the sensor should be, and the robot (motion.h) moves towards it within its
+// limits. A frame whose depth shows fewer than min_body_pixels body pixels, or whose estimate
+// fails, is a failure: it counts, with the error of the pose the robot last knew.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "posecast/estimators/feature.h"
+#include "posecast/estimators/model_file.h"
+#include "posecast/scenarios/simulation.h"
+#include "posecast/viewpoint/motion.h"
+#include "posecast/viewpoint/view_model.h"
+#include "posecast/viewpoint/viewpoints.h"
+
+namespace posecast {
+
+/// What one rendered view gave.
+struct ViewEstimate {
+  bool failure = false;  ///< too few body pixels, or the estimator failed
+  int body_pixels = 0;   ///< valid pixels labelled as body
+  double error_m = 0;    ///< zeta_1 of the frame (mean joint error), when not a failure
+  Pose15 estimate{};     ///< world frame, when not a failure
+  Pose15 truth{};        ///< world frame
+};
+
+/// Renders and scores views of a Simulation's sequences with one pose model.
+class ViewpointScorer {
+ public:
+  /// `threads` estimators run side by side on CandidateErrors(); 0 = DefaultThreadCount().
+  static StatusOr<std::unique_ptr<ViewpointScorer>> Create(Simulation& simulation,
+                                                           const PoseModel& model, int threads = 0,
+                                                           int min_body_pixels = 200);
+  ~ViewpointScorer();
+
+  Simulation& simulation();
+  /// The frame of `sequence` at `time_s` seen from `pose`; `noise_index` selects the noise.
+  StatusOr<ViewEstimate> View(int sequence, double time_s, const CameraPose& pose, int noise_index);
+  /// The error of every grid candidate around the true person at `time_s` (NaN = failure).
+  StatusOr<Eigen::VectorXf> CandidateErrors(int sequence, double time_s, const ViewpointGrid& grid,
+                                            int noise_index);
+
+ private:
+  struct Impl;
+  explicit ViewpointScorer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// What `posecast viewpoint train` does.
+struct ViewTrainOptions {
+  ViewpointGrid grid;
+  ViewMappingOptions mapping;
+  double horizon_s = 0.5;
+  int every = 5;       ///< every N-th frame of each sequence is a training pose
+  int max_frames = 0;  ///< at most N training poses per sequence (0 = all)
+  int threads = 0;
+  std::function<void(int64_t, int64_t)> progress;
+};
+
+/// Renders every selected frame of every sequence from every candidate and builds the model.
+StatusOr<ViewModel> TrainViewModel(ViewpointScorer& scorer, const PoseModel& model,
+                                   const ViewTrainOptions& options);
+
+/// The policies compared by `posecast viewpoint evaluate`.
+enum class ViewpointPolicy : uint8_t {
+  kFixedFront = 0,  ///< stays at the start viewpoint (in front), following the person
+  kFixedRandom,     ///< stays at a random start azimuth (seeded), following the person
+  kOrbit,           ///< circles the person at a constant angular speed
+  kRandomWalk,      ///< a random walk in azimuth around the person
+  kDiscreteBest,    ///< the discrete mapping's best candidate for the predicted pose
+  kContinuousBest,  ///< the continuous mapping's best viewpoint for the predicted pose
+  kOracle,          ///< the reachable candidate with the lowest true error
+};
+inline constexpr int kViewpointPolicyCount = 7;
+/// "fixed-front", "fixed-random", "orbit", "random-walk", "discrete-best", "continuous-best",
+/// "oracle".
+const char* PolicyName(ViewpointPolicy policy);
+StatusOr<ViewpointPolicy> ParsePolicy(const std::string& name);
+
+/// How the loop forecasts the pose horizon_s ahead.
+enum class PredictorKind : uint8_t {
+  kNone = 0,          ///< the current estimate
+  kConstantVelocity,  ///< every joint at its velocity over the last frames
+  kMotionMatching,    ///< the current estimate matched in the known motion (ViewModel)
+};
+const char* PredictorName(PredictorKind kind);
+StatusOr<PredictorKind> ParsePredictor(const std::string& name);
+
+/// The loop's parameters.
+struct LoopOptions {
+  RobotLimits limits;
+  PredictorKind predictor = PredictorKind::kMotionMatching;
+  Viewpoint start{0, 3.0, 1.0};  ///< every policy but fixed-random starts here
+  double orbit_dps = 20;         ///< orbit's angular speed
+  double walk_dps = 30;          ///< random walk: the spread of its angular speed
+  int oracle_every = 5;          ///< the oracle re-decides every N frames
+  bool use_obstacles = true;     ///< the sequence's occluders are obstacles
+  uint64_t seed = 2014;
+};
+
+/// One frame of a loop.
+struct LoopFrame {
+  int frame = 0;
+  double time_s = 0;
+  Eigen::Vector3d sensor = Eigen::Vector3d::Zero();  ///< world position
+  Viewpoint relative;  ///< the sensor around the true person (azimuth from the facing)
+  Eigen::Vector3d person_offset = Eigen::Vector3d::Zero();  ///< sensor minus person origin
+  double error_m = 0;  ///< zeta_1 of the pose the loop reports for the frame
+  std::array<double, kJointCount> joint_error_m{};  ///< per joint, the same pose
+  bool failure = false;
+  double travelled_m = 0;  ///< path length so far
+};
+
+/// The true candidate errors of a sequence every `every` frames (the oracle's knowledge).
+struct TruthTable {
+  int every = 5;
+  std::vector<Eigen::VectorXf> errors;  ///< [frame / every]
+};
+
+/// Runs one policy over frames 0 .. frame_count - 1 of `sequence`. The oracle needs `truth`.
+StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const ViewModel& model,
+                                                  int sequence, ViewpointPolicy policy,
+                                                  const LoopOptions& options,
+                                                  const TruthTable* truth = nullptr);
+/// The truth table of a sequence (CandidateErrors every `every` frames).
+StatusOr<TruthTable> ComputeTruthTable(ViewpointScorer& scorer, const ViewpointGrid& grid,
+                                       int sequence, int every);
+
+}  // namespace posecast
