@@ -1,16 +1,99 @@
 #include "plot_png.h"
 
+#include "plot_draw.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 
 namespace posecast::plot {
+namespace draw {
+
+void SetPixel(RgbImage* im, int x, int y, Colour c) {
+  if (x < 0 || y < 0 || x >= im->width || y >= im->height) return;
+  uint8_t* p = im->at(x, y);
+  p[0] = c[0];
+  p[1] = c[1];
+  p[2] = c[2];
+}
+
+void FillRect(RgbImage* im, int x0, int y0, int x1, int y1, Colour c) {
+  for (int y = std::min(y0, y1); y <= std::max(y0, y1); ++y)
+    for (int x = std::min(x0, x1); x <= std::max(x0, x1); ++x) SetPixel(im, x, y, c);
+}
+
+// Bresenham, `thick` pixels wide
+void Line(RgbImage* im, int x0, int y0, int x1, int y1, Colour c, int thick) {
+  int dx = std::abs(x1 - x0), sx = x0 < x1 ? 1 : -1;
+  int dy = -std::abs(y1 - y0), sy = y0 < y1 ? 1 : -1;
+  int err = dx + dy;
+  for (;;) {
+    FillRect(im, x0 - thick / 2, y0 - thick / 2, x0 + (thick - 1) / 2, y0 + (thick - 1) / 2, c);
+    if (x0 == x1 && y0 == y1) break;
+    const int e2 = 2 * err;
+    if (e2 >= dy) {
+      err += dy;
+      x0 += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y0 += sy;
+    }
+  }
+}
+
+void NiceAxis(double vmax, double* top, double* step) {
+  if (!(vmax > 0) || !std::isfinite(vmax)) vmax = 1;
+  const double raw = vmax / 5;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  *step = (f <= 1 ? 1 : f <= 2 ? 2 : f <= 2.5 ? 2.5 : f <= 5 ? 5 : 10) * mag;
+  *top = std::ceil(vmax / *step - 1e-9) * *step;
+}
+
+std::string TickLabel(double v, double step) {
+  int decimals = 0;
+  while (decimals < 4 && std::fabs(step * std::pow(10.0, decimals) -
+                                   std::round(step * std::pow(10.0, decimals))) > 1e-6)
+    ++decimals;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+void Disc(RgbImage* im, double cx, double cy, double radius, Colour c) {
+  for (int y = static_cast<int>(std::floor(cy - radius)); y <= std::ceil(cy + radius); ++y)
+    for (int x = static_cast<int>(std::floor(cx - radius)); x <= std::ceil(cx + radius); ++x)
+      if (std::hypot(x - cx, y - cy) <= radius) SetPixel(im, x, y, c);
+}
+
+void Ring(RgbImage* im, double cx, double cy, double radius, double width, Colour c) {
+  const double outer = radius + width / 2;
+  for (int y = static_cast<int>(std::floor(cy - outer)); y <= std::ceil(cy + outer); ++y)
+    for (int x = static_cast<int>(std::floor(cx - outer)); x <= std::ceil(cx + outer); ++x)
+      if (std::fabs(std::hypot(x - cx, y - cy) - radius) <= width / 2) SetPixel(im, x, y, c);
+}
+
+int LegendWidth(const std::vector<std::pair<std::string, Colour>>& entries) {
+  int w = 0;
+  for (const auto& e : entries) w = std::max(w, 28 + TextWidth(e.first));
+  return w;
+}
+
+int Legend(RgbImage* im, int x, int y, const std::vector<std::pair<std::string, Colour>>& entries) {
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const int yy = y + 20 * static_cast<int>(i);
+    FillRect(im, x, yy, x + 20, yy + 12, entries[i].second);
+    DrawText(im, x + 28, yy, entries[i].first, kBlack);
+  }
+  return LegendWidth(entries);
+}
+
+}  // namespace draw
 namespace {
 
-using Colour = std::array<uint8_t, 3>;
-constexpr Colour kBlack{0, 0, 0};
-constexpr Colour kGrid{220, 220, 220};
+using namespace draw;  // NOLINT: the primitives are this file's vocabulary
 
 // 5 x 7 glyphs, one byte per row, bit 4 = leftmost column
 const std::map<char, std::array<uint8_t, 7>>& Font() {
@@ -66,59 +149,6 @@ const std::map<char, std::array<uint8_t, 7>>& Font() {
       {'>', {0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08}},
   };
   return font;
-}
-
-void SetPixel(RgbImage* im, int x, int y, Colour c) {
-  if (x < 0 || y < 0 || x >= im->width || y >= im->height) return;
-  uint8_t* p = im->at(x, y);
-  p[0] = c[0];
-  p[1] = c[1];
-  p[2] = c[2];
-}
-
-void FillRect(RgbImage* im, int x0, int y0, int x1, int y1, Colour c) {
-  for (int y = std::min(y0, y1); y <= std::max(y0, y1); ++y)
-    for (int x = std::min(x0, x1); x <= std::max(x0, x1); ++x) SetPixel(im, x, y, c);
-}
-
-// Bresenham, `thick` pixels wide
-void Line(RgbImage* im, int x0, int y0, int x1, int y1, Colour c, int thick = 1) {
-  int dx = std::abs(x1 - x0), sx = x0 < x1 ? 1 : -1;
-  int dy = -std::abs(y1 - y0), sy = y0 < y1 ? 1 : -1;
-  int err = dx + dy;
-  for (;;) {
-    FillRect(im, x0 - thick / 2, y0 - thick / 2, x0 + (thick - 1) / 2, y0 + (thick - 1) / 2, c);
-    if (x0 == x1 && y0 == y1) break;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x0 += sx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y0 += sy;
-    }
-  }
-}
-
-// a "nice" axis maximum and tick step for data up to vmax
-void NiceAxis(double vmax, double* top, double* step) {
-  if (!(vmax > 0) || !std::isfinite(vmax)) vmax = 1;
-  const double raw = vmax / 5;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double f = raw / mag;
-  *step = (f <= 1 ? 1 : f <= 2 ? 2 : f <= 2.5 ? 2.5 : f <= 5 ? 5 : 10) * mag;
-  *top = std::ceil(vmax / *step - 1e-9) * *step;
-}
-
-std::string TickLabel(double v, double step) {
-  int decimals = 0;
-  while (decimals < 4 && std::fabs(step * std::pow(10.0, decimals) -
-                                   std::round(step * std::pow(10.0, decimals))) > 1e-6)
-    ++decimals;
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
 }
 
 struct Frame {
