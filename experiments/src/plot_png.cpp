@@ -204,9 +204,11 @@ void DrawLegend(RgbImage* im, const Frame& f, const std::vector<Series>& series)
 }  // namespace
 
 std::array<uint8_t, 3> SeriesColour(int index) {
-  static const Colour colours[] = {{31, 90, 200},   {210, 40, 40},  {40, 160, 60},
-                                   {130, 130, 130}, {200, 140, 20}, {140, 60, 170}};
-  return colours[index % 6];
+  static const Colour colours[] = {{31, 90, 200},  {210, 40, 40},  {40, 160, 60}, {130, 130, 130},
+                                   {200, 140, 20}, {140, 60, 170}, {0, 150, 160}, {225, 90, 165},
+                                   {120, 120, 0},  {20, 30, 100}};
+  constexpr int n = sizeof colours / sizeof colours[0];
+  return colours[(index % n + n) % n];
 }
 
 int TextWidth(const std::string& text, int scale) {

@@ -20,7 +20,8 @@ struct Series {
   std::array<uint8_t, 3> colour{0, 0, 0};
 };
 
-/// The dissertation's bar colours: blue (VISH), red (VFH), green (AGEX), then grey.
+/// The dissertation's bar colours: blue (VISH), red (VFH), green (AGEX), then grey, orange,
+/// purple, teal, pink, olive and navy; index 10 starts again at blue (negative indices wrap too).
 std::array<uint8_t, 3> SeriesColour(int index);
 
 /// Draws `text` with its top-left corner at (x, y), `scale` pixels per font pixel.
