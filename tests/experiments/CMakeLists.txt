@@ -6,3 +6,6 @@ posecast_test(experiments score LIBS posecast::experiments)
 # score_test writes ITOP-style HDF5 fixtures with HDF5's C API
 target_include_directories(experiments_score_test PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(experiments_score_test PRIVATE ${HDF5_C_LIBRARIES})
+# the PNG charts, private to the library: its src/ on the include path
+posecast_test(experiments plot LIBS posecast::experiments)
+target_include_directories(experiments_plot_test PRIVATE ${PROJECT_SOURCE_DIR}/experiments/src)
