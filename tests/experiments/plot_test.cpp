@@ -29,12 +29,20 @@ void Pixel(const PolarFrame& f, double a_deg, double v, int* x, int* y) {
 ::testing::AssertionResult FailsWith(const StatusOr<RgbImage>& r, const std::string& text) {
   if (r.ok()) return ::testing::AssertionFailure() << "succeeded; expected '" << text << "'";
   if (r.status().message().find(text) == std::string::npos)
-    return ::testing::AssertionFailure() << "'" << r.status().message() << "' lacks '" << text
-                                         << "'";
+    return ::testing::AssertionFailure()
+           << "'" << r.status().message() << "' lacks '" << text << "'";
   return ::testing::AssertionSuccess();
 }
 
 const std::vector<double> kQuarters = {0, 90, 180, 270};
+
+TEST(SeriesColour, TenDistinctColoursThenAgain) {
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < i; ++j) EXPECT_NE(SeriesColour(i), SeriesColour(j)) << i << " " << j;
+  EXPECT_EQ(SeriesColour(10), SeriesColour(0));
+  EXPECT_EQ(SeriesColour(-1), SeriesColour(9));
+  EXPECT_EQ(SeriesColour(0), (Colour{31, 90, 200}));  // VISH's blue, as the dissertation's bars
+}
 
 TEST(PolarChart, FrameIsNiceAxisOfTheLargestValue) {
   // 0.65 / 5 = 0.13 rounds up to a step of 0.2, four of which cover 0.65
@@ -155,16 +163,22 @@ TEST(PolarChart, AzimuthsAreTakenModulo360AndInAnyOrder) {
 
 TEST(PolarChart, RejectsBadInput) {
   const Colour c = SeriesColour(0);
-  EXPECT_TRUE(FailsWith(PolarChart("T", {0, 90}, {{"A", {1}, c}}, "R"), "'A' has 1 values for 2 azimuths"));
+  EXPECT_TRUE(
+      FailsWith(PolarChart("T", {0, 90}, {{"A", {1}, c}}, "R"), "'A' has 1 values for 2 azimuths"));
   EXPECT_TRUE(FailsWith(PolarChart("T", {0, 90}, {}, "R"), "no azimuths or no series"));
   EXPECT_TRUE(FailsWith(PolarChart("T", {}, {{"A", {}, c}}, "R"), "no azimuths or no series"));
-  EXPECT_TRUE(FailsWith(PolarChart("T", {0, kNaN}, {{"A", {1, 1}, c}}, "R"), "azimuth 1 is not finite"));
-  EXPECT_TRUE(FailsWith(PolarChart("T", {0, kInf}, {{"A", {1, 1}, c}}, "R"), "azimuth 1 is not finite"));
+  EXPECT_TRUE(
+      FailsWith(PolarChart("T", {0, kNaN}, {{"A", {1, 1}, c}}, "R"), "azimuth 1 is not finite"));
+  EXPECT_TRUE(
+      FailsWith(PolarChart("T", {0, kInf}, {{"A", {1, 1}, c}}, "R"), "azimuth 1 is not finite"));
   EXPECT_TRUE(FailsWith(PolarChart("T", {0, 360}, {{"A", {1, 1}, c}}, "R"), "given twice"));
-  EXPECT_TRUE(FailsWith(PolarChart("T", {0, 90}, {{"A", {1, -0.5}, c}}, "R"), "'A' value 1 is -0.5"));
-  EXPECT_TRUE(FailsWith(PolarChart("T", {0, 90}, {{"A", {kInf, 1}, c}}, "R"), "'A' value 0 is inf"));
+  EXPECT_TRUE(
+      FailsWith(PolarChart("T", {0, 90}, {{"A", {1, -0.5}, c}}, "R"), "'A' value 1 is -0.5"));
+  EXPECT_TRUE(
+      FailsWith(PolarChart("T", {0, 90}, {{"A", {kInf, 1}, c}}, "R"), "'A' value 0 is inf"));
   // the title names the chart in every message
-  EXPECT_TRUE(FailsWith(PolarChart("FIG. 9", {0}, {{"A", {1, 2}, c}}, "R"), "polar chart 'FIG. 9'"));
+  EXPECT_TRUE(
+      FailsWith(PolarChart("FIG. 9", {0}, {{"A", {1, 2}, c}}, "R"), "polar chart 'FIG. 9'"));
 }
 
 TEST(PolarChart, OneAzimuthIsADot) {
@@ -262,14 +276,17 @@ TEST(PathChart, MarksAreCircleOutlinesAtTheirRadius) {
 TEST(PathChart, RejectsBadInput) {
   const PathSeries ok = Path("A", {0, 1}, {0, 0}, 0);
   EXPECT_TRUE(FailsWith(PathChart("T", {}, {}), "no paths"));
-  EXPECT_TRUE(FailsWith(PathChart("T", {Path("B", {0, 1}, {0}, 0)}, {}), "'B' has 2 x and 1 y values"));
+  EXPECT_TRUE(
+      FailsWith(PathChart("T", {Path("B", {0, 1}, {0}, 0)}, {}), "'B' has 2 x and 1 y values"));
   EXPECT_TRUE(FailsWith(PathChart("T", {Path("B", {}, {}, 0)}, {}), "'B' has 0 x and 0 y values"));
   EXPECT_TRUE(FailsWith(PathChart("T", {Path("B", {0, kNaN}, {0, 0}, 0)}, {}), "'B' point 1"));
   EXPECT_TRUE(FailsWith(PathChart("T", {Path("B", {0, 1}, {kInf, 0}, 0)}, {}), "'B' point 0"));
   EXPECT_TRUE(FailsWith(PathChart("T", {ok}, {{0, 0, 0, "P", {}}}), "mark 0 'P'"));
-  EXPECT_TRUE(FailsWith(PathChart("T", {ok}, {{0, 0, 1, "", {}}, {0, 0, -1, "Q", {}}}), "mark 1 'Q'"));
+  EXPECT_TRUE(
+      FailsWith(PathChart("T", {ok}, {{0, 0, 1, "", {}}, {0, 0, -1, "Q", {}}}), "mark 1 'Q'"));
   EXPECT_TRUE(FailsWith(PathChart("T", {ok}, {{kNaN, 0, 1, "P", {}}}), "expected a finite centre"));
-  EXPECT_TRUE(FailsWith(PathChart("T", {Path("B", {-1e308, 1e308}, {0, 0}, 0)}, {}), "span more than"));
+  EXPECT_TRUE(
+      FailsWith(PathChart("T", {Path("B", {-1e308, 1e308}, {0, 0}, 0)}, {}), "span more than"));
 }
 
 TEST(PathChart, OnePointAndTheSameInputTwice) {
