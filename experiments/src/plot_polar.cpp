@@ -143,9 +143,9 @@ Status CheckPaths(const std::vector<PathSeries>& paths, const std::vector<Circle
                                   std::to_string(p.y.size()) + " y values (expected equal, >= 1)");
     for (size_t i = 0; i < p.x.size(); ++i)
       if (!std::isfinite(p.x[i]) || !std::isfinite(p.y[i]))
-        return InvalidArgumentError("path chart: path '" + p.name + "' point " +
-                                    std::to_string(i) + " (" + std::to_string(p.x[i]) + ", " +
-                                    std::to_string(p.y[i]) + ") is not finite");
+        return InvalidArgumentError("path chart: path '" + p.name + "' point " + std::to_string(i) +
+                                    " (" + std::to_string(p.x[i]) + ", " + std::to_string(p.y[i]) +
+                                    ") is not finite");
   }
   for (size_t i = 0; i < marks.size(); ++i) {
     const CircleMark& m = marks[i];
@@ -233,7 +233,8 @@ StatusOr<PathFrame> PathChartFrame(const std::vector<PathSeries>& paths,
   };
   for (const PathSeries& p : paths)
     for (size_t i = 0; i < p.x.size(); ++i) cover(p.x[i], p.x[i], p.y[i], p.y[i]);
-  for (const CircleMark& m : marks) cover(m.x - m.radius, m.x + m.radius, m.y - m.radius, m.y + m.radius);
+  for (const CircleMark& m : marks)
+    cover(m.x - m.radius, m.x + m.radius, m.y - m.radius, m.y + m.radius);
   double span = std::max(hx - lx, hy - ly);
   if (!std::isfinite(span))
     return InvalidArgumentError("path chart: the coordinates span more than can be drawn");
@@ -282,8 +283,8 @@ StatusOr<RgbImage> PathChart(const std::string& title, const std::vector<PathSer
   const int legend_x = f.left + f.side_px + 40;
   const int width = std::max(legend_x + std::max(LegendWidth(legend), TextWidth("DOT: START")) + 20,
                              TextWidth(title, 3) + 40);
-  const int height = std::max(f.top + f.side_px + 80,
-                              f.top + 20 * static_cast<int>(paths.size()) + 40);
+  const int height =
+      std::max(f.top + f.side_px + 80, f.top + 20 * static_cast<int>(paths.size()) + 40);
   RgbImage im(width, height, 255, 255, 255);
   const int bottom = f.top + f.side_px, right = f.left + f.side_px;
   const int ticks = static_cast<int>(std::lround((f.x_max - f.x_min) / f.tick_step));
@@ -311,10 +312,9 @@ StatusOr<RgbImage> PathChart(const std::string& title, const std::vector<PathSer
     Ring(&im, f.Column(m.x), f.Row(m.y), m.radius * f.px_per_m, 2, m.colour);
   for (const PathSeries& p : paths)
     for (size_t i = 1; i < p.x.size(); ++i)
-      Line(&im, f.Column(p.x[i - 1]), f.Row(p.y[i - 1]), f.Column(p.x[i]), f.Row(p.y[i]),
-           p.colour, 3);
-  for (const PathSeries& p : paths)
-    Disc(&im, f.Column(p.x[0]), f.Row(p.y[0]), 5, p.colour);
+      Line(&im, f.Column(p.x[i - 1]), f.Row(p.y[i - 1]), f.Column(p.x[i]), f.Row(p.y[i]), p.colour,
+           3);
+  for (const PathSeries& p : paths) Disc(&im, f.Column(p.x[0]), f.Row(p.y[0]), 5, p.colour);
   // mark labels to the upper right of their circle, or the upper left if they would leave the plot
   for (const CircleMark& m : marks) {
     if (m.label.empty()) continue;
