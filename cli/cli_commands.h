@@ -36,5 +36,7 @@ void AddScoreCommands(CLI::App& app, CommandRegistry& registry);
 void AddPluginCommands(CLI::App& app, CommandRegistry& registry);
 /// `posecast train`, `estimate` and `evaluate`: the chapter-2 experiment (evaluate_command.cpp).
 void AddExperimentCommands(CLI::App& app, CommandRegistry& registry);
+/// `posecast viewpoint train` and `viewpoint evaluate` (viewpoint_command.cpp).
+void AddViewpointCommands(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace posecast::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   posecast::cli::AddScoreCommands(app, registry);
   posecast::cli::AddPluginCommands(app, registry);
   posecast::cli::AddExperimentCommands(app, registry);
+  posecast::cli::AddViewpointCommands(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

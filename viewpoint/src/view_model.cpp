@@ -95,6 +95,8 @@ Status ViewModel::Validate() const {
   if (static_cast<int>(action.size()) != rows()) return bad("one action per training pose");
   for (int a : action)
     if (a < 0 || a >= static_cast<int>(actions.size())) return bad("action index out of range");
+  if (!anchor_offset.allFinite() || anchor_offset.norm() > 2)
+    return bad("the anchor offset must be finite and under 2 m");
   if (!descriptors.allFinite() || !successors.allFinite())
     return bad("descriptors and successors must be finite");
   for (Eigen::Index i = 0; i < errors.size(); ++i)
@@ -224,6 +226,7 @@ StatusOr<std::string> SerializeViewModel(const ViewModel& m) {
   p.U32(static_cast<uint32_t>(m.mapping.distance_steps));
   p.F64(m.horizon_s);
   p.Str(m.estimator);
+  for (int k = 0; k < 3; ++k) p.F64(m.anchor_offset[k]);
   p.U64(m.pose_model_bytes.size());
   p.Raw(m.pose_model_bytes);
   p.U32(static_cast<uint32_t>(m.actions.size()));
@@ -287,6 +290,7 @@ StatusOr<ViewModel> ParseViewModel(const std::string& bytes, const std::string& 
   m.mapping.distance_steps = static_cast<int>(r.U32("the distance steps") & 0x7fffffff);
   m.horizon_s = r.F64("the horizon");
   m.estimator = r.Str("the estimator name");
+  for (int k = 0; k < 3; ++k) m.anchor_offset[k] = r.F64("the anchor offset");
   const uint64_t model_size = r.U64("the pose model size");
   POSECAST_RETURN_IF_ERROR(count(model_size, bytes.size(), "pose model byte"));
   m.pose_model_bytes = r.Raw(model_size, "the pose model");

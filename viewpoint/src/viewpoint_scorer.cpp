@@ -33,7 +33,48 @@ const char* KindName(const PoseModel& m) {
   return "?";
 }
 
+// the centroid of every valid reading, camera frame
+std::optional<Eigen::Vector3d> CloudCentroid(const DepthImage& view) {
+  const CameraIntrinsics& k = view.camera.intrinsics;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int64_t n = 0;
+  for (int v = 0; v < view.height; ++v)
+    for (int u = 0; u < view.width; ++u) {
+      const float z = view.depth_m[static_cast<size_t>(v) * view.width + u];
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      sum += z * k.Unproject(u, v);
+      ++n;
+    }
+  if (n == 0) return std::nullopt;
+  return sum / static_cast<double>(n);
+}
+
+Eigen::Vector3d JointCentroidCamera(const Pose15& world, const CameraPose& pose) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& j : world) c += pose.WorldToCamera(j);
+  return c / kJointCount;
+}
+
 }  // namespace
+
+Pose15 AnchorEstimate(const Pose15& estimate, const DepthImage& view,
+                      const Eigen::Vector3d& offset_camera) {
+  const std::optional<Eigen::Vector3d> cloud = CloudCentroid(view);
+  if (!cloud) return estimate;
+  const CameraPose& pose = view.camera.pose;
+  const Eigen::Vector3d shift_camera =
+      (*cloud - offset_camera) - JointCentroidCamera(estimate, pose);
+  const Eigen::Vector3d shift_world = pose.R.transpose() * shift_camera;
+  Pose15 out = estimate;
+  for (Eigen::Vector3d& j : out) j += shift_world;
+  return out;
+}
+
+std::optional<Eigen::Vector3d> AnchorOffset(const Pose15& truth, const DepthImage& view) {
+  const std::optional<Eigen::Vector3d> cloud = CloudCentroid(view);
+  if (!cloud) return std::nullopt;
+  return *cloud - JointCentroidCamera(truth, view.camera.pose);
+}
 
 struct ViewpointScorer::Impl {
   Simulation* simulation = nullptr;
@@ -42,6 +83,19 @@ struct ViewpointScorer::Impl {
   int min_body_pixels = 200;
   std::vector<std::unique_ptr<FeatureExtractor>> extractors;  // one per thread
   std::vector<SimulatedFrame> frames;                         // reused buffers
+  std::optional<Eigen::Vector3d> anchor;
+
+  Status RenderCandidates(int sequence, double time_s, const ViewpointGrid& grid, int noise_index) {
+    POSECAST_ASSIGN_OR_RETURN(const Pose15 truth, simulation->JointsAt(sequence, time_s));
+    const PersonFrame person = PersonFrameOf(truth);
+    if (static_cast<int>(frames.size()) < grid.size()) frames.resize(grid.size());
+    for (int c = 0; c < grid.size(); ++c) {
+      const CameraPose pose = ViewpointPose(person, grid.candidate(c));
+      POSECAST_RETURN_IF_ERROR(
+          simulation->RenderAtInto(sequence, time_s, &pose, noise_index, &frames[c]));
+    }
+    return Status::Ok();
+  }
 
   ViewEstimate Score(const SimulatedFrame& f, const FeatureExtractor& extractor) const {
     ViewEstimate v;
@@ -51,12 +105,13 @@ struct ViewpointScorer::Impl {
       v.failure = true;
       return v;
     }
-    StatusOr<Pose15> e = EstimateWorldPose(*model, extractor, ToDepthImage(f));
+    const DepthImage view = ToDepthImage(f);
+    StatusOr<Pose15> e = EstimateWorldPose(*model, extractor, view);
     if (!e.ok()) {
       v.failure = true;
       return v;
     }
-    v.estimate = *e;
+    v.estimate = anchor ? AnchorEstimate(*e, view, *anchor) : *e;
     v.error_m = MeanJointError(v.estimate, v.truth);
     return v;
   }
@@ -65,6 +120,22 @@ struct ViewpointScorer::Impl {
 ViewpointScorer::ViewpointScorer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ViewpointScorer::~ViewpointScorer() = default;
 Simulation& ViewpointScorer::simulation() { return *impl_->simulation; }
+void ViewpointScorer::set_anchor(const std::optional<Eigen::Vector3d>& offset) {
+  impl_->anchor = offset;
+}
+
+StatusOr<std::vector<Eigen::Vector3d>> ViewpointScorer::CandidateAnchorOffsets(
+    int sequence, double time_s, const ViewpointGrid& grid, int noise_index) {
+  Impl& m = *impl_;
+  POSECAST_RETURN_IF_ERROR(m.RenderCandidates(sequence, time_s, grid, noise_index));
+  std::vector<Eigen::Vector3d> out;
+  for (int c = 0; c < grid.size(); ++c) {
+    const std::optional<Eigen::Vector3d> o =
+        AnchorOffset(m.frames[c].joints_world, ToDepthImage(m.frames[c]));
+    if (o) out.push_back(*o);
+  }
+  return out;
+}
 
 StatusOr<std::unique_ptr<ViewpointScorer>> ViewpointScorer::Create(Simulation& simulation,
                                                                    const PoseModel& model,
@@ -101,14 +172,7 @@ StatusOr<Eigen::VectorXf> ViewpointScorer::CandidateErrors(int sequence, double 
                                                            int noise_index) {
   Impl& m = *impl_;
   const int n = grid.size();
-  POSECAST_ASSIGN_OR_RETURN(const Pose15 truth, m.simulation->JointsAt(sequence, time_s));
-  const PersonFrame person = PersonFrameOf(truth);
-  if (static_cast<int>(m.frames.size()) < n) m.frames.resize(n);
-  for (int c = 0; c < n; ++c) {
-    const CameraPose pose = ViewpointPose(person, grid.candidate(c));
-    POSECAST_RETURN_IF_ERROR(
-        m.simulation->RenderAtInto(sequence, time_s, &pose, noise_index, &m.frames[c]));
-  }
+  POSECAST_RETURN_IF_ERROR(m.RenderCandidates(sequence, time_s, grid, noise_index));
   Eigen::VectorXf out(n);
   m.extractors[0]->set_threads(1);
   ParallelFor(
@@ -153,6 +217,25 @@ StatusOr<ViewModel> TrainViewModel(ViewpointScorer& scorer, const PoseModel& mod
   }
   if (todo.empty()) return InvalidArgumentError("viewpoint training: the scenario has no frame");
   const int n = static_cast<int>(todo.size());
+  // the anchor offset: the median over the views of up to 24 poses spread over the set
+  {
+    std::vector<std::vector<double>> axis(3);
+    const int calib = std::min(n, 24);
+    for (int i = 0; i < calib; ++i) {
+      const auto [s, f] = todo[static_cast<size_t>(i) * n / calib];
+      const SequenceSpec& q = sim.sequences()[s];
+      POSECAST_ASSIGN_OR_RETURN(std::vector<Eigen::Vector3d> offsets,
+                                scorer.CandidateAnchorOffsets(s, f / q.fps, o.grid, f));
+      for (const Eigen::Vector3d& d : offsets)
+        for (int k = 0; k < 3; ++k) axis[k].push_back(d[k]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (axis[k].empty()) continue;
+      std::nth_element(axis[k].begin(), axis[k].begin() + axis[k].size() / 2, axis[k].end());
+      vm.anchor_offset[k] = axis[k][axis[k].size() / 2];
+    }
+    scorer.set_anchor(vm.anchor_offset);
+  }
   vm.descriptors.resize(n, 3 * kJointCount);
   vm.successors.resize(n, 3 * kJointCount);
   vm.errors.resize(n, o.grid.size());

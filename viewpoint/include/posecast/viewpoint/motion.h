@@ -15,7 +15,7 @@ namespace posecast {
 
 /// Limits of the robot's motion.
 struct RobotLimits {
-  double max_speed_mps = 1.0;   ///< linear speed of the sensor
+  double max_speed_mps = 1.5;   ///< linear speed of the sensor (a brisk walk)
   double max_turn_dps = 120;    ///< angular speed of the sensor's yaw and pitch, degrees/s
   double min_distance_m = 1.5;  ///< horizontal distance to the person, at least
   double min_height_m = 0.3, max_height_m = 2.0;  ///< the sensor's height band

@@ -46,6 +46,9 @@ struct ViewModel {
   std::string estimator;         ///< the pose model's "FEATURE:MODEL", for reports
   std::string pose_model_bytes;  ///< the pose model's file bytes (SerializeModel)
   std::vector<std::string> actions;
+  /// AnchorEstimate's offset (viewpoint_loop.h), camera frame, metres: the median over the
+  /// training views.
+  Eigen::Vector3d anchor_offset = Eigen::Vector3d::Zero();
   /// Per training pose: descriptor (45), candidate errors (grid.size(), metres; NaN where the
   /// estimator failed), action index, and the pose horizon_s later in this pose's person
   /// frame (45 values, PoseDescriptor layout).

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,18 @@
 #include "posecast/viewpoint/viewpoints.h"
 
 namespace posecast {
+
+/// A pose model learns camera-frame joints at the distances and places of its training views;
+/// a moving sensor sees the person nearer, farther and off-centre. Anchoring moves an estimate
+/// so that its joint centroid lies where the view's point cloud centroid (Eq. 2.7, every valid
+/// reading) says, less `offset_camera`, the typical camera-frame offset from the joint centroid
+/// to the visible surface's centroid (learned by TrainViewModel). Returns the estimate as it is
+/// when the image has no reading.
+Pose15 AnchorEstimate(const Pose15& estimate_world, const DepthImage& view,
+                      const Eigen::Vector3d& offset_camera);
+/// That offset for one view with known joints: cloud centroid minus joint centroid, camera
+/// frame; nullopt when the image has no reading.
+std::optional<Eigen::Vector3d> AnchorOffset(const Pose15& truth_world, const DepthImage& view);
 
 /// What one rendered view gave.
 struct ViewEstimate {
@@ -44,6 +57,14 @@ class ViewpointScorer {
   ~ViewpointScorer();
 
   Simulation& simulation();
+  /// Places every estimate where the view's point cloud is (AnchorEstimate) with this offset;
+  /// none = the estimates as the model gives them.
+  void set_anchor(const std::optional<Eigen::Vector3d>& offset_camera);
+  /// The anchor offsets (AnchorOffset) of every grid candidate's view of the true person at
+  /// `time_s`, rendered, not estimated.
+  StatusOr<std::vector<Eigen::Vector3d>> CandidateAnchorOffsets(int sequence, double time_s,
+                                                                const ViewpointGrid& grid,
+                                                                int noise_index);
   /// The frame of `sequence` at `time_s` seen from `pose`; `noise_index` selects the noise.
   StatusOr<ViewEstimate> View(int sequence, double time_s, const CameraPose& pose, int noise_index);
   /// The error of every grid candidate around the true person at `time_s` (NaN = failure).
