@@ -27,3 +27,6 @@ target_link_libraries(posecast_bench_writer PRIVATE posecast::datasets)
 # the action-mixture model's training and inference against k-NN on the default scenario's VISH
 add_executable(posecast_bench_amm amm_bench.cpp)
 target_link_libraries(posecast_bench_amm PRIVATE posecast::experiments posecast::scenarios)
+# the moving-sensor loop's frames/s against rendering and estimating from a fixed sensor
+add_executable(posecast_bench_viewpoint viewpoint_bench.cpp)
+target_link_libraries(posecast_bench_viewpoint PRIVATE posecast::viewpoint posecast::experiments)

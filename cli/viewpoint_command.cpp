@@ -27,7 +27,7 @@ struct ViewpointArgs {
   // evaluate
   std::string policies, predictor = "motion-matching";
   double speed = 1.5, turn = 120, min_distance = 1.5, min_height = 0.3, max_height = 2.0;
-  double start_distance = 3.0, start_height = 1.0, orbit = 20;
+  double start_distance = 3.0, start_height = 1.0, orbit = 20, travel_cost = 0.02;
   int truth_every = 5, min_body_pixels = 200;
   bool no_obstacles = false;
 };
@@ -59,8 +59,13 @@ Status Train(const ViewpointArgs& a) {
     if (done == total) std::fprintf(stderr, "\n");
   };
   const auto start = std::chrono::steady_clock::now();
-  POSECAST_ASSIGN_OR_RETURN(ViewModel vm, TrainViewModel(*scorer, model, o));
+  MappingValidation v;
+  POSECAST_ASSIGN_OR_RETURN(ViewModel vm, TrainViewModel(*scorer, model, o, &v));
   POSECAST_RETURN_IF_ERROR(SaveViewModel(a.out, vm));
+  std::printf(
+      "leave-one-sequence-out on the training poses: front %.4f m, best fixed candidate "
+      "%.4f m, the mapping %.4f m (k %d, shrinkage %.2f), each pose's own best %.4f m\n",
+      v.front_m, v.best_fixed_m, v.mapping_m, v.k, v.shrinkage, v.oracle_m);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
       "trained a viewpoint model on %d poses x %d candidates (%s, estimator %s) into %s "
@@ -84,6 +89,7 @@ Status Evaluate(const ViewpointArgs& a) {
   o.loop.limits.max_height_m = a.max_height;
   o.loop.start = {0, a.start_distance, a.start_height};
   o.loop.orbit_dps = a.orbit;
+  o.loop.travel_cost = a.travel_cost;
   o.loop.use_obstacles = !a.no_obstacles;
   if (a.seed) o.loop.seed = *a.seed;
   POSECAST_ASSIGN_OR_RETURN(o.loop.predictor, ParsePredictor(a.predictor));
@@ -163,6 +169,10 @@ void AddViewpointCommands(CLI::App& app, CommandRegistry& registry) {
   eval->add_option("--start-height", args.start_height,
                    "The start (and fixed policies') height, m (default 1)");
   eval->add_option("--orbit", args.orbit, "Orbit's angular speed, deg/s (default 20)");
+  eval->add_option("--travel-cost", args.travel_cost,
+                   "Best-viewpoint policies: metres of error a viewpoint must gain per metre "
+                   "of travel to it (default 0.02)")
+      ->check(CLI::Range(0.0, 100.0));
   eval->add_option("--truth-every", args.truth_every,
                    "Frames between the oracle's decisions and truth tables (default 5)")
       ->check(CLI::Range(1, 100000));

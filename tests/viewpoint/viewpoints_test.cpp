@@ -175,6 +175,49 @@ TEST(ViewpointsTest, SelectorsPickTheKnownBestOfASyntheticErrorTable) {
   EXPECT_NEAR(c.azimuth_deg, 90, 1e-9);
 }
 
+TEST(ViewpointsTest, MappingTuningLearnsAPoseDependentBestAndIgnoresNoise) {
+  ViewModel vm;
+  vm.grid.azimuths = 4;
+  vm.grid.distances_m = {3};
+  vm.grid.heights_m = {1};
+  vm.actions = {"a"};
+  vm.pose_model_bytes = "x";
+  // four sequences of ten poses: crouching poses (descriptor 0 near 0) see best from the front,
+  // upright ones (near 1) from the side; every row also carries noise
+  const int n = 40;
+  vm.descriptors = Eigen::MatrixXd::Zero(n, 45);
+  vm.successors = Eigen::MatrixXd::Zero(n, 45);
+  vm.errors.resize(n, 4);
+  vm.action.assign(n, 0);
+  std::vector<int> group(n);
+  Rng rng(5);
+  for (int i = 0; i < n; ++i) {
+    const bool upright = i % 2 == 1;
+    group[i] = i / 10;
+    vm.descriptors(i, 0) = (upright ? 1.0 : 0.0) + rng.Uniform(-0.05, 0.05);
+    for (int c = 0; c < 4; ++c) vm.errors(i, c) = static_cast<float>(0.2 + rng.Uniform(0, 0.02));
+    vm.errors(i, upright ? 1 : 0) = 0.1f;
+  }
+  auto v = TuneViewMapping(&vm, group);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_NEAR(v->mapping_m, 0.1, 1e-6);  // always the pose's own best
+  EXPECT_NEAR(v->oracle_m, 0.1, 1e-6);
+  EXPECT_GT(v->best_fixed_m, 0.14);
+  EXPECT_LT(v->shrinkage, 1);
+  EXPECT_EQ(vm.mapping.discrete_k, v->k);
+  // the same table with the pose dependence gone: nothing to learn from the pose, so the
+  // tuning shrinks to the mean row (candidate 2 is best everywhere, by a little)
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 4; ++c)
+      vm.errors(i, c) = static_cast<float>(0.2 + rng.Uniform(0, 0.05) - (c == 2 ? 0.01 : 0));
+  }
+  auto w = TuneViewMapping(&vm, group);
+  ASSERT_TRUE(w.ok());
+  EXPECT_LE(w->mapping_m, w->front_m);
+  EXPECT_GE(w->shrinkage, 0.5);
+  EXPECT_FALSE(TuneViewMapping(&vm, std::vector<int>(n, 0)).ok());  // one group only
+}
+
 TEST(ViewpointsTest, MotionModelNeverExceedsItsLimits) {
   RobotLimits lim;
   lim.max_speed_mps = 0.8;
@@ -211,11 +254,23 @@ TEST(ViewpointsTest, MotionModelNeverExceedsItsLimits) {
         << s.position.transpose();
     s = n;
   }
-  // a free straight target is reached at full speed
+  // a target on the same circle around the person: the robot circles at full speed, keeping
+  // its distance, and gets there
   SensorState a = SensorState::Looking(Eigen::Vector3d(0, -3, 1), Eigen::Vector3d(0, 0, 1));
-  const SensorState b = StepSensor(a, Eigen::Vector3d(3, -3, 1), Eigen::Vector3d(0, 0, 1),
-                                   Eigen::Vector3d::Zero(), 0.5, lim, {});
-  EXPECT_NEAR((b.position - Eigen::Vector3d(0.4, -3, 1)).norm(), 0, 1e-9);
+  const Eigen::Vector3d goal(3, 0, 1);
+  int steps = 0;
+  while ((a.position - goal).norm() > 1e-9 && steps < 100) {
+    const SensorState b =
+        StepSensor(a, goal, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d::Zero(), 0.5, lim, {});
+    const double step = (b.position - a.position).norm();
+    EXPECT_LE(step, 0.4 + 1e-9);
+    if ((b.position - goal).norm() > 1e-9) EXPECT_NEAR(step, 0.4, 1e-6);
+    EXPECT_NEAR(b.position.head<2>().norm(), 3, 1e-6) << steps << ": " << b.position.transpose();
+    a = b;
+    ++steps;
+  }
+  // a quarter circle of 3 m is 4.71 m: 12 steps of 0.4 m
+  EXPECT_EQ(steps, 12);
   RobotLimits still;
   still.max_speed_mps = 0;
   EXPECT_FALSE(still.Validate().ok());

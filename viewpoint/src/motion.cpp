@@ -76,9 +76,31 @@ SensorState StepSensor(const SensorState& s, const Eigen::Vector3d& target,
   const double reach = limits.max_speed_mps * dt;
   Eigen::Vector3d goal = target;
   goal.z() = std::clamp(goal.z(), limits.min_height_m, limits.max_height_m);
+  // along the arc around the person from the sensor's bearing and distance to the goal's, as
+  // far as the speed allows: circling keeps the distance where a chord would cut inside
   Eigen::Vector3d d = goal - s.position;
+  const Eigen::Vector2d a = (s.position - person).head<2>(), b = (goal - person).head<2>();
+  if (a.norm() > 1e-6 && b.norm() > 1e-6) {
+    const double r0 = a.norm(), r1 = b.norm(), t0 = std::atan2(a.y(), a.x());
+    const double dt_arc = Wrap(std::atan2(b.y(), b.x()) - t0);
+    auto arc = [&](double f) -> Eigen::Vector3d {
+      const double r = r0 + f * (r1 - r0), t = t0 + f * dt_arc;
+      return Eigen::Vector3d(person.x() + r * std::cos(t), person.y() + r * std::sin(t),
+                             s.position.z() + f * (goal.z() - s.position.z())) -
+             s.position;
+    };
+    double lo = 0, hi = 1;
+    if (arc(1).norm() > reach) {
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (arc(mid).norm() <= reach ? lo : hi) = mid;
+      }
+      hi = lo;
+    }
+    d = arc(hi);
+  }
   if (d.norm() > reach) d *= reach / d.norm();
-  // the straight step, else the step turned about the vertical by 15, 30, .. 90 degrees
+  // the step, else the step turned about the vertical by 15, 30, .. 90 degrees
   auto turned = [](const Eigen::Vector3d& v, double a) {
     return Eigen::Vector3d(std::cos(a) * v.x() - std::sin(a) * v.y(),
                            std::sin(a) * v.x() + std::cos(a) * v.y(), v.z());

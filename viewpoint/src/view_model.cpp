@@ -83,6 +83,8 @@ Status ViewModel::Validate() const {
     return bad(
         "the continuous sampling must have an azimuth step in (0, 90] degrees and 1 .. "
         "1000 distance steps");
+  if (!(mapping.shrinkage >= 0 && mapping.shrinkage <= 1))
+    return bad("the mappings' shrinkage must be in [0, 1]");
   if (!(horizon_s > 0 && horizon_s <= 60)) return bad("the horizon must be in (0, 60] s");
   if (descriptors.rows() < 1) return bad("no training pose");
   if (descriptors.cols() != kDescriptorSize || successors.cols() != kDescriptorSize ||
@@ -123,9 +125,35 @@ std::vector<int> ViewModel::Nearest(const Eigen::VectorXd& descriptor, int k) co
   return idx;
 }
 
+namespace {
+
+// (1 - s) row + s mean, NaN in one taking the other
+Eigen::VectorXd Shrink(const Eigen::VectorXd& row, const Eigen::MatrixXf& errors, double s) {
+  if (s <= 0) return row;
+  Eigen::VectorXd out = row;
+  for (Eigen::Index c = 0; c < row.size(); ++c) {
+    double sum = 0;
+    int n = 0;
+    for (Eigen::Index i = 0; i < errors.rows(); ++i)
+      if (!std::isnan(errors(i, c))) {
+        sum += errors(i, c);
+        ++n;
+      }
+    const double mean = n ? sum / n : kNaN;
+    if (std::isnan(row[c]))
+      out[c] = mean;
+    else if (!std::isnan(mean))
+      out[c] = (1 - s) * row[c] + s * mean;
+  }
+  return out;
+}
+
+}  // namespace
+
 Eigen::VectorXd ViewModel::DiscreteErrors(const Eigen::VectorXd& descriptor) const {
   const std::vector<int> idx = Nearest(descriptor, mapping.discrete_k);
-  return WeightedRow(errors, idx, std::vector<double>(idx.size(), 1.0));
+  return Shrink(WeightedRow(errors, idx, std::vector<double>(idx.size(), 1.0)), errors,
+                mapping.shrinkage);
 }
 
 Eigen::VectorXd ViewModel::ContinuousErrors(const Eigen::VectorXd& descriptor) const {
@@ -139,7 +167,7 @@ Eigen::VectorXd ViewModel::ContinuousErrors(const Eigen::VectorXd& descriptor) c
   const double h2 = std::max(sorted[sorted.size() / 2], 1e-8);
   std::vector<double> w(idx.size());
   for (size_t k = 0; k < idx.size(); ++k) w[k] = std::exp(-0.5 * d2[k] / h2);
-  return WeightedRow(errors, idx, w);
+  return Shrink(WeightedRow(errors, idx, w), errors, mapping.shrinkage);
 }
 
 Pose15 ViewModel::PredictByMatching(const Pose15& joints) const {
@@ -177,18 +205,24 @@ double InterpolateError(const ViewpointGrid& grid, const Eigen::VectorXd& row, c
 }
 
 int BestCandidate(const ViewpointGrid& grid, const Eigen::VectorXd& row,
-                  const ViewpointFilter& allowed) {
+                  const ViewpointFilter& allowed, const ViewpointPenalty& penalty) {
   int best = -1;
+  double best_cost = std::numeric_limits<double>::infinity();
   for (int i = 0; i < grid.size(); ++i) {
-    if (std::isnan(row[i]) || (best >= 0 && row[i] >= row[best])) continue;
-    if (allowed && !allowed(grid.candidate(i))) continue;
+    if (std::isnan(row[i]) || !(row[i] < best_cost)) continue;
+    const Viewpoint v = grid.candidate(i);
+    const double cost = row[i] + (penalty ? penalty(v) : 0.0);
+    if (!(cost < best_cost)) continue;
+    if (allowed && !allowed(v)) continue;
     best = i;
+    best_cost = cost;
   }
   return best;
 }
 
 bool BestContinuous(const ViewpointGrid& grid, const ViewMappingOptions& mapping,
-                    const Eigen::VectorXd& row, const ViewpointFilter& allowed, Viewpoint* out) {
+                    const Eigen::VectorXd& row, const ViewpointFilter& allowed, Viewpoint* out,
+                    const ViewpointPenalty& penalty) {
   const int na = std::max(1, static_cast<int>(std::lround(360.0 / mapping.azimuth_step_deg)));
   const std::vector<double>& ds = grid.distances_m;
   std::vector<double> dist;
@@ -202,7 +236,9 @@ bool BestContinuous(const ViewpointGrid& grid, const ViewMappingOptions& mapping
     for (double d : dist)
       for (int a = 0; a < na; ++a) {
         const Viewpoint v{WrapDegrees(a * 360.0 / na), d, h};
-        const double e = InterpolateError(grid, row, v);
+        double e = InterpolateError(grid, row, v);
+        if (!(e < best)) continue;
+        if (penalty) e += penalty(v);
         if (!(e < best)) continue;
         if (allowed && !allowed(v)) continue;
         best = e;
@@ -224,6 +260,7 @@ StatusOr<std::string> SerializeViewModel(const ViewModel& m) {
   p.U32(static_cast<uint32_t>(m.mapping.continuous_k));
   p.F64(m.mapping.azimuth_step_deg);
   p.U32(static_cast<uint32_t>(m.mapping.distance_steps));
+  p.F64(m.mapping.shrinkage);
   p.F64(m.horizon_s);
   p.Str(m.estimator);
   for (int k = 0; k < 3; ++k) p.F64(m.anchor_offset[k]);
@@ -288,6 +325,7 @@ StatusOr<ViewModel> ParseViewModel(const std::string& bytes, const std::string& 
   m.mapping.continuous_k = static_cast<int>(r.U32("the continuous k") & 0x7fffffff);
   m.mapping.azimuth_step_deg = r.F64("the azimuth step");
   m.mapping.distance_steps = static_cast<int>(r.U32("the distance steps") & 0x7fffffff);
+  m.mapping.shrinkage = r.F64("the shrinkage");
   m.horizon_s = r.F64("the horizon");
   m.estimator = r.Str("the estimator name");
   for (int k = 0; k < 3; ++k) m.anchor_offset[k] = r.F64("the anchor offset");

@@ -98,6 +98,8 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
                                                   int sequence, ViewpointPolicy policy,
                                                   const LoopOptions& o, const TruthTable* truth) {
   POSECAST_RETURN_IF_ERROR(o.limits.Validate());
+  if (!(o.travel_cost >= 0) || !std::isfinite(o.travel_cost))
+    return InvalidArgumentError("viewpoint loop: the travel cost must be >= 0");
   Simulation& sim = scorer.simulation();
   if (sequence < 0 || sequence >= static_cast<int>(sim.sequences().size()))
     return InvalidArgumentError("viewpoint loop: no sequence " + std::to_string(sequence));
@@ -161,6 +163,9 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
     auto allowed = [&](const Viewpoint& c) {
       return PositionAllowed(ViewpointPosition(next, c), next.origin, o.limits, obstacles);
     };
+    auto travel = [&](const Viewpoint& c) {
+      return o.travel_cost * (ViewpointPosition(next, c) - state.position).norm();
+    };
     Eigen::Vector3d target = state.position;
     const double dist = start.distance_m, height = start.height_m;
     switch (policy) {
@@ -189,19 +194,22 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
       case ViewpointPolicy::kContinuousBest: {
         Viewpoint best;
         if (BestContinuous(model.grid, model.mapping,
-                           model.ContinuousErrors(PoseDescriptor(predicted, next)), allowed, &best))
+                           model.ContinuousErrors(PoseDescriptor(predicted, next)), allowed, &best,
+                           travel))
           target = ViewpointPosition(next, best);
         break;
       }
       case ViewpointPolicy::kOracle: {
         const size_t row = static_cast<size_t>(f / truth->every);
         if (f % truth->every == 0 && row < truth->errors.size()) {
+          const double reach = o.limits.max_speed_mps * o.oracle_reach_s;
           auto reachable = [&](const Viewpoint& c) {
-            return PositionAllowed(ViewpointPosition(true_person, c), true_person.origin, o.limits,
-                                   obstacles);
+            const Eigen::Vector3d p = ViewpointPosition(true_person, c);
+            return (p - state.position).norm() <= reach &&
+                   PositionAllowed(p, true_person.origin, o.limits, obstacles);
           };
           const int c = BestCandidate(model.grid, truth->errors[row].cast<double>(), reachable);
-          if (c >= 0) oracle_view = model.grid.candidate(c);
+          oracle_view = c >= 0 ? model.grid.candidate(c) : ViewpointOf(true_person, state.position);
         }
         // the oracle knows where the person is
         target = ViewpointPosition(true_person, oracle_view);

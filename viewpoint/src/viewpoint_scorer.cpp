@@ -191,7 +191,7 @@ StatusOr<Eigen::VectorXf> ViewpointScorer::CandidateErrors(int sequence, double 
 }
 
 StatusOr<ViewModel> TrainViewModel(ViewpointScorer& scorer, const PoseModel& model,
-                                   const ViewTrainOptions& o) {
+                                   const ViewTrainOptions& o, MappingValidation* validation) {
   POSECAST_RETURN_IF_ERROR(o.grid.Validate());
   if (o.every < 1) return InvalidArgumentError("viewpoint training: 'every' must be >= 1");
   if (!(o.horizon_s > 0 && o.horizon_s <= 60))
@@ -258,6 +258,12 @@ StatusOr<ViewModel> TrainViewModel(ViewpointScorer& scorer, const PoseModel& mod
     if (o.progress) o.progress(i + 1, n);
   }
   POSECAST_RETURN_IF_ERROR(vm.Validate());
+  if (o.tune) {
+    std::vector<int> group(n);
+    for (int i = 0; i < n; ++i) group[i] = todo[i].first;
+    POSECAST_ASSIGN_OR_RETURN(MappingValidation v, TuneViewMapping(&vm, group));
+    if (validation) *validation = v;
+  }
   return vm;
 }
 

@@ -49,9 +49,12 @@ bool PositionAllowed(const Eigen::Vector3d& position, const Eigen::Vector3d& per
                      const RobotLimits& limits, const std::vector<Obstacle>& obstacles);
 
 /// One step of `dt` seconds towards `target`, looking towards `aim`: the position moves at most
-/// max_speed * dt, along the straight line when it is allowed, else along the nearest allowed
-/// direction (turned up to 90 degrees either way), else it stays (or, when the person has come
-/// too close, moves away from the person); yaw and pitch turn at most max_turn * dt each.
+/// max_speed * dt along the arc around the person from the sensor's bearing and distance to
+/// the target's (a robot circling the person keeps its distance where the chord would cut
+/// inside) when that is allowed, else along the nearest allowed direction (turned up to 90
+/// degrees either way), else it stays (or, when the person has come too close, backs away from
+/// the person, around obstacles); yaw and pitch turn at most max_turn * dt each. The distance
+/// to the person is kept unless the person pins the robot against an obstacle.
 SensorState StepSensor(const SensorState& state, const Eigen::Vector3d& target,
                        const Eigen::Vector3d& aim, const Eigen::Vector3d& person, double dt,
                        const RobotLimits& limits, const std::vector<Obstacle>& obstacles);

@@ -33,6 +33,10 @@ namespace posecast {
 struct ViewMappingOptions {
   int discrete_k = 5;     ///< neighbours of the discrete mapping
   int continuous_k = 15;  ///< neighbours of the continuous mapping's kernel mean
+  /// Both mappings blend their neighbours' row with the mean row of every training pose:
+  /// (1 - shrinkage) neighbours + shrinkage all. A pose's own errors are noisy (which
+  /// training frame the estimator happens to match); the blend keeps what generalises.
+  double shrinkage = 0;
   /// The continuous mapping's sampling: azimuth step (degrees) and steps per distance interval.
   double azimuth_step_deg = 1;
   int distance_steps = 8;
@@ -80,16 +84,36 @@ double InterpolateError(const ViewpointGrid& grid, const Eigen::VectorXd& row,
 
 /// Whether a viewpoint may be chosen (e.g. outside obstacles, within the height band).
 using ViewpointFilter = std::function<bool(const Viewpoint&)>;
+/// A cost (metres of error, >= 0) added to a viewpoint's error when choosing, e.g. for the
+/// travel it takes to get there.
+using ViewpointPenalty = std::function<double(const Viewpoint&)>;
 
-/// The grid candidate with the lowest error among those the filter allows (all when empty);
-/// -1 when none is allowed. NaN errors are never chosen.
+/// The grid candidate with the lowest error (plus penalty) among those the filter allows (all
+/// when empty); -1 when none is allowed. NaN errors are never chosen.
 int BestCandidate(const ViewpointGrid& grid, const Eigen::VectorXd& row,
-                  const ViewpointFilter& allowed = {});
-/// The continuous minimum of InterpolateError over the sampling of `mapping` (azimuth every
-/// azimuth_step_deg, distance_steps per distance interval, the grid's heights). Returns false
-/// when nothing is allowed.
+                  const ViewpointFilter& allowed = {}, const ViewpointPenalty& penalty = {});
+/// The continuous minimum of InterpolateError (plus penalty) over the sampling of `mapping`
+/// (azimuth every azimuth_step_deg, distance_steps per distance interval, the grid's
+/// heights). Returns false when nothing is allowed.
 bool BestContinuous(const ViewpointGrid& grid, const ViewMappingOptions& mapping,
-                    const Eigen::VectorXd& row, const ViewpointFilter& allowed, Viewpoint* out);
+                    const Eigen::VectorXd& row, const ViewpointFilter& allowed, Viewpoint* out,
+                    const ViewpointPenalty& penalty = {});
+
+/// What TuneViewMapping found: mean true error (m) of the viewpoint each choice picks for the
+/// training poses, each scored with the mapping built from the other groups' poses only.
+struct MappingValidation {
+  double front_m = 0;       ///< always candidate 0 (azimuth 0, first distance and height)
+  double best_fixed_m = 0;  ///< the one candidate best over every pose
+  double mapping_m = 0;     ///< the discrete mapping at the chosen k and shrinkage
+  double oracle_m = 0;      ///< each pose's own best candidate
+  int k = 0;
+  double shrinkage = 0;
+};
+/// Chooses the discrete mapping's k (and the continuous mapping's, the same) and the shrinkage
+/// by leaving out one group of training poses at a time (group[i] of pose i: its sequence), on
+/// k in {1, 3, 5, 10, 20, 40} and shrinkage in {0, 0.25, 0.5, 0.75, 1}; writes them into
+/// model->mapping. Fails with fewer than two groups.
+StatusOr<MappingValidation> TuneViewMapping(ViewModel* model, const std::vector<int>& group);
 
 /// Writes a viewpoint model atomically ("POSECASTVPM" header, version, payload size, CRC-32).
 Status SaveViewModel(const std::string& path, const ViewModel& model);

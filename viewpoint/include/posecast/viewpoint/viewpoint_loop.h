@@ -85,12 +85,17 @@ struct ViewTrainOptions {
   int every = 5;       ///< every N-th frame of each sequence is a training pose
   int max_frames = 0;  ///< at most N training poses per sequence (0 = all)
   int threads = 0;
+  /// Choose the mappings' k and shrinkage by leaving one sequence out at a time
+  /// (TuneViewMapping; needs two sequences); else `mapping` as given.
+  bool tune = true;
   std::function<void(int64_t, int64_t)> progress;
 };
 
-/// Renders every selected frame of every sequence from every candidate and builds the model.
+/// Renders every selected frame of every sequence from every candidate and builds the model;
+/// with options.tune, *validation (if given) receives what the tuning measured.
 StatusOr<ViewModel> TrainViewModel(ViewpointScorer& scorer, const PoseModel& model,
-                                   const ViewTrainOptions& options);
+                                   const ViewTrainOptions& options,
+                                   MappingValidation* validation = nullptr);
 
 /// The policies compared by `posecast viewpoint evaluate`.
 enum class ViewpointPolicy : uint8_t {
@@ -125,7 +130,14 @@ struct LoopOptions {
   double orbit_dps = 20;         ///< orbit's angular speed
   double walk_dps = 30;          ///< random walk: the spread of its angular speed
   int oracle_every = 5;          ///< the oracle re-decides every N frames
-  bool use_obstacles = true;     ///< the sequence's occluders are obstacles
+  /// The oracle chooses among the candidates the robot reaches within this time at its max
+  /// speed (straight-line distance); when none is, it holds where it is around the person.
+  double oracle_reach_s = 1.0;
+  /// The best-viewpoint policies add this error (m) per metre between the sensor and a
+  /// viewpoint: a far viewpoint must be better by what getting there costs (the views on the
+  /// way, the time).
+  double travel_cost = 0.02;
+  bool use_obstacles = true;  ///< the sequence's occluders are obstacles
   uint64_t seed = 2014;
 };
 
