@@ -43,12 +43,19 @@ std::string Capabilities(uint64_t bits) {
       {POSECAST_CAP_GROUND_TRUTH, "ground-truth"},
       {POSECAST_CAP_SENSOR_POSE, "sensor-pose"},
       {POSECAST_CAP_TRAJECTORY, "trajectory"},
-      {POSECAST_CAP_IDEAL, "ideal-geometry"}};
+      {POSECAST_CAP_IDEAL, "ideal-geometry"},
+      {POSECAST_CAP_ESTIMATE, "estimate"},
+      {POSECAST_CAP_VIEWPOINT, "viewpoint"}};
   std::string out;
   for (const auto& [bit, name] : names)
     if (bits & bit) out += (out.empty() ? "" : " ") + std::string(name);
-  const uint64_t unknown = bits & ~uint64_t{0x3f};
-  if (unknown) out += (out.empty() ? "" : " ") + ("0x" + std::to_string(unknown));
+  uint64_t known = 0;
+  for (const auto& name : names) known |= name.first;
+  if (const uint64_t unknown = bits & ~known) {
+    char hex[32];
+    std::snprintf(hex, sizeof(hex), "0x%llx", static_cast<unsigned long long>(unknown));
+    out += (out.empty() ? "" : " ") + std::string(hex);
+  }
   return out.empty() ? "none" : out;
 }
 

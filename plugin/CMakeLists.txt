@@ -16,9 +16,12 @@ target_link_libraries(posecast_plugin_loader PUBLIC ${CMAKE_DL_LIBS})
 # the plug-in: a shared library whose only exported symbol is posecast_plugin_query
 add_library(posecast_plugin SHARED
   ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/instance.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/viewpoint_entry.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/config.cpp)
 target_include_directories(posecast_plugin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(posecast_plugin PRIVATE posecast::scenarios posecast::estimators)
+target_link_libraries(posecast_plugin PRIVATE posecast::scenarios posecast::estimators
+  posecast::viewpoint)
 target_compile_definitions(posecast_plugin PRIVATE POSECAST_VERSION="${PROJECT_VERSION}")
 set(plugin_version_script ${CMAKE_CURRENT_SOURCE_DIR}/src/posecast_plugin.map)
 set_target_properties(posecast_plugin PROPERTIES
@@ -39,6 +42,12 @@ set_target_properties(posecast_c_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIR
   C_EXTENSIONS OFF)
 target_link_libraries(posecast_c_host PRIVATE posecast::plugin_loader m)
 
+# the example host of ABI 1.4: a sensor that moves to the best viewpoint, against the fixed one
+add_executable(posecast_viewpoint_host ${CMAKE_CURRENT_SOURCE_DIR}/examples/viewpoint_host.c)
+set_target_properties(posecast_viewpoint_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+  C_EXTENSIONS OFF)
+target_link_libraries(posecast_viewpoint_host PRIVATE posecast::plugin_loader m)
+
 install(TARGETS posecast_plugin LIBRARY DESTINATION ${POSECAST_PLUGIN_INSTALL_SUBDIR})
 install(TARGETS posecast_plugin_loader EXPORT posecastTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -47,4 +56,5 @@ install(FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/include/posecast/plugin/loader.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/posecast/plugin)
 install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/examples/c_host.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/examples/viewpoint_host.c
   DESTINATION ${CMAKE_INSTALL_DATADIR}/posecast/examples)

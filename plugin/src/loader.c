@@ -19,9 +19,12 @@
 #define POSECAST_TABLE_SIZE_1_1 (offsetof(posecast_plugin, estimate) + sizeof(void*))
 /* ABI 1.3 appended model_action_count, model_action_name and last_action_votes */
 #define POSECAST_TABLE_SIZE_1_3 (offsetof(posecast_plugin, last_action_votes) + sizeof(void*))
+/* ABI 1.4 appended load_viewmodel and suggest_viewpoint */
+#define POSECAST_TABLE_SIZE_1_4 (offsetof(posecast_plugin, suggest_viewpoint) + sizeof(void*))
 
 /* the table size a plug-in of `minor` must report (minors this loader knows) */
 static size_t table_size_of_minor(unsigned minor) {
+  if (minor >= 4) return POSECAST_TABLE_SIZE_1_4;
   if (minor >= 3) return POSECAST_TABLE_SIZE_1_3;
   return minor >= 1 ? POSECAST_TABLE_SIZE_1_1 : POSECAST_TABLE_SIZE_1_0;
 }

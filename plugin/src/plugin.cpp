@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "config.h"
+#include "instance.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/estimators/model_file.h"
 #include "posecast/estimators/pose_model.h"
@@ -24,119 +24,21 @@ using posecast::Simulation;
 using posecast::Status;
 using posecast::StatusCode;
 using posecast::StatusOr;
-
-struct posecast_instance {
-  std::unique_ptr<Simulation> simulation;
-  int sequence = 0;
-  int frame = 0;  // the noise stream of the next render
-  double time_s = 0;
-  bool on_frame = true;            // set_frame(): render exactly frame `frame` of the sequence
-  std::optional<CameraPose> pose;  // set_sensor_pose(); empty = the trajectory
-  std::string error;
-  std::string sequence_name, action, sensor_preset;  // storage for get_info()'s strings
-  // ABI 1.1: the loaded model and the extractor it was trained with (both or neither)
-  std::unique_ptr<posecast::PoseModel> model;
-  std::unique_ptr<posecast::FeatureExtractor> extractor;
-  std::string model_path;
-  std::vector<std::string> model_actions;  // ABI 1.3: the AMM's actions, else empty
-  Eigen::VectorXd action_votes;            // ABI 1.3: g_a of the last estimate(); empty = none
-  int threads = 0;                         // config key 'threads': the render's and the extractor's
-  // the camera pose of the last render(), while the time and pose it was rendered at hold
-  std::optional<CameraPose> rendered_pose;
-  SimulatedFrame rendered;  // the last render(), its buffers reused by the next
-};
+using posecast::plugin::CheckRotation;
+using posecast::plugin::Failure;
+using posecast::plugin::FromAbiPose;
+using posecast::plugin::Guard;
+using posecast::plugin::SizeMessage;
+using posecast::plugin::SizeOk;
+using posecast::plugin::ToAbiPose;
 
 namespace {
-
-posecast_status ToCode(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk: return POSECAST_OK;
-    case StatusCode::kInvalidArgument: return POSECAST_ERROR_INVALID_ARGUMENT;
-    case StatusCode::kNotFound: return POSECAST_ERROR_NOT_FOUND;
-    case StatusCode::kIoError: return POSECAST_ERROR_IO;
-    case StatusCode::kUnsupported: return POSECAST_ERROR_UNSUPPORTED;
-    case StatusCode::kInternal: return POSECAST_ERROR_INTERNAL;
-  }
-  return POSECAST_ERROR_INTERNAL;
-}
-
-// a failure with the ABI's own codes (BUFFER_TOO_SMALL has no StatusCode)
-struct Failure {
-  posecast_status code = POSECAST_OK;
-  std::string message;
-  static Failure Of(const Status& s) { return {ToCode(s.code()), s.message()}; }
-  static Failure Invalid(std::string m) { return {POSECAST_ERROR_INVALID_ARGUMENT, std::move(m)}; }
-};
-
-// runs `body` (returning Failure) on an instance; records the message; nothing escapes
-template <typename Body>
-posecast_status Guard(posecast_instance* instance, const char* function, Body&& body) {
-  if (instance == nullptr) return POSECAST_ERROR_INVALID_ARGUMENT;
-  Failure f;
-  try {
-    f = body();
-  } catch (const std::bad_alloc&) {
-    f = {POSECAST_ERROR_INTERNAL, "out of memory"};
-  } catch (const std::exception& e) {
-    f = {POSECAST_ERROR_INTERNAL, std::string("unexpected exception: ") + e.what()};
-  } catch (...) {
-    f = {POSECAST_ERROR_INTERNAL, "unexpected exception"};
-  }
-  try {
-    instance->error =
-        f.code == POSECAST_OK ? std::string() : std::string(function) + ": " + f.message;
-  } catch (...) {
-    instance->error.clear();
-  }
-  return f.code;
-}
-
-// the size of each host-filled struct in ABI 1.0: a host's struct must hold at least these
-// fields; fields appended by later minors are read or written only when they lie inside it
-template <typename T>
-constexpr size_t Abi10Size() {
-  return sizeof(T);
-}
-template <>
-constexpr size_t Abi10Size<posecast_instance_info>() {
-  return offsetof(posecast_instance_info, body_index);
-}
-template <typename T>
-bool SizeOk(const T* p) {
-  return p->struct_size >= Abi10Size<T>();
-}
-template <typename T>
-std::string SizeMessage(const char* type, const T* p) {
-  return std::string("'") + type + "' struct_size is " + std::to_string(p->struct_size) +
-         ", expected at least " + std::to_string(Abi10Size<T>()) + " (ABI 1.0)";
-}
 
 void WriteMessage(char* buffer, size_t size, const std::string& message) {
   if (buffer == nullptr || size == 0) return;
   const size_t n = std::min(size - 1, message.size());
   std::memcpy(buffer, message.data(), n);
   buffer[n] = '\0';
-}
-
-void ToAbiPose(const CameraPose& pose, posecast_pose* out) {
-  out->struct_size = sizeof(posecast_pose);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) out->R[3 * r + c] = pose.R(r, c);
-  for (int i = 0; i < 3; ++i) out->centre[i] = pose.centre[i];
-}
-
-std::optional<std::string> CheckRotation(const posecast_pose& p) {
-  for (double v : p.R)
-    if (!std::isfinite(v)) return "R has a non-finite element";
-  for (double v : p.centre)
-    if (!std::isfinite(v)) return "centre has a non-finite element";
-  Eigen::Matrix3d R;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) R(r, c) = p.R[3 * r + c];
-  if ((R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6)
-    return "R is not orthonormal (R R^T differs from I by more than 1e-6)";
-  if (R.determinant() < 0) return "R is a reflection (det R = -1), expected a rotation";
-  return std::nullopt;
 }
 
 const char* StatusName(posecast_status status) {
@@ -276,6 +178,7 @@ posecast_status SetSequence(posecast_instance* instance, int32_t sequence) {
                               std::to_string(count) + ")");
     instance->sequence = sequence;
     instance->rendered_pose.reset();
+    instance->history.clear();  // ABI 1.4: another person, another motion
     instance->frame = 0;
     instance->time_s = 0;
     instance->on_frame = true;
@@ -323,11 +226,7 @@ posecast_status SetSensorPose(posecast_instance* instance, const posecast_pose* 
     }
     if (!SizeOk(pose)) return Failure::Invalid(SizeMessage("posecast_pose", pose));
     if (auto why = CheckRotation(*pose)) return Failure::Invalid(*why);
-    CameraPose p;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) p.R(r, c) = pose->R[3 * r + c];
-    p.centre = Eigen::Vector3d(pose->centre[0], pose->centre[1], pose->centre[2]);
-    instance->pose = p;
+    instance->pose = FromAbiPose(*pose);
     instance->rendered_pose.reset();
     return {};
   });
@@ -408,24 +307,13 @@ posecast_status Render(posecast_instance* instance, posecast_frame* frame) {
 
 posecast_status LoadModelEntry(posecast_instance* instance, const char* path) {
   return Guard(instance, "load_model", [&]() -> Failure {
-    instance->model.reset();
-    instance->extractor.reset();
-    instance->model_path.clear();
-    instance->model_actions.clear();
-    instance->action_votes.resize(0);
+    // the viewpoint model goes too: its errors were measured with its own pose model
+    posecast::plugin::ClearModels(instance);
     if (path == nullptr) return Failure::Invalid("'path' is NULL");
     if (*path == '\0') return Failure::Invalid("'path' is empty, expected a model file");
     StatusOr<posecast::PoseModel> model = posecast::LoadModel(path);
     if (!model.ok()) return Failure::Of(model.status());
-    StatusOr<std::unique_ptr<posecast::FeatureExtractor>> extractor =
-        posecast::ModelFeatureExtractor(*model);
-    if (!extractor.ok()) return Failure::Of(extractor.status().WithContext(path));
-    instance->model = std::make_unique<posecast::PoseModel>(std::move(*model));
-    instance->extractor = std::move(*extractor);
-    instance->extractor->set_threads(instance->threads);  // the same vector for any count
-    instance->model_path = path;
-    instance->model_actions = instance->model->actions();
-    return {};
+    return posecast::plugin::InstallModel(instance, std::move(*model), path);
   });
 }
 
@@ -451,10 +339,7 @@ posecast_status Estimate(posecast_instance* instance, const float* depth_m, uint
     if (camera_pose != nullptr) {
       if (!SizeOk(camera_pose)) return Failure::Invalid(SizeMessage("posecast_pose", camera_pose));
       if (auto why = CheckRotation(*camera_pose)) return Failure::Invalid("camera_pose: " + *why);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) input.camera.pose.R(r, c) = camera_pose->R[3 * r + c];
-      input.camera.pose.centre =
-          Eigen::Vector3d(camera_pose->centre[0], camera_pose->centre[1], camera_pose->centre[2]);
+      input.camera.pose = FromAbiPose(*camera_pose);
     } else if (instance->rendered_pose) {
       input.camera.pose = *instance->rendered_pose;
     } else {
@@ -521,7 +406,7 @@ const posecast_plugin kPlugin = {
     POSECAST_VERSION,
     POSECAST_CAP_DEPTH | POSECAST_CAP_LABELS | POSECAST_CAP_GROUND_TRUTH |
         POSECAST_CAP_SENSOR_POSE | POSECAST_CAP_TRAJECTORY | POSECAST_CAP_IDEAL |
-        POSECAST_CAP_ESTIMATE,
+        POSECAST_CAP_ESTIMATE | POSECAST_CAP_VIEWPOINT,
     StatusName,
     ConfigKeyCount,
     ConfigKey,
@@ -539,6 +424,8 @@ const posecast_plugin kPlugin = {
     ModelActionCount,
     ModelActionName,
     LastActionVotes,
+    posecast::plugin::LoadViewModelEntry,
+    posecast::plugin::SuggestViewpoint,
 };
 
 }  // namespace

@@ -11,7 +11,7 @@ if(POSECAST_SANITIZE)
 endif()
 
 # fake plug-ins for the loader's version checks
-foreach(fake major2 minor9 short no_symbol v10 v11_short)
+foreach(fake major2 minor9 short no_symbol v10 v11_short v13 v14_short)
   add_library(fake_${fake} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/fake_plugin.c)
   target_include_directories(fake_${fake} PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
   set_target_properties(fake_${fake} PROPERTIES PREFIX "lib" OUTPUT_NAME fake_${fake}
@@ -25,6 +25,8 @@ target_compile_definitions(fake_short PRIVATE FAKE_ABI_VERSION=0x10000u FAKE_TAB
 target_compile_definitions(fake_no_symbol PRIVATE FAKE_NO_SYMBOL)
 target_compile_definitions(fake_v10 PRIVATE FAKE_ABI_VERSION=0x10000u FAKE_TABLE_1_0)
 target_compile_definitions(fake_v11_short PRIVATE FAKE_ABI_VERSION=0x10001u FAKE_TABLE_1_0)
+target_compile_definitions(fake_v13 PRIVATE FAKE_ABI_VERSION=0x10003u FAKE_TABLE_1_3)
+target_compile_definitions(fake_v14_short PRIVATE FAKE_ABI_VERSION=0x10004u FAKE_TABLE_1_3)
 
 posecast_test(plugin abi LIBS posecast::plugin_loader posecast::scenarios)
 target_compile_definitions(plugin_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
@@ -37,6 +39,22 @@ posecast_test(plugin estimate_abi LIBS posecast::plugin_loader posecast::experim
 target_compile_definitions(plugin_estimate_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
   FAKE_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fakes")
 add_dependencies(plugin_estimate_abi_test posecast_plugin fake_v10 fake_v11_short)
+
+# ABI 1.4: load_viewmodel() and suggest_viewpoint() against the viewpoint API's decision and the
+# moving-sensor loop; 1.3-sized tables, bad arguments and files (viewpoint_abi_errors)
+foreach(name viewpoint_abi viewpoint_abi_errors)
+  posecast_test(plugin ${name} LIBS posecast::plugin_loader posecast::experiments
+    posecast::viewpoint)
+  target_compile_definitions(plugin_${name}_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
+    FAKE_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fakes")
+  add_dependencies(plugin_${name}_test posecast_plugin fake_v13 fake_v14_short)
+endforeach()
+
+# the example host of ABI 1.4 on a tiny viewpoint model
+posecast_test(plugin viewpoint_host LIBS posecast::experiments posecast::viewpoint)
+target_compile_definitions(plugin_viewpoint_host_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
+  VIEWPOINT_HOST="$<TARGET_FILE:posecast_viewpoint_host>" C_HOST_ENV="${c_host_env}")
+add_dependencies(plugin_viewpoint_host_test posecast_plugin posecast_viewpoint_host)
 
 posecast_test(plugin c_host LIBS posecast::experiments)
 target_compile_definitions(plugin_c_host_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
@@ -70,7 +88,7 @@ add_test(NAME plugin.exports_only_query COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM
 # `posecast plugin info` prints the table
 add_test(NAME plugin.cli_info COMMAND posecast plugin info ${plugin_file})
 set_tests_properties(plugin.cli_info PROPERTIES
-  PASS_REGULAR_EXPRESSION "abi: +1\\.3.*sensor\\.fov_x_deg +number")
+  PASS_REGULAR_EXPRESSION "abi: +1\\.4.*estimate viewpoint.*sensor\\.fov_x_deg +number")
 add_test(NAME plugin.cli_info_refuses COMMAND posecast plugin info
   ${CMAKE_CURRENT_BINARY_DIR}/fakes/libfake_major2.so)
 set_tests_properties(plugin.cli_info_refuses PROPERTIES WILL_FAIL ON)

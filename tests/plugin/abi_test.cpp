@@ -444,7 +444,7 @@ TEST(Loader, SearchesTheEnvironmentThenRefusesMismatchedAbis) {
     const char* file;
     const char* expected;
   } cases[] = {{"libfake_major2.so", "another major version"},
-               {"libfake_minor9.so", "is newer than the host's 1.3"},
+               {"libfake_minor9.so", "is newer than the host's 1.4"},
                {"libfake_short.so", "shorter than ABI 1.0"}};
   for (const Case& c : cases) {
     const std::string file = std::string(FAKE_PLUGIN_DIR) + "/" + c.file;

@@ -5,12 +5,13 @@
  * key-value configuration, poses the sensor, and renders synthetic time-of-flight depth frames
  * with their ground truth. The header is C99 and C++; nothing C++ crosses it.
  *
- * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.3 (1.0
+ * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.4 (1.0
  * plus load_model() and estimate() in 1.1, plus the sequence's scenario indices and preset in
  * posecast_instance_info in 1.2, plus the action-mixture model's action probabilities in 1.3:
- * model_action_count(), model_action_name(), last_action_votes()). A new major breaks the
- * layout; a new minor only appends
- * fields at the end of the structs below. Every struct starts
+ * model_action_count(), model_action_name(), last_action_votes(), plus the best-viewpoint
+ * step of a moving sensor in 1.4: load_viewmodel(), suggest_viewpoint() and the new struct
+ * posecast_viewpoint_constraints). A new major breaks the layout; a new minor only appends
+ * fields at the end of the structs below (or adds new structs). Every struct starts
  * with struct_size: the side that fills it (the plug-in for posecast_plugin, the host for the
  * others) sets it to the sizeof() it was compiled with, and the reader uses a field only when
  * it lies inside struct_size (POSECAST_HAS_FIELD).
@@ -38,7 +39,7 @@ extern "C" {
 #endif
 
 #define POSECAST_PLUGIN_ABI_MAJOR 1
-#define POSECAST_PLUGIN_ABI_MINOR 3
+#define POSECAST_PLUGIN_ABI_MINOR 4
 #define POSECAST_PLUGIN_ABI_VERSION \
   ((uint32_t)(((uint32_t)POSECAST_PLUGIN_ABI_MAJOR << 16) | (uint32_t)POSECAST_PLUGIN_ABI_MINOR))
 #define POSECAST_ABI_MAJOR_OF(v) ((uint32_t)(v) >> 16)
@@ -78,6 +79,7 @@ typedef int32_t posecast_status;
 #define POSECAST_CAP_TRAJECTORY 0x10u  /* the scenario's sensor trajectories drive the pose */
 #define POSECAST_CAP_IDEAL 0x20u       /* render(): ideal_* noise-free geometry buffers */
 #define POSECAST_CAP_ESTIMATE 0x40u    /* ABI 1.1: load_model() and estimate() */
+#define POSECAST_CAP_VIEWPOINT 0x80u   /* ABI 1.4: load_viewmodel() and suggest_viewpoint() */
 
 /* An opaque simulation instance. */
 typedef struct posecast_instance posecast_instance;
@@ -157,6 +159,40 @@ typedef struct posecast_frame {
   uint8_t joint_visible[POSECAST_JOINT_COUNT];      /* 1 = projects onto its own surface */
   double occluded_fraction;                         /* body pixels hidden by occluders, [0, 1] */
 } posecast_frame;
+
+/* ABI 1.4: values of posecast_viewpoint_constraints.mode. */
+#define POSECAST_VIEWPOINT_CONTINUOUS 0u /* the interpolated minimum over azimuth and distance */
+#define POSECAST_VIEWPOINT_DISCRETE 1u   /* the grid candidate of least error */
+/* ABI 1.4: values of posecast_viewpoint_constraints.predictor: how the pose horizon_s ahead (the
+ * viewpoint model's horizon) is forecast from the estimates. */
+#define POSECAST_PREDICT_NONE 0u              /* the latest estimate itself */
+#define POSECAST_PREDICT_CONSTANT_VELOCITY 1u /* each joint at its velocity over the last 5 */
+#define POSECAST_PREDICT_MOTION_MATCHING 2u   /* the estimate matched in the model's motion */
+
+/* ABI 1.4: what suggest_viewpoint() needs besides the estimate: where the sensor is, the time to
+ * the next frame, the robot's limits and the obstacles. The host sets every field (memset the
+ * struct to 0 and set struct_size, current and dt_s for the defaults). A limit of 0 takes the
+ * default named beside it (those of posecast viewpoint evaluate); a negative or non-finite limit
+ * is POSECAST_ERROR_INVALID_ARGUMENT. Obstacles are floor footprints: the sensor keeps
+ * clearance_m outside each axis-aligned box [x_lo, x_hi] x [y_lo, y_hi] (world metres). */
+typedef struct posecast_viewpoint_constraints {
+  uint32_t struct_size; /* set by the host to sizeof(posecast_viewpoint_constraints) */
+  uint32_t mode;        /* POSECAST_VIEWPOINT_CONTINUOUS or POSECAST_VIEWPOINT_DISCRETE */
+  uint32_t predictor;   /* POSECAST_PREDICT_NONE, _CONSTANT_VELOCITY or _MOTION_MATCHING */
+  /* 1 = the footprints of the selected sequence's occluders are obstacles too (as in posecast
+   * viewpoint evaluate); 0 = only obstacles_xy */
+  uint32_t scenario_obstacles;
+  posecast_pose current; /* the sensor's pose now (a rotation, as set_sensor_pose() takes) */
+  double dt_s;           /* seconds to the next frame, > 0 (1 / fps for a host stepping frames) */
+  double max_speed_mps;  /* the sensor's linear speed; 0 = 1 m/s */
+  double max_turn_dps;   /* the angular speed of its yaw and of its pitch; 0 = 120 degrees/s */
+  double min_distance_m; /* horizontal distance kept to the person; 0 = 1.5 m */
+  double min_height_m;   /* the sensor's height band above the floor; 0 = 0.3 m */
+  double max_height_m;   /* 0 = 2.0 m; the band must not be empty */
+  double clearance_m;    /* distance kept to obstacles' footprints; 0 = 0.3 m */
+  const double* obstacles_xy; /* obstacle_count boxes, 4 doubles each: x_lo, y_lo, x_hi, y_hi */
+  uint32_t obstacle_count;    /* 0 = none (obstacles_xy may then be NULL) */
+} posecast_viewpoint_constraints;
 
 /* The function table. All entry points are safe to call with any argument values. */
 typedef struct posecast_plugin {
@@ -240,6 +276,46 @@ typedef struct posecast_plugin {
    * load_model(), is POSECAST_ERROR_INVALID_ARGUMENT. Nothing is written on failure. */
   posecast_status (*last_action_votes)(posecast_instance* instance, double* votes,
                                        uint32_t capacity);
+
+  /* ---- ABI 1.4: appended; read them only when POSECAST_HAS_FIELD(table, posecast_plugin,
+   * <field>) holds and capabilities & POSECAST_CAP_VIEWPOINT. ---- */
+
+  /* Loads the viewpoint model at `path` (written by `posecast viewpoint train`,
+   * posecast/viewpoint/view_model.h) and makes the pose model embedded in it the instance's
+   * model, as load_model() would: estimate(), model_action_count() and last_action_votes() use
+   * it from then on. Replaces any model and viewpoint model loaded before and clears the pose
+   * history of suggest_viewpoint(). A missing file is POSECAST_ERROR_NOT_FOUND; a damaged file,
+   * one of another format version or one whose embedded pose model is damaged fails with a
+   * message naming the file; on failure the instance keeps neither a model nor a viewpoint model
+   * (as load_model() keeps no model). A later load_model() drops the viewpoint model: its
+   * errors were measured with its own pose model. */
+  posecast_status (*load_viewmodel)(posecast_instance* instance, const char* path);
+  /* Writes to *pose_out the sensor pose for the next frame: one step of the robot towards the
+   * viewpoint the loaded viewpoint model chooses for the person, the decision of posecast
+   * viewpoint evaluate's continuous-best and discrete-best policies. estimate_world_m: the
+   * latest estimate, as estimate() wrote it (45 finite doubles, ITOP order, world metres); on a
+   * frame whose estimate failed, pass the last good one again (the loop acts on the pose it last
+   * knew). The step: the pose horizon_s ahead is predicted (constraints->predictor); the model
+   * maps it to its errors over the viewpoints around the predicted person (mode) and the least
+   * among those whose position keeps the limits and obstacles is the target (none allowed = stay
+   * where it is); the sensor moves from constraints->current towards the target by at most
+   * max_speed_mps * dt_s (straight, else turned up to 90 degrees about the vertical, else it stays
+   * or, when the person is closer than min_distance_m, backs away; distances to the person from
+   * the estimate's person, under the hip midpoint), and turns its yaw and pitch each by at most
+   * max_turn_dps * dt_s towards the predicted person's aim point. pose_out's optical axis is the
+   * new yaw and pitch with image up as near world up as it can be (current's roll is dropped).
+   * The constant-velocity predictor fits the estimates of this and the last 4 calls against the
+   * instance's time (set_frame() / set_time()): a call at the time of the last recorded one
+   * replaces it, an estimate equal to the last recorded one is not recorded again, a time
+   * earlier than the last recorded one restarts the history, and set_sequence() and
+   * load_viewmodel() clear it. No viewpoint model loaded, a NULL pointer, a non-finite joint, a
+   * struct_size below ABI 1.4's (constraints) or 1.0's (current, pose_out), a current pose that
+   * is not a rotation, dt_s <= 0 and bad limits, modes, predictors or obstacles are
+   * POSECAST_ERROR_INVALID_ARGUMENT, with *pose_out and the history left untouched. */
+  posecast_status (*suggest_viewpoint)(posecast_instance* instance,
+                                       const double estimate_world_m[3 * POSECAST_JOINT_COUNT],
+                                       const posecast_viewpoint_constraints* constraints,
+                                       posecast_pose* pose_out);
 } posecast_plugin;
 
 /* The exported query. Returns the plug-in's table, or NULL when the host's major ABI version
