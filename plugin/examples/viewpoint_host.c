@@ -2,13 +2,16 @@
  *
  *   posecast_viewpoint_host PLUGIN SCENARIO VIEWMODEL [FRAMES] [--mode continuous|discrete]
  *       [--predictor none|constant-velocity|motion-matching] [--no-obstacles]
+ *       [--start front|scenario]
  *
  * PLUGIN is the plug-in file ("-" = search POSECAST_PLUGIN_PATH, then the install directory),
  * SCENARIO a scenario YAML file, VIEWMODEL a file of `posecast viewpoint train` (its pose model
  * estimates the joints), FRAMES the number of frames of the first sequence (default: all).
  * Each frame is seen twice, at the same time and with the same noise stream:
- * - adaptive: from the pose suggest_viewpoint() gave after the last frame (at frame 0, the
- *   scenario's own sensor pose): set_sensor_pose, render, estimate, then suggest_viewpoint with
+ * - adaptive: from the pose suggest_viewpoint() gave after the last frame; at frame 0 from where
+ *   posecast viewpoint evaluate starts, 3 m in front of the person at 1 m height looking at the
+ *   middle of the body (from frame 0's ground truth), or with --start scenario from the
+ *   scenario's own sensor pose: set_sensor_pose, render, estimate, then suggest_viewpoint with
  *   the estimate for the next frame (dt = 1 / fps, the default robot limits, the scenario's
  *   occluders as obstacles unless --no-obstacles; defaults: --mode continuous, --predictor
  *   motion-matching, those of `posecast viewpoint evaluate`);
@@ -35,6 +38,7 @@
 typedef struct run {
   const char* name;
   int adaptive;
+  int start_front;       /* adaptive: start in front of the person (else the scenario's pose) */
   posecast_pose current; /* adaptive: the pose of the next frame */
   int have_current;
   double known[3 * POSECAST_JOINT_COUNT]; /* the last good estimate */
@@ -44,6 +48,61 @@ typedef struct run {
   double travelled_m, last_centre[3];
   int have_centre;
 } run;
+
+/* the pose of a camera at `eye` looking along yaw and pitch, image up as near world up as it can
+ * be (the robot's SensorState::pose(), CameraPose::LookAt) */
+static posecast_pose pose_looking(const double eye[3], double yaw, double pitch) {
+  const double f[3] = {cos(pitch) * cos(yaw), cos(pitch) * sin(yaw), sin(pitch)};
+  const double fn = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  const double z[3] = {f[0] / fn, f[1] / fn, f[2] / fn};
+  /* x = z cross up (world z up; near-vertical axes take world x or y instead) */
+  double up[3] = {0, 0, 1};
+  if (fabs(z[2]) > 0.999) {
+    up[2] = 0;
+    up[fabs(z[0]) < 0.9 ? 0 : 1] = 1;
+  }
+  double x[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2],
+                 z[0] * up[1] - z[1] * up[0]};
+  const double xn = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+  for (int k = 0; k < 3; ++k) x[k] /= xn;
+  const double y[3] = {z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2],
+                       z[0] * x[1] - z[1] * x[0]};
+  posecast_pose p;
+  memset(&p, 0, sizeof(p));
+  p.struct_size = sizeof(p);
+  for (int k = 0; k < 3; ++k) {
+    p.R[k] = x[k];
+    p.R[3 + k] = y[k];
+    p.R[6 + k] = z[k];
+    p.centre[k] = eye[k];
+  }
+  return p;
+}
+
+/* where posecast viewpoint evaluate starts: `distance_m` in front of the person of `joints`
+ * (world, ITOP order) at `height_m`, looking at the middle of the body (the person frame of
+ * posecast/viewpoint/viewpoints.h: origin under the hip midpoint, facing perpendicular to the
+ * left-minus-right hips and shoulders) */
+static posecast_pose front_of(const double* joints, double distance_m, double height_m) {
+  enum { kRightShoulder = 2, kLeftShoulder = 3, kRightHip = 9, kLeftHip = 10 };
+  const double* j = joints;
+  const double ox = 0.5 * (j[3 * kLeftHip] + j[3 * kRightHip]);
+  const double oy = 0.5 * (j[3 * kLeftHip + 1] + j[3 * kRightHip + 1]);
+  const double lx =
+      (j[3 * kLeftHip] - j[3 * kRightHip]) + (j[3 * kLeftShoulder] - j[3 * kRightShoulder]);
+  const double ly = (j[3 * kLeftHip + 1] - j[3 * kRightHip + 1]) +
+                    (j[3 * kLeftShoulder + 1] - j[3 * kRightShoulder + 1]);
+  const double facing = atan2(-lx, ly); /* (left x up) */
+  double lo = j[2], hi = j[2];
+  for (int k = 1; k < POSECAST_JOINT_COUNT; ++k) {
+    lo = fmin(lo, j[3 * k + 2]);
+    hi = fmax(hi, j[3 * k + 2]);
+  }
+  const double aim_z = 0.5 * (fmax(0.0, lo - 0.08) + hi + 0.12);
+  const double eye[3] = {ox + distance_m * cos(facing), oy + distance_m * sin(facing), height_m};
+  const double d[3] = {ox - eye[0], oy - eye[1], aim_z - eye[2]};
+  return pose_looking(eye, atan2(d[1], d[0]), atan2(d[2], hypot(d[0], d[1])));
+}
 
 /* frame buffers, sized by the sensor */
 typedef struct buffers {
@@ -91,6 +150,19 @@ static int parse_predictor(const char* text, uint32_t* out) {
 static int step(const posecast_plugin* api, posecast_instance* sim, run* r, int f, double fps,
                 const posecast_viewpoint_constraints* limits, const buffers* b, double* error_m,
                 int* failure) {
+  if (r->adaptive && !r->have_current && r->start_front) {
+    /* the ground truth of frame 0 (any pose renders it) places the start */
+    posecast_frame truth;
+    memset(&truth, 0, sizeof(truth));
+    truth.struct_size = sizeof(truth);
+    if (api->set_frame(sim, f) != POSECAST_OK || api->set_sensor_pose(sim, NULL) != POSECAST_OK ||
+        api->render(sim, &truth) != POSECAST_OK) {
+      fprintf(stderr, "viewpoint_host: frame %d: %s\n", f, api->last_error(sim));
+      return 0;
+    }
+    r->current = front_of(truth.joints_world_m, 3.0, 1.0);
+    r->have_current = 1;
+  }
   posecast_frame frame;
   memset(&frame, 0, sizeof(frame));
   frame.struct_size = sizeof(frame);
@@ -161,7 +233,8 @@ static void summary(const run* r) {
 static int usage(const char* argv0) {
   fprintf(stderr,
           "usage: %s PLUGIN SCENARIO VIEWMODEL [FRAMES] [--mode continuous|discrete] "
-          "[--predictor none|constant-velocity|motion-matching] [--no-obstacles]\n",
+          "[--predictor none|constant-velocity|motion-matching] [--no-obstacles] "
+          "[--start front|scenario]\n",
           argv0);
   return 2;
 }
@@ -175,11 +248,16 @@ int main(int argc, char** argv) {
   limits.mode = POSECAST_VIEWPOINT_CONTINUOUS;
   limits.predictor = POSECAST_PREDICT_MOTION_MATCHING;
   limits.scenario_obstacles = 1;
+  int start_front = 1;
   for (int i = 1; i < argc; ++i) {
     if (strcmp(argv[i], "--mode") == 0 && i + 1 < argc) {
       if (!parse_mode(argv[++i], &limits.mode)) return usage(argv[0]);
     } else if (strcmp(argv[i], "--predictor") == 0 && i + 1 < argc) {
       if (!parse_predictor(argv[++i], &limits.predictor)) return usage(argv[0]);
+    } else if (strcmp(argv[i], "--start") == 0 && i + 1 < argc) {
+      ++i;
+      if (strcmp(argv[i], "front") != 0 && strcmp(argv[i], "scenario") != 0) return usage(argv[0]);
+      start_front = strcmp(argv[i], "front") == 0;
     } else if (strcmp(argv[i], "--no-obstacles") == 0) {
       limits.scenario_obstacles = 0;
     } else if (argv[i][0] == '-' && argv[i][1] == '-') {
@@ -244,13 +322,14 @@ int main(int argc, char** argv) {
   api->get_info(sim, &info);
   if (frames < 0 || frames > info.frame_count) frames = info.frame_count;
   printf("viewpoint model %s\n", positional[2]);
-  printf("sequence %s: %d x %d pixels, %.1f fps, %d frames; mode %s, predictor %s, %s\n",
+  printf("sequence %s: %d x %d pixels, %.1f fps, %d frames; mode %s, predictor %s, %s, start %s\n",
          info.sequence_name, info.width, info.height, info.fps, frames,
          limits.mode == POSECAST_VIEWPOINT_DISCRETE ? "discrete" : "continuous",
          limits.predictor == POSECAST_PREDICT_NONE                ? "none"
          : limits.predictor == POSECAST_PREDICT_CONSTANT_VELOCITY ? "constant-velocity"
                                                                   : "motion-matching",
-         limits.scenario_obstacles ? "the scenario's occluders as obstacles" : "no obstacles");
+         limits.scenario_obstacles ? "the scenario's occluders as obstacles" : "no obstacles",
+         start_front ? "in front" : "at the scenario's sensor");
 
   buffers b;
   b.pixels = (size_t)info.width * (size_t)info.height;
@@ -267,6 +346,7 @@ int main(int argc, char** argv) {
   memset(&fixed, 0, sizeof(fixed));
   adaptive.name = "adaptive";
   adaptive.adaptive = 1;
+  adaptive.start_front = start_front;
   fixed.name = "fixed";
   for (int f = 0; status == 0 && f < frames; ++f) {
     double ea = 0, ef = 0;

@@ -17,6 +17,7 @@
 #include "posecast/estimators/model_file.h"
 #include "posecast/estimators/pose_model.h"
 #include "posecast/scenarios/simulation.h"
+#include "posecast/viewpoint/viewpoint_loop.h"
 
 using posecast::CameraPose;
 using posecast::SimulatedFrame;
@@ -355,6 +356,10 @@ posecast_status Estimate(posecast_instance* instance, const float* depth_m, uint
     StatusOr<posecast::Pose15> pose =
         posecast::EstimateWorldPose(*instance->model, *instance->extractor, input, &votes);
     if (!pose.ok()) return Failure::Of(pose.status().WithContext(instance->model_path));
+    // ABI 1.4: with a viewpoint model, the joints sit where the view's point cloud is, as the
+    // viewpoint model's training and posecast viewpoint evaluate place them
+    if (instance->view_model)
+      *pose = posecast::AnchorEstimate(*pose, input, instance->view_model->anchor_offset);
     instance->action_votes = std::move(votes);
     for (int j = 0; j < POSECAST_JOINT_COUNT; ++j)
       for (int a = 0; a < 3; ++a) joints_world_m[3 * j + a] = (*pose)[j][a];

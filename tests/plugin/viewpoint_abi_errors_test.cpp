@@ -111,7 +111,7 @@ TEST_F(Viewpoint14, BadArgumentsFailWithMessagesAndWriteNothing) {
   c = good;
   c.max_speed_mps = -1;
   expect(&c, flat.data(), &out, POSECAST_ERROR_INVALID_ARGUMENT,
-         "constraints->max_speed_mps must be finite and >= 0 (0 = the default 1 m/s), got -1");
+         "constraints->max_speed_mps must be finite and >= 0 (0 = the default 1.5 m/s), got -1");
   c = good;
   c.max_turn_dps = std::nan("");
   expect(&c, flat.data(), &out, POSECAST_ERROR_INVALID_ARGUMENT, "max_turn_dps must be");
@@ -154,7 +154,8 @@ TEST_F(Viewpoint14, BadArgumentsFailWithMessagesAndWriteNothing) {
 }
 
 TEST_F(Viewpoint14, LoadViewModelTakesItsPoseModelAndFailsCleanly) {
-  // estimate() uses the embedded pose model: EstimateWorldPose's joints exactly
+  // estimate() uses the embedded pose model: EstimateWorldPose's joints exactly, anchored at the
+  // view with the model's offset
   auto pose_model = view_->LoadPoseModel();
   ASSERT_TRUE(pose_model.ok());
   auto extractor = ModelFeatureExtractor(*pose_model);
@@ -168,7 +169,10 @@ TEST_F(Viewpoint14, LoadViewModelTakesItsPoseModelAndFailsCleanly) {
   ASSERT_TRUE(frame.ok()) << frame.status().ToString();
   auto direct = EstimateWorldPose(*pose_model, **extractor, ToDepthImage(*frame));
   ASSERT_TRUE(direct.ok()) << direct.status().ToString();
-  for (int j = 0; j < kJointCount; ++j) EXPECT_EQ(got[j], (*direct)[j]) << "joint " << j;
+  ASSERT_GT(view_->anchor_offset.norm(), 0);
+  const Pose15 anchored = AnchorEstimate(*direct, ToDepthImage(*frame), view_->anchor_offset);
+  for (int j = 0; j < kJointCount; ++j) EXPECT_EQ(got[j], anchored[j]) << "joint " << j;
+  EXPECT_GT((got[0] - (*direct)[0]).norm(), 1e-6) << "the anchoring moves the joints";
   EXPECT_EQ(api_->model_action_count(sim_), 0u);  // a k-NN model
 
   const std::vector<double> flat = Flat(got);
@@ -220,8 +224,10 @@ TEST_F(Viewpoint14, LoadViewModelTakesItsPoseModelAndFailsCleanly) {
   ASSERT_EQ(api_->load_model(sim_, pose_path.c_str()), POSECAST_OK) << Error();
   EXPECT_EQ(api_->suggest_viewpoint(sim_, flat.data(), &c, &out), POSECAST_ERROR_INVALID_ARGUMENT);
   EXPECT_NE(Error().find("no viewpoint model"), std::string::npos) << Error();
-  EXPECT_EQ(api_->estimate(sim_, depth_.data(), pixels_, &frame_.camera_pose, joints), POSECAST_OK)
-      << Error();
+  // and with it the anchoring: EstimateWorldPose's joints as they are
+  Pose15 plain{};
+  ASSERT_TRUE(RenderEstimate(7 / fps_, nullptr, &plain)) << Error();
+  for (int j = 0; j < kJointCount; ++j) EXPECT_EQ(plain[j], (*direct)[j]) << "joint " << j;
   std::remove(pose_path.c_str());
 }
 

@@ -24,6 +24,7 @@ TEST_F(Viewpoint14, AHostClosingTheLoopMovesAsRunViewpointLoop) {
   ASSERT_TRUE(pose_model.ok()) << pose_model.status().ToString();
   auto scorer = ViewpointScorer::Create(**sim, *pose_model, 2);
   ASSERT_TRUE(scorer.ok()) << scorer.status().ToString();
+  (*scorer)->set_anchor(view_->anchor_offset);  // as posecast viewpoint evaluate
   const int frames = (*sim)->sequences()[0].frame_count;
   const double dt = 1.0 / (*sim)->sequences()[0].fps;
   ASSERT_EQ(dt, 1.0 / fps_);

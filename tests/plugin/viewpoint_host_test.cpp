@@ -67,7 +67,10 @@ TEST(ViewpointHost, ComparesTheMovingSensorWithTheFixedOne) {
   ASSERT_EQ(code, 0) << log;
   EXPECT_NE(log.find("loaded "), std::string::npos) << log;
   EXPECT_NE(log.find("viewpoint model " + view_model), std::string::npos) << log;
-  EXPECT_NE(log.find("mode continuous, predictor motion-matching"), std::string::npos) << log;
+  EXPECT_NE(log.find("mode continuous, predictor motion-matching, the scenario's occluders as "
+                     "obstacles, start in front"),
+            std::string::npos)
+      << log;
 
   const std::regex frame_re(
       R"(frame +(\d+)  t ([0-9.]+) s  adaptive ([0-9.naife+-]+) m( \(failure\))?  fixed )"
@@ -126,16 +129,14 @@ TEST(ViewpointHost, ComparesTheMovingSensorWithTheFixedOne) {
     sum[0] += f.adaptive;
     sum[1] += f.fixed;
     if (i > 0) {
-      // the default robot: 1 m/s at 25 fps, sensor positions printed to the millimetre
+      // the default robot's speed at 25 fps, sensor positions printed to the millimetre
       double step = 0;
       for (int a = 0; a < 3; ++a) step += std::pow(f.sensor[a] - frames[i - 1].sensor[a], 2);
       step = std::sqrt(step);
-      EXPECT_LE(step, 1.0 / 25 + 0.002) << f.frame;
+      EXPECT_LE(step, RobotLimits{}.max_speed_mps / 25 + 0.002) << f.frame;
       moved += step;
     }
   }
-  // frame 0: both runs see the scenario's own sensor pose, so the same error
-  EXPECT_EQ(frames[0].adaptive, frames[0].fixed);
   EXPECT_GT(moved, 0.02) << "the adaptive sensor moves";
   // frames 1, 2, 4, .. are not the pose model's training frames: a real error
   EXPECT_GT(mean[0], 1e-3);
@@ -146,13 +147,24 @@ TEST(ViewpointHost, ComparesTheMovingSensorWithTheFixedOne) {
   const double expected = 100 * (mean[0] - mean[1]) / mean[1];
   EXPECT_NEAR(relative, expected, 0.01 + 1e-3 * std::abs(expected));
 
-  // the same run prints the same bytes; another mode and predictor parse too
+  // the same run prints the same bytes
   EXPECT_EQ(RunAndCapture(HostCommand(scenario, view_model, "10"), &code), log);
-  const std::string discrete = RunAndCapture(
-      HostCommand(scenario, view_model, "3 --mode discrete --predictor constant-velocity"), &code);
-  ASSERT_EQ(code, 0) << discrete;
-  EXPECT_NE(discrete.find("mode discrete, predictor constant-velocity"), std::string::npos)
-      << discrete;
+  // another mode and predictor, from the scenario's sensor: frame 0 is the fixed run's view
+  const std::string other = RunAndCapture(
+      HostCommand(
+          scenario, view_model,
+          "3 --mode discrete --predictor constant-velocity --start scenario --no-obstacles"),
+      &code);
+  ASSERT_EQ(code, 0) << other;
+  EXPECT_NE(other.find("mode discrete, predictor constant-velocity, no obstacles, start at the "
+                       "scenario's sensor"),
+            std::string::npos)
+      << other;
+  std::smatch first;
+  const std::string line0 = other.substr(other.find("frame   0"));
+  ASSERT_TRUE(std::regex_search(line0, first, frame_re)) << other;
+  EXPECT_EQ(first[3], first[5]) << "the same view, the same error: " << first[0];
+  EXPECT_EQ(std::stod(first[8]), -3.0) << first[0];  // sensor s, 3 m along -y
 
   // errors: a missing viewpoint model names the file; bad arguments print the usage
   const std::string missing =

@@ -184,7 +184,7 @@ typedef struct posecast_viewpoint_constraints {
   uint32_t scenario_obstacles;
   posecast_pose current; /* the sensor's pose now (a rotation, as set_sensor_pose() takes) */
   double dt_s;           /* seconds to the next frame, > 0 (1 / fps for a host stepping frames) */
-  double max_speed_mps;  /* the sensor's linear speed; 0 = 1 m/s */
+  double max_speed_mps;  /* the sensor's linear speed; 0 = 1.5 m/s */
   double max_turn_dps;   /* the angular speed of its yaw and of its pitch; 0 = 120 degrees/s */
   double min_distance_m; /* horizontal distance kept to the person; 0 = 1.5 m */
   double min_height_m;   /* the sensor's height band above the floor; 0 = 0.3 m */
@@ -253,7 +253,8 @@ typedef struct posecast_plugin {
    * camera_pose of the instance's last render(), which must come after the last set_sequence,
    * set_frame, set_time or set_sensor_pose. joints_world_m: 45 doubles written with the joints
    * in ITOP order (POSECAST_JOINT_NAMES), world frame, metres, joint j at [3 j, 3 j + 3); left
-   * untouched on failure. No model loaded is POSECAST_ERROR_INVALID_ARGUMENT. */
+   * untouched on failure. No model loaded is POSECAST_ERROR_INVALID_ARGUMENT. ABI 1.4: while a
+   * viewpoint model is loaded (load_viewmodel()), the joints are also anchored at the view. */
   posecast_status (*estimate)(posecast_instance* instance, const float* depth_m,
                               uint64_t pixel_count, const posecast_pose* camera_pose,
                               double joints_world_m[3 * POSECAST_JOINT_COUNT]);
@@ -283,11 +284,14 @@ typedef struct posecast_plugin {
   /* Loads the viewpoint model at `path` (written by `posecast viewpoint train`,
    * posecast/viewpoint/view_model.h) and makes the pose model embedded in it the instance's
    * model, as load_model() would: estimate(), model_action_count() and last_action_votes() use
-   * it from then on. Replaces any model and viewpoint model loaded before and clears the pose
-   * history of suggest_viewpoint(). A missing file is POSECAST_ERROR_NOT_FOUND; a damaged file,
-   * one of another format version or one whose embedded pose model is damaged fails with a
-   * message naming the file; on failure the instance keeps neither a model nor a viewpoint model
-   * (as load_model() keeps no model). A later load_model() drops the viewpoint model: its
+   * it from then on, and estimate() moves its joints rigidly so that their centroid lies where
+   * the view's point cloud says, less the model's anchor offset (AnchorEstimate,
+   * posecast/viewpoint/viewpoint_loop.h), as the viewpoint model's training and posecast
+   * viewpoint evaluate place estimates. Replaces any model and viewpoint model loaded before and
+   * clears the pose history of suggest_viewpoint(). A missing file is POSECAST_ERROR_NOT_FOUND; a
+   * damaged file, one of another format version or one whose embedded pose model is damaged fails
+   * with a message naming the file; on failure the instance keeps neither a model nor a viewpoint
+   * model (as load_model() keeps no model). A later load_model() drops the viewpoint model: its
    * errors were measured with its own pose model. */
   posecast_status (*load_viewmodel)(posecast_instance* instance, const char* path);
   /* Writes to *pose_out the sensor pose for the next frame: one step of the robot towards the
