@@ -99,10 +99,11 @@ int main(int argc, char** argv) {
   auto scorer = ViewpointScorer::Create(**sim, *pose_model, threads);
   if (!scorer.ok()) return Fail(scorer.status());
   (*scorer)->set_anchor(vm.anchor_offset);
-  std::printf("pose model %s (%d-dimensional), viewpoint model %s on %d poses; %d batches, "
-              "threads %d\n",
-              vm.estimator.c_str(), pose_model->dimension(), vm.grid.ToString().c_str(), vm.rows(),
-              batches, threads);
+  std::printf(
+      "pose model %s (%d-dimensional), viewpoint model %s on %d poses; %d batches, "
+      "threads %d\n",
+      vm.estimator.c_str(), pose_model->dimension(), vm.grid.ToString().c_str(), vm.rows(), batches,
+      threads);
 
   // the walk, seen by the first sensor's sequence
   LoopOptions lo;
@@ -135,9 +136,10 @@ int main(int argc, char** argv) {
     std::printf("batch %d: loop %.1f frames/s, fixed sensor %.1f frames/s, time ratio %.3f\n", b,
                 loop_fps.back(), fixed_fps.back(), ratio.back());
   }
-  std::printf("median: the loop %.1f frames/s (the SR4000 runs at 25), render + estimate from a "
-              "fixed sensor %.1f frames/s, loop / fixed time %.3f (checksum %.6f)\n",
-              Median(loop_fps), Median(fixed_fps), Median(ratio), checksum);
+  std::printf(
+      "median: the loop %.1f frames/s (the SR4000 runs at 25), render + estimate from a "
+      "fixed sensor %.1f frames/s, loop / fixed time %.3f (checksum %.6f)\n",
+      Median(loop_fps), Median(fixed_fps), Median(ratio), checksum);
   bench::JsonLine("viewpoint")
       .Add("frames", n)
       .Add("batches", batches)

@@ -87,7 +87,7 @@ Failure ReadLimit(const char* name, double value, double fallback, const char* u
   return {};
 }
 
-Failure ReadLimits(const posecast_viewpoint_constraints& c, RobotLimits* out) {
+Failure ReadLimits(const posecast_viewpoint_constraints& c, RobotLimits* out, double* travel_cost) {
   const RobotLimits d;
   RobotLimits l;
   const struct {
@@ -102,6 +102,7 @@ Failure ReadLimits(const posecast_viewpoint_constraints& c, RobotLimits* out) {
       {"min_height_m", c.min_height_m, d.min_height_m, "m", &l.min_height_m},
       {"max_height_m", c.max_height_m, d.max_height_m, "m", &l.max_height_m},
       {"clearance_m", c.clearance_m, d.clearance_m, "m", &l.clearance_m},
+      {"travel_cost", c.travel_cost, LoopOptions{}.travel_cost, "m per m", travel_cost},
   };
   for (const auto& f : fields) {
     Failure bad = ReadLimit(f.name, f.value, f.fallback, f.unit, f.to);
@@ -220,7 +221,8 @@ posecast_status SuggestViewpoint(posecast_instance* instance, const double* esti
     if (bad.code != POSECAST_OK) return bad;
     const posecast_viewpoint_constraints& c = *constraints;
     RobotLimits limits;
-    bad = ReadLimits(c, &limits);
+    double travel_cost = 0;
+    bad = ReadLimits(c, &limits, &travel_cost);
     if (bad.code != POSECAST_OK) return bad;
     std::vector<Obstacle> obstacles;
     bad = ReadObstacles(*instance, c, &obstacles);
@@ -242,21 +244,10 @@ posecast_status SuggestViewpoint(posecast_instance* instance, const double* esti
       predicted = model.PredictByMatching(known);
     const PersonFrame next = PersonFrameOf(predicted);
     const PersonFrame here = PersonFrameOf(known);
-    auto allowed = [&](const Viewpoint& v) {
-      return PositionAllowed(ViewpointPosition(next, v), next.origin, limits, obstacles);
-    };
     const SensorState state = StateOf(FromAbiPose(c.current));
-    Eigen::Vector3d target = state.position;  // nothing allowed: stay, and turn
-    if (c.mode == POSECAST_VIEWPOINT_DISCRETE) {
-      const int best =
-          BestCandidate(model.grid, model.DiscreteErrors(PoseDescriptor(predicted, next)), allowed);
-      if (best >= 0) target = ViewpointPosition(next, model.grid.candidate(best));
-    } else {
-      Viewpoint best;
-      if (BestContinuous(model.grid, model.mapping,
-                         model.ContinuousErrors(PoseDescriptor(predicted, next)), allowed, &best))
-        target = ViewpointPosition(next, best);
-    }
+    const Eigen::Vector3d target =
+        BestViewpointTarget(model, predicted, c.mode != POSECAST_VIEWPOINT_DISCRETE, state.position,
+                            limits, obstacles, travel_cost);
     const SensorState moved =
         StepSensor(state, target, next.aim_point(), here.origin, c.dt_s, limits, obstacles);
     const CameraPose pose = moved.pose();

@@ -119,6 +119,11 @@ TEST_F(Viewpoint14, BadArgumentsFailWithMessagesAndWriteNothing) {
   c.clearance_m = HUGE_VAL;
   expect(&c, flat.data(), &out, POSECAST_ERROR_INVALID_ARGUMENT, "clearance_m must be");
   c = good;
+  c.travel_cost = -0.5;
+  expect(&c, flat.data(), &out, POSECAST_ERROR_INVALID_ARGUMENT,
+         "constraints->travel_cost must be finite and >= 0 (0 = the default 0.02 m per m), got "
+         "-0.5");
+  c = good;
   c.max_height_m = 0.2;  // below the default floor of 0.3 m
   expect(&c, flat.data(), &out, POSECAST_ERROR_INVALID_ARGUMENT, "the height band [0.3, 0.2] m");
   // obstacles

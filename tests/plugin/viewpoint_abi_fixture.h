@@ -67,20 +67,24 @@ inline std::vector<double> Flat(const Pose15& p) {
 // the public viewpoint API
 inline CameraPose Decide(const ViewModel& vm, const Pose15& known, const Pose15& predicted,
                          const SensorState& s, const RobotLimits& limits, double dt,
-                         const std::vector<Obstacle>& obstacles, bool discrete) {
+                         const std::vector<Obstacle>& obstacles, bool discrete,
+                         double travel_cost = LoopOptions{}.travel_cost) {
   const PersonFrame next = PersonFrameOf(predicted), here = PersonFrameOf(known);
   auto allowed = [&](const Viewpoint& v) {
     return PositionAllowed(ViewpointPosition(next, v), next.origin, limits, obstacles);
   };
+  auto travel = [&](const Viewpoint& v) {
+    return travel_cost * (ViewpointPosition(next, v) - s.position).norm();
+  };
   Eigen::Vector3d target = s.position;
   if (discrete) {
     const int c =
-        BestCandidate(vm.grid, vm.DiscreteErrors(PoseDescriptor(predicted, next)), allowed);
+        BestCandidate(vm.grid, vm.DiscreteErrors(PoseDescriptor(predicted, next)), allowed, travel);
     if (c >= 0) target = ViewpointPosition(next, vm.grid.candidate(c));
   } else {
     Viewpoint best;
     if (BestContinuous(vm.grid, vm.mapping, vm.ContinuousErrors(PoseDescriptor(predicted, next)),
-                       allowed, &best))
+                       allowed, &best, travel))
       target = ViewpointPosition(next, best);
   }
   return StepSensor(s, target, next.aim_point(), here.origin, dt, limits, obstacles).pose();

@@ -24,8 +24,9 @@ StatusOr<MappingValidation> TuneViewMapping(ViewModel* model, const std::vector<
   std::sort(groups.begin(), groups.end());
   groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
   if (groups.size() < 2)
-    return InvalidArgumentError("mapping validation needs training poses of two sequences at "
-                                "least (one is left out at a time)");
+    return InvalidArgumentError(
+        "mapping validation needs training poses of two sequences at "
+        "least (one is left out at a time)");
   const Eigen::MatrixXf& e = model->errors;
   MappingValidation v;
   // front, best fixed, oracle
@@ -55,9 +56,9 @@ StatusOr<MappingValidation> TuneViewMapping(ViewModel* model, const std::vector<
     for (int i = 0; i < n; ++i) {
       order.resize(n);
       std::iota(order.begin(), order.end(), 0);
-      order.erase(std::remove_if(order.begin(), order.end(),
-                                 [&](int j) { return group[j] == group[i]; }),
-                  order.end());
+      order.erase(
+          std::remove_if(order.begin(), order.end(), [&](int j) { return group[j] == group[i]; }),
+          order.end());
       const int kk = std::min<int>(k, static_cast<int>(order.size()));
       std::partial_sort(order.begin(), order.begin() + kk, order.end(), [&](int a, int b) {
         return d2(i, a) < d2(i, b) || (d2(i, a) == d2(i, b) && a < b);

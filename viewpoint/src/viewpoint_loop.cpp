@@ -94,6 +94,29 @@ StatusOr<TruthTable> ComputeTruthTable(ViewpointScorer& scorer, const ViewpointG
   return t;
 }
 
+Eigen::Vector3d BestViewpointTarget(const ViewModel& model, const Pose15& predicted,
+                                    bool continuous, const Eigen::Vector3d& sensor,
+                                    const RobotLimits& limits,
+                                    const std::vector<Obstacle>& obstacles, double travel_cost) {
+  const PersonFrame next = PersonFrameOf(predicted);
+  auto allowed = [&](const Viewpoint& c) {
+    return PositionAllowed(ViewpointPosition(next, c), next.origin, limits, obstacles);
+  };
+  auto travel = [&](const Viewpoint& c) {
+    return travel_cost * (ViewpointPosition(next, c) - sensor).norm();
+  };
+  const Eigen::VectorXd descriptor = PoseDescriptor(predicted, next);
+  if (continuous) {
+    Viewpoint best;
+    if (BestContinuous(model.grid, model.mapping, model.ContinuousErrors(descriptor), allowed,
+                       &best, travel))
+      return ViewpointPosition(next, best);
+    return sensor;
+  }
+  const int c = BestCandidate(model.grid, model.DiscreteErrors(descriptor), allowed, travel);
+  return c >= 0 ? ViewpointPosition(next, model.grid.candidate(c)) : sensor;
+}
+
 StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const ViewModel& model,
                                                   int sequence, ViewpointPolicy policy,
                                                   const LoopOptions& o, const TruthTable* truth) {
@@ -160,12 +183,6 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
       predicted = model.PredictByMatching(known);
     const PersonFrame next = PersonFrameOf(predicted);
     const PersonFrame here = PersonFrameOf(known);
-    auto allowed = [&](const Viewpoint& c) {
-      return PositionAllowed(ViewpointPosition(next, c), next.origin, o.limits, obstacles);
-    };
-    auto travel = [&](const Viewpoint& c) {
-      return o.travel_cost * (ViewpointPosition(next, c) - state.position).norm();
-    };
     Eigen::Vector3d target = state.position;
     const double dist = start.distance_m, height = start.height_m;
     switch (policy) {
@@ -185,20 +202,11 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
         target = next.origin + dist * Direction(world_azimuth) + Eigen::Vector3d(0, 0, height);
         break;
       }
-      case ViewpointPolicy::kDiscreteBest: {
-        const int c = BestCandidate(model.grid,
-                                    model.DiscreteErrors(PoseDescriptor(predicted, next)), allowed);
-        if (c >= 0) target = ViewpointPosition(next, model.grid.candidate(c));
+      case ViewpointPolicy::kDiscreteBest:
+      case ViewpointPolicy::kContinuousBest:
+        target = BestViewpointTarget(model, predicted, policy == ViewpointPolicy::kContinuousBest,
+                                     state.position, o.limits, obstacles, o.travel_cost);
         break;
-      }
-      case ViewpointPolicy::kContinuousBest: {
-        Viewpoint best;
-        if (BestContinuous(model.grid, model.mapping,
-                           model.ContinuousErrors(PoseDescriptor(predicted, next)), allowed, &best,
-                           travel))
-          target = ViewpointPosition(next, best);
-        break;
-      }
       case ViewpointPolicy::kOracle: {
         const size_t row = static_cast<size_t>(f / truth->every);
         if (f % truth->every == 0 && row < truth->errors.size()) {

@@ -190,6 +190,9 @@ typedef struct posecast_viewpoint_constraints {
   double min_height_m;   /* the sensor's height band above the floor; 0 = 0.3 m */
   double max_height_m;   /* 0 = 2.0 m; the band must not be empty */
   double clearance_m;    /* distance kept to obstacles' footprints; 0 = 0.3 m */
+  /* metres of estimation error a viewpoint must gain per metre of travel to it (viewpoint
+   * evaluate's --travel-cost); 0 = 0.02 (1e-9 for practically none) */
+  double travel_cost;
   const double* obstacles_xy; /* obstacle_count boxes, 4 doubles each: x_lo, y_lo, x_hi, y_hi */
   uint32_t obstacle_count;    /* 0 = none (obstacles_xy may then be NULL) */
 } posecast_viewpoint_constraints;

@@ -160,6 +160,16 @@ struct TruthTable {
   std::vector<Eigen::VectorXf> errors;  ///< [frame / every]
 };
 
+/// The best-viewpoint policies' decision of one frame (RunViewpointLoop's discrete-best and
+/// continuous-best, and the plug-in's suggest_viewpoint()): the viewpoint around the person of
+/// `predicted` whose mapped error (the continuous or the discrete mapping) plus `travel_cost`
+/// per metre from `sensor` is least, among those whose positions keep the limits and the
+/// obstacles around that person; `sensor` itself when none does.
+Eigen::Vector3d BestViewpointTarget(const ViewModel& model, const Pose15& predicted,
+                                    bool continuous, const Eigen::Vector3d& sensor,
+                                    const RobotLimits& limits,
+                                    const std::vector<Obstacle>& obstacles, double travel_cost);
+
 /// Runs one policy over frames 0 .. frame_count - 1 of `sequence`. The oracle needs `truth`.
 StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const ViewModel& model,
                                                   int sequence, ViewpointPolicy policy,
