@@ -1,7 +1,8 @@
 // The moving-sensor loop's rate (render, estimate with k-NN on VISH, predict, select, move: one
-// frame of `posecast viewpoint evaluate`) against the same frames rendered and estimated from
-// a fixed sensor (the work every policy pays; the loop adds the prediction, the selection and
-// the robot's step), in one run. Batches alternate between the two; figures are medians.
+// frame of `posecast viewpoint evaluate`) against rendering and estimating the same frames from
+// the same sensor poses, replayed (the work every policy pays; the loop adds the prediction,
+// the selection and the robot's step), in one run. Batches alternate between the two; figures
+// are medians.
 //
 //   posecast_bench_viewpoint [VIEWMODEL|-] [batches] [threads]
 //
@@ -107,13 +108,10 @@ int main(int argc, char** argv) {
 
   // the walk, seen by the first sensor's sequence
   LoopOptions lo;
-  std::vector<double> loop_fps, fixed_fps, ratio;
+  std::vector<double> loop_fps, replay_fps, ratio;
   const int sequence = 0;
   const SequenceSpec& q = (*sim)->sequences()[sequence];
   const int n = q.frame_count;
-  auto first = (*sim)->JointsAt(sequence, 0);
-  if (!first.ok()) return Fail(first.status());
-  const CameraPose fixed = ViewpointPose(PersonFrameOf(*first), lo.start);
   double checksum = 0;
   for (int b = 0; b < batches; ++b) {
     auto t0 = std::chrono::steady_clock::now();
@@ -124,22 +122,22 @@ int main(int argc, char** argv) {
     for (int f = 0; f < n; ++f) checksum += (*loop)[f].error_m;
     t0 = std::chrono::steady_clock::now();
     for (int f = 0; f < n; ++f) {
-      auto v = (*scorer)->View(sequence, f / q.fps, fixed, f);
+      auto v = (*scorer)->View(sequence, f / q.fps, (*loop)[f].sensor_pose, f);
       if (!v.ok()) return Fail(v.status());
       checksum += v->error_m;
     }
-    const double fixed_s =
+    const double replay_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     loop_fps.push_back(n / loop_s);
-    fixed_fps.push_back(n / fixed_s);
-    ratio.push_back(loop_s / fixed_s);
-    std::printf("batch %d: loop %.1f frames/s, fixed sensor %.1f frames/s, time ratio %.3f\n", b,
-                loop_fps.back(), fixed_fps.back(), ratio.back());
+    replay_fps.push_back(n / replay_s);
+    ratio.push_back(loop_s / replay_s);
+    std::printf("batch %d: loop %.1f frames/s, replayed %.1f frames/s, time ratio %.3f\n", b,
+                loop_fps.back(), replay_fps.back(), ratio.back());
   }
   std::printf(
-      "median: the loop %.1f frames/s (the SR4000 runs at 25), render + estimate from a "
-      "fixed sensor %.1f frames/s, loop / fixed time %.3f (checksum %.6f)\n",
-      Median(loop_fps), Median(fixed_fps), Median(ratio), checksum);
+      "median: the loop %.1f frames/s (the SR4000 runs at 25), render + estimate of the "
+      "same views replayed %.1f frames/s, loop / replay time %.3f (checksum %.6f)\n",
+      Median(loop_fps), Median(replay_fps), Median(ratio), checksum);
   bench::JsonLine("viewpoint")
       .Add("frames", n)
       .Add("batches", batches)
@@ -147,8 +145,8 @@ int main(int argc, char** argv) {
       .Add("candidates", vm.grid.size())
       .Add("training_poses", vm.rows())
       .Add("loop_fps", Median(loop_fps))
-      .Add("fixed_fps", Median(fixed_fps))
-      .Add("loop_over_fixed_time", Median(ratio))
+      .Add("replay_fps", Median(replay_fps))
+      .Add("loop_over_replay_time", Median(ratio))
       .Print();
   return 0;
 }

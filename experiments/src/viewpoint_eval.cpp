@@ -194,9 +194,12 @@ StatusOr<ViewpointEvalResult> EvaluateViewpoints(Simulation& simulation, const V
     fig.actions.push_back(actions[k]);
     fig.azimuth_error.push_back(curve);
   }
-  fig.sequence = seqs.empty() ? "" : seqs[0].name;
   fig.policies = o.policies;
-  for (int p = 0; p < np; ++p) fig.frames.push_back(loops[p][0]);
+  for (size_t q = 0; q < seqs.size(); ++q) {
+    fig.sequences.push_back(seqs[q].name);
+    fig.frames.emplace_back();
+    for (int p = 0; p < np; ++p) fig.frames.back().push_back(loops[p][q]);
+  }
   POSECAST_RETURN_IF_ERROR(WriteViewpointFigures(fig, o.out_dir, &result.files));
 
   json rows = json::array();

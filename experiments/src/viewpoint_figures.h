@@ -16,13 +16,13 @@ struct ViewpointFigureData {
   std::vector<double> azimuth_deg;                 ///< the grid's azimuths
   std::vector<std::string> actions;                ///< one polar curve each
   std::vector<std::vector<double>> azimuth_error;  ///< [action][azimuth], metres (NaN = none)
-  std::string sequence;                            ///< the sequence of the path and time plots
+  std::vector<std::string> sequences;              ///< one path and one time plot each
   std::vector<ViewpointPolicy> policies;
-  std::vector<std::vector<LoopFrame>> frames;  ///< [policy] that sequence's loop
+  std::vector<std::vector<std::vector<LoopFrame>>> frames;  ///< [sequence][policy] loops
 };
 
-/// Writes viewpoint_azimuth.png, viewpoint_paths.png and viewpoint_error_time.png into
-/// out_dir; appends the paths to *files.
+/// Writes viewpoint_azimuth.png and, per sequence, viewpoint_paths_SEQUENCE.png and
+/// viewpoint_error_time_SEQUENCE.png into out_dir; appends the paths to *files.
 Status WriteViewpointFigures(const ViewpointFigureData& data, const std::string& out_dir,
                              std::vector<std::string>* files);
 

@@ -9,3 +9,4 @@ target_link_libraries(experiments_score_test PRIVATE ${HDF5_C_LIBRARIES})
 # the PNG charts, private to the library: its src/ on the include path
 posecast_test(experiments plot LIBS posecast::experiments)
 target_include_directories(experiments_plot_test PRIVATE ${PROJECT_SOURCE_DIR}/experiments/src)
+posecast_test(experiments viewpoint_eval LIBS posecast::experiments nlohmann_json::nlohmann_json)

@@ -162,6 +162,7 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
     lf.frame = f;
     lf.time_s = t;
     lf.sensor = state.position;
+    lf.sensor_pose = state.pose();
     const PersonFrame true_person = PersonFrameOf(v.truth);
     lf.relative = ViewpointOf(true_person, state.position);
     lf.person_offset = state.position - true_person.origin;

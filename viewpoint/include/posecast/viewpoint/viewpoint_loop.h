@@ -146,6 +146,7 @@ struct LoopFrame {
   int frame = 0;
   double time_s = 0;
   Eigen::Vector3d sensor = Eigen::Vector3d::Zero();  ///< world position
+  CameraPose sensor_pose;                            ///< the pose the frame was rendered from
   Viewpoint relative;  ///< the sensor around the true person (azimuth from the facing)
   Eigen::Vector3d person_offset = Eigen::Vector3d::Zero();  ///< sensor minus person origin
   double error_m = 0;  ///< zeta_1 of the pose the loop reports for the frame
