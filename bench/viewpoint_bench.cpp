@@ -6,11 +6,11 @@
 //
 //   posecast_bench_viewpoint [VIEWMODEL|-] [batches] [threads]
 //
-// Each batch runs the continuous-best policy over the walk's 150 frames at 25 fps.
+// Each batch runs the continuous-best policy over the walk's 71 frames at 25 fps.
 //
 // VIEWMODEL: a file from `posecast viewpoint train` (its embedded pose model estimates); "-"
-// or none trains a small one in process: 1-NN VISH on a walk seen from four sides, 150 frames
-// each, every second frame, and a 24 x 2 x 2 viewpoint model on 12 poses.
+// or none trains a small one in process: 1-NN VISH on a walk (71 frames) seen from four sides,
+// every second frame, and a 24 x 2 x 2 viewpoint model on 8 poses (frames 0 and 50 of each).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

@@ -29,7 +29,7 @@ struct ViewpointArgs {
   double speed = 1.5, turn = 120, min_distance = 1.5, min_height = 0.3, max_height = 2.0;
   double start_distance = 3.0, start_height = 1.0, orbit = 20, travel_cost = 0.02;
   int truth_every = 5, min_body_pixels = 200;
-  bool no_obstacles = false;
+  bool no_obstacles = false, no_tune = false;
 };
 
 StatusOr<std::unique_ptr<Simulation>> Open(const ViewpointArgs& a) {
@@ -50,6 +50,7 @@ Status Train(const ViewpointArgs& a) {
   o.every = a.every;
   o.max_frames = a.frames;
   o.threads = a.threads;
+  o.tune = !a.no_tune;
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<Simulation> sim, Open(a));
   POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<ViewpointScorer> scorer,
                             ViewpointScorer::Create(*sim, model, a.threads));
@@ -139,6 +140,9 @@ void AddViewpointCommands(CLI::App& app, CommandRegistry& registry) {
       ->check(CLI::Range(0, 10000000));
   train->add_option("--threads", args.threads, "Threads (0 = all cores)")
       ->check(CLI::Range(0, 256));
+  train->add_flag("--no-tune", args.no_tune,
+                  "Keep the mappings' defaults (k 5 and 15, no shrinkage) instead of choosing them "
+                  "by leaving one sequence out (which needs two sequences)");
   CLI::Option* train_seed = train->add_option("--seed", seed, "Rendering seed");
 
   CLI::App* eval = vp->add_subcommand(
@@ -161,14 +165,18 @@ void AddViewpointCommands(CLI::App& app, CommandRegistry& registry) {
   eval->add_option("--min-distance", args.min_distance,
                    "Closest horizontal distance to the person, m (default 1.5)")
       ->check(CLI::Range(0.0, 100.0));
-  eval->add_option("--min-height", args.min_height, "Lowest sensor height, m (default 0.3)");
-  eval->add_option("--max-height", args.max_height, "Highest sensor height, m (default 2)");
+  eval->add_option("--min-height", args.min_height, "Lowest sensor height, m (default 0.3)")
+      ->check(CLI::Range(0.0, 100.0));
+  eval->add_option("--max-height", args.max_height, "Highest sensor height, m (default 2)")
+      ->check(CLI::Range(0.0, 100.0));
   eval->add_option("--start-distance", args.start_distance,
                    "The start (and fixed policies') distance, m (default 3)")
       ->check(CLI::Range(0.1, 100.0));
   eval->add_option("--start-height", args.start_height,
-                   "The start (and fixed policies') height, m (default 1)");
-  eval->add_option("--orbit", args.orbit, "Orbit's angular speed, deg/s (default 20)");
+                   "The start (and fixed policies') height, m (default 1)")
+      ->check(CLI::Range(0.0, 100.0));
+  eval->add_option("--orbit", args.orbit, "Orbit's angular speed, deg/s (default 20)")
+      ->check(CLI::Range(-3600.0, 3600.0));
   eval->add_option("--travel-cost", args.travel_cost,
                    "Best-viewpoint policies: metres of error a viewpoint must gain per metre "
                    "of travel to it (default 0.02)")

@@ -71,6 +71,11 @@ StatusOr<ViewpointEvalResult> EvaluateViewpoints(Simulation& simulation, const V
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
   if (ec) return IoError(o.out_dir + ": cannot create the output folder: " + ec.message());
+  for (const SequenceSpec& q : simulation.sequences())
+    if (q.action == "all")
+      return InvalidArgumentError("viewpoint evaluate: sequence '" + q.name +
+                                  "' has the action 'all', the name of the rows over every "
+                                  "action; rename it in the scenario");
   POSECAST_ASSIGN_OR_RETURN(const PoseModel pose_model, model.LoadPoseModel());
   POSECAST_ASSIGN_OR_RETURN(
       std::unique_ptr<ViewpointScorer> scorer,

@@ -43,7 +43,8 @@ Status WriteViewpointFigures(const ViewpointFigureData& d, const std::string& ou
         write("viewpoint_paths_" + d.sequences[q] + ".png",
               plot::PathChart("SENSOR PATHS AROUND THE PERSON (FACING UP): " + d.sequences[q],
                               paths, {{0, 0, 0.25, "PERSON", {0, 0, 0}}})));
-    // error over time
+    // error over time (a line needs two frames)
+    if (loops[0].size() < 2) continue;
     std::vector<double> t;
     for (const LoopFrame& f : loops[0]) t.push_back(f.time_s);
     std::vector<plot::Series> lines;

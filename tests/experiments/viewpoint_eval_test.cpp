@@ -90,6 +90,13 @@ TEST(ViewpointEvalTest, EveryPolicyHasRowsFiguresAndTheSameResultsTwice) {
       EXPECT_EQ(r.oracle_gap_m, 0);
     }
   }
+  // the reductions are against fixed-front's row of the same action
+  for (const ViewpointRow& r : a->rows)
+    for (const ViewpointRow& f : a->rows)
+      if (f.policy == "fixed-front" && f.action == r.action) {
+        EXPECT_NEAR(r.mean_reduction_pct, 100 * (1 - r.zeta1_m / f.zeta1_m), 1e-9);
+        EXPECT_NEAR(r.std_reduction_pct, 100 * (1 - r.std_m / f.std_m), 1e-9);
+      }
   const ViewpointRow& all = a->rows[2];
   EXPECT_EQ(all.action, "all");
   EXPECT_EQ(all.frames, 40);  // 4 sequences x 10 frames, failures included

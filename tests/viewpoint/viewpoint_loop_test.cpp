@@ -111,6 +111,7 @@ TEST_F(ViewpointLoopTest, EveryPolicyRunsWithinLimitsAndTheSameTwice) {
   LoopOptions o;
   o.limits.max_speed_mps = 1.0;
   o.limits.max_turn_dps = 90;
+  std::vector<Eigen::Vector3d> paths;  // where each policy ends
   for (int p = 0; p < kViewpointPolicyCount; ++p) {
     const auto policy = static_cast<ViewpointPolicy>(p);
     auto a = RunViewpointLoop(*scorer_, *view_, 0, policy, o, &*truth);
@@ -123,19 +124,48 @@ TEST_F(ViewpointLoopTest, EveryPolicyRunsWithinLimitsAndTheSameTwice) {
       EXPECT_EQ((*a)[f].sensor, (*b)[f].sensor);
       EXPECT_FALSE((*a)[f].failure) << PolicyName(policy) << " frame " << f;
       EXPECT_LT((*a)[f].error_m, 0.6);
+      EXPECT_GE((*a)[f].sensor.z(), o.limits.min_height_m - 1e-9);
+      EXPECT_LE((*a)[f].sensor.z(), o.limits.max_height_m + 1e-9);
+      EXPECT_GE((*a)[f].relative.distance_m, o.limits.min_distance_m - 0.05);
       if (f > 0) {
         const double step = ((*a)[f].sensor - (*a)[f - 1].sensor).norm();
         EXPECT_LE(step, 1.0 / 25 + 1e-9);
         EXPECT_NEAR((*a)[f].travelled_m - (*a)[f - 1].travelled_m, step, 1e-9);
+        // the optical axis turns at most max_turn / 25 per frame
+        const Eigen::Vector3d z0 = (*a)[f - 1].sensor_pose.R.row(2),
+                              z1 = (*a)[f].sensor_pose.R.row(2);
+        EXPECT_LE(std::acos(std::min(1.0, z0.dot(z1))), 2 * 90 * M_PI / 180 / 25 + 1e-9);
       }
     }
+    paths.push_back((*a).back().sensor);
     if (policy == ViewpointPolicy::kFixedFront) {
       // starts 3 m in front of the person
       EXPECT_NEAR((*a)[0].relative.azimuth_deg, 0, 1e-6);
       EXPECT_NEAR((*a)[0].relative.distance_m, 3, 1e-6);
     }
   }
+  // the policies go different ways: fixed-front, fixed-random and orbit end apart
+  EXPECT_GT((paths[0] - paths[1]).norm(), 0.05);
+  EXPECT_GT((paths[0] - paths[2]).norm(), 0.05);
   EXPECT_FALSE(RunViewpointLoop(*scorer_, *view_, 0, ViewpointPolicy::kOracle, o).ok());
+  // bad options and tables are refused, naming what is wrong
+  LoopOptions bad = o;
+  bad.orbit_dps = std::nan("");
+  EXPECT_FALSE(RunViewpointLoop(*scorer_, *view_, 0, ViewpointPolicy::kOrbit, bad).ok());
+  bad = o;
+  bad.oracle_reach_s = -1;
+  EXPECT_FALSE(RunViewpointLoop(*scorer_, *view_, 0, ViewpointPolicy::kOracle, bad, &*truth).ok());
+  bad = o;
+  bad.start.height_m = 5;  // above the height band
+  auto above = RunViewpointLoop(*scorer_, *view_, 0, ViewpointPolicy::kFixedFront, bad);
+  ASSERT_FALSE(above.ok());
+  EXPECT_NE(above.status().message().find("the start"), std::string::npos);
+  TruthTable broken = *truth;
+  broken.every = 0;
+  EXPECT_FALSE(RunViewpointLoop(*scorer_, *view_, 0, ViewpointPolicy::kOracle, o, &broken).ok());
+  broken = *truth;
+  broken.errors[1].resize(3);
+  EXPECT_FALSE(RunViewpointLoop(*scorer_, *view_, 0, ViewpointPolicy::kOracle, o, &broken).ok());
   EXPECT_FALSE(RunViewpointLoop(*scorer_, *view_, 7, ViewpointPolicy::kOrbit, o).ok());
 }
 

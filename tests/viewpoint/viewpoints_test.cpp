@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "posecast/core/byte_io.h"
+#include "posecast/core/hash.h"
 #include "posecast/core/rng.h"
 #include "posecast/renderer/sensor_preset.h"
 #include "posecast/viewpoint/motion.h"
@@ -314,6 +316,36 @@ TEST(ViewpointsTest, ViewModelFileRoundTripsAndRejectsDamage) {
   std::string magic = *bytes;
   magic[0] = 'X';
   EXPECT_NE(ParseViewModel(magic, "v.pvm").status().message().find("magic"), std::string::npos);
+  // payloads with a valid checksum and a bad field: the azimuth count (first payload field),
+  // the continuous sampling's azimuth step, a grid whose candidate count overflows an int
+  auto resealed = [](std::string b) {
+    const std::string payload = b.substr(28);
+    ByteWriter w;
+    w.U64(payload.size());
+    w.U32(Crc32(payload.data(), payload.size()));
+    b.replace(16, 12, w.bytes());
+    return b;
+  };
+  for (uint32_t azimuths : {0u, 5000u, 0x7fffffffu}) {
+    std::string b = *bytes;
+    ByteWriter w;
+    w.U32(azimuths);
+    b.replace(28, 4, w.bytes());
+    auto bad = ParseViewModel(resealed(b), "v.pvm");
+    ASSERT_FALSE(bad.ok()) << azimuths;
+    EXPECT_NE(bad.status().message().find("azimuth count"), std::string::npos)
+        << bad.status().ToString();
+  }
+  ViewpointGrid huge;
+  huge.azimuths = 2048;
+  huge.distances_m.resize(2048);
+  huge.heights_m.resize(1024);
+  for (size_t i = 0; i < huge.distances_m.size(); ++i) huge.distances_m[i] = 1 + 0.001 * i;
+  for (size_t i = 0; i < huge.heights_m.size(); ++i) huge.heights_m[i] = 0.5 + 0.001 * i;
+  EXPECT_FALSE(huge.Validate().ok());  // 2^32 candidates, not 0
+  ViewModel fine = vm;
+  fine.mapping.azimuth_step_deg = 1e-5;
+  EXPECT_NE(fine.Validate().message().find("azimuth step"), std::string::npos);
   // a model whose table does not match its grid is refused before writing
   vm.errors.resize(2, 3);
   EXPECT_FALSE(SerializeViewModel(vm).ok());

@@ -25,8 +25,9 @@ Status RobotLimits::Validate() const {
   if (!std::isfinite(min_distance_m) || min_distance_m < 0 || !std::isfinite(clearance_m) ||
       clearance_m < 0)
     return InvalidArgumentError("robot limits: min distance and clearance must be >= 0");
-  if (!std::isfinite(min_height_m) || !std::isfinite(max_height_m) || min_height_m > max_height_m)
-    return InvalidArgumentError("robot limits: the height band must be finite, low <= high");
+  if (!std::isfinite(min_height_m) || !std::isfinite(max_height_m) || min_height_m < 0 ||
+      min_height_m > max_height_m)
+    return InvalidArgumentError("robot limits: the height band must be finite, 0 <= low <= high");
   return Status::Ok();
 }
 
@@ -34,6 +35,8 @@ std::vector<Obstacle> ObstaclesOf(const std::vector<TriangleMesh>& meshes) {
   std::vector<Obstacle> out;
   for (const TriangleMesh& m : meshes) {
     if (m.vertices.cols() == 0) continue;
+    // flat on the floor (a mat, a plane at floor level): the robot drives over it
+    if (m.vertices.row(2).maxCoeff() < 0.05f) continue;
     Obstacle o;
     o.lo = m.vertices.topRows<2>().rowwise().minCoeff().cast<double>();
     o.hi = m.vertices.topRows<2>().rowwise().maxCoeff().cast<double>();
@@ -59,6 +62,7 @@ SensorState SensorState::Looking(const Eigen::Vector3d& position, const Eigen::V
 
 bool PositionAllowed(const Eigen::Vector3d& p, const Eigen::Vector3d& person,
                      const RobotLimits& limits, const std::vector<Obstacle>& obstacles) {
+  if (!p.allFinite()) return false;
   if (p.z() < limits.min_height_m - 1e-9 || p.z() > limits.max_height_m + 1e-9) return false;
   if (Horizontal(p, person) < limits.min_distance_m - 1e-9) return false;
   const double c = limits.clearance_m;

@@ -63,18 +63,38 @@ StatusOr<MappingValidation> TuneViewMapping(ViewModel* model, const std::vector<
       std::partial_sort(order.begin(), order.begin() + kk, order.end(), [&](int a, int b) {
         return d2(i, a) < d2(i, b) || (d2(i, a) == d2(i, b) && a < b);
       });
-      near[i] = Eigen::VectorXd::Zero(c);
-      rest[i] = Eigen::VectorXd::Zero(c);
-      for (int t = 0; t < kk; ++t)
-        for (int j = 0; j < c; ++j) near[i][j] += Scored(e(order[t], j)) / kk;
-      for (int o : order)
-        for (int j = 0; j < c; ++j) rest[i][j] += Scored(e(o, j)) / order.size();
+      // NaN-ignoring means, as the mappings' rows at run time (ViewModel::DiscreteErrors)
+      auto mean_of = [&](const int* rows, int count) {
+        Eigen::VectorXd m(c);
+        for (int j = 0; j < c; ++j) {
+          double sum = 0;
+          int used = 0;
+          for (int t = 0; t < count; ++t)
+            if (!std::isnan(e(rows[t], j))) {
+              sum += e(rows[t], j);
+              ++used;
+            }
+          m[j] = used ? sum / used : std::numeric_limits<double>::quiet_NaN();
+        }
+        return m;
+      };
+      near[i] = mean_of(order.data(), kk);
+      rest[i] = mean_of(order.data(), static_cast<int>(order.size()));
     }
     for (double s : shrinks) {
       double total = 0;
       for (int i = 0; i < n; ++i) {
+        // the blend as Shrink does it (a NaN side takes the other), its least non-NaN entry
         int pick = 0;
-        (((1 - s) * near[i] + s * rest[i])).minCoeff(&pick);
+        double lo = std::numeric_limits<double>::infinity();
+        for (int j = 0; j < c; ++j) {
+          const double a = near[i][j], r = rest[i][j];
+          const double v = s <= 0 ? a : std::isnan(a) ? r : std::isnan(r) ? a : (1 - s) * a + s * r;
+          if (v < lo) {
+            lo = v;
+            pick = j;
+          }
+        }
         total += Scored(e(i, pick));
       }
       total /= n;

@@ -78,11 +78,18 @@ Status ViewModel::Validate() const {
   POSECAST_RETURN_IF_ERROR(grid.Validate());
   if (mapping.discrete_k < 1 || mapping.continuous_k < 1)
     return bad("the mappings' neighbour counts must be >= 1");
-  if (!(mapping.azimuth_step_deg > 0 && mapping.azimuth_step_deg <= 90) ||
+  if (!(mapping.azimuth_step_deg >= 0.01 && mapping.azimuth_step_deg <= 90) ||
       mapping.distance_steps < 1 || mapping.distance_steps > 1000)
     return bad(
-        "the continuous sampling must have an azimuth step in (0, 90] degrees and 1 .. "
+        "the continuous sampling must have an azimuth step in [0.01, 90] degrees and 1 .. "
         "1000 distance steps");
+  const double samples = (360.0 / mapping.azimuth_step_deg) *
+                         (mapping.distance_steps * (grid.distances_m.size() - 1.0) + 1) *
+                         static_cast<double>(grid.heights_m.size());
+  if (samples > 2e6)
+    return bad("the continuous sampling would evaluate " + std::to_string(samples) +
+               " viewpoints per choice (at most 2e6): a coarser azimuth step or fewer distance "
+               "steps");
   if (!(mapping.shrinkage >= 0 && mapping.shrinkage <= 1))
     return bad("the mappings' shrinkage must be in [0, 1]");
   if (!(horizon_s > 0 && horizon_s <= 60)) return bad("the horizon must be in (0, 60] s");

@@ -123,12 +123,35 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
   POSECAST_RETURN_IF_ERROR(o.limits.Validate());
   if (!(o.travel_cost >= 0) || !std::isfinite(o.travel_cost))
     return InvalidArgumentError("viewpoint loop: the travel cost must be >= 0");
+  if (!std::isfinite(o.start.azimuth_deg) || !(o.start.distance_m > 0) ||
+      !std::isfinite(o.start.distance_m) || !std::isfinite(o.start.height_m))
+    return InvalidArgumentError(
+        "viewpoint loop: the start viewpoint must be finite with a "
+        "positive distance");
+  if (!std::isfinite(o.orbit_dps) || !std::isfinite(o.walk_dps) || o.walk_dps < 0)
+    return InvalidArgumentError(
+        "viewpoint loop: the orbit's and the random walk's angular "
+        "speeds must be finite (the walk's >= 0)");
+  if (!(o.oracle_reach_s > 0) || !std::isfinite(o.oracle_reach_s))
+    return InvalidArgumentError("viewpoint loop: the oracle's reach time must be > 0 s");
+  if (static_cast<int>(o.predictor) > 2)
+    return InvalidArgumentError("viewpoint loop: unknown predictor");
+  POSECAST_RETURN_IF_ERROR(model.Validate());
   Simulation& sim = scorer.simulation();
   if (sequence < 0 || sequence >= static_cast<int>(sim.sequences().size()))
     return InvalidArgumentError("viewpoint loop: no sequence " + std::to_string(sequence));
   const SequenceSpec& q = sim.sequences()[sequence];
   if (policy == ViewpointPolicy::kOracle && (!truth || truth->errors.empty()))
     return InvalidArgumentError("viewpoint loop: the oracle needs the sequence's truth table");
+  if (truth) {
+    if (truth->every < 1)
+      return InvalidArgumentError("viewpoint loop: the truth table's interval must be >= 1");
+    for (const Eigen::VectorXf& row : truth->errors)
+      if (row.size() != model.grid.size())
+        return InvalidArgumentError("viewpoint loop: the truth table has " +
+                                    std::to_string(row.size()) + " candidates, the model's grid " +
+                                    std::to_string(model.grid.size()));
+  }
   const double dt = 1.0 / q.fps;
   const double horizon = model.horizon_s;
   const std::vector<Obstacle> obstacles =
@@ -144,6 +167,13 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
   double world_azimuth = person0.facing_rad + start.azimuth_deg * M_PI / 180;
   double walk_rate = 0;  // random walk's angular speed, rad/s
   SensorState state = SensorState::Looking(ViewpointPosition(person0, start), person0.aim_point());
+  if (!PositionAllowed(state.position, person0.origin, o.limits, obstacles))
+    return InvalidArgumentError(
+        "viewpoint loop: sequence '" + q.name + "': the start (" +
+        std::to_string(start.azimuth_deg) + " degrees, " + std::to_string(start.distance_m) +
+        " m, " + std::to_string(start.height_m) +
+        " m high) is inside an obstacle's footprint or outside the robot's limits (min distance, "
+        "height band)");
   // the pose the robot knows: the last estimate, or at first the training mean at the start
   Pose15 known;
   {

@@ -216,6 +216,10 @@ StatusOr<ViewModel> TrainViewModel(ViewpointScorer& scorer, const PoseModel& mod
       vm.actions.push_back(q.action);
   }
   if (todo.empty()) return InvalidArgumentError("viewpoint training: the scenario has no frame");
+  if (o.tune && todo.front().first == todo.back().first)
+    return InvalidArgumentError(
+        "viewpoint training: the mappings' tuning leaves one sequence out at a time and needs "
+        "two sequences with frames; this scenario has one (add a clip, or train without tuning)");
   const int n = static_cast<int>(todo.size());
   // the anchor offset: the median over the views of up to 24 poses spread over the set
   {

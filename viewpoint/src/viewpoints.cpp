@@ -132,7 +132,12 @@ Status ViewpointGrid::Validate() const {
                                 std::to_string(azimuths));
   POSECAST_RETURN_IF_ERROR(CheckList(distances_m, "distances"));
   POSECAST_RETURN_IF_ERROR(CheckList(heights_m, "heights"));
-  if (size() > 100000) return InvalidArgumentError("viewpoint grid: more than 100000 candidates");
+  // in 64 bits: the product of three counts overflows an int
+  const int64_t n = static_cast<int64_t>(azimuths) * static_cast<int64_t>(distances_m.size()) *
+                    static_cast<int64_t>(heights_m.size());
+  if (n > 100000)
+    return InvalidArgumentError("viewpoint grid: " + std::to_string(n) +
+                                " candidates, at most 100000");
   return Status::Ok();
 }
 

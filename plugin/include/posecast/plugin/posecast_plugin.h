@@ -304,10 +304,12 @@ typedef struct posecast_plugin {
    * frame whose estimate failed, pass the last good one again (the loop acts on the pose it last
    * knew). The step: the pose horizon_s ahead is predicted (constraints->predictor); the model
    * maps it to its errors over the viewpoints around the predicted person (mode) and the least
-   * among those whose position keeps the limits and obstacles is the target (none allowed = stay
-   * where it is); the sensor moves from constraints->current towards the target by at most
-   * max_speed_mps * dt_s (straight, else turned up to 90 degrees about the vertical, else it stays
-   * or, when the person is closer than min_distance_m, backs away; distances to the person from
+   * among those whose position keeps the limits and obstacles, with travel_cost added per metre
+   * from the sensor, is the target (none allowed = stay where it is); the sensor moves from
+   * constraints->current towards the target by at most max_speed_mps * dt_s (along the arc
+   * around the person from its bearing and distance to the target's, else that step turned up
+   * to 90 degrees about the vertical, else it stays or, when the person is closer than
+   * min_distance_m, backs away; distances to the person from
    * the estimate's person, under the hip midpoint), and turns its yaw and pitch each by at most
    * max_turn_dps * dt_s towards the predicted person's aim point. pose_out's optical axis is the
    * new yaw and pitch with image up as near world up as it can be (current's roll is dropped).

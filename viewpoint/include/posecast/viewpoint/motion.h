@@ -21,7 +21,8 @@ struct RobotLimits {
   double min_height_m = 0.3, max_height_m = 2.0;  ///< the sensor's height band
   double clearance_m = 0.3;                       ///< distance kept to obstacles' footprints
 
-  /// Checks that every limit is positive and finite and the band not empty.
+  /// Checks that the speeds are positive, the distances >= 0, all finite, and the height band
+  /// 0 <= low <= high.
   Status Validate() const;
 };
 
@@ -30,7 +31,8 @@ struct Obstacle {
   Eigen::Vector2d lo, hi;
 };
 
-/// The footprints of occluder meshes (their axis-aligned bounds in x and y).
+/// The footprints of occluder meshes (their axis-aligned bounds in x and y); a mesh lying flat
+/// on the floor (below 5 cm) is none.
 std::vector<Obstacle> ObstaclesOf(const std::vector<TriangleMesh>& meshes);
 
 /// The sensor's state: where it is and where it looks.

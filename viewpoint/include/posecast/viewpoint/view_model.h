@@ -109,7 +109,7 @@ struct MappingValidation {
   int k = 0;
   double shrinkage = 0;
 };
-/// Chooses the discrete mapping's k (and the continuous mapping's, the same) and the shrinkage
+/// Chooses the discrete mapping's k (the continuous mapping's is max(k, 3)) and the shrinkage
 /// by leaving out one group of training poses at a time (group[i] of pose i: its sequence), on
 /// k in {1, 3, 5, 10, 20, 40} and shrinkage in {0, 0.25, 0.5, 0.75, 1}; writes them into
 /// model->mapping. Fails with fewer than two groups.

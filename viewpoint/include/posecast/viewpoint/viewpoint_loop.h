@@ -105,7 +105,8 @@ enum class ViewpointPolicy : uint8_t {
   kRandomWalk,      ///< a random walk in azimuth around the person
   kDiscreteBest,    ///< the discrete mapping's best candidate for the predicted pose
   kContinuousBest,  ///< the continuous mapping's best viewpoint for the predicted pose
-  kOracle,          ///< the reachable candidate with the lowest true error
+  kOracle,          ///< the reachable candidate with the lowest true error, re-decided at
+                    ///< every row of the sequence's TruthTable
 };
 inline constexpr int kViewpointPolicyCount = 7;
 /// "fixed-front", "fixed-random", "orbit", "random-walk", "discrete-best", "continuous-best",
@@ -129,7 +130,6 @@ struct LoopOptions {
   Viewpoint start{0, 3.0, 1.0};  ///< every policy but fixed-random starts here
   double orbit_dps = 20;         ///< orbit's angular speed
   double walk_dps = 30;          ///< random walk: the spread of its angular speed
-  int oracle_every = 5;          ///< the oracle re-decides every N frames
   /// The oracle chooses among the candidates the robot reaches within this time at its max
   /// speed (straight-line distance); when none is, it holds where it is around the person.
   double oracle_reach_s = 1.0;
