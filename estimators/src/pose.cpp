@@ -16,6 +16,12 @@ Pose15 MeanPose(const std::vector<Pose15>& poses, const std::vector<int>& indice
   return mean;
 }
 
+double MeanJointDistance(const Pose15& a, const Pose15& b) {
+  double s = 0;
+  for (int j = 0; j < kJointCount; ++j) s += (a[j] - b[j]).norm();
+  return s / kJointCount;
+}
+
 Eigen::Matrix<double, 45, 1> FlattenPose(const Pose15& pose) {
   Eigen::Matrix<double, 45, 1> v;
   for (int j = 0; j < kJointCount; ++j) v.segment<3>(3 * j) = pose[j];

@@ -33,13 +33,6 @@
 namespace posecast {
 namespace {
 
-// mean joint error of one frame (every joint valid on synthetic frames)
-double FrameError(const Pose15& truth, const Pose15& estimate) {
-  double s = 0;
-  for (int j = 0; j < kJointCount; ++j) s += (truth[j] - estimate[j]).norm();
-  return s / kJointCount;
-}
-
 // `text` padded with spaces to `width` characters
 std::string Pad(const std::string& text, size_t width) {
   return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
@@ -105,7 +98,7 @@ StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split
   const std::vector<ScoredFrame>& scored = run.scored;
   std::vector<double> err(scored.size());
   for (size_t i = 0; i < scored.size(); ++i)
-    err[i] = FrameError(scored[i].truth, scored[i].estimate);
+    err[i] = MeanJointDistance(scored[i].truth, scored[i].estimate);
   std::vector<double> sorted = err;
   std::sort(sorted.begin(), sorted.end());
   const double p90 = sorted[sorted.size() * 9 / 10], median = sorted[sorted.size() / 2];
@@ -205,7 +198,7 @@ StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split
   for (size_t i = 1; i < order.size(); ++i) {
     const int a = order[i - 1], b = order[i];
     if (set.meta[a].sequence != set.meta[b].sequence) continue;
-    const double motion = FrameError(set.poses[a], set.poses[b]);
+    const double motion = MeanJointDistance(set.poses[a], set.poses[b]);
     if (motion < 1e-4) continue;
     const Eigen::VectorXd d = BlockDistancesSq(set.features, a, set.features, b, blocks);
     for (int n = 0; n < nodes; ++n) {

@@ -25,38 +25,12 @@ static_assert(POSECAST_PREDICT_NONE == static_cast<uint32_t>(PredictorKind::kNon
                       static_cast<uint32_t>(PredictorKind::kMotionMatching),
               "the ABI's predictor values are PredictorKind's");
 
-// estimates the constant-velocity predictor fits (as the loop's)
-constexpr size_t kHistory = 5;
-
 using History = std::deque<std::pair<double, Pose15>>;
 
 std::string Number(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%g", v);
   return buffer;
-}
-
-// every joint moved on at its least-squares velocity over the history by `horizon` seconds;
-// `now` itself with fewer than two estimates (the loop's ConstantVelocity)
-Pose15 PredictConstantVelocity(const History& history, const Pose15& now, double horizon) {
-  if (history.size() < 2) return now;
-  double tm = 0;
-  for (const auto& h : history) tm += h.first;
-  tm /= static_cast<double>(history.size());
-  Pose15 out = now;
-  for (int j = 0; j < kJointCount; ++j) {
-    Eigen::Vector3d pm = Eigen::Vector3d::Zero();
-    for (const auto& h : history) pm += h.second[j];
-    pm /= static_cast<double>(history.size());
-    Eigen::Vector3d num = Eigen::Vector3d::Zero();
-    double den = 0;
-    for (const auto& h : history) {
-      num += (h.first - tm) * (h.second[j] - pm);
-      den += (h.first - tm) * (h.first - tm);
-    }
-    if (den > 0) out[j] = now[j] + num / den * horizon;
-  }
-  return out;
 }
 
 // records (t, estimate): a repeated estimate is not recorded again (a host repeating its last
@@ -70,7 +44,7 @@ void Observe(History* history, double t, const Pose15& estimate) {
     return;
   }
   history->emplace_back(t, estimate);
-  if (history->size() > kHistory) history->pop_front();
+  if (history->size() > kVelocityHistory) history->pop_front();
 }
 
 // one limit: 0 = the default, else positive and finite

@@ -97,7 +97,9 @@ TEST(ViewpointsTest, GridParsesWritesAndRejectsBadText) {
                           "12x3x1x2", "1.5x3x1"}) {
     auto p = ViewpointGrid::Parse(bad);
     EXPECT_FALSE(p.ok()) << bad;
-    if (!p.ok()) EXPECT_NE(p.status().message().find("viewpoint grid"), std::string::npos) << bad;
+    if (!p.ok()) {
+      EXPECT_NE(p.status().message().find("viewpoint grid"), std::string::npos) << bad;
+    }
   }
 }
 
@@ -266,7 +268,9 @@ TEST(ViewpointsTest, MotionModelNeverExceedsItsLimits) {
         StepSensor(a, goal, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d::Zero(), 0.5, lim, {});
     const double step = (b.position - a.position).norm();
     EXPECT_LE(step, 0.4 + 1e-9);
-    if ((b.position - goal).norm() > 1e-9) EXPECT_NEAR(step, 0.4, 1e-6);
+    if ((b.position - goal).norm() > 1e-9) {
+      EXPECT_NEAR(step, 0.4, 1e-6);
+    }
     EXPECT_NEAR(b.position.head<2>().norm(), 3, 1e-6) << steps << ": " << b.position.transpose();
     a = b;
     ++steps;

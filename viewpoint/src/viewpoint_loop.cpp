@@ -15,42 +15,19 @@ constexpr const char* kPolicyNames[kViewpointPolicyCount] = {
     "discrete-best", "continuous-best", "oracle"};
 constexpr const char* kPredictorNames[3] = {"none", "constant-velocity", "motion-matching"};
 
-double MeanJointError(const Pose15& a, const Pose15& b) {
-  double s = 0;
-  for (int j = 0; j < kJointCount; ++j) s += (a[j] - b[j]).norm();
-  return s / kJointCount;
-}
-
 Eigen::Vector3d Direction(double yaw_rad) {
   return Eigen::Vector3d(std::cos(yaw_rad), std::sin(yaw_rad), 0);
 }
 
-// the joints' velocity over the last observations (least squares over up to 5 frames)
+// the last kVelocityHistory estimates the loop observed
 class ConstantVelocity {
  public:
   void Observe(double t, const Pose15& p) {
     history_.emplace_back(t, p);
-    if (history_.size() > 5) history_.pop_front();
+    if (history_.size() > kVelocityHistory) history_.pop_front();
   }
   Pose15 Predict(const Pose15& now, double horizon) const {
-    if (history_.size() < 2) return now;
-    double tm = 0;
-    for (const auto& h : history_) tm += h.first;
-    tm /= history_.size();
-    Pose15 out = now;
-    for (int j = 0; j < kJointCount; ++j) {
-      Eigen::Vector3d pm = Eigen::Vector3d::Zero();
-      for (const auto& h : history_) pm += h.second[j];
-      pm /= static_cast<double>(history_.size());
-      Eigen::Vector3d num = Eigen::Vector3d::Zero();
-      double den = 0;
-      for (const auto& h : history_) {
-        num += (h.first - tm) * (h.second[j] - pm);
-        den += (h.first - tm) * (h.first - tm);
-      }
-      if (den > 0) out[j] = now[j] + num / den * horizon;
-    }
-    return out;
+    return PredictConstantVelocity(history_, now, horizon);
   }
 
  private:
@@ -58,6 +35,28 @@ class ConstantVelocity {
 };
 
 }  // namespace
+
+Pose15 PredictConstantVelocity(const std::deque<std::pair<double, Pose15>>& history,
+                               const Pose15& now, double horizon) {
+  if (history.size() < 2) return now;
+  double tm = 0;
+  for (const auto& h : history) tm += h.first;
+  tm /= history.size();
+  Pose15 out = now;
+  for (int j = 0; j < kJointCount; ++j) {
+    Eigen::Vector3d pm = Eigen::Vector3d::Zero();
+    for (const auto& h : history) pm += h.second[j];
+    pm /= static_cast<double>(history.size());
+    Eigen::Vector3d num = Eigen::Vector3d::Zero();
+    double den = 0;
+    for (const auto& h : history) {
+      num += (h.first - tm) * (h.second[j] - pm);
+      den += (h.first - tm) * (h.first - tm);
+    }
+    if (den > 0) out[j] = now[j] + num / den * horizon;
+  }
+  return out;
+}
 
 const char* PolicyName(ViewpointPolicy p) { return kPolicyNames[static_cast<int>(p)]; }
 
@@ -202,7 +201,7 @@ StatusOr<std::vector<LoopFrame>> RunViewpointLoop(ViewpointScorer& scorer, const
       velocity.Observe(t, known);
     }
     for (int j = 0; j < kJointCount; ++j) lf.joint_error_m[j] = (known[j] - v.truth[j]).norm();
-    lf.error_m = MeanJointError(known, v.truth);
+    lf.error_m = MeanJointDistance(known, v.truth);
     lf.travelled_m = travelled;
     out.push_back(lf);
 

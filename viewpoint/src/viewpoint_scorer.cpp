@@ -10,12 +10,6 @@
 namespace posecast {
 namespace {
 
-double MeanJointError(const Pose15& a, const Pose15& b) {
-  double s = 0;
-  for (int j = 0; j < kJointCount; ++j) s += (a[j] - b[j]).norm();
-  return s / kJointCount;
-}
-
 int BodyPixels(const SimulatedFrame& f) {
   int n = 0;
   for (size_t i = 0; i < f.depth.valid.size(); ++i)
@@ -112,7 +106,7 @@ struct ViewpointScorer::Impl {
       return v;
     }
     v.estimate = anchor ? AnchorEstimate(*e, view, *anchor) : *e;
-    v.error_m = MeanJointError(v.estimate, v.truth);
+    v.error_m = MeanJointDistance(v.estimate, v.truth);
     return v;
   }
 };

@@ -50,6 +50,10 @@ TrainingSet SelectRows(const TrainingSet& set, const std::vector<int>& rows);
 /// The mean of poses[indices[0..]], joint by joint; indices must be non-empty and in range.
 Pose15 MeanPose(const std::vector<Pose15>& poses, const std::vector<int>& indices);
 
+/// The mean over the 15 joints of the distance between a joint in `a` and in `b`: one frame's
+/// zeta_1 when every joint is valid.
+double MeanJointDistance(const Pose15& a, const Pose15& b);
+
 /// A pose flattened to 45 values (x, y, z of joint 0, then joint 1, ...) and back.
 Eigen::Matrix<double, 45, 1> FlattenPose(const Pose15& pose);
 Pose15 UnflattenPose(const Eigen::Ref<const Eigen::VectorXd>& values);

@@ -11,10 +11,12 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "posecast/estimators/feature.h"
@@ -122,6 +124,14 @@ enum class PredictorKind : uint8_t {
 };
 const char* PredictorName(PredictorKind kind);
 StatusOr<PredictorKind> ParsePredictor(const std::string& name);
+
+/// The estimates the constant-velocity predictor fits: the last five.
+inline constexpr size_t kVelocityHistory = 5;
+/// The constant-velocity predictor: every joint of `now` moved on by `horizon` seconds at its
+/// least-squares velocity over `history` ((time, estimate), oldest first); `now` itself with
+/// fewer than two estimates.
+Pose15 PredictConstantVelocity(const std::deque<std::pair<double, Pose15>>& history,
+                               const Pose15& now, double horizon);
 
 /// The loop's parameters.
 struct LoopOptions {
