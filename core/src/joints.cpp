@@ -32,4 +32,25 @@ std::optional<BodyPart> BodyPartFromName(std::string_view name) {
   return std::nullopt;
 }
 
+BodyPart JointBodyPart(Joint j) {
+  switch (j) {
+    case Joint::kHead:
+    case Joint::kNeck: return BodyPart::kHead;
+    case Joint::kRightShoulder: return BodyPart::kRightShoulder;
+    case Joint::kLeftShoulder: return BodyPart::kLeftShoulder;
+    case Joint::kRightElbow: return BodyPart::kRightUpperArm;
+    case Joint::kLeftElbow: return BodyPart::kLeftUpperArm;
+    case Joint::kRightWrist: return BodyPart::kRightLowerArm;
+    case Joint::kLeftWrist: return BodyPart::kLeftLowerArm;
+    case Joint::kHipCentre: return BodyPart::kTorso;
+    case Joint::kRightHip: return BodyPart::kRightHip;
+    case Joint::kLeftHip: return BodyPart::kLeftHip;
+    case Joint::kRightKnee: return BodyPart::kRightUpperLeg;
+    case Joint::kLeftKnee: return BodyPart::kLeftUpperLeg;
+    case Joint::kRightAnkle: return BodyPart::kRightLowerLeg;
+    case Joint::kLeftAnkle: return BodyPart::kLeftLowerLeg;
+  }
+  return BodyPart::kNone;
+}
+
 }  // namespace posecast

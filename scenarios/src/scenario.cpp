@@ -12,6 +12,19 @@
 #include "scenario_parser.h"
 
 namespace posecast {
+
+const char* OccluderKindName(OccluderKind kind) {
+  switch (kind) {
+    case OccluderKind::kBox: return "box";
+    case OccluderKind::kCylinder: return "cylinder";
+    case OccluderKind::kWall: return "wall";
+    case OccluderKind::kDoorframe: return "doorframe";
+    case OccluderKind::kFurniture: return "furniture";
+    case OccluderKind::kPerson: return "person";
+  }
+  return "unknown";
+}
+
 namespace scenario_parsing {
 
 StatusOr<Scenario> Parser::Parse(const std::string& text) {
@@ -31,7 +44,7 @@ StatusOr<Scenario> Parser::Parse(const std::string& text) {
   POSECAST_RETURN_IF_ERROR(
       CheckKeys(root, "",
                 {"schema_version", "name", "seed", "fps", "frames", "bodies", "clips", "sensors",
-                 "noise", "occluders", "random_occluders", "outputs"}));
+                 "noise", "occluders", "random_occluders", "occlusion", "outputs"}));
   Scenario s;
   s.source = source_;
   s.text_hash = ScenarioTextHash(text);
@@ -66,6 +79,7 @@ StatusOr<Scenario> Parser::Parse(const std::string& text) {
   if (root["random_occluders"]) {
     POSECAST_RETURN_IF_ERROR(ParseRandomOccluders(root["random_occluders"], &s));
   }
+  if (root["occlusion"]) POSECAST_RETURN_IF_ERROR(ParseOcclusion(root["occlusion"], &s));
   if (root["outputs"]) POSECAST_RETURN_IF_ERROR(ParseOutputs(root["outputs"], &s));
   return s;
 }
@@ -277,7 +291,11 @@ Status Parser::ParseOutputs(const YAML::Node& n, Scenario* s) const {
       {"itop_h5", &o.itop_h5},         {"previews", &o.previews}};
   std::vector<std::string> allowed;
   for (const auto& f : fields) allowed.push_back(f.first);
+  allowed.push_back("occlusion_png");
   POSECAST_RETURN_IF_ERROR(CheckKeys(n, "outputs", allowed));
+  if (n["occlusion_png"]) {
+    POSECAST_ASSIGN_OR_RETURN(o.occlusion_png, Bool(n["occlusion_png"], "outputs.occlusion_png"));
+  }
   for (const auto& f : fields) {
     if (n[f.first]) {
       POSECAST_ASSIGN_OR_RETURN(*f.second, Bool(n[f.first], "outputs." + f.first));

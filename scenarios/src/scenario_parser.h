@@ -79,6 +79,8 @@ class Parser {
   Status ParseNoise(const YAML::Node& n, Scenario* s) const;
   Status ParseOccluders(const YAML::Node& n, Scenario* s) const;
   Status ParseRandomOccluders(const YAML::Node& n, Scenario* s) const;
+  /// The occlusion block (scenario_occlusion.cpp).
+  Status ParseOcclusion(const YAML::Node& n, Scenario* s) const;
   Status ParseOutputs(const YAML::Node& n, Scenario* s) const;
 
   std::string source_;

@@ -468,6 +468,16 @@ Status Simulation::RenderAtInto(int sequence, double time_s, const CameraPose* p
   return Status::Ok();
 }
 
+const char* JointOcclusionName(JointOcclusion o) {
+  switch (o) {
+    case JointOcclusion::kVisible: return "visible";
+    case JointOcclusion::kOccluder: return "occluder";
+    case JointOcclusion::kSelf: return "self";
+    case JointOcclusion::kOutOfView: return "out_of_view";
+  }
+  return "unknown";
+}
+
 DepthImage ToDepthImage(const SimulatedFrame& frame) {
   DepthImage in;
   in.width = frame.depth.width;

@@ -80,4 +80,9 @@ inline constexpr std::array<std::string_view, kBodyPartCount> kBodyPartNames = {
 /// Looks a body part up by its snake_case name.
 std::optional<BodyPart> BodyPartFromName(std::string_view name);
 
+/// The body part a joint lies in, for per-joint occlusion: head and neck the head, the hip
+/// centre the torso, shoulders and hips their own parts, elbows and knees the upper arm and
+/// leg, wrists and ankles the lower arm and leg.
+BodyPart JointBodyPart(Joint j);
+
 }  // namespace posecast

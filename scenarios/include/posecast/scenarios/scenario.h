@@ -60,8 +60,27 @@
 //     target_fraction           number          0.3         body pixels to hide, (0, 1]
 //     seed_offset               uint64          0           added to seed for their RNG
 //     size_range_m              [min, max]      [0.2, 0.6]  box edge, 0 < min <= max
+//   occlusion                   map             none        controlled occlusion, per frame
+//                                                           (scenarios/README.md, occlusion.h)
+//     target                    number | [lo, hi] | map  required  occluded fraction of the
+//                               body's pixels, [0, 0.95]; [lo, hi] is uniform; a map
+//                               {distribution: uniform|normal, low, high | mean, std}
+//     per                       frame | sequence  frame     when the target and the
+//                                                           occluder's shape are drawn
+//     parts                     list of names   whole body  Fig. 3.10 parts or groups
+//                                                           (OcclusionPartGroups()) to hide
+//     kinds                     list of names   [box]       box cylinder wall doorframe
+//                                                           furniture person
+//     tolerance                 number          0.02        |measured - target| the placement
+//                                                           aims within, (0, 0.5]
+//     distance_range            [lo, hi]        [0.35, 0.75] where on the line of sight the
+//                                                           occluder stands (share of the way)
+//     furniture                 list of paths   shipped props  .glb/.gltf/.obj meshes (metres)
+//     person                    map             first body  {body: name, clip: path.bvh}
+//     seed_offset               uint64          0           added to seed for the placement
 //   outputs                     map
 //     depth_png labels_png joints_csv camera_json meta_json itop_h5: bool, default true
+//     occlusion_png: bool, default true when the scenario has occluders or occlusion
 //     cloud_pcd previews: bool, default false
 //
 // Paths: absolute, or relative to the scenario file's folder, then to the shipped data folder
@@ -165,6 +184,38 @@ struct ScenarioRandomOccluders {
   int line = 0;
 };
 
+/// How a target occluded fraction is chosen.
+struct OcclusionTarget {
+  enum class Kind { kFixed, kUniform, kNormal };
+  Kind kind = Kind::kFixed;
+  double value = 0;             ///< kFixed
+  double low = 0, high = 0;     ///< kUniform: [low, high]; kNormal: the truncation bounds
+  double mean = 0, stddev = 0;  ///< kNormal
+};
+
+/// What occludes in a controlled placement.
+enum class OccluderKind { kBox, kCylinder, kWall, kDoorframe, kFurniture, kPerson };
+/// "box", "cylinder", "wall", "doorframe", "furniture", "person".
+const char* OccluderKindName(OccluderKind kind);
+
+/// Controlled occlusion: occluders placed between each frame's sensor and person so that the
+/// measured occluded fraction hits a target (scenarios/occlusion.h).
+struct ScenarioOcclusion {
+  OcclusionTarget target;
+  bool per_frame = true;  ///< false: the target and the occluder's shape are drawn per sequence
+  /// BodyPart values the occluder aims at (groups expanded, sorted, unique); empty = the body
+  std::vector<uint8_t> parts;
+  std::vector<std::string> part_names;  ///< as written, for meta.json
+  std::vector<OccluderKind> kinds = {OccluderKind::kBox};
+  double tolerance = 0.02;
+  double distance_min = 0.35, distance_max = 0.75;
+  std::vector<std::string> furniture;  ///< resolved paths; empty = the shipped props
+  std::string person_body;             ///< a body's name; empty = the first body
+  std::string person_clip;             ///< resolved .bvh; empty = a shipped walk
+  uint64_t seed_offset = 0;
+  int line = 0;
+};
+
 /// Which files a run writes.
 struct ScenarioOutputs {
   bool depth_png = true;
@@ -175,6 +226,8 @@ struct ScenarioOutputs {
   bool cloud_pcd = false;
   bool itop_h5 = true;
   bool previews = false;
+  /// occlusion/NNNNNN.png masks; absent = on when the scenario has occluders or occlusion
+  std::optional<bool> occlusion_png;
 };
 
 /// A parsed, checked scenario. Plain data.
@@ -190,6 +243,7 @@ struct Scenario {
   ScenarioNoise noise;
   std::vector<ScenarioOccluder> occluders;
   std::optional<ScenarioRandomOccluders> random_occluders;
+  std::optional<ScenarioOcclusion> occlusion;
   ScenarioOutputs outputs;
 
   std::string source;     ///< the name used in messages (usually the file path)

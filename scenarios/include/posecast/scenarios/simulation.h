@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -56,7 +57,46 @@ struct SimulatedFrame {
   std::array<bool, kJointCount> joint_visible{};
   /// Fraction of the body's pixels (rendered without occluders) that occluders hide.
   double occluded_fraction = 0;
+
+  // ---- occlusion ground truth (occlusion.h) ----
+  /// The fraction the scenario's occlusion block aimed at; NaN without one.
+  double occlusion_target = std::nan("");
+  /// The occluder kind placed for the target (OccluderKindName), empty without one or when the
+  /// target is 0.
+  std::string occluder_kind;
+  /// Per pixel (row-major): kMaskNone where no body lies on the pixel's ray, kMaskVisible where
+  /// the body is seen, kMaskSelfOccluding where the body is seen and hides another of its parts
+  /// behind it, kMaskOccluderBase + k where occluder k (occluders(sequence) then the frame's
+  /// placed ones, in order; capped at 255) hides the body.
+  std::vector<uint8_t> occlusion_mask;
+  /// Per pixel: the body part the pixel would see without occluders (0 = none): the amodal
+  /// labels.
+  std::vector<uint8_t> amodal_part;
+  /// Per joint: JointOcclusion.
+  std::array<uint8_t, kJointCount> joint_occlusion{};
+  /// Per joint: the occluded fraction of its body part (JointBodyPart) in this frame.
+  std::array<float, kJointCount> joint_part_occluded{};
+  /// Per body part (BodyPart value; [0] unused): its pixels without occluders, and the share
+  /// of them occluders hide (0 when it has none).
+  std::array<int32_t, kBodyPartCount> part_pixels{};
+  std::array<float, kBodyPartCount> part_occluded{};
 };
+
+/// Values of SimulatedFrame::occlusion_mask.
+inline constexpr uint8_t kMaskNone = 0;
+inline constexpr uint8_t kMaskVisible = 1;
+inline constexpr uint8_t kMaskSelfOccluding = 2;
+inline constexpr uint8_t kMaskOccluderBase = 3;
+
+/// Why a joint is or is not seen.
+enum class JointOcclusion : uint8_t {
+  kVisible = 0,    ///< its body part's surface is seen at its pixel
+  kOccluder = 1,   ///< an occluder hides it
+  kSelf = 2,       ///< the body's own surface lies more than kVisibleSurfaceDepthM in front
+  kOutOfView = 3,  ///< behind the camera, outside the image, or no body at its pixel
+};
+/// "visible", "occluder", "self", "out_of_view".
+const char* JointOcclusionName(JointOcclusion o);
 
 /// The depth image an estimator reads from a simulated frame: its noisy depth (0 where
 /// invalid), its body-part labels and its camera.
