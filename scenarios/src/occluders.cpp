@@ -1,8 +1,43 @@
 #include "posecast/scenarios/occluders.h"
 
+#include <array>
 #include <cmath>
 
 namespace posecast {
+namespace {
+
+// a prism: an outline in the (x, z) plane, counter-clockwise seen from -y, with a triangulation
+// of it (counter-clockwise triples of outline indices), spanning y in [-depth / 2, depth / 2]
+TriangleMesh Extrude(const std::vector<Eigen::Vector2d>& outline,
+                     const std::vector<std::array<uint32_t, 3>>& cap, double depth_m) {
+  const auto n = static_cast<uint32_t>(outline.size());
+  TriangleMesh m;
+  m.vertices.resize(3, 2 * n);
+  for (uint32_t k = 0; k < n; ++k) {
+    // front (y < 0) vertices first, then the back ones
+    m.vertices.col(k) =
+        Eigen::Vector3d(outline[k].x(), -0.5 * depth_m, outline[k].y()).cast<float>();
+    m.vertices.col(n + k) =
+        Eigen::Vector3d(outline[k].x(), 0.5 * depth_m, outline[k].y()).cast<float>();
+  }
+  m.triangles.resize(3, static_cast<Eigen::Index>(2 * cap.size() + 2 * n));
+  Eigen::Index t = 0;
+  auto add = [&](uint32_t a, uint32_t b, uint32_t c) { m.triangles.col(t++) << a, b, c; };
+  // counter-clockwise in (x, z) faces -y, so the front cap keeps the order, the back reverses it
+  for (const auto& c : cap) {
+    add(c[0], c[1], c[2]);
+    add(n + c[0], n + c[2], n + c[1]);
+  }
+  // the outside lies to the right of each counter-clockwise outline edge
+  for (uint32_t k = 0; k < n; ++k) {
+    const uint32_t k1 = (k + 1) % n;
+    add(k, n + k1, k1);
+    add(k, n + k, n + k1);
+  }
+  return m;
+}
+
+}  // namespace
 
 TriangleMesh MakeBoxMesh(const Eigen::Vector3d& centre, const Eigen::Vector3d& size_m,
                          double yaw_deg) {
@@ -43,6 +78,68 @@ TriangleMesh MakeRectangleMesh(const Eigen::Vector3d& centre, double width_m, do
       1, 2, 2, 3,             //
       2, 3, 1, 2;
   return m;
+}
+
+TriangleMesh MakeCylinderMesh(double radius_m, double height_m, int segments) {
+  POSECAST_CHECK(radius_m > 0 && height_m > 0 && segments >= 3);
+  const auto n = static_cast<uint32_t>(segments);
+  TriangleMesh m;
+  // bottom ring 0..n-1, top ring n..2n-1, bottom centre 2n, top centre 2n+1
+  m.vertices.resize(3, 2 * n + 2);
+  for (uint32_t k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * k / n;
+    const double x = radius_m * std::cos(a), y = radius_m * std::sin(a);
+    m.vertices.col(k) = Eigen::Vector3d(x, y, 0).cast<float>();
+    m.vertices.col(n + k) = Eigen::Vector3d(x, y, height_m).cast<float>();
+  }
+  m.vertices.col(2 * n) = Eigen::Vector3f(0, 0, 0);
+  m.vertices.col(2 * n + 1) = Eigen::Vector3f(0, 0, static_cast<float>(height_m));
+  m.triangles.resize(3, 4 * n);
+  for (uint32_t k = 0; k < n; ++k) {
+    const uint32_t k1 = (k + 1) % n;
+    m.triangles.col(4 * k) << k, k1, n + k1;  // side, outward
+    m.triangles.col(4 * k + 1) << k, n + k1, n + k;
+    m.triangles.col(4 * k + 2) << 2 * n, k1, k;              // bottom, facing -z
+    m.triangles.col(4 * k + 3) << 2 * n + 1, n + k, n + k1;  // top, facing +z
+  }
+  return m;
+}
+
+TriangleMesh MakeWallMesh(double width_m, double height_m, double thickness_m) {
+  POSECAST_CHECK(width_m > 0 && height_m > 0 && thickness_m > 0);
+  return MakeBoxMesh({0, 0, 0.5 * height_m}, {width_m, thickness_m, height_m}, 0);
+}
+
+TriangleMesh MakeDoorwayMesh(double total_width_m, double opening_m, double height_m,
+                             double opening_height_m, double depth_m) {
+  POSECAST_CHECK(total_width_m > 0 && opening_m > 0 && height_m > 0 && opening_height_m > 0 &&
+                 depth_m > 0);
+  POSECAST_CHECK(opening_m < total_width_m && opening_height_m < height_m);
+  const double w = 0.5 * total_width_m, o = 0.5 * opening_m;
+  // the upside-down U, counter-clockwise from the outer bottom-left corner
+  const std::vector<Eigen::Vector2d> outline = {
+      {-w, 0}, {-o, 0}, {-o, opening_height_m}, {o, opening_height_m},
+      {o, 0},  {w, 0},  {w, height_m},          {-w, height_m}};
+  // the left post, the part above the opening and the right post, two triangles each
+  const std::vector<std::array<uint32_t, 3>> cap = {{0, 1, 2}, {0, 2, 7}, {7, 2, 3},
+                                                    {7, 3, 6}, {6, 3, 4}, {6, 4, 5}};
+  return Extrude(outline, cap, depth_m);
+}
+
+TriangleMesh MakeDoorframeMesh(double opening_m, double height_m, double post_width_m,
+                               double depth_m, double lintel_m) {
+  POSECAST_CHECK(post_width_m > 0 && lintel_m > 0 && lintel_m < height_m);
+  return MakeDoorwayMesh(opening_m + 2 * post_width_m, opening_m, height_m, height_m - lintel_m,
+                         depth_m);
+}
+
+void TransformMesh(TriangleMesh* mesh, const Eigen::Affine3d& t) {
+  POSECAST_CHECK(mesh != nullptr);
+  const Eigen::Affine3f tf = t.cast<float>();
+  for (Eigen::Index v = 0; v < mesh->vertices.cols(); ++v)
+    mesh->vertices.col(v) = tf * Eigen::Vector3f(mesh->vertices.col(v));
+  // a mirror turns counter-clockwise into clockwise: swap two corners back
+  if (t.linear().determinant() < 0) mesh->triangles.row(1).swap(mesh->triangles.row(2));
 }
 
 StatusOr<std::vector<TriangleMesh>> GenerateRandomOccluders(const CameraPose& camera,

@@ -1,5 +1,11 @@
-// Occluder geometry: boxes and rectangles as triangle meshes, and a generator that places random
-// boxes between a sensor and a person until a target fraction of the body is hidden.
+// Occluder geometry: boxes, rectangles, cylinders, walls and doorframes as triangle meshes, and a
+// generator that places random boxes between a sensor and a person until a target fraction of
+// the body is hidden.
+//
+// The shape builders below (cylinder, wall, doorframe, doorway) work in a local frame:
+// metres, Z up, the origin at the centre of the footprint on the floor (z = 0 at the bottom).
+// Their meshes are closed (every edge is shared by exactly two triangles) and outward-facing
+// (counter-clockwise seen from outside), with empty vertex_part; TransformMesh places them.
 #pragma once
 
 #include <cstdint>
@@ -7,6 +13,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "posecast/core/camera.h"
 #include "posecast/core/rng.h"
@@ -24,6 +31,41 @@ TriangleMesh MakeBoxMesh(const Eigen::Vector3d& centre, const Eigen::Vector3d& s
 /// width runs horizontally (normal x Z), height along the remaining axis (Z for a wall).
 TriangleMesh MakeRectangleMesh(const Eigen::Vector3d& centre, double width_m, double height_m,
                                const Eigen::Vector3d& normal);
+
+/// A capped cylinder of `radius_m` and `height_m` standing on z = 0 around the local Z axis: a
+/// prism over the regular `segments`-gon inscribed in the circle (vertex k at angle 2 pi k /
+/// segments from +x), so its volume is (segments / 2) sin(2 pi / segments) r^2 h, 1.1 % below
+/// pi r^2 h at 24 segments. 2 segments + 2 vertices and 4 segments
+/// triangles. radius_m > 0,
+/// height_m > 0 and segments >= 3 are preconditions.
+TriangleMesh MakeCylinderMesh(double radius_m, double height_m, int segments = 24);
+
+/// A wall: a box `width_m` along local x, `thickness_m` along local y and `height_m` tall,
+/// standing on z = 0 and centred on the origin; 8 vertices, 12 triangles. All three > 0
+/// (precondition).
+TriangleMesh MakeWallMesh(double width_m, double height_m, double thickness_m);
+
+/// A wall of `total_width_m` (local x, centred) and `height_m` with a door opening cut out of it:
+/// the opening is `opening_m` wide, centred on x = 0, and rises from the floor to
+/// `opening_height_m`; the wall is `depth_m` thick along local y (centred). One closed prism of
+/// the upside-down U outline: 16 vertices, 28 triangles, volume
+/// (total_width_m height_m - opening_m opening_height_m) depth_m. Preconditions: all > 0,
+/// opening_m < total_width_m, opening_height_m < height_m.
+TriangleMesh MakeDoorwayMesh(double total_width_m, double opening_m, double height_m,
+                             double opening_height_m, double depth_m);
+
+/// A doorframe: two posts `post_width_m` wide either side of an opening `opening_m` wide
+/// (centred on x = 0), `height_m` tall, joined by a lintel `lintel_m` deep at the top, so the
+/// opening is `height_m - lintel_m` tall and the frame `opening_m + 2 post_width_m` wide; the
+/// frame is `depth_m` along local y. MakeDoorwayMesh(opening_m + 2 post_width_m, opening_m,
+/// height_m, height_m - lintel_m, depth_m). Preconditions: all > 0, lintel_m < height_m.
+TriangleMesh MakeDoorframeMesh(double opening_m, double height_m, double post_width_m,
+                               double depth_m, double lintel_m);
+
+/// Applies `t` to every vertex (x' = t x). A transform that mirrors (negative determinant)
+/// also reverses every triangle's winding, so an outward-facing mesh stays outward-facing.
+/// vertex_part is unchanged.
+void TransformMesh(TriangleMesh* mesh, const Eigen::Affine3d& t);
 
 /// Options of the random occluder generator.
 struct RandomOccluderOptions {
