@@ -3,8 +3,26 @@
 #include <array>
 #include <cmath>
 
+#include "posecast/core/data_paths.h"
+
 namespace posecast {
 namespace {
+
+// `part` added to `mesh`, its indices offset past mesh's vertices
+void Append(TriangleMesh* mesh, const TriangleMesh& part) {
+  const Eigen::Index v0 = mesh->vertices.cols(), t0 = mesh->triangles.cols();
+  mesh->vertices.conservativeResize(3, v0 + part.vertices.cols());
+  mesh->vertices.rightCols(part.vertices.cols()) = part.vertices;
+  mesh->triangles.conservativeResize(3, t0 + part.triangles.cols());
+  mesh->triangles.rightCols(part.triangles.cols()) =
+      (part.triangles.array() + static_cast<uint32_t>(v0)).matrix();
+}
+
+// an axis-aligned box from its extents in the local frame
+TriangleMesh Box(double x0, double x1, double y0, double y1, double z0, double z1) {
+  return MakeBoxMesh({0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)},
+                     {x1 - x0, y1 - y0, z1 - z0}, 0);
+}
 
 // a prism: an outline in the (x, z) plane, counter-clockwise seen from -y, with a triangulation
 // of it (counter-clockwise triples of outline indices), spanning y in [-depth / 2, depth / 2]
@@ -140,6 +158,50 @@ void TransformMesh(TriangleMesh* mesh, const Eigen::Affine3d& t) {
     mesh->vertices.col(v) = tf * Eigen::Vector3f(mesh->vertices.col(v));
   // a mirror turns counter-clockwise into clockwise: swap two corners back
   if (t.linear().determinant() < 0) mesh->triangles.row(1).swap(mesh->triangles.row(2));
+}
+
+TriangleMesh MakeChairMesh() {
+  const double seat = 0.45, half = 0.225, leg = 0.04, top = 0.90;
+  TriangleMesh m;
+  Append(&m, Box(-half, half, -half, half, seat - 0.04, seat));
+  // front legs under the seat, back legs running up into the backrest's posts
+  for (const double x : {-half, half - leg}) {
+    Append(&m, Box(x, x + leg, -half, -half + leg, 0, seat - 0.04));
+    Append(&m, Box(x, x + leg, half - leg, half, 0, top));
+  }
+  Append(&m, Box(-half + leg, half - leg, half - 0.03, half - 0.01, 0.60, top - 0.02));
+  return m;
+}
+
+TriangleMesh MakeTableMesh() {
+  const double hx = 0.6, hy = 0.4, top = 0.75, board = 0.04, leg = 0.06, inset = 0.04;
+  TriangleMesh m;
+  Append(&m, Box(-hx, hx, -hy, hy, top - board, top));
+  for (const double x : {-hx + inset, hx - inset - leg})
+    for (const double y : {-hy + inset, hy - inset - leg})
+      Append(&m, Box(x, x + leg, y, y + leg, 0, top - board));
+  return m;
+}
+
+TriangleMesh MakeCrateMesh() {
+  const double h = 0.3, size = 0.6, post = 0.05, slat = 0.12, pitch = 0.24, board = 0.02;
+  TriangleMesh m;
+  for (const double x : {-h, h - post})
+    for (const double y : {-h, h - post}) Append(&m, Box(x, x + post, y, y + post, 0, size));
+  const double in = h - post;  // the slats run between the posts, flush with their outer faces
+  for (int k = 0; k < 3; ++k) {
+    const double z0 = k * pitch, z1 = z0 + slat;
+    Append(&m, Box(-in, in, -h, -h + board, z0, z1));  // front
+    Append(&m, Box(-in, in, h - board, h, z0, z1));    // back
+    Append(&m, Box(-h, -h + board, -in, in, z0, z1));  // left
+    Append(&m, Box(h - board, h, -in, in, z0, z1));    // right
+  }
+  Append(&m, Box(-in, in, -in, in, 0, board));  // the bottom board
+  return m;
+}
+
+std::vector<std::string> ShippedPropFiles() {
+  return {DataPath("props/chair.glb"), DataPath("props/table.glb"), DataPath("props/crate.glb")};
 }
 
 StatusOr<std::vector<TriangleMesh>> GenerateRandomOccluders(const CameraPose& camera,

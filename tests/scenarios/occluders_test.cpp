@@ -1,12 +1,24 @@
 #include "posecast/scenarios/occluders.h"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
+#include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
+#include "posecast/bodies/static_mesh.h"
+
 namespace posecast {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct Bounds {
   Eigen::Vector3d min, max;
@@ -145,6 +157,78 @@ TEST(OccluderShapesTest, TransformPlacesYawsScalesAndKeepsOutwardFacing) {
   mirror.scale(Eigen::Vector3d(-1, 1, 1));
   TransformMesh(&c, mirror);
   ExpectVolume(c, v);
+}
+
+TEST(OccluderShapesTest, PropsStandOnTheFloorWithTheirDesignedSizes) {
+  const TriangleMesh chair = MakeChairMesh(), table = MakeTableMesh(), crate = MakeCrateMesh();
+  EXPECT_EQ(chair.triangle_count(), 72);
+  EXPECT_EQ(table.triangle_count(), 60);
+  EXPECT_EQ(crate.triangle_count(), 204);
+  ExpectBounds(chair, {-0.225, -0.225, 0}, {0.225, 0.225, 0.90});
+  ExpectBounds(table, {-0.6, -0.4, 0}, {0.6, 0.4, 0.75});
+  ExpectBounds(crate, {-0.3, -0.3, 0}, {0.3, 0.3, 0.6});
+  // unions of closed boxes, each with its own vertices
+  for (const TriangleMesh* m : {&chair, &table, &crate}) {
+    EXPECT_TRUE(IsClosed(*m));
+    EXPECT_GT(SignedVolume(*m), 0);
+  }
+  // the seat is 0.45 m high and solid; the chair is open under it, the table under its top
+  EXPECT_NEAR(Winding(chair, {0, 0, 0.43}), 1, 1e-9);
+  EXPECT_NEAR(Winding(chair, {0, 0, 0.2}), 0, 1e-9);
+  EXPECT_NEAR(Winding(chair, {0, 0.205, 0.7}), 1, 1e-9);  // the backrest, on the +y side
+  EXPECT_NEAR(Winding(chair, {0, -0.205, 0.7}), 0, 1e-9);
+  EXPECT_NEAR(Winding(table, {0, 0, 0.73}), 1, 1e-9);
+  EXPECT_NEAR(Winding(table, {0, 0, 0.5}), 0, 1e-9);
+  // the crate's side slats have gaps between them
+  EXPECT_NEAR(Winding(crate, {0, -0.29, 0.06}), 1, 1e-9);
+  EXPECT_NEAR(Winding(crate, {0, -0.29, 0.18}), 0, 1e-9);
+}
+
+TEST(ShippedPropsTest, LoadUprightOnTheFloor) {
+  const std::vector<std::string> files = ShippedPropFiles();
+  ASSERT_EQ(files.size(), 3u);
+  const std::vector<std::pair<TriangleMesh, double>> built = {
+      {MakeChairMesh(), 0.90}, {MakeTableMesh(), 0.75}, {MakeCrateMesh(), 0.60}};
+  for (size_t i = 0; i < files.size(); ++i) {
+    SCOPED_TRACE(files[i]);
+    auto mesh = LoadTriangleMesh(files[i]);
+    ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
+    EXPECT_EQ(mesh->triangle_count(), built[i].first.triangle_count());
+    const Bounds b = BoundsOf(*mesh);
+    EXPECT_NEAR(b.min.z(), 0, 0.001);
+    EXPECT_NEAR(b.max.z() - b.min.z(), built[i].second, 0.01);
+    // the file is the builder's mesh: same box, footprint centred on the origin
+    const Bounds want = BoundsOf(built[i].first);
+    EXPECT_NEAR((b.min - want.min).norm(), 0, 1e-5);
+    EXPECT_NEAR((b.max - want.max).norm(), 0, 1e-5);
+    EXPECT_NEAR(SignedVolume(*mesh), SignedVolume(built[i].first), 1e-6);
+  }
+}
+
+std::string ReadBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(ShippedPropsTest, MakePropsReproducesTheShippedFiles) {
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("posecast_make_props_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string cmd =
+      std::string(POSECAST_MAKE_PROPS) + " " + dir.string() + " > " + (dir.string() + ".log");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const std::string& shipped : ShippedPropFiles()) {
+    SCOPED_TRACE(shipped);
+    const std::string want = ReadBytes(shipped);
+    ASSERT_FALSE(want.empty());
+    EXPECT_LT(want.size(), 16000u);
+    EXPECT_TRUE(ReadBytes(dir / fs::path(shipped).filename()) == want)
+        << "data/props differs from what posecast_make_props writes; rerun it into data/props";
+  }
+  fs::remove_all(dir);
+  fs::remove(dir.string() + ".log");
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
-// Occluder geometry: boxes, rectangles, cylinders, walls and doorframes as triangle meshes, and a
-// generator that places random boxes between a sensor and a person until a target fraction of
-// the body is hidden.
+// Occluder geometry: boxes, rectangles, cylinders, walls, doorframes and the shipped furniture
+// props as triangle meshes, and a generator that places random boxes between a sensor and a
+// person until a target fraction of the body is hidden.
 //
-// The shape builders below (cylinder, wall, doorframe, doorway) work in a local frame:
+// The shape builders below (cylinder, wall, doorframe, doorway, props) work in a local frame:
 // metres, Z up, the origin at the centre of the footprint on the floor (z = 0 at the bottom).
 // Their meshes are closed (every edge is shared by exactly two triangles) and outward-facing
 // (counter-clockwise seen from outside), with empty vertex_part; TransformMesh places them.
@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -66,6 +67,22 @@ TriangleMesh MakeDoorframeMesh(double opening_m, double height_m, double post_wi
 /// also reverses every triangle's winding, so an outward-facing mesh stays outward-facing.
 /// vertex_part is unchanged.
 void TransformMesh(TriangleMesh* mesh, const Eigen::Affine3d& t);
+
+/// The shipped props as built (data/props/*.glb are these meshes, written by posecast_make_props),
+/// each a union of boxes in the local frame above, its front towards -y:
+/// a chair: 0.45 x 0.45 m seat 0.45 m high, four 4 cm legs, a backrest on the +y side, 0.90 m
+/// tall overall (72 triangles);
+TriangleMesh MakeChairMesh();
+/// a table: a 1.2 x 0.8 m top (x by y) 4 cm thick at 0.75 m, four 6 cm legs (60 triangles);
+TriangleMesh MakeTableMesh();
+/// an open slatted crate: 0.6 m cube, four corner posts, three 12 cm slats per side with 12 cm
+/// gaps, a bottom board, no lid (204 triangles).
+TriangleMesh MakeCrateMesh();
+
+/// The shipped furniture props' files, DataPath("props/chair.glb"), ("props/table.glb"),
+/// ("props/crate.glb"): glTF (Y up in the file; LoadTriangleMesh turns them Z up), metres,
+/// standing on z = 0 with the footprint centred on the origin.
+std::vector<std::string> ShippedPropFiles();
 
 /// Options of the random occluder generator.
 struct RandomOccluderOptions {
