@@ -1,5 +1,6 @@
 #include "posecast/scenarios/occluders.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -54,6 +55,8 @@ TriangleMesh Extrude(const std::vector<Eigen::Vector2d>& outline,
   }
   return m;
 }
+
+double Lerp(double a, double b, double s) { return a + s * (b - a); }
 
 }  // namespace
 
@@ -202,6 +205,50 @@ TriangleMesh MakeCrateMesh() {
 
 std::vector<std::string> ShippedPropFiles() {
   return {DataPath("props/chair.glb"), DataPath("props/table.glb"), DataPath("props/crate.glb")};
+}
+
+void OccluderWaypointPoseAt(const OccluderMotion& motion, double t, Eigen::Vector3d* position,
+                            double* yaw_deg) {
+  const std::vector<OccluderWaypoint>& w = motion.waypoints;
+  POSECAST_CHECK(!w.empty() && position != nullptr && yaw_deg != nullptr);
+  if (t <= w.front().time_s || w.size() == 1) {
+    *position = w.front().position;
+    *yaw_deg = w.front().yaw_deg;
+    return;
+  }
+  if (t >= w.back().time_s) {
+    *position = w.back().position;
+    *yaw_deg = w.back().yaw_deg;
+    return;
+  }
+  // the segment [w[i - 1], w[i]] that holds t
+  const auto it =
+      std::upper_bound(w.begin(), w.end(), t,
+                       [](double time, const OccluderWaypoint& p) { return time < p.time_s; });
+  const OccluderWaypoint& b = *it;
+  const OccluderWaypoint& a = *(it - 1);
+  const double s = (t - a.time_s) / (b.time_s - a.time_s);
+  *position = a.position + s * (b.position - a.position);
+  *yaw_deg = Lerp(a.yaw_deg, b.yaw_deg, s);
+}
+
+Eigen::Affine3d OccluderMotionAt(const ScenarioOccluder& occluder, double t) {
+  const OccluderMotion& m = occluder.motion;
+  switch (m.kind) {
+    case OccluderMotion::Kind::kStatic: return Eigen::Affine3d::Identity();
+    case OccluderMotion::Kind::kVelocity:
+      return Eigen::Affine3d(Eigen::Translation3d(t * m.velocity_m_s));
+    case OccluderMotion::Kind::kWaypoints: {
+      Eigen::Vector3d p0, p;
+      double yaw0 = 0, yaw = 0;
+      OccluderWaypointPoseAt(m, 0, &p0, &yaw0);
+      OccluderWaypointPoseAt(m, t, &p, &yaw);
+      return Eigen::Translation3d(p) *
+             Eigen::AngleAxisd((yaw - yaw0) * M_PI / 180, Eigen::Vector3d::UnitZ()) *
+             Eigen::Translation3d(-p0);
+    }
+  }
+  return Eigen::Affine3d::Identity();
 }
 
 StatusOr<std::vector<TriangleMesh>> GenerateRandomOccluders(const CameraPose& camera,

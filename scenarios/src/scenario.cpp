@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "posecast/scenarios/occluders.h"
 #include "scenario_parser.h"
 
 namespace posecast {
@@ -196,15 +198,15 @@ Status Parser::ParseOccluders(const YAML::Node& list, Scenario* s) const {
     if (type == "box") {
       o.type = OccluderType::kBox;
       POSECAST_RETURN_IF_ERROR(
-          CheckKeys(n, path, {"type", "name", "position", "size_m", "yaw_deg"}));
+          CheckKeys(n, path, {"type", "name", "position", "size_m", "yaw_deg", "motion"}));
     } else if (type == "plane") {
       o.type = OccluderType::kPlane;
       POSECAST_RETURN_IF_ERROR(
-          CheckKeys(n, path, {"type", "name", "position", "size_m", "normal"}));
+          CheckKeys(n, path, {"type", "name", "position", "size_m", "normal", "motion"}));
     } else if (type == "mesh") {
       o.type = OccluderType::kMesh;
       POSECAST_RETURN_IF_ERROR(
-          CheckKeys(n, path, {"type", "name", "position", "yaw_deg", "file", "scale"}));
+          CheckKeys(n, path, {"type", "name", "position", "yaw_deg", "file", "scale", "motion"}));
     } else {
       return Error(type_node, path + ".type", "must be box, plane or mesh, got '" + type + "'");
     }
@@ -215,10 +217,28 @@ Status Parser::ParseOccluders(const YAML::Node& list, Scenario* s) const {
                      "'" + o.name + "' is already the name of another occluder");
       }
     }
+    if (n["motion"]) {
+      POSECAST_ASSIGN_OR_RETURN(o.motion, ParseOccluderMotion(n["motion"], path + ".motion"));
+    }
+    // a path of waypoints gives the position (and the yaw, when it has one) at t = 0
+    const bool waypoints = o.motion.kind == OccluderMotion::Kind::kWaypoints;
+    if (waypoints && n["position"]) {
+      return Error(n["position"], path + ".position",
+                   "must be omitted when 'motion.waypoints' gives the positions (the path at "
+                   "t = 0 places the occluder)");
+    }
+    if (waypoints && o.motion.waypoint_yaw && n["yaw_deg"]) {
+      return Error(n["yaw_deg"], path + ".yaw_deg",
+                   "must be omitted when the waypoints of 'motion.waypoints' give yaw_deg");
+    }
+    if (waypoints) OccluderWaypointPoseAt(o.motion, 0, &o.position, &o.yaw_deg);
+    if (n["yaw_deg"]) {
+      POSECAST_ASSIGN_OR_RETURN(o.yaw_deg, Number(n["yaw_deg"], path + ".yaw_deg"));
+    }
     if (o.type == OccluderType::kMesh) {
       POSECAST_ASSIGN_OR_RETURN(YAML::Node file, Required(n, path, "file"));
       POSECAST_ASSIGN_OR_RETURN(o.file, Path(file, path + ".file"));
-      if (n["position"]) {
+      if (n["position"] && !waypoints) {
         POSECAST_ASSIGN_OR_RETURN(o.position, Vector(n["position"], path + ".position", 3));
       }
       if (n["scale"]) {
@@ -226,8 +246,10 @@ Status Parser::ParseOccluders(const YAML::Node& list, Scenario* s) const {
                                   NumberIn(n["scale"], path + ".scale", 0, inf, true, true, ""));
       }
     } else {
-      POSECAST_ASSIGN_OR_RETURN(YAML::Node pos, Required(n, path, "position"));
-      POSECAST_ASSIGN_OR_RETURN(o.position, Vector(pos, path + ".position", 3));
+      if (!waypoints) {
+        POSECAST_ASSIGN_OR_RETURN(YAML::Node pos, Required(n, path, "position"));
+        POSECAST_ASSIGN_OR_RETURN(o.position, Vector(pos, path + ".position", 3));
+      }
       POSECAST_ASSIGN_OR_RETURN(YAML::Node size, Required(n, path, "size_m"));
       const int dims = o.type == OccluderType::kBox ? 3 : 2;
       POSECAST_ASSIGN_OR_RETURN(o.size_m, Vector(size, path + ".size_m", dims));
@@ -238,17 +260,68 @@ Status Parser::ParseOccluders(const YAML::Node& list, Scenario* s) const {
         }
       }
     }
-    if (n["yaw_deg"]) {
-      POSECAST_ASSIGN_OR_RETURN(o.yaw_deg, Number(n["yaw_deg"], path + ".yaw_deg"));
-    }
     if (n["normal"]) {
       POSECAST_ASSIGN_OR_RETURN(o.normal, Vector(n["normal"], path + ".normal", 3));
       if (o.normal.norm() < 1e-9) return Error(n["normal"], path + ".normal", "must be non-zero");
       o.normal.normalize();
     }
+    if (o.type == OccluderType::kPlane && waypoints) {
+      // the normal is written for yaw 0: turn it to the path's yaw at t = 0
+      o.normal = Eigen::AngleAxisd(o.yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()) * o.normal;
+      o.yaw_deg = 0;
+    }
     s->occluders.push_back(std::move(o));
   }
   return Status::Ok();
+}
+
+StatusOr<OccluderMotion> Parser::ParseOccluderMotion(const YAML::Node& n,
+                                                     const std::string& path) const {
+  POSECAST_RETURN_IF_ERROR(RequireMap(n, path));
+  POSECAST_RETURN_IF_ERROR(CheckKeys(n, path, {"velocity_m_s", "waypoints"}));
+  if (n["velocity_m_s"].IsDefined() == n["waypoints"].IsDefined()) {
+    return Error(n, path, "needs exactly one of 'velocity_m_s' and 'waypoints'");
+  }
+  OccluderMotion m;
+  m.line = n.Mark().line + 1;
+  if (n["velocity_m_s"]) {
+    m.kind = OccluderMotion::Kind::kVelocity;
+    POSECAST_ASSIGN_OR_RETURN(m.velocity_m_s, Vector(n["velocity_m_s"], path + ".velocity_m_s", 3));
+    return m;
+  }
+  m.kind = OccluderMotion::Kind::kWaypoints;
+  const YAML::Node list = n["waypoints"];
+  POSECAST_RETURN_IF_ERROR(RequireList(list, path + ".waypoints"));
+  for (size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node w = list[i];
+    const std::string wp = path + ".waypoints[" + std::to_string(i) + "]";
+    POSECAST_RETURN_IF_ERROR(RequireMap(w, wp));
+    POSECAST_RETURN_IF_ERROR(CheckKeys(w, wp, {"time_s", "position", "yaw_deg"}));
+    OccluderWaypoint p;
+    POSECAST_ASSIGN_OR_RETURN(YAML::Node time, Required(w, wp, "time_s"));
+    POSECAST_ASSIGN_OR_RETURN(p.time_s, Number(time, wp + ".time_s"));
+    if (i > 0 && !(p.time_s > m.waypoints.back().time_s)) {
+      return Error(time, wp + ".time_s",
+                   "must be greater than the previous waypoint's time_s (" +
+                       list[i - 1]["time_s"].Scalar() + "), got " + time.Scalar());
+    }
+    POSECAST_ASSIGN_OR_RETURN(YAML::Node pos, Required(w, wp, "position"));
+    POSECAST_ASSIGN_OR_RETURN(p.position, Vector(pos, wp + ".position", 3));
+    // yaw on every waypoint or on none, so that no waypoint's yaw has to be guessed
+    if (i == 0) m.waypoint_yaw = w["yaw_deg"].IsDefined();
+    if (w["yaw_deg"].IsDefined() != m.waypoint_yaw) {
+      return Error(
+          w, wp,
+          std::string(m.waypoint_yaw ? "needs 'yaw_deg' as waypoints[0] has one"
+                                     : "must not give 'yaw_deg' as waypoints[0] has none") +
+              " (give it on every waypoint or on none)");
+    }
+    if (m.waypoint_yaw) {
+      POSECAST_ASSIGN_OR_RETURN(p.yaw_deg, Number(w["yaw_deg"], wp + ".yaw_deg"));
+    }
+    m.waypoints.push_back(p);
+  }
+  return m;
 }
 
 Status Parser::ParseRandomOccluders(const YAML::Node& n, Scenario* s) const {

@@ -78,6 +78,8 @@ class Parser {
                                        bool check_keys = true) const;
   Status ParseNoise(const YAML::Node& n, Scenario* s) const;
   Status ParseOccluders(const YAML::Node& n, Scenario* s) const;
+  /// An occluder's `motion` map at key path `path` (velocity or waypoints).
+  StatusOr<OccluderMotion> ParseOccluderMotion(const YAML::Node& n, const std::string& path) const;
   Status ParseRandomOccluders(const YAML::Node& n, Scenario* s) const;
   /// The occlusion block (scenario_occlusion.cpp).
   Status ParseOcclusion(const YAML::Node& n, Scenario* s) const;

@@ -231,5 +231,49 @@ TEST(ShippedPropsTest, MakePropsReproducesTheShippedFiles) {
   fs::remove(dir.string() + ".log");
 }
 
+TEST(OccluderMotionTest, StaticAndVelocity) {
+  ScenarioOccluder o;
+  EXPECT_FALSE(o.moving());
+  EXPECT_TRUE(OccluderMotionAt(o, 3.0).isApprox(Eigen::Affine3d::Identity()));
+  o.motion.kind = OccluderMotion::Kind::kVelocity;
+  o.motion.velocity_m_s = Eigen::Vector3d(0.5, -1, 0.1);
+  EXPECT_TRUE(o.moving());
+  const Eigen::Affine3d d = OccluderMotionAt(o, 2.0);
+  EXPECT_TRUE(d.linear().isIdentity(1e-15));
+  EXPECT_NEAR((d.translation() - Eigen::Vector3d(1, -2, 0.2)).norm(), 0, 1e-12);
+  EXPECT_TRUE(OccluderMotionAt(o, 0).isApprox(Eigen::Affine3d::Identity()));
+}
+
+TEST(OccluderMotionTest, WaypointsInterpolateTurnAndClamp) {
+  ScenarioOccluder o;
+  o.motion.kind = OccluderMotion::Kind::kWaypoints;
+  o.motion.waypoint_yaw = true;
+  o.motion.waypoints = {{1.0, {0, 0, 0.5}, 0}, {3.0, {2, 0, 0.5}, 90}, {4.0, {2, 1, 0.5}, 90}};
+  // clamped before the first waypoint: t = 0 is the first pose, so no displacement
+  EXPECT_TRUE(OccluderMotionAt(o, 0).isApprox(Eigen::Affine3d::Identity()));
+  EXPECT_TRUE(OccluderMotionAt(o, 1.0).isApprox(Eigen::Affine3d::Identity()));
+  // half way: the reference point at (1, 0, 0.5), turned 45 degrees about it
+  const Eigen::Affine3d half = OccluderMotionAt(o, 2.0);
+  const Eigen::Vector3d p0(0, 0, 0.5);
+  EXPECT_NEAR((half * p0 - Eigen::Vector3d(1, 0, 0.5)).norm(), 0, 1e-12);
+  const Eigen::Vector3d ahead = half * Eigen::Vector3d(1, 0, 0.5) - half * p0;
+  EXPECT_NEAR((ahead - Eigen::Vector3d(std::sqrt(0.5), std::sqrt(0.5), 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((OccluderMotionAt(o, 3.5) * p0 - Eigen::Vector3d(2, 0.5, 0.5)).norm(), 0, 1e-12);
+  // held after the last
+  const Eigen::Affine3d late = OccluderMotionAt(o, 10.0);
+  EXPECT_NEAR((late * p0 - Eigen::Vector3d(2, 1, 0.5)).norm(), 0, 1e-12);
+  EXPECT_NEAR((late * Eigen::Vector3d(1, 0, 0.5) - Eigen::Vector3d(2, 2, 0.5)).norm(), 0, 1e-12);
+
+  // a path that starts before t = 0 is displaced relative to its pose at t = 0
+  o.motion.waypoints = {{-1.0, {-1, 0, 0}, 0}, {1.0, {1, 0, 0}, 0}};
+  Eigen::Vector3d p;
+  double yaw = 1;
+  OccluderWaypointPoseAt(o.motion, 0, &p, &yaw);
+  EXPECT_NEAR(p.norm(), 0, 1e-12);
+  EXPECT_EQ(yaw, 0);
+  EXPECT_NEAR((OccluderMotionAt(o, 0.5).translation() - Eigen::Vector3d(0.5, 0, 0)).norm(), 0,
+              1e-12);
+}
+
 }  // namespace
 }  // namespace posecast

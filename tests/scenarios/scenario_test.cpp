@@ -435,5 +435,130 @@ sensors:
       << bad.status().message();
 }
 
+TEST(ScenarioTest, OccluderMotion) {
+  const std::string text = std::string(kMinimal) + R"(occluders:
+  - {type: box, position: [0, -1, 0.4], size_m: [0.5, 0.4, 0.8], yaw_deg: 10}
+  - type: box
+    size_m: [0.5, 0.4, 0.8]
+    motion: {velocity_m_s: [0.5, 0, 0]}
+    position: [-1, -1, 0.4]
+  - type: box
+    size_m: [0.5, 0.4, 0.8]
+    yaw_deg: 15
+    motion:
+      waypoints:
+        - {time_s: -2, position: [-2, -1, 0.4]}
+        - {time_s: 2, position: [2, -1, 0.4]}
+  - type: plane
+    size_m: [1, 2]
+    normal: [0, -1, 0]
+    motion:
+      waypoints:
+        - {time_s: 0, position: [0, -1.5, 1], yaw_deg: 90}
+        - {time_s: 4, position: [0, -1.5, 1], yaw_deg: 0}
+)";
+  auto s = Parse(text);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_EQ(s->occluders.size(), 4u);
+  EXPECT_FALSE(s->occluders[0].moving());
+  EXPECT_EQ(s->occluders[0].motion.kind, OccluderMotion::Kind::kStatic);
+
+  const ScenarioOccluder& v = s->occluders[1];
+  EXPECT_TRUE(v.moving());
+  EXPECT_EQ(v.motion.kind, OccluderMotion::Kind::kVelocity);
+  EXPECT_NEAR((v.motion.velocity_m_s - Eigen::Vector3d(0.5, 0, 0)).norm(), 0, 1e-15);
+  EXPECT_EQ(v.motion.line, 18);
+
+  // the path gives the position at t = 0 (half way), the written yaw stays
+  const ScenarioOccluder& w = s->occluders[2];
+  EXPECT_EQ(w.motion.kind, OccluderMotion::Kind::kWaypoints);
+  ASSERT_EQ(w.motion.waypoints.size(), 2u);
+  EXPECT_FALSE(w.motion.waypoint_yaw);
+  EXPECT_DOUBLE_EQ(w.motion.waypoints[1].time_s, 2);
+  EXPECT_NEAR((w.position - Eigen::Vector3d(0, -1, 0.4)).norm(), 0, 1e-12);
+  EXPECT_DOUBLE_EQ(w.yaw_deg, 15);
+
+  // a plane's normal is written for yaw 0 and starts turned by the path's first yaw
+  const ScenarioOccluder& p = s->occluders[3];
+  EXPECT_TRUE(p.motion.waypoint_yaw);
+  EXPECT_DOUBLE_EQ(p.motion.waypoints[0].yaw_deg, 90);
+  EXPECT_NEAR((p.position - Eigen::Vector3d(0, -1.5, 1)).norm(), 0, 1e-12);
+  EXPECT_NEAR((p.normal - Eigen::Vector3d(1, 0, 0)).norm(), 0, 1e-12);
+}
+
+TEST(ScenarioErrorTest, OccluderMotion) {
+  const std::string box = std::string(kMinimal) +
+                          "occluders:\n"
+                          "  - {type: box, position: [0, 0, 0.5], size_m: [1, 1, 1]}\n"
+                          "  - type: box\n"
+                          "    size_m: [1, 1, 1]\n";
+  auto error = [&](const std::string& rest) { return ErrorOf(box + rest); };
+  const std::string unordered = error(
+      "    motion:\n"
+      "      waypoints:\n"
+      "        - {time_s: 1, position: [0, 0, 0.5]}\n"
+      "        - {time_s: 1, position: [1, 0, 0.5]}\n");
+  EXPECT_NE(unordered.find("test.yaml:21:20: 'occluders[1].motion.waypoints[1].time_s' must be "
+                           "greater than the previous waypoint's time_s (1), got 1"),
+            std::string::npos)
+      << unordered;
+  EXPECT_NE(error("    position: [0, 0, 0.5]\n    motion: {}\n")
+                .find("test.yaml:19:13: 'occluders[1].motion' needs exactly one of "
+                      "'velocity_m_s' and 'waypoints'"),
+            std::string::npos)
+      << error("    position: [0, 0, 0.5]\n    motion: {}\n");
+  EXPECT_NE(error("    position: [0, 0, 0.5]\n"
+                  "    motion: {velocity_m_s: [1, 0, 0], waypoints: []}\n")
+                .find("'occluders[1].motion' needs exactly one of"),
+            std::string::npos);
+  EXPECT_NE(error("    position: [0, 0, 0.5]\n    motion: {velocity_m_s: [1, 0]}\n")
+                .find("'occluders[1].motion.velocity_m_s' must be a list of 3 numbers"),
+            std::string::npos);
+  EXPECT_NE(error("    position: [0, 0, 0.5]\n    motion: {speed: 1}\n")
+                .find("'occluders[1].motion.speed' is not a known key of 'occluders[1].motion' "
+                      "(expected one of: velocity_m_s, waypoints)"),
+            std::string::npos);
+  EXPECT_NE(
+      error("    motion: {velocity_m_s: [1, 0, 0]}\n").find("'occluders[1].position' is required"),
+      std::string::npos);
+  EXPECT_NE(error("    motion: {waypoints: []}\n")
+                .find("'occluders[1].motion.waypoints' must list at least one entry"),
+            std::string::npos);
+  EXPECT_NE(error("    motion: {waypoints: [{time_s: 0}]}\n")
+                .find("'occluders[1].motion.waypoints[0].position' is required"),
+            std::string::npos);
+  EXPECT_NE(error("    motion: {waypoints: [{time_s: x, position: [0, 0, 0]}]}\n")
+                .find("'occluders[1].motion.waypoints[0].time_s' must be a finite number"),
+            std::string::npos);
+  EXPECT_NE(error("    position: [0, 0, 0.5]\n"
+                  "    motion: {waypoints: [{time_s: 0, position: [0, 0, 0]}]}\n")
+                .find("test.yaml:18:15: 'occluders[1].position' must be omitted when "
+                      "'motion.waypoints' gives the positions"),
+            std::string::npos)
+      << error(
+             "    position: [0, 0, 0.5]\n"
+             "    motion: {waypoints: [{time_s: 0, position: [0, 0, 0]}]}\n");
+  EXPECT_NE(error("    yaw_deg: 5\n"
+                  "    motion: {waypoints: [{time_s: 0, position: [0, 0, 0], yaw_deg: 3}]}\n")
+                .find("'occluders[1].yaw_deg' must be omitted when the waypoints"),
+            std::string::npos);
+  // yaw on every waypoint or on none
+  const std::string some = error(
+      "    motion:\n"
+      "      waypoints:\n"
+      "        - {time_s: 0, position: [0, 0, 0], yaw_deg: 3}\n"
+      "        - {time_s: 1, position: [0, 0, 0]}\n");
+  EXPECT_NE(some.find("test.yaml:21:11: 'occluders[1].motion.waypoints[1]' needs 'yaw_deg' as "
+                      "waypoints[0] has one"),
+            std::string::npos)
+      << some;
+  EXPECT_NE(error("    motion:\n"
+                  "      waypoints:\n"
+                  "        - {time_s: 0, position: [0, 0, 0]}\n"
+                  "        - {time_s: 1, position: [0, 0, 0], yaw_deg: 3}\n")
+                .find("'occluders[1].motion.waypoints[1]' must not give 'yaw_deg'"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace posecast

@@ -1,6 +1,7 @@
 // Occluder geometry: boxes, rectangles, cylinders, walls, doorframes and the shipped furniture
-// props as triangle meshes, and a generator that places random boxes between a sensor and a
-// person until a target fraction of the body is hidden.
+// props as triangle meshes; where a moving scenario occluder is at time t; and a generator that
+// places random boxes between a sensor and a person until a target fraction of the body is
+// hidden.
 //
 // The shape builders below (cylinder, wall, doorframe, doorway, props) work in a local frame:
 // metres, Z up, the origin at the centre of the footprint on the floor (z = 0 at the bottom).
@@ -20,6 +21,7 @@
 #include "posecast/core/rng.h"
 #include "posecast/core/status.h"
 #include "posecast/core/triangle_mesh.h"
+#include "posecast/scenarios/scenario.h"
 
 namespace posecast {
 
@@ -83,6 +85,19 @@ TriangleMesh MakeCrateMesh();
 /// ("props/crate.glb"): glTF (Y up in the file; LoadTriangleMesh turns them Z up), metres,
 /// standing on z = 0 with the footprint centred on the origin.
 std::vector<std::string> ShippedPropFiles();
+
+/// The rigid displacement of a scenario occluder at time `t` seconds from the start of the
+/// sequence: the transform to apply (TransformMesh) to its mesh as built from `position`,
+/// `yaw_deg`, `normal` and `scale`, which is its pose at t = 0. Identity for a static occluder
+/// and at t = 0. Velocity: a translation by velocity_m_s t. Waypoints: position p(t) and yaw
+/// y(t) interpolated linearly between the waypoints (clamped before the first and after the
+/// last), D(t) = Translation(p(t)) RotZ(y(t) - y(0)) Translation(-p(0)).
+Eigen::Affine3d OccluderMotionAt(const ScenarioOccluder& occluder, double t);
+
+/// The position and yaw (degrees) of a waypoints path at time `t`, linear between waypoints and
+/// clamped outside them; the yaw is 0 when the waypoints give none. `motion` has waypoints.
+void OccluderWaypointPoseAt(const OccluderMotion& motion, double t, Eigen::Vector3d* position,
+                            double* yaw_deg);
 
 /// Options of the random occluder generator.
 struct RandomOccluderOptions {

@@ -55,6 +55,13 @@
 //       normal   plane: [x, y, z] non-zero, default [0, -1, 0]
 //       yaw_deg  box, mesh: rotation about world Z, default 0
 //       file     mesh: path required;  scale  mesh: > 0, default 1
+//       motion                  map             static      exactly one of:
+//         velocity_m_s          [x, y, z]                   m/s, from position at t = 0
+//         waypoints             list of {time_s, position, yaw_deg (optional: all or none)},
+//                               times increasing; linear, clamped outside [first, last]; the
+//                               occluder's own position (and yaw_deg, when the waypoints give
+//                               it) must then be omitted: the path at t = 0 gives them. A
+//                               plane's normal is its normal at yaw 0
 //   random_occluders            map             none        boxes placed per sequence
 //     count                     int             required    [1, 100]
 //     target_fraction           number          0.3         body pixels to hide, (0, 1]
@@ -162,7 +169,27 @@ const std::vector<std::string>& ScenarioNoiseEffects();
 
 enum class OccluderType { kBox, kPlane, kMesh };
 
-/// A static occluder. Which fields apply depends on type (see the schema above).
+/// One waypoint of a moving occluder's path.
+struct OccluderWaypoint {
+  double time_s = 0;                                   ///< seconds from the sequence's start
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< the occluder's `position`, world m
+  double yaw_deg = 0;  ///< its yaw about world Z (0 when the waypoints give none)
+};
+
+/// How a scenario occluder moves; OccluderMotionAt (occluders.h) evaluates it.
+struct OccluderMotion {
+  enum class Kind { kStatic, kVelocity, kWaypoints };
+  Kind kind = Kind::kStatic;
+  /// kVelocity: world metres per second, from `position` at t = 0.
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+  /// kWaypoints: at least one, times strictly increasing; linear between them, clamped outside.
+  std::vector<OccluderWaypoint> waypoints;
+  bool waypoint_yaw = false;  ///< the waypoints give yaw_deg (every one of them does)
+  int line = 0;
+};
+
+/// An occluder of the scenario: static, or moving (motion). Which fields apply depends on type
+/// (see the schema above); they describe its pose at t = 0.
 struct ScenarioOccluder {
   OccluderType type = OccluderType::kBox;
   std::string name;
@@ -172,7 +199,11 @@ struct ScenarioOccluder {
   double yaw_deg = 0;                                  ///< box, mesh
   std::string file;                                    ///< mesh, resolved path
   double scale = 1;                                    ///< mesh
+  OccluderMotion motion;                               ///< static by default
   int line = 0;
+
+  /// True when the occluder has a velocity or waypoints.
+  bool moving() const { return motion.kind != OccluderMotion::Kind::kStatic; }
 };
 
 /// Randomly placed box occluders between each sensor and the body.
