@@ -30,3 +30,7 @@ target_link_libraries(posecast_bench_amm PRIVATE posecast::experiments posecast:
 # the moving-sensor loop's frames/s against rendering and estimating from a fixed sensor
 add_executable(posecast_bench_viewpoint viewpoint_bench.cpp)
 target_link_libraries(posecast_bench_viewpoint PRIVATE posecast::viewpoint posecast::experiments)
+# controlled occlusion: targets met per occluder kind, fixed and orbiting sensor, and the
+# placement's cost against the same frames rendered without it
+add_executable(posecast_bench_occlusion occlusion_bench.cpp)
+target_link_libraries(posecast_bench_occlusion PRIVATE posecast::scenarios)

@@ -203,8 +203,22 @@ TriangleMesh MakeCrateMesh() {
   return m;
 }
 
+TriangleMesh MakeCabinetMesh() {
+  const double hx = 0.45, hy = 0.2, top = 1.8, side = 0.02, back = 0.01, board = 0.02;
+  TriangleMesh m;
+  Append(&m, Box(-hx, -hx + side, -hy, hy, 0, top));  // left side
+  Append(&m, Box(hx - side, hx, -hy, hy, 0, top));    // right side
+  const double in = hx - side;
+  Append(&m, Box(-in, in, hy - back, hy, 0, top));  // the back, flush with the sides
+  // the bottom, three shelves and the top, between the sides and in front of the back
+  for (const double z : {0.0, 0.44, 0.88, 1.32, top - board})
+    Append(&m, Box(-in, in, -hy, hy - back, z, z + board));
+  return m;
+}
+
 std::vector<std::string> ShippedPropFiles() {
-  return {DataPath("props/chair.glb"), DataPath("props/table.glb"), DataPath("props/crate.glb")};
+  return {DataPath("props/chair.glb"), DataPath("props/table.glb"), DataPath("props/crate.glb"),
+          DataPath("props/cabinet.glb")};
 }
 
 void OccluderWaypointPoseAt(const OccluderMotion& motion, double t, Eigen::Vector3d* position,

@@ -13,13 +13,17 @@
 #include "posecast/core/rng.h"
 #include "posecast/renderer/tof_noise.h"
 #include "posecast/scenarios/occluders.h"
+#include "posecast/scenarios/occlusion.h"
+#include "simulation_impl.h"
 
 namespace posecast {
 namespace {
 
 std::string Stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
-SkeletonPose Interpolate(const SkeletonPose& a, const SkeletonPose& b, double t) {
+}  // namespace
+
+SkeletonPose InterpolatePose(const SkeletonPose& a, const SkeletonPose& b, double t) {
   SkeletonPose out = a;
   for (size_t j = 0; j < a.rotation.size(); ++j) {
     out.rotation[j] = SlerpShortest(a.rotation[j], b.rotation[j], t);
@@ -28,52 +32,14 @@ SkeletonPose Interpolate(const SkeletonPose& a, const SkeletonPose& b, double t)
   return out;
 }
 
+namespace {
+
 size_t CountBody(const GeometryFrame& g) {
   return static_cast<size_t>(
       std::count(g.hit_kind.begin(), g.hit_kind.end(), static_cast<uint8_t>(HitKind::kBody)));
 }
 
 }  // namespace
-
-struct Simulation::Impl {
-  Scenario scenario;
-  SimulationOptions options;
-  uint64_t seed = 0;
-  std::vector<Body> bodies;
-  std::vector<std::unique_ptr<LinearBlendSkinner>> skinners;
-  std::vector<SensorPreset> presets;   // per sensor
-  std::vector<ToFSensorModel> models;  // per sensor
-  std::vector<int> subframes;          // per sensor
-  bool noise = true;
-  std::map<std::pair<int, int>, RetargetedClip> clips;  // (body, clip) at the sequence rate
-  std::vector<SequenceSpec> sequences;
-  std::vector<const RetargetedClip*> sequence_clip;
-  std::vector<std::vector<TriangleMesh>> occluders;  // per sequence
-  std::unique_ptr<DepthRenderer> renderer;           // body and occluders
-  std::unique_ptr<DepthRenderer> body_only;          // body alone, for the occluded fraction
-  int loaded_sequence = -1;                          // whose occluders the renderer holds
-  // buffers of the frame loop, reused
-  std::vector<TriangleMesh> instant_bodies;  // the body at each exposure instant
-  TriangleMesh centre_body;                  // at the exposure's middle, for an even count
-  ExposureRequest request;
-  ExposureFrame exposure;
-  std::vector<GeometryFrame> samples;
-
-  Status Load();
-  // the sensor pose of a sequence at time t: the trajectory, moved with the person when the
-  // sensor follows (the ground point under the hip-joint midpoint)
-  CameraPose SensorPose(int sequence, double t) const;
-  Status MakeOccluders(int sequence);
-  Status UseSequence(int sequence);
-  void PoseAt(int sequence, double t, SkeletonPose* pose, JointPositions15* joints) const;
-  Status RenderGeometry(int sequence, double t, const CameraPose& pose, int subsamples,
-                        std::vector<GeometryFrame>* out);
-  // the ToF exposure starting at time t into out->depth and out->ideal; sets the truth instant
-  // and camera
-  Status RenderExposure(int sequence, double t, const CameraPose* pose, int noise_index,
-                        SimulatedFrame* out);
-  void SkinInto(int sequence, double t, TriangleMesh* body, int threads) const;
-};
 
 Status Simulation::Impl::Load() {
   for (const ScenarioBody& b : scenario.bodies) {
@@ -139,7 +105,8 @@ Status Simulation::Impl::Load() {
   occluders.resize(sequences.size());
   for (size_t s = 0; s < sequences.size(); ++s)
     POSECAST_RETURN_IF_ERROR(MakeOccluders(static_cast<int>(s)));
-  return Status::Ok();
+  for (const ScenarioOccluder& o : scenario.occluders) moving_occluders |= o.moving();
+  return LoadOcclusion();
 }
 
 void Simulation::Impl::PoseAt(int sequence, double t, SkeletonPose* pose,
@@ -153,7 +120,7 @@ void Simulation::Impl::PoseAt(int sequence, double t, SkeletonPose* pose,
     if (joints) *joints = clip.joints[i];
     return;
   }
-  *pose = Interpolate(clip.poses[i], clip.poses[i + 1], a);
+  *pose = InterpolatePose(clip.poses[i], clip.poses[i + 1], a);
   if (joints) *joints = bodies[sequences[sequence].body].GroundTruth(*pose);
 }
 
@@ -412,14 +379,34 @@ Status Simulation::RenderAtInto(int sequence, double time_s, const CameraPose* p
   if (noise_index < 0) return InvalidArgumentError("'noise_index' must be >= 0");
   const SequenceSpec& spec = m.sequences[sequence];
   const SensorPreset& preset = m.presets[spec.sensor];
-  POSECAST_RETURN_IF_ERROR(m.UseSequence(sequence));
+  if (!m.scenario.occlusion && !m.moving_occluders)
+    POSECAST_RETURN_IF_ERROR(m.UseSequence(sequence));
 
   out.sequence = sequence;
   out.frame = noise_index;
   out.time_s = time_s;
   out.truth_time_s = time_s;
   out.occluded_fraction = 0;
-  size_t body_alone = ExposureFrame::kUnknownCount;
+  out.occlusion_target = std::nan("");
+  out.occluder_kind.clear();
+  // with occluders: the body alone at the truth instant, and the frame's placed occluder
+  const bool occluding = !m.occluders[sequence].empty() || m.scenario.occlusion.has_value();
+  if (occluding) {
+    const int k = m.noise ? m.subframes[spec.sensor] : 1;
+    const double truth_s = time_s + (k > 1 ? preset.IntegrationTime() / 2 : 0.0);
+    const Camera camera{preset.intrinsics, pose ? *pose : m.SensorPose(sequence, truth_s)};
+    m.SkinInto(sequence, truth_s, &m.amodal_body, m.options.threads);
+    POSECAST_RETURN_IF_ERROR(m.body_only->SetBody(m.amodal_body));
+    RenderOptions ro;
+    ro.threads = m.options.threads;
+    POSECAST_RETURN_IF_ERROR(m.body_only->RenderInto(camera, ro, &m.amodal));
+    // moving occluders where they are at the truth instant, then the frame's placed one
+    if (m.scenario.occlusion || m.moving_occluders) m.MoveOccluders(sequence, truth_s);
+    if (m.scenario.occlusion)
+      POSECAST_RETURN_IF_ERROR(m.PlaceOcclusion(sequence, noise_index, truth_s, camera, &out));
+    else if (m.moving_occluders)
+      POSECAST_RETURN_IF_ERROR(m.renderer->SetOccluders(m.frame_occluders));
+  }
   if (!m.noise) {
     out.camera = {preset.intrinsics, pose ? *pose : m.SensorPose(sequence, time_s)};
     POSECAST_RETURN_IF_ERROR(m.RenderGeometry(sequence, time_s, out.camera.pose, 1, &m.samples));
@@ -427,7 +414,6 @@ Status Simulation::RenderAtInto(int sequence, double time_s, const CameraPose* p
     out.depth = IdealDepthFrame(out.ideal);
   } else {
     POSECAST_RETURN_IF_ERROR(m.RenderExposure(sequence, time_s, pose, noise_index, &out));
-    body_alone = m.exposure.body_pixels_alone;
   }
 
   // ground truth at the truth instant
@@ -437,45 +423,16 @@ Status Simulation::RenderAtInto(int sequence, double time_s, const CameraPose* p
   for (int j = 0; j < kJointCount; ++j) {
     const Eigen::Vector3d pc = out.camera.pose.WorldToCamera(out.joints_world[j]);
     out.joints_camera[j] = pc;
-    out.joint_visible[j] = false;
-    if (pc.z() <= 0) {
-      out.joints_pixel[j] = Eigen::Vector2d::Constant(std::nan(""));
-      continue;
-    }
-    out.joints_pixel[j] = K.Project(pc);
-    const int u = static_cast<int>(std::lround(out.joints_pixel[j].x()));
-    const int v = static_cast<int>(std::lround(out.joints_pixel[j].y()));
-    if (u < 0 || v < 0 || u >= K.width || v >= K.height) continue;
-    const size_t i = static_cast<size_t>(v) * K.width + u;
-    out.joint_visible[j] = out.ideal.hit_kind[i] == static_cast<uint8_t>(HitKind::kBody) &&
-                           pc.z() - out.ideal.depth_m[i] <= kVisibleSurfaceDepthM;
+    out.joints_pixel[j] = pc.z() <= 0 ? Eigen::Vector2d::Constant(std::nan("")) : K.Project(pc);
   }
-
-  // occluded fraction: body pixels with occluders against the body alone
-  if (!m.occluders[sequence].empty()) {
-    if (body_alone == ExposureFrame::kUnknownCount) {
-      m.SkinInto(sequence, out.truth_time_s, &m.centre_body, m.options.threads);
-      POSECAST_RETURN_IF_ERROR(m.body_only->SetBody(m.centre_body));
-      RenderOptions ro;
-      ro.threads = m.options.threads;
-      m.samples.resize(1);
-      POSECAST_RETURN_IF_ERROR(m.body_only->RenderInto(out.camera, ro, &m.samples[0]));
-      body_alone = CountBody(m.samples[0]);
-    }
-    out.occluded_fraction =
-        body_alone ? 1.0 - static_cast<double>(CountBody(out.ideal)) / body_alone : 0.0;
+  // the mask, the joints' occlusion and the occluded fraction
+  m.OcclusionTruth(occluding ? &m.amodal : nullptr, &out);
+  // self-occlusion needs the body's mesh: with occluders, or when the masks are asked for
+  if (occluding || m.scenario.outputs.occlusion_png.value_or(false)) {
+    if (!occluding) m.SkinInto(sequence, out.truth_time_s, &m.amodal_body, m.options.threads);
+    m.MarkSelfOccluding(m.amodal_body, occluding ? m.amodal : out.ideal, &out);
   }
   return Status::Ok();
-}
-
-const char* JointOcclusionName(JointOcclusion o) {
-  switch (o) {
-    case JointOcclusion::kVisible: return "visible";
-    case JointOcclusion::kOccluder: return "occluder";
-    case JointOcclusion::kSelf: return "self";
-    case JointOcclusion::kOutOfView: return "out_of_view";
-  }
-  return "unknown";
 }
 
 DepthImage ToDepthImage(const SimulatedFrame& frame) {

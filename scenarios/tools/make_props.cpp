@@ -1,7 +1,7 @@
-// posecast_make_props OUT_DIR: writes the shipped furniture props, chair.glb, table.glb and
-// crate.glb, into OUT_DIR as binary glTF (ExportMesh: Y up in the file, metres). Run it into
-// data/props/ after changing MakeChairMesh(), MakeTableMesh() or MakeCrateMesh(); a test checks
-// that the shipped files are the bytes it writes.
+// posecast_make_props OUT_DIR: writes the shipped furniture props, chair.glb, table.glb,
+// crate.glb and cabinet.glb, into OUT_DIR as binary glTF (ExportMesh: Y up in the file, metres).
+// Run it into data/props/ after changing MakeChairMesh(), MakeTableMesh(), MakeCrateMesh() or
+// MakeCabinetMesh(); a test checks that the shipped files are the bytes it writes.
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -14,7 +14,8 @@
 int main(int argc, char** argv) {
   if (argc != 2 || std::string(argv[1]) == "--help") {
     std::fprintf(stderr,
-                 "usage: posecast_make_props OUT_DIR (writes chair.glb, table.glb, crate.glb)\n");
+                 "usage: posecast_make_props OUT_DIR (writes chair.glb, table.glb, crate.glb, "
+                 "cabinet.glb)\n");
     return argc == 2 ? 0 : 2;
   }
   const std::filesystem::path out = argv[1];
@@ -28,7 +29,8 @@ int main(int argc, char** argv) {
   const std::vector<std::pair<std::string, posecast::TriangleMesh>> props = {
       {"chair.glb", posecast::MakeChairMesh()},
       {"table.glb", posecast::MakeTableMesh()},
-      {"crate.glb", posecast::MakeCrateMesh()}};
+      {"crate.glb", posecast::MakeCrateMesh()},
+      {"cabinet.glb", posecast::MakeCabinetMesh()}};
   for (const auto& [name, mesh] : props) {
     const posecast::Status s = posecast::ExportMesh(mesh, (out / name).string());
     if (!s.ok()) {

@@ -10,3 +10,4 @@ posecast_test(scenarios occluders LIBS posecast::scenarios)
 target_compile_definitions(scenarios_occluders_test PRIVATE
   POSECAST_MAKE_PROPS="$<TARGET_FILE:posecast_make_props>")
 add_dependencies(scenarios_occluders_test posecast_make_props)
+posecast_test(scenarios occlusion LIBS posecast::scenarios)

@@ -160,7 +160,14 @@ TEST(OccluderShapesTest, TransformPlacesYawsScalesAndKeepsOutwardFacing) {
 }
 
 TEST(OccluderShapesTest, PropsStandOnTheFloorWithTheirDesignedSizes) {
-  const TriangleMesh chair = MakeChairMesh(), table = MakeTableMesh(), crate = MakeCrateMesh();
+  const TriangleMesh chair = MakeChairMesh(), table = MakeTableMesh(), crate = MakeCrateMesh(),
+                     cabinet = MakeCabinetMesh();
+  EXPECT_EQ(cabinet.triangle_count(), 96);
+  ExpectBounds(cabinet, {-0.45, -0.2, 0}, {0.45, 0.2, 1.8});
+  EXPECT_NEAR(Winding(cabinet, {0, 0.195, 1.0}), 1, 1e-9);  // the back panel
+  EXPECT_NEAR(Winding(cabinet, {0, 0, 1.0}), 0, 1e-9);      // between two shelves
+  EXPECT_NEAR(Winding(cabinet, {0, 0, 0.89}), 1, 1e-9);     // a shelf
+  EXPECT_TRUE(IsClosed(cabinet));
   EXPECT_EQ(chair.triangle_count(), 72);
   EXPECT_EQ(table.triangle_count(), 60);
   EXPECT_EQ(crate.triangle_count(), 204);
@@ -186,9 +193,11 @@ TEST(OccluderShapesTest, PropsStandOnTheFloorWithTheirDesignedSizes) {
 
 TEST(ShippedPropsTest, LoadUprightOnTheFloor) {
   const std::vector<std::string> files = ShippedPropFiles();
-  ASSERT_EQ(files.size(), 3u);
-  const std::vector<std::pair<TriangleMesh, double>> built = {
-      {MakeChairMesh(), 0.90}, {MakeTableMesh(), 0.75}, {MakeCrateMesh(), 0.60}};
+  ASSERT_EQ(files.size(), 4u);
+  const std::vector<std::pair<TriangleMesh, double>> built = {{MakeChairMesh(), 0.90},
+                                                              {MakeTableMesh(), 0.75},
+                                                              {MakeCrateMesh(), 0.60},
+                                                              {MakeCabinetMesh(), 1.80}};
   for (size_t i = 0; i < files.size(); ++i) {
     SCOPED_TRACE(files[i]);
     auto mesh = LoadTriangleMesh(files[i]);

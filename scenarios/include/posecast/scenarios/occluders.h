@@ -78,12 +78,15 @@ TriangleMesh MakeChairMesh();
 /// a table: a 1.2 x 0.8 m top (x by y) 4 cm thick at 0.75 m, four 6 cm legs (60 triangles);
 TriangleMesh MakeTableMesh();
 /// an open slatted crate: 0.6 m cube, four corner posts, three 12 cm slats per side with 12 cm
-/// gaps, a bottom board, no lid (204 triangles).
+/// gaps, a bottom board, no lid (204 triangles);
 TriangleMesh MakeCrateMesh();
+/// a bookcase: 0.9 x 0.4 m (x by y), 1.8 m tall, two sides, a back panel on the +y side, a
+/// bottom, three shelves and a top (96 triangles): tall enough to hide most of a person.
+TriangleMesh MakeCabinetMesh();
 
 /// The shipped furniture props' files, DataPath("props/chair.glb"), ("props/table.glb"),
-/// ("props/crate.glb"): glTF (Y up in the file; LoadTriangleMesh turns them Z up), metres,
-/// standing on z = 0 with the footprint centred on the origin.
+/// ("props/crate.glb"), ("props/cabinet.glb"): glTF (Y up in the file; LoadTriangleMesh turns them
+/// Z up), metres, standing on z = 0 with the footprint centred on the origin.
 std::vector<std::string> ShippedPropFiles();
 
 /// The rigid displacement of a scenario occluder at time `t` seconds from the start of the

@@ -53,7 +53,7 @@ struct SimulatedFrame {
   std::array<Eigen::Vector2d, kJointCount> joints_pixel;   ///< (u, v); NaN behind the camera
   /// A joint is visible when it projects into the image onto a body pixel of the ideal frame
   /// whose surface lies at most kVisibleSurfaceDepthM in front of the joint (no occluder and no
-  /// other body part in between).
+  /// other body part in between): joint_occlusion == JointOcclusion::kVisible.
   std::array<bool, kJointCount> joint_visible{};
   /// Fraction of the body's pixels (rendered without occluders) that occluders hide.
   double occluded_fraction = 0;
@@ -65,9 +65,11 @@ struct SimulatedFrame {
   /// target is 0.
   std::string occluder_kind;
   /// Per pixel (row-major): kMaskNone where no body lies on the pixel's ray, kMaskVisible where
-  /// the body is seen, kMaskSelfOccluding where the body is seen and hides another of its parts
-  /// behind it, kMaskOccluderBase + k where occluder k (occluders(sequence) then the frame's
-  /// placed ones, in order; capped at 255) hides the body.
+  /// the body is seen, kMaskSelfOccluding where the body is seen and hides another surface of
+  /// itself behind it, kMaskOccluderBase + k where occluder k (occluders(sequence) then the frame's
+  /// placed ones, in order; capped at 255) hides the body. Self-occluding pixels are found when
+  /// the scenario has occluders or an occlusion block or asks for occlusion_png (they need the
+  /// body's rays followed through it); otherwise seen body pixels are all kMaskVisible.
   std::vector<uint8_t> occlusion_mask;
   /// Per pixel: the body part the pixel would see without occluders (0 = none): the amodal
   /// labels.
@@ -128,7 +130,8 @@ class Simulation {
   const std::vector<SequenceSpec>& sequences() const;
   /// The sensor preset (with the scenario's overrides and noise switches) of a sequence.
   const SensorPreset& preset(int sequence) const;
-  /// The static occluders of a sequence (the scenario's, plus generated ones), world frame.
+  /// The static occluders of a sequence (the scenario's, plus generated ones), world frame. The
+  /// occluder an occlusion block places in each frame is not among them.
   const std::vector<TriangleMesh>& occluders(int sequence) const;
 
   /// Renders frame `frame` of sequence `sequence` with the sensor on its trajectory.
