@@ -5,7 +5,9 @@
 //   posecast_bench_occlusion [frames per sequence, default 40] [threads, default 0 = all]
 //
 // Targets are drawn per frame uniform in [0, 0.6] on three clips (walk, jump, bend) of the male
-// body, every ToF effect on. The last line is one JSON object with the figures.
+// body, every ToF effect on; then every kind at once aimed at part groups, with the share of the
+// hidden pixels that lie on the aimed-at parts. The last line is one JSON object with the
+// figures.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "bench_json.h"
+#include "posecast/scenarios/occlusion.h"
 #include "posecast/scenarios/simulation.h"
 
 namespace {
@@ -40,12 +43,14 @@ const char* kOrbit =
     "centre: [0.0, 0.0, 0.95], radius_m: 3.0, height_m: 1.1, speed_deg_s: 36}\n";
 
 struct Figures {
-  int frames = 0, met = 0, misses_above_0_6 = 0;
+  int frames = 0, met = 0;
   std::vector<double> gaps;
   double seconds = 0;
+  // hidden pixels on the aimed-at parts, and in all; the aimed-at parts' pixels, and the body's
+  double aimed_hidden = 0, hidden = 0, aimed_pixels = 0, body_pixels = 0;
 };
 
-bool Run(const std::string& yaml, Figures* out) {
+bool Run(const std::string& yaml, Figures* out, const std::vector<uint8_t>& aimed = {}) {
   auto scenario = posecast::ParseScenario(yaml, "occlusion-bench.yaml");
   if (!scenario.ok()) {
     std::fprintf(stderr, "%s\n", scenario.status().ToString().c_str());
@@ -70,6 +75,14 @@ bool Run(const std::string& yaml, Figures* out) {
       const double gap = std::abs(f.occluded_fraction - f.occlusion_target);
       out->gaps.push_back(gap);
       out->met += gap <= 0.02;
+      for (int p = 1; p < posecast::kBodyPartCount; ++p) {
+        const double h = f.part_occluded[p] * f.part_pixels[p];
+        out->hidden += h;
+        out->body_pixels += f.part_pixels[p];
+        if (std::find(aimed.begin(), aimed.end(), p) == aimed.end()) continue;
+        out->aimed_hidden += h;
+        out->aimed_pixels += f.part_pixels[p];
+      }
     }
   out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return true;
@@ -112,6 +125,28 @@ int main(int argc, char** argv) {
     }
     json.Add(std::string(sensor_name) + "_clean_fps", clean.frames / clean.seconds);
   }
+  // aimed at part groups, every kind drawn per frame, fixed and orbiting sensor
+  std::printf("\n%-8s %-11s %7s %9s %10s %14s %14s\n", "sensor", "parts", "frames", "met_0.02",
+              "p90_gap", "hidden_on_aim", "aim_of_body");
+  for (const auto& [sensor_name, sensor] : {std::pair{"fixed", kFixed}, std::pair{"orbit", kOrbit}})
+    for (const char* group : {"legs", "upper_body", "left_arm", "right_arm"}) {
+      Figures f;
+      auto aimed = posecast::ExpandOcclusionParts({group});
+      if (!aimed.ok()) return 1;
+      const std::string block = std::string("occlusion: {target: [0.0, 0.6], parts: [") + group +
+                                "], kinds: [box, cylinder, wall, doorframe, furniture, person]}\n";
+      if (!Run(Yaml(sensor, block, frames), &f, *aimed)) return 1;
+      const double share = f.gaps.empty() ? 0 : static_cast<double>(f.met) / f.gaps.size();
+      worst = std::min(worst, share);
+      const double on_aim = f.hidden > 0 ? f.aimed_hidden / f.hidden : 0;
+      const std::string key = std::string(sensor_name) + "_" + group;
+      const double aim_of_body = f.body_pixels > 0 ? f.aimed_pixels / f.body_pixels : 0;
+      std::printf("%-8s %-11s %7d %8.1f%% %10.4f %13.1f%% %13.1f%%\n", sensor_name, group,
+                  f.frames, 100 * share, Quantile(f.gaps, 0.9), 100 * on_aim, 100 * aim_of_body);
+      json.Add(key + "_aim_of_body", aim_of_body);
+      json.Add(key + "_met_share", share);
+      json.Add(key + "_hidden_on_aim", on_aim);
+    }
   std::printf("worst share within 0.02: %.1f %% (the issue asks >= 90 %%)\n", 100 * worst);
   json.Add("worst_met_share", worst);
   json.Print();

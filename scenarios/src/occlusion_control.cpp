@@ -30,7 +30,7 @@ struct BodyView {
 
 // Spreads of the body and the aim on the vertical plane `distance` along forward.
 struct PlaneSpread {
-  double aim_lo = 0, aim_hi = 0, aim_top = 0;
+  double aim_lo = 0, aim_hi = 0, aim_top = 0, aim_bottom = 0;
   double body_lo = 0, body_hi = 0, body_top = 0;
 };
 
@@ -38,6 +38,7 @@ PlaneSpread SpreadAt(const BodyView& v, double distance) {
   PlaneSpread s;
   s.aim_lo = s.body_lo = std::numeric_limits<double>::infinity();
   s.aim_hi = s.body_hi = s.aim_top = s.body_top = -std::numeric_limits<double>::infinity();
+  s.aim_bottom = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < v.points.size(); ++i) {
     const Eigen::Vector3d d = v.points[i] - v.origin;
     const double along = d.dot(v.forward);
@@ -52,6 +53,7 @@ PlaneSpread SpreadAt(const BodyView& v, double distance) {
     s.aim_lo = std::min(s.aim_lo, q);
     s.aim_hi = std::max(s.aim_hi, q);
     s.aim_top = std::max(s.aim_top, z);
+    s.aim_bottom = std::min(s.aim_bottom, z);
   }
   return s;
 }
@@ -111,6 +113,9 @@ OccluderShape OcclusionPlacer::DrawShape(OccluderKind kind, Rng& rng) const {
   const bool can_rise =
       kind == OccluderKind::kBox || kind == OccluderKind::kCylinder || kind == OccluderKind::kWall;
   s.rise = can_rise && (lower || (block_.parts.empty() && coin < 0.5));
+  // aimed above the legs, boxes and pillars hang at the parts' height (carried, or on a shelf)
+  s.floating = !block_.parts.empty() && !lower &&
+               (kind == OccluderKind::kBox || kind == OccluderKind::kCylinder);
   s.width_factor = rng.Uniform(1.15, 1.6);
   s.depth_m = kind == OccluderKind::kWall ? rng.Uniform(0.08, 0.2) : rng.Uniform(0.25, 0.6);
   s.height_factor = rng.Uniform(1.05, 1.3);
@@ -185,6 +190,12 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
   v.near_distance = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < points.size(); ++i)
     v.near_distance = std::min(v.near_distance, (points[i] - v.origin).dot(v.forward));
+  // a sliding occluder comes from the side the aimed-at parts lie on (the line of sight runs
+  // through them, so the body's centre is on the other side), else from the drawn side
+  double body_lateral = 0;
+  for (const Eigen::Vector3d& p : points) body_lateral += (p - v.origin).dot(v.lateral);
+  body_lateral /= static_cast<double>(points.size());
+  const int side = body_lateral > 0.03 ? -1 : body_lateral < -0.03 ? 1 : shape.side;
   v.points = std::move(points);
   v.aim = std::move(aim);
 
@@ -325,7 +336,7 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
         continue;
       }
       // sliding: from beside the body on the shape's side across to the other side
-      double w = 0, height = 0, d = depth;
+      double w = 0, height = 0, d = depth, bottom = 0;
       if (furniture || person) {
         w = ext.x();
       } else {
@@ -333,6 +344,10 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
         if (shape.kind == OccluderKind::kWall) w = (s.body_hi - s.body_lo) + 2.0;
         if (shape.kind == OccluderKind::kCylinder) d = w;
         height = std::max(0.3, s.aim_top * shape.height_factor + 0.05);
+        if (shape.floating) {
+          bottom = std::max(0.0, s.aim_bottom - 0.05);
+          height = std::max(0.1, s.aim_top + 0.05 - bottom);
+        }
       }
       const double distance = place_distance(along, d > 0 ? d : 0.4);
       const PlaneSpread sd = SpreadAt(v, distance);
@@ -340,11 +355,12 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
         Eigen::Affine3d t =
             frame_at(distance, c) * Eigen::AngleAxisd(yaw * M_PI / 180, Eigen::Vector3d::UnitZ());
         if (furniture) t = t * Eigen::Scaling(scale);
-        if (!furniture && !person) t = t * Eigen::Scaling(w, d, height);
+        if (!furniture && !person)
+          t = t * Eigen::Translation3d(0, 0, bottom) * Eigen::Scaling(w, d, height);
         return t;
       };
-      const double c0 = shape.side > 0 ? sd.body_hi + w / 2 + 0.02 : sd.body_lo - w / 2 - 0.02;
-      const double c1 = shape.side > 0 ? sd.body_lo - w / 2 - 0.02 : sd.body_hi + w / 2 + 0.02;
+      const double c0 = side > 0 ? sd.body_hi + w / 2 + 0.02 : sd.body_lo - w / 2 - 0.02;
+      const double c1 = side > 0 ? sd.body_lo - w / 2 - 0.02 : sd.body_hi + w / 2 + 0.02;
       double prev_c = c0;
       for (int k = 1; k <= kScanSteps; ++k) {
         const double c = c0 + (c1 - c0) * k / kScanSteps;

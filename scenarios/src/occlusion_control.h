@@ -34,6 +34,7 @@ struct OccluderShape {
   double along = 0.5;        ///< share of the way from the sensor to the parts
   int side = 1;              ///< +1 / -1: the lateral side a sliding occluder comes from
   bool rise = false;         ///< the control is the height (floor-standing kinds)
+  bool floating = false;     ///< box, cylinder: span the parts' heights, not the floor up
   double width_factor = 1;   ///< box, cylinder, wall: lateral size against the parts' spread
   double depth_m = 0.4;      ///< box: extent along the line of sight; wall: its thickness
   double height_factor = 1;  ///< sliding kinds: height against the parts' top on its plane
