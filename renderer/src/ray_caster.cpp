@@ -1,5 +1,7 @@
 #include "posecast/renderer/ray_caster.h"
 
+#include "posecast/core/parallel.h"
+
 #include <embree3/rtcore.h>
 
 #include <algorithm>
@@ -170,11 +172,18 @@ Status RayCaster::Place(const std::vector<Eigen::Affine3d>& placements) {
   return Status::Ok();
 }
 
-void RayCaster::Occluded(const std::vector<CastRay>& rays, std::vector<uint8_t>* out) const {
+void RayCaster::Occluded(const std::vector<CastRay>& rays, std::vector<uint8_t>* out,
+                         int threads) const {
   out->assign(rays.size(), 0);
+  ParallelFor(
+      rays.size(), [&](size_t i0, size_t i1) { OccludedRange(rays, i0, i1, out); }, threads, 1024);
+}
+
+void RayCaster::OccludedRange(const std::vector<CastRay>& rays, size_t i0, size_t i1,
+                              std::vector<uint8_t>* out) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  for (size_t i = 0; i < rays.size(); ++i) {
+  for (size_t i = i0; i < i1; ++i) {
     RTCRay ray;
     if (impl_->has_static) {
       SetUpRay(rays[i], &ray);
@@ -199,11 +208,18 @@ void RayCaster::Occluded(const std::vector<CastRay>& rays, std::vector<uint8_t>*
   }
 }
 
-void RayCaster::Intersect(const std::vector<CastRay>& rays, std::vector<CastHit>* out) const {
+void RayCaster::Intersect(const std::vector<CastRay>& rays, std::vector<CastHit>* out,
+                          int threads) const {
   out->assign(rays.size(), CastHit{});
+  ParallelFor(
+      rays.size(), [&](size_t i0, size_t i1) { IntersectRange(rays, i0, i1, out); }, threads, 512);
+}
+
+void RayCaster::IntersectRange(const std::vector<CastRay>& rays, size_t i0, size_t i1,
+                               std::vector<CastHit>* out) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  for (size_t i = 0; i < rays.size(); ++i) {
+  for (size_t i = i0; i < i1; ++i) {
     CastHit& h = (*out)[i];
     RTCRayHit rh;
     if (impl_->has_static) {

@@ -83,8 +83,9 @@ void StandOnFloor(TriangleMesh* m) {
 }  // namespace
 
 StatusOr<std::unique_ptr<OcclusionPlacer>> OcclusionPlacer::Create(
-    const ScenarioOcclusion& block, std::vector<TriangleMesh> furniture) {
+    const ScenarioOcclusion& block, std::vector<TriangleMesh> furniture, int threads) {
   std::unique_ptr<OcclusionPlacer> p(new OcclusionPlacer());
+  p->threads_ = threads;
   p->block_ = block;
   for (TriangleMesh& m : furniture) {
     m.vertex_part.clear();
@@ -163,7 +164,7 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
   if (std::find(aim.begin(), aim.end(), true) == aim.end()) aim.assign(aim.size(), true);
   std::vector<uint8_t> hidden;
   if (!fixed.empty())
-    caster_->Occluded(all, &hidden);
+    caster_->Occluded(all, &hidden, threads_);
   else
     hidden.assign(all.size(), 0);
   Eigen::Vector3d aim_centre = Eigen::Vector3d::Zero();
@@ -216,7 +217,7 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
   std::vector<uint8_t> hit;
   auto fraction_of = [&](const std::vector<Eigen::Affine3d>& t) -> StatusOr<double> {
     POSECAST_RETURN_IF_ERROR(caster_->Place(t));
-    caster_->Occluded(v.rays, &hit);
+    caster_->Occluded(v.rays, &hit, threads_);
     return base + static_cast<double>(std::count(hit.begin(), hit.end(), 1)) / v.total;
   };
   auto fraction = [&](const Eigen::Affine3d& t) { return fraction_of({t}); };

@@ -53,9 +53,11 @@ struct PlacedOccluder {
 
 class OcclusionPlacer {
  public:
-  /// `furniture`: the meshes furniture draws from (metres, standing on z = 0, centred).
+  /// `furniture`: the meshes furniture draws from (metres, standing on z = 0, centred);
+  /// `threads`: workers tracing the candidates' rays (0 = DefaultThreadCount()).
   static StatusOr<std::unique_ptr<OcclusionPlacer>> Create(const ScenarioOcclusion& block,
-                                                           std::vector<TriangleMesh> furniture);
+                                                           std::vector<TriangleMesh> furniture,
+                                                           int threads);
 
   /// Draws a shape of `kind` from `rng`.
   OccluderShape DrawShape(OccluderKind kind, Rng& rng) const;
@@ -72,6 +74,7 @@ class OcclusionPlacer {
   ScenarioOcclusion block_;
   std::vector<TriangleMesh> furniture_;
   std::unique_ptr<RayCaster> caster_;
+  int threads_ = 1;
 };
 
 }  // namespace posecast

@@ -51,7 +51,8 @@ Status Simulation::Impl::LoadOcclusion() {
     if (person_clip.frame_count() == 0)
       return InvalidArgumentError(where + ": the person's clip '" + clip + "' has no frames");
   }
-  POSECAST_ASSIGN_OR_RETURN(placer, OcclusionPlacer::Create(block, std::move(furniture)));
+  POSECAST_ASSIGN_OR_RETURN(placer,
+                            OcclusionPlacer::Create(block, std::move(furniture), options.threads));
   return Status::Ok();
 }
 
@@ -174,7 +175,7 @@ void Simulation::Impl::MarkSelfOccluding(const TriangleMesh& body, const Geometr
   std::vector<CastHit> hits;
   // layers: out of the surface's limb, then into whatever lies behind it
   for (int layer = 0; layer < 6 && !rays.empty(); ++layer) {
-    self_caster->Intersect(rays, &hits);
+    self_caster->Intersect(rays, &hits, options.threads);
     size_t kept = 0;
     for (size_t k = 0; k < rays.size(); ++k) {
       const CastHit& h = hits[k];

@@ -54,15 +54,21 @@ class RayCaster {
   /// Places several copies of the movable mesh, one per transform.
   Status Place(const std::vector<Eigen::Affine3d>& placements);
 
-  /// Whether each ray hits anything in (tnear, tfar): out[i] = 1 or 0.
-  void Occluded(const std::vector<CastRay>& rays, std::vector<uint8_t>* out) const;
+  /// Whether each ray hits anything in (tnear, tfar): out[i] = 1 or 0. `threads` workers
+  /// (0 = DefaultThreadCount()); each ray's answer is its own, whatever the schedule.
+  void Occluded(const std::vector<CastRay>& rays, std::vector<uint8_t>* out, int threads = 1) const;
   /// The first hit of each ray in (tnear, tfar).
-  void Intersect(const std::vector<CastRay>& rays, std::vector<CastHit>* out) const;
+  void Intersect(const std::vector<CastRay>& rays, std::vector<CastHit>* out,
+                 int threads = 1) const;
 
  private:
   struct Impl;
   explicit RayCaster(std::unique_ptr<Impl> impl);
   Status Commit();
+  void OccludedRange(const std::vector<CastRay>& rays, size_t i0, size_t i1,
+                     std::vector<uint8_t>* out) const;
+  void IntersectRange(const std::vector<CastRay>& rays, size_t i0, size_t i1,
+                      std::vector<CastHit>* out) const;
   std::unique_ptr<Impl> impl_;
 };
 
