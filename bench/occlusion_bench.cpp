@@ -141,8 +141,8 @@ int main(int argc, char** argv) {
       const double on_aim = f.hidden > 0 ? f.aimed_hidden / f.hidden : 0;
       const std::string key = std::string(sensor_name) + "_" + group;
       const double aim_of_body = f.body_pixels > 0 ? f.aimed_pixels / f.body_pixels : 0;
-      std::printf("%-8s %-11s %7d %8.1f%% %10.4f %13.1f%% %13.1f%%\n", sensor_name, group,
-                  f.frames, 100 * share, Quantile(f.gaps, 0.9), 100 * on_aim, 100 * aim_of_body);
+      std::printf("%-8s %-11s %7d %8.1f%% %10.4f %13.1f%% %13.1f%%\n", sensor_name, group, f.frames,
+                  100 * share, Quantile(f.gaps, 0.9), 100 * on_aim, 100 * aim_of_body);
       json.Add(key + "_aim_of_body", aim_of_body);
       json.Add(key + "_met_share", share);
       json.Add(key + "_hidden_on_aim", on_aim);

@@ -191,12 +191,20 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
   v.near_distance = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < points.size(); ++i)
     v.near_distance = std::min(v.near_distance, (points[i] - v.origin).dot(v.forward));
+  if (view.body)  // parts outside the image or behind others are as solid
+    for (int i = 0; i < view.body->vertex_count(); ++i)
+      v.near_distance = std::min(
+          v.near_distance, (view.body->vertices.col(i).cast<double>() - v.origin).dot(v.forward));
   // a sliding occluder comes from the side the aimed-at parts lie on (the line of sight runs
   // through them, so the body's centre is on the other side), else from the drawn side
   double body_lateral = 0;
   for (const Eigen::Vector3d& p : points) body_lateral += (p - v.origin).dot(v.lateral);
   body_lateral /= static_cast<double>(points.size());
-  const int side = body_lateral > 0.03 ? -1 : body_lateral < -0.03 ? 1 : shape.side;
+  // (per frame only: a sequence's occluder keeps its drawn side, so that it does not jump)
+  const int side = !block_.per_frame      ? shape.side
+                   : body_lateral > 0.03  ? -1
+                   : body_lateral < -0.03 ? 1
+                                          : shape.side;
   v.points = std::move(points);
   v.aim = std::move(aim);
 
@@ -208,10 +216,12 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
     return InternalError("occlusion: no furniture meshes to place");
   if (person && !view.person) return InternalError("occlusion: no second person to place");
   // along the line of sight: clear of the sensor and of the body
+  // along the line of sight, clear of the sensor and of the body; NaN where there is no room (a
+  // sensor above the person looks down past any floor-standing occluder's place)
   auto place_distance = [&](double along, double depth) {
     const double lo = kNearClearanceM + depth / 2;
     const double hi = v.near_distance - kBodyClearanceM - depth / 2;
-    return lo <= hi ? std::clamp(along * v.aim_distance, lo, hi) : 0.5 * (kNearClearanceM + hi);
+    return lo <= hi ? std::clamp(along * v.aim_distance, lo, hi) : std::nan("");
   };
   const double lateral_yaw = std::atan2(v.lateral.y(), v.lateral.x());
   std::vector<uint8_t> hit;
@@ -256,7 +266,7 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
       scale = shape.scale;
     } else if (person) {
       local = *view.person;
-      yaw = shape.yaw_deg;
+      yaw = shape.yaw_deg + (side != shape.side ? 180 : 0);  // facing the way it slides
     } else if (shape.kind == OccluderKind::kCylinder) {
       local = MakeCylinderMesh(0.5, 1.0, 24);
     } else if (!door) {
@@ -312,6 +322,7 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
                                                                    : shape.depth_m;
       POSECAST_RETURN_IF_ERROR(caster_->SetMovable(local));
       const double distance0 = place_distance(along, depth > 0 ? depth : 0.4);
+      if (std::isnan(distance0)) continue;
       const PlaneSpread s = SpreadAt(v, distance0);
       if (shape.rise) {
         const double w = (s.aim_hi - s.aim_lo) * shape.width_factor + 0.1;
@@ -351,6 +362,7 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
         }
       }
       const double distance = place_distance(along, d > 0 ? d : 0.4);
+      if (std::isnan(distance)) continue;
       const PlaneSpread sd = SpreadAt(v, distance);
       auto at = [&](double c) {
         Eigen::Affine3d t =
@@ -382,7 +394,8 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
       }
     }
   }
-  if (!best) return std::optional<PlacedOccluder>{};
+  // an occluder that hides nothing is not placed (a view with no room for it)
+  if (!best || best->predicted <= base) return std::optional<PlacedOccluder>{};
   best->kind = shape.kind;
   if (furniture) local = furniture_[best_option];
   best->mesh = door ? best_local : local;

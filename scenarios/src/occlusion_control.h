@@ -26,6 +26,9 @@ struct OcclusionView {
   /// The second person's posed mesh in its own frame (feet at z = 0 under the hips, facing +x),
   /// for OccluderKind::kPerson; nullptr when the block has no person.
   const TriangleMesh* person = nullptr;
+  /// The body's mesh at the truth instant (world): occluders keep clear of all of it, seen or
+  /// not; nullptr = clear of the seen pixels only.
+  const TriangleMesh* body = nullptr;
 };
 
 /// The shape of an occluder, drawn once per frame or per sequence: everything but the control.

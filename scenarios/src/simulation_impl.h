@@ -42,20 +42,22 @@ struct Simulation::Impl {
   std::vector<GeometryFrame> samples;
   // controlled occlusion (occlusion.h)
   std::unique_ptr<OcclusionPlacer> placer;
-  int person_body = -1;                       // the second person's body, -1 = none
-  RetargetedClip person_clip;                 // its motion
-  GeometryFrame amodal;                       // the body alone at the truth instant
-  TriangleMesh amodal_body;                   // and its mesh
-  TriangleMesh person_mesh;                   // the second person, in its own frame
-  std::vector<TriangleMesh> frame_occluders;  // the sequence's plus the frame's placed one
-  bool moving_occluders = false;              // some scenario occluder has a motion
+  int person_body = -1;                        // the second person's body, -1 = none
+  std::map<int, RetargetedClip> person_clips;  // its motions (PersonClip())
+  GeometryFrame amodal;                        // the body alone at the truth instant
+  TriangleMesh amodal_body;                    // and its mesh
+  TriangleMesh person_mesh;                    // the second person, in its own frame
+  std::vector<TriangleMesh> frame_occluders;   // the sequence's plus the frame's placed one
+  bool moving_occluders = false;               // some scenario occluder has a motion
 
   Status Load();
   Status LoadOcclusion();
   // frame_occluders: the sequence's occluders, the moving ones where they are at time t
   void MoveOccluders(int sequence, double t);
   // the second person at time t of sequence `sequence` into person_mesh
-  void PosePerson(int sequence, double t);
+  Status PosePerson(int sequence, double t);
+  // the second person's motion for a sequence, retargeted when first asked for
+  StatusOr<const RetargetedClip*> PersonClip(int sequence);
   // draws the frame's target and places its occluder into frame_occluders; sets the frame's
   // target and kind
   Status PlaceOcclusion(int sequence, int noise_index, double truth_s, const Camera& camera,

@@ -13,6 +13,8 @@ namespace {
 
 // how far behind the surface a pixel sees another body surface must begin to count as hidden
 constexpr float kSelfGapM = 0.01f;
+// the second person's clips are sampled at this rate and interpolated at any time
+constexpr double kPersonClipFps = 60.0;
 
 }  // namespace
 
@@ -32,6 +34,9 @@ Status Simulation::Impl::LoadOcclusion() {
       if (!mesh.ok()) return mesh.status().WithContext(where + ": furniture");
       if (mesh->triangle_count() == 0)
         return InvalidArgumentError(where + ": furniture '" + file + "' has no triangles");
+      if (!mesh->vertices.allFinite())
+        return InvalidArgumentError(where + ": furniture '" + file +
+                                    "' has a non-finite vertex coordinate");
       furniture.push_back(std::move(mesh).value());
     }
   }
@@ -39,17 +44,9 @@ Status Simulation::Impl::LoadOcclusion() {
     person_body = 0;
     for (size_t b = 0; b < scenario.bodies.size(); ++b)
       if (scenario.bodies[b].name == block.person_body) person_body = static_cast<int>(b);
-    // another clip of the scenario than the first sequence's, unless the block names one
-    const std::string clip = !block.person_clip.empty()
-                                 ? block.person_clip
-                                 : scenario.clips[1 % scenario.clips.size()].file;
-    RetargetOptions ro;
-    ro.fps = sequences.empty() ? 25.0 : sequences[0].fps;
-    auto rc = RetargetFile(bodies[person_body], clip, ro);
-    if (!rc.ok()) return rc.status().WithContext(where + ": person clip");
-    person_clip = std::move(rc).value();
-    if (person_clip.frame_count() == 0)
-      return InvalidArgumentError(where + ": the person's clip '" + clip + "' has no frames");
+    // the block's clip, or (retargeted when first needed) another clip of the scenario than
+    // the sequence's own
+    if (!block.person_clip.empty()) POSECAST_RETURN_IF_ERROR(PersonClip(-1).status());
   }
   POSECAST_ASSIGN_OR_RETURN(placer,
                             OcclusionPlacer::Create(block, std::move(furniture), options.threads));
@@ -65,8 +62,29 @@ void Simulation::Impl::MoveOccluders(int sequence, double t) {
       TransformMesh(&frame_occluders[i], OccluderMotionAt(scenario.occluders[i], t));
 }
 
-void Simulation::Impl::PosePerson(int sequence, double t) {
-  const RetargetedClip& clip = person_clip;
+StatusOr<const RetargetedClip*> Simulation::Impl::PersonClip(int sequence) {
+  const ScenarioOcclusion& block = *scenario.occlusion;
+  // -1: the block's clip; else the clip after the sequence's own (itself when it is the only one)
+  const int key = block.person_clip.empty() && sequence >= 0
+                      ? (sequences[sequence].clip + 1) % static_cast<int>(scenario.clips.size())
+                      : -1;
+  auto it = person_clips.find(key);
+  if (it != person_clips.end()) return &it->second;
+  const std::string file = key < 0 ? block.person_clip : scenario.clips[key].file;
+  RetargetOptions ro;
+  // one rate whichever sequence asks first, so a frame does not depend on the order of rendering
+  ro.fps = kPersonClipFps;
+  auto rc = RetargetFile(bodies[person_body], file, ro);
+  const std::string where = scenario.source + ":" + std::to_string(block.line) + ": occlusion";
+  if (!rc.ok()) return rc.status().WithContext(where + ": the second person's clip");
+  if (rc->frame_count() == 0)
+    return InvalidArgumentError(where + ": the second person's clip '" + file + "' has no frames");
+  return &person_clips.emplace(key, std::move(rc).value()).first->second;
+}
+
+Status Simulation::Impl::PosePerson(int sequence, double t) {
+  POSECAST_ASSIGN_OR_RETURN(const RetargetedClip* person_clip, PersonClip(sequence));
+  const RetargetedClip& clip = *person_clip;
   const double duration = clip.frame_count() / clip.fps;
   // each sequence's second person starts at its own point of its clip, and loops
   Rng rng =
@@ -95,6 +113,7 @@ void Simulation::Impl::PosePerson(int sequence, double t) {
   const Eigen::Vector3f g = ground.cast<float>();
   for (int v = 0; v < person_mesh.vertex_count(); ++v)
     person_mesh.vertices.col(v) = turn * (person_mesh.vertices.col(v) - g);
+  return Status::Ok();
 }
 
 Status Simulation::Impl::PlaceOcclusion(int sequence, int noise_index, double truth_s,
@@ -116,12 +135,13 @@ Status Simulation::Impl::PlaceOcclusion(int sequence, int noise_index, double tr
   view.camera = &camera;
   view.amodal = &amodal;
   view.fixed = &fixed;
+  view.body = &amodal_body;
   bool posed = false;
   std::optional<PlacedOccluder> best;
   // the drawn kind first; the others only when it cannot reach the target
   for (const OccluderShape& shape : shapes) {
     if (shape.kind == OccluderKind::kPerson && !posed) {
-      PosePerson(sequence, truth_s);
+      POSECAST_RETURN_IF_ERROR(PosePerson(sequence, truth_s));
       posed = true;
     }
     view.person = posed ? &person_mesh : nullptr;

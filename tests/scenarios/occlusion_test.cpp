@@ -39,11 +39,13 @@ StatusOr<Scenario> Parse(const std::string& extra) {
   return ParseScenario(Yaml(extra), "occ.yaml");
 }
 
-std::unique_ptr<Simulation> Make(const std::string& yaml) {
+std::unique_ptr<Simulation> Make(const std::string& yaml, int threads = 0) {
   auto scenario = ParseScenario(yaml, "occ.yaml");
   EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
   if (!scenario.ok()) return nullptr;
-  auto sim = Simulation::Create(*scenario);
+  SimulationOptions options;
+  options.threads = threads;
+  auto sim = Simulation::Create(*scenario, options);
   EXPECT_TRUE(sim.ok()) << sim.status().ToString();
   return sim.ok() ? std::move(sim).value() : nullptr;
 }
@@ -210,13 +212,12 @@ TEST(OcclusionControlTest, EveryKindMeetsTheTarget) {
 
 TEST(OcclusionControlTest, PartsSteerTheOccluderAndRunsRepeat) {
   const std::string yaml = Yaml("occlusion: {target: 0.2, parts: [legs], kinds: [box]}\n", 3, true);
-  auto a = Make(yaml);
-  auto b = Make(yaml);
-  ASSERT_TRUE(a && b);
+  auto a = Make(yaml, 2);
+  ASSERT_TRUE(a);
+  std::vector<SimulatedFrame> frames;
   for (int f = 0; f < 3; ++f) {
     auto x = a->RenderFrame(0, f);
-    auto y = b->RenderFrame(0, f);
-    ASSERT_TRUE(x.ok() && y.ok());
+    ASSERT_TRUE(x.ok());
     EXPECT_NEAR(x->occluded_fraction, 0.2, 0.02);
     // hidden pixels are leg pixels
     size_t hidden = 0, legs = 0;
@@ -229,9 +230,17 @@ TEST(OcclusionControlTest, PartsSteerTheOccluderAndRunsRepeat) {
               p == BodyPart::kLeftHip || p == BodyPart::kRightHip;
     }
     EXPECT_GT(static_cast<double>(legs) / hidden, 0.9);
-    // the same seed, the same bytes
-    EXPECT_EQ(x->depth.depth_m, y->depth.depth_m);
-    EXPECT_EQ(x->occlusion_mask, y->occlusion_mask);
+    frames.push_back(std::move(x).value());
+  }
+  // the same seed, the same bytes: on one thread, in the reverse order
+  auto b = Make(yaml, 1);
+  ASSERT_TRUE(b);
+  for (int f = 2; f >= 0; --f) {
+    auto y = b->RenderFrame(0, f);
+    ASSERT_TRUE(y.ok());
+    EXPECT_EQ(frames[f].depth.depth_m, y->depth.depth_m) << f;
+    EXPECT_EQ(frames[f].occlusion_mask, y->occlusion_mask) << f;
+    EXPECT_EQ(frames[f].occluded_fraction, y->occluded_fraction) << f;
   }
   // a target of 0 places nothing
   auto none = Make(Yaml("occlusion: {target: 0}\n", 1));
@@ -273,6 +282,43 @@ TEST(OcclusionTruthTest, MovingOccludersMove) {
   EXPECT_GT(hidden, 100u);
   // the occluder list of the sequence keeps the box where it starts
   ASSERT_EQ(sim->occluders(0).size(), 1u);
+  const TriangleMesh& box = sim->occluders(0)[0];
+  const Eigen::Vector3f centre =
+      0.5f * (box.vertices.rowwise().minCoeff() + box.vertices.rowwise().maxCoeff());
+  EXPECT_NEAR(centre.x(), at.x() - 3.0, 1e-3);
+  EXPECT_NEAR(centre.y(), at.y() - 1.5, 1e-3);
+}
+
+// A sensor above the person looks down past every floor-standing occluder's place: the frames
+// say so (no kind, nothing hidden) instead of standing one inside the person.
+TEST(OcclusionControlTest, ASensorAboveThePersonPlacesNothingInsideIt) {
+  auto sim = Make(std::string(R"(schema_version: 1
+name: overhead
+seed: 3
+frames: 3
+bodies:
+  - {name: male, file: bodies/quaternius-human-male.glb}
+clips:
+  - {file: mocap/cmu-3dsmax/131_01.bvh, action: walk}
+sensors:
+  - name: top
+    preset: sr4000
+    follow: true
+    pose: {position: [0.0, -0.05, 4.0], look_at: [0.0, 0.0, 0.0]}
+noise: {enabled: false}
+occlusion: {target: 0.3, kinds: [box, cylinder, wall, doorframe, furniture, person]}
+)"));
+  ASSERT_TRUE(sim);
+  for (int f = 0; f < 3; ++f) {
+    auto frame = sim->RenderFrame(0, f);
+    ASSERT_TRUE(frame.ok()) << frame.status().ToString();
+    EXPECT_DOUBLE_EQ(frame->occlusion_target, 0.3);
+    if (frame->occluder_kind.empty()) {
+      EXPECT_EQ(frame->occluded_fraction, 0.0);
+    } else {
+      EXPECT_GT(frame->occluded_fraction, 0.0);
+    }
+  }
 }
 
 }  // namespace

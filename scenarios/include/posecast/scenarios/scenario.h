@@ -242,7 +242,7 @@ struct ScenarioOcclusion {
   double distance_min = 0.35, distance_max = 0.75;
   std::vector<std::string> furniture;  ///< resolved paths; empty = the shipped props
   std::string person_body;             ///< a body's name; empty = the first body
-  std::string person_clip;             ///< resolved .bvh; empty = a shipped walk
+  std::string person_clip;  ///< resolved .bvh; empty = the scenario's clip after the sequence's own
   uint64_t seed_offset = 0;
   int line = 0;
 };

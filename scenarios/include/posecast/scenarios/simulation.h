@@ -90,12 +90,16 @@ inline constexpr uint8_t kMaskVisible = 1;
 inline constexpr uint8_t kMaskSelfOccluding = 2;
 inline constexpr uint8_t kMaskOccluderBase = 3;
 
-/// Why a joint is or is not seen.
+/// Why a joint is or is not seen, decided at the joint's pixel in this order: outside the image
+/// or behind the camera is kOutOfView; the body's own surface (occluders aside) more than
+/// kVisibleSurfaceDepthM in front of the joint is kSelf, even when an occluder hides it too; an
+/// occluder in front of it is kOccluder, also where the body alone shows nothing at the pixel;
+/// the body seen there is kVisible; nothing at all there is kOutOfView.
 enum class JointOcclusion : uint8_t {
   kVisible = 0,    ///< its body part's surface is seen at its pixel
   kOccluder = 1,   ///< an occluder hides it
   kSelf = 2,       ///< the body's own surface lies more than kVisibleSurfaceDepthM in front
-  kOutOfView = 3,  ///< behind the camera, outside the image, or no body at its pixel
+  kOutOfView = 3,  ///< behind the camera, outside the image, or nothing at its pixel
 };
 /// "visible", "occluder", "self", "out_of_view".
 const char* JointOcclusionName(JointOcclusion o);
