@@ -85,13 +85,17 @@ std::vector<int> ReadCached(const std::vector<std::string>& paths,
   return todo;
 }
 
-FrameMetadata SimulatedMeta(const Simulation& simulation, const SequenceSpec& seq, int frame) {
+FrameMetadata SimulatedMeta(const Simulation& simulation, const SequenceSpec& seq, int frame,
+                            const SimulatedFrame& sf) {
   FrameMetadata m;
   m.sequence = seq.name;
   m.frame = frame;
   m.action = seq.action;
   m.body = simulation.scenario().bodies[seq.body].name;
   m.clip = fs::path(simulation.scenario().clips[seq.clip].file).stem().string();
+  m.occluded_fraction = sf.occluded_fraction;
+  m.occlusion_target = sf.occlusion_target;
+  m.joint_occlusion = sf.joint_occlusion;
   return m;
 }
 
@@ -157,7 +161,7 @@ StatusOr<std::vector<TrainingSet>> ExtractScenarioFeatures(Simulation& simulatio
       inputs.push_back(ToDepthImage(sf));
       names.push_back("sequence '" + seqs[q].name + "' frame " + std::to_string(f));
       poses.push_back(ToPose(sf.joints_camera));
-      meta.push_back(SimulatedMeta(simulation, seqs[q], f));
+      meta.push_back(SimulatedMeta(simulation, seqs[q], f, sf));
       ++rep.frames_rendered;
     }
     std::vector<std::vector<Eigen::VectorXf>> feats;

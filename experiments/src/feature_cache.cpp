@@ -53,6 +53,9 @@ Status WriteFeatureCache(const std::string& path, const std::string& key, const 
     p.Str(m.action);
     p.Str(m.body);
     p.Str(m.clip);
+    p.F64(m.occluded_fraction);
+    p.F64(m.occlusion_target);
+    for (uint8_t j : m.joint_occlusion) p.U8(j);
   }
   ByteWriter h;
   h.Raw(std::string_view(kCacheMagic, sizeof kCacheMagic));
@@ -110,6 +113,9 @@ StatusOr<TrainingSet> ReadFeatureCache(const std::string& path, const std::strin
     m.action = r.Str("a frame record");
     m.body = r.Str("a frame record");
     m.clip = r.Str("a frame record");
+    m.occluded_fraction = r.F64("a frame record");
+    m.occlusion_target = r.F64("a frame record");
+    for (uint8_t& j : m.joint_occlusion) j = r.U8("a frame record");
   }
   if (!r.ok() || !r.at_end())
     return InvalidArgumentError(path + ": frame records do not match the file's length");

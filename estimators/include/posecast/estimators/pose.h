@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,6 +25,15 @@ using Pose15 = std::array<Eigen::Vector3d, kJointCount>;
 /// distance product Q * F^T reads both operands along rows.
 using FeatureMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+/// FrameMetadata::joint_occlusion of a joint whose visibility is not known.
+inline constexpr uint8_t kJointOcclusionUnknown = 255;
+/// Every joint kJointOcclusionUnknown.
+inline std::array<uint8_t, kJointCount> UnknownJointOcclusion() {
+  std::array<uint8_t, kJointCount> a;
+  a.fill(kJointOcclusionUnknown);
+  return a;
+}
+
 /// Where a frame came from; the protocols of protocols.h split on these fields.
 struct FrameMetadata {
   std::string sequence;  ///< sequence id, e.g. the generated sequence folder's name
@@ -31,6 +41,15 @@ struct FrameMetadata {
   std::string action;    ///< action label of the clip, e.g. "walk"
   std::string body;      ///< body name, e.g. "quaternius-human-male"
   std::string clip;      ///< motion clip name, e.g. "131_01"
+  /// Share of the body's pixels that occluders hide in this frame (the simulation's measured
+  /// occluded fraction); NaN = not known (e.g. a generated dataset's frame).
+  double occluded_fraction = std::nan("");
+  /// The occluded fraction a scenario's occlusion block aimed at; NaN = none.
+  double occlusion_target = std::nan("");
+  /// Per joint (ITOP order): why it is or is not seen, the scenarios' JointOcclusion value
+  /// (0 visible, 1 hidden by an occluder, 2 hidden by the body itself, 3 out of view), or
+  /// kJointOcclusionUnknown.
+  std::array<uint8_t, kJointCount> joint_occlusion = UnknownJointOcclusion();
 };
 
 /// Features, poses and metadata of N frames: features.rows() == poses.size() == meta.size()

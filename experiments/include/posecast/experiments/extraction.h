@@ -46,7 +46,8 @@ std::vector<int> SelectedFrames(int frame_count, const FrameSelection& selection
 /// The selected frames of every sequence, each rendered once and passed to every extractor of
 /// `features`, extraction parallel over frames with one extractor per thread. Result i belongs
 /// to features[i]; rows are in sequence order, then frame order; poses in the camera frame;
-/// meta filled (body = the scenario's body name, clip = the clip file's stem). With a cache
+/// meta filled (body = the scenario's body name, clip = the clip file's stem, the frame's
+/// measured occluded fraction, its occlusion target and per-joint occlusion). With a cache
 /// folder, valid cache files are read instead and new results written. A frame whose
 /// extraction fails fails the run, naming the sequence, frame and feature.
 StatusOr<std::vector<TrainingSet>> ExtractScenarioFeatures(Simulation& simulation,

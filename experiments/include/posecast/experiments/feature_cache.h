@@ -6,8 +6,9 @@
 //   0   12  magic "POSECASTFEA\0"   12  u32 version (kFeatureCacheVersion)
 //   16  8   u64 payload bytes       24  u32 CRC-32 of the payload (core/hash.h)  28 u32 0
 //   32  payload: str key, u64 N, u32 D, N x D f32 features, N x 45 f64 poses (camera metres),
-//       N x (str sequence, i32 frame, str action, str body, str clip)      (str = u32 length +
-//       bytes)
+//       N x (str sequence, i32 frame, str action, str body, str clip, f64 occluded fraction,
+//       f64 occlusion target (NaN = none), 15 x u8 joint occlusion)   (str = u32 length + bytes)
+// Version 2 added the occlusion fields of each frame record; a version-1 file is recomputed.
 // A file whose size, magic, version, checksum, key or lengths do not match is not used.
 #pragma once
 
@@ -21,7 +22,7 @@
 
 namespace posecast {
 
-inline constexpr uint32_t kFeatureCacheVersion = 1;
+inline constexpr uint32_t kFeatureCacheVersion = 2;
 
 /// Which frames of each sequence an experiment uses: 0, every, 2 every, ... (at most
 /// max_per_sequence of them when > 0).
