@@ -30,10 +30,29 @@ struct EvaluateArgs {
   double threshold = 0.5;
   int nn_components = 256;
   std::vector<double> real_occlusion = {0.3};
+  std::vector<double> occlusion_levels = ExperimentOptions{}.occlusion_levels;
+  std::string occlusion_parts = "legs,upper_body,left_arm,right_arm";
+  double occlusion_part_level = 0.3;
+  std::string occlusion_models = "knn,svm,amm,nn-amm,nnd-amm";
+  bool no_reconstruction = false;
   bool no_sweep = false;
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
 };
+
+// "a,b,c" -> {"a", "b", "c"}; "none" or "" -> {}
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  if (text.empty() || text == "none") return out;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find(',', start);
+    if (end == std::string::npos) end = text.size();
+    out.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
 
 Status Run(const EvaluateArgs& a) {
   // a wrong name or feature list fails before the scenario is loaded
@@ -68,6 +87,11 @@ Status Run(const EvaluateArgs& a) {
   o.chapter4_real_fractions.clear();
   for (double f : a.real_occlusion)
     if (f > 0) o.chapter4_real_fractions.push_back(f);
+  o.occlusion_levels = a.occlusion_levels;
+  o.occlusion_parts = SplitList(a.occlusion_parts);
+  o.occlusion_part_level = a.occlusion_part_level;
+  o.occlusion_models = SplitList(a.occlusion_models);
+  o.occlusion_reconstruction = !a.no_reconstruction;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -164,6 +188,23 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
                   "Table 4.4's real occlusion (default 0.3; 0 = none)")
       ->delimiter(',')
       ->check(CLI::Range(0.0, 0.95));
+  cmd->add_option("--occlusion-levels", args.occlusion_levels,
+                  "occlusion: target occluded fractions of the whole-body test sets (default "
+                  "0,0.1,0.2,0.3,0.4,0.5,0.6)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 0.95));
+  cmd->add_option("--occlusion-parts", args.occlusion_parts,
+                  "occlusion: part groups (legs, left_leg, right_leg, lower_body, arms, left_arm, "
+                  "right_arm, upper_body, head, torso) or Fig. 3.10 parts hidden in one test set "
+                  "each (default legs,upper_body,left_arm,right_arm; none = no part test sets)");
+  cmd->add_option("--occlusion-part-level", args.occlusion_part_level,
+                  "occlusion: the part test sets' target occluded fraction (default 0.3)")
+      ->check(CLI::Range(0.01, 0.95));
+  cmd->add_option("--occlusion-models", args.occlusion_models,
+                  "occlusion: models of knn, svm, amm, nn-amm, nnd-amm (default all; svm also "
+                  "needs no --no-svm)");
+  cmd->add_flag("--no-reconstruction", args.no_reconstruction,
+                "occlusion: skip the clean-trained models on reconstructed VISH (Eq. 4.3-4.4)");
   cmd->add_flag("--no-sweep", args.no_sweep,
                 "chapter4: skip NND-AMM at every threshold 0 .. 1.1 (Fig. 4.20-4.23)");
   cmd->add_option("--threads", args.threads, "Threads (0 = all cores)")->check(CLI::Range(0, 256));

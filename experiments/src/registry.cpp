@@ -19,6 +19,10 @@ const std::vector<ExperimentInfo>& Experiments() {
       {"chapter4",
        "AMM, NN-AMM and NND-AMM; occluded and reconstructed VISH (Sec. 4.5, Tables 4.2 / 4.4)",
        &RunChapter4},
+      {"occlusion",
+       "robustness to occlusion: k-NN, SVM, AMM, NN-AMM, NND-AMM trained on clean, occluded and "
+       "mixed frames, tested at occluded fractions 0 .. 0.6 and per hidden part group",
+       &RunOcclusionStudy},
       {"vish",
        "why VISH k-NN has a heavy tail (by action, block, node) and the weighted VISH variants",
        &RunVishAnalysis},

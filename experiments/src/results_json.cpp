@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "posecast/experiments/results.h"
@@ -5,6 +7,29 @@
 namespace posecast {
 
 using json = nlohmann::json;
+
+namespace {
+
+// NaN (no joint of the kind) is written as null
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json Visibility(const HiddenVisibleErrors& v) {
+  json hidden = json::array(), visible = json::array();
+  for (int j = 0; j < kJointCount; ++j) {
+    hidden.push_back(Number(v.hidden_m[j]));
+    visible.push_back(Number(v.visible_m[j]));
+  }
+  return {{"hidden_m", Number(v.hidden_mean_m)},
+          {"visible_m", Number(v.visible_mean_m)},
+          {"hidden_joints", v.hidden_joints},
+          {"visible_joints", v.visible_joints},
+          {"joint_hidden_m", hidden},
+          {"joint_visible_m", visible},
+          {"joint_hidden_frames", v.hidden_frames},
+          {"joint_visible_frames", v.visible_frames}};
+}
+
+}  // namespace
 
 std::string ExperimentJson(const ExperimentResult& result, const ExperimentOptions& options) {
   json protocols = json::array();
@@ -28,6 +53,7 @@ std::string ExperimentJson(const ExperimentResult& result, const ExperimentOptio
                       {"test_frames", r.report.overall.frames},
                       {"sequences", seqs}});
       if (!r.variant.empty()) rows.back()["variant"] = r.variant;
+      if (r.visibility) rows.back()["visibility"] = Visibility(*r.visibility);
       if (!r.search.empty()) {
         rows.back()["search"] = r.search;
         rows.back()["recall_at_k"] = r.recall;
@@ -38,6 +64,16 @@ std::string ExperimentJson(const ExperimentResult& result, const ExperimentOptio
                          {"train_frames", p.train_frames},
                          {"test_frames", p.test_frames},
                          {"rows", rows}});
+    if (p.occlusion) {
+      const OcclusionTestSet& t = *p.occlusion;
+      protocols.back()["occlusion"] = {{"target", t.target},
+                                       {"parts", t.parts},
+                                       {"tolerance", t.tolerance},
+                                       {"measured_mean", t.measured_mean},
+                                       {"measured_min", t.measured_min},
+                                       {"measured_max", t.measured_max},
+                                       {"within_tolerance", t.within_tolerance}};
+    }
   }
   json j = {{"format", "posecast-experiment"},
             {"version", 1},

@@ -5,8 +5,11 @@
 // out_dir/results.json and PNG figures (results.h).
 #pragma once
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,9 +68,30 @@ struct ExperimentOptions {
   /// chapter4: Table 4.4 also on the frames rendered with random box occluders hiding these
   /// target fractions of the body (empty = the cuboid occlusion only)
   std::vector<double> chapter4_real_fractions = {0.3};
+  /// occlusion: the whole-body test sets' target occluded fractions, each in [0, 0.95]
+  std::vector<double> occlusion_levels = {0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  /// occlusion: one test set per name (a part group of OcclusionPartGroups() or a Fig. 3.10
+  /// part) with the occluders aimed at it, at occlusion_part_level
+  std::vector<std::string> occlusion_parts = {"legs", "upper_body", "left_arm", "right_arm"};
+  double occlusion_part_level = 0.3;
+  /// occlusion: the models, of knn (at k), svm (only with `svm`), amm, nn-amm and nnd-amm
+  std::vector<std::string> occlusion_models = {"knn", "svm", "amm", "nn-amm", "nnd-amm"};
+  /// occlusion: the clean-trained models also on the test features reconstructed by Eq.
+  /// (4.3)-(4.4) (VISH features only)
+  bool occlusion_reconstruction = true;
   int threads = 0;
   std::function<void(int64_t, int64_t)> progress;
   std::function<void(const std::string&)> log;  ///< one line of progress text
+};
+
+/// Per-joint errors of a row split by whether an occluder hid the joint in the test frame
+/// (FrameMetadata::joint_occlusion 1) or it was visible (0); joints hidden by the body itself or
+/// out of view count in neither. Means are NaN where no frame had the joint so.
+struct HiddenVisibleErrors {
+  std::array<double, kJointCount> hidden_m{}, visible_m{};  ///< mean error per joint, metres
+  std::array<int, kJointCount> hidden_frames{}, visible_frames{};
+  double hidden_mean_m = std::nan(""), visible_mean_m = std::nan("");  ///< over every joint
+  long hidden_joints = 0, visible_joints = 0;
 };
 
 /// One feature x model under one protocol.
@@ -78,8 +102,21 @@ struct ExperimentRow {
   std::string search;   ///< k-NN's index label ("hnsw+pca256"), empty for the exact search
   double recall = 0;    ///< with `search`: share of the exact k neighbours the index found
   PoseErrorReport report;
-  /// chapter4: "non-occluded", "occluded" or "reconstructed"; empty elsewhere
+  /// chapter4: "non-occluded", "occluded" or "reconstructed"; occlusion: the training set,
+  /// "clean", "occluded", "mix" or "clean+reconstructed"; empty elsewhere
   std::string variant = {};
+  /// occlusion: the errors of hidden and of visible joints
+  std::optional<HiddenVisibleErrors> visibility = {};
+};
+
+/// The occlusion study's test set behind a protocol.
+struct OcclusionTestSet {
+  double target = 0;  ///< the target occluded fraction
+  std::string parts;  ///< the part group the occluders aimed at, "" = the whole body
+  double tolerance = 0;
+  /// The frames' measured occluded fractions (FrameMetadata::occluded_fraction).
+  double measured_mean = 0, measured_min = 0, measured_max = 0;
+  int within_tolerance = 0;  ///< frames with |measured - target| <= tolerance
 };
 
 /// One protocol's rows.
@@ -87,7 +124,8 @@ struct ProtocolResult {
   std::string name;         ///< "random-80-20", "cv5", "cross-body", "held-out-clips"
   std::string description;  ///< how it splits
   int train_frames = 0, test_frames = 0;
-  std::vector<ExperimentRow> rows;  ///< k-NN at options.k, the k sweep, SVM
+  std::vector<ExperimentRow> rows;                 ///< k-NN at options.k, the k sweep, SVM
+  std::optional<OcclusionTestSet> occlusion = {};  ///< the occlusion study's test sets
 };
 
 struct ExperimentResult {
@@ -143,6 +181,11 @@ StatusOr<ExperimentResult> RunVishAnalysis(Simulation& simulation,
 /// protocol and held-out clips (Table 4.2), the threshold sweep (Fig. 4.20-4.23), and
 /// non-occluded, occluded and reconstructed VISH (Table 4.4) for cuboid and real occlusion.
 StatusOr<ExperimentResult> RunChapter4(Simulation& simulation, const ExperimentOptions& options);
+/// The occlusion robustness study (occlusion_study.cpp): estimators trained on clean, occluded
+/// and mixed frames, tested on held-out clips at occluded fractions options.occlusion_levels
+/// and with options.occlusion_parts hidden.
+StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation,
+                                             const ExperimentOptions& options);
 /// Table 3.2 from a chapter-3 result: one line per protocol.
 std::string FormatChapter3Table(const ExperimentResult& result);
 
