@@ -28,11 +28,11 @@ std::string Cell(double v) {
   return c;
 }
 
-// "-0.0123 (-12.3%)": b - a in metres and against a
-std::string Change(double a, double b) {
-  if (!std::isfinite(a) || !std::isfinite(b) || a <= 0) return "-";
+// "+0.0123 (+12.3%)": d in metres and against `of`
+std::string Difference(double d, double of) {
+  if (!std::isfinite(d) || !std::isfinite(of) || of <= 0) return "-";
   char c[48];
-  std::snprintf(c, sizeof c, "%+.4f (%+.1f%%)", b - a, 100 * (b / a - 1));
+  std::snprintf(c, sizeof c, "%+.4f (%+.1f%%)", d, 100 * d / of);
   return c;
 }
 
@@ -152,22 +152,25 @@ std::string FormatOcclusionTables(const ExperimentResult& result,
       out += "\n";
     }
   std::snprintf(buf, sizeof buf,
-                "Occluded against clean training: the cut at %.2f (error with occluded training "
-                "minus with clean, m and %%; negative = occluded training is better) and the cost "
-                "at %.2f (the same difference on clean test frames); mix likewise\n"
+                "Occluded (and mixed) against clean training: the cut at %.2f, error with clean "
+                "training minus with occluded (positive: occluded training is better), and the "
+                "cost at %.2f, error with occluded training minus with clean (positive: it costs "
+                "on clean frames); m, and %% of the clean-trained error\n"
                 "%-10s %-8s %20s %20s %20s %20s\n",
-                l3, l0, "feature", "model", "occluded, cut", "occluded, cost", "mix, cut",
-                "mix, cost");
+                l3, l0, "feature", "model", "occluded: cut", "occluded: cost", "mix: cut",
+                "mix: cost");
   out += buf;
   for (const std::string& f : features)
     for (const std::string& m : ModelsOf(*at, f)) {
       const double c3 = Zeta(OcclusionRow(*at, f, m, "clean")),
                    c0 = Zeta(OcclusionRow(*zero, f, m, "clean"));
+      const double o3 = Zeta(OcclusionRow(*at, f, m, "occluded")),
+                   o0 = Zeta(OcclusionRow(*zero, f, m, "occluded"));
+      const double x3 = Zeta(OcclusionRow(*at, f, m, "mix")),
+                   x0 = Zeta(OcclusionRow(*zero, f, m, "mix"));
       std::snprintf(buf, sizeof buf, "%-10s %-8s %20s %20s %20s %20s\n", f.c_str(), m.c_str(),
-                    Change(c3, Zeta(OcclusionRow(*at, f, m, "occluded"))).c_str(),
-                    Change(c0, Zeta(OcclusionRow(*zero, f, m, "occluded"))).c_str(),
-                    Change(c3, Zeta(OcclusionRow(*at, f, m, "mix"))).c_str(),
-                    Change(c0, Zeta(OcclusionRow(*zero, f, m, "mix"))).c_str());
+                    Difference(c3 - o3, c3).c_str(), Difference(o0 - c0, c0).c_str(),
+                    Difference(c3 - x3, c3).c_str(), Difference(x0 - c0, c0).c_str());
       out += buf;
     }
   // the part groups

@@ -11,7 +11,8 @@
 //  - clean: the training clips without occluders;
 //  - occluded: the same frames with controlled occlusion (scenarios/occlusion.h), the target
 //    drawn per frame uniformly in [0, the largest test level], by the scenario's occluder
-//    kinds, tolerance and distances when it has an occlusion block (else box, cylinder, wall);
+//    kinds, tolerance and distances when it has an occlusion block (else box, cylinder, wall,
+//    furniture);
 //  - mix: the even training rows from clean, the odd ones from occluded.
 // Test sets, the test clips' frames in the clean order: one per options.occlusion_levels (the
 // target fixed; level 0 is the clean test clips) and one per options.occlusion_parts (the
@@ -118,7 +119,8 @@ ScenarioOcclusion OcclusionTemplate(const Scenario& s) {
   if (s.occlusion) {
     o = *s.occlusion;
   } else {
-    o.kinds = {OccluderKind::kBox, OccluderKind::kCylinder, OccluderKind::kWall};
+    o.kinds = {OccluderKind::kBox, OccluderKind::kCylinder, OccluderKind::kWall,
+               OccluderKind::kFurniture};
   }
   o.per_frame = true;
   o.parts.clear();
@@ -382,6 +384,22 @@ StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation, const Exper
   POSECAST_ASSIGN_OR_RETURN(std::vector<TrainingSet> clean_test,
                             ExtractVariant(base, simulation.seed(), test_clips, std::nullopt,
                                            "test set level-0.00 (clean)", o, &result));
+
+  {
+    // the reference a model has to beat: the training frames' mean pose for every test frame
+    std::vector<int> all(clean_train[0].size());
+    for (size_t r = 0; r < all.size(); ++r) all[r] = static_cast<int>(r);
+    const Pose15 mean = MeanPose(clean_train[0].poses, all);
+    POSECAST_ASSIGN_OR_RETURN(const ExperimentRow ref,
+                              ScoredRow("", "mean-pose", 0, "clean", clean_test[0],
+                                        std::vector<Pose15>(clean_test[0].size(), mean)));
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "reference: the training frames' mean pose given for every test frame has "
+                  "zeta_1 %.4f m (std %.4f), at every level",
+                  ref.report.overall.zeta1_m, ref.report.overall.zeta1_std_m);
+    note(line);
+  }
 
   // the occluded and the mixed training sets
   const double top = *std::max_element(o.occlusion_levels.begin(), o.occlusion_levels.end());

@@ -1,7 +1,7 @@
 # The occlusion robustness study (issue 13): which estimators hold up when occluders hide part of
 # the body, and does training on occluded frames help? Ten iClone clips of four actions on one
-# body, an SR4000 3 m in front that follows the person, every ToF effect on, 10 fps, 4 s per clip
-# (400 frames). Run it with
+# body, an SR4000 3 m in front that follows the person, every ToF effect on, 10 fps, at most 4 s
+# per clip (346 frames; about 3 minutes on 2 cores). Run it with
 #   posecast evaluate scenarios/examples/occlusion-study.yaml --experiment occlusion --out DIR
 # The study holds out whole clips for test (another clip of each tested action trains), renders
 # the training clips once without occluders and once with a target occluded fraction drawn per
@@ -36,7 +36,7 @@ noise:
   enabled: true
 occlusion:
   target: [0.0, 0.6]
-  kinds: [box, cylinder, wall]
+  kinds: [box, cylinder, wall, doorframe, furniture]
   tolerance: 0.02
 outputs:
   previews: false

@@ -135,9 +135,11 @@ TEST(OcclusionStudyTest, RowsForEveryTrainingAndTestSetAtTheMeasuredFractions) {
   for (size_t p = 1; p < r->protocols.size(); ++p) {
     const OcclusionTestSet& t = *r->protocols[p].occlusion;
     EXPECT_EQ(t.target, 0.3);
-    EXPECT_NEAR(t.measured_mean, 0.3, 0.03) << r->protocols[p].name;
+    EXPECT_NEAR(t.measured_mean, 0.3, 0.02) << r->protocols[p].name;
     EXPECT_GE(t.within_tolerance, 5) << r->protocols[p].name;
-    EXPECT_GT(t.measured_min, 0.15) << r->protocols[p].name;
+    EXPECT_GT(t.measured_min, 0.2) << r->protocols[p].name;
+    EXPECT_LT(t.measured_max, 0.4) << r->protocols[p].name;
+    EXPECT_EQ(t.tolerance, 0.02);
   }
   EXPECT_EQ(r->protocols[2].occlusion->parts, "legs");
   EXPECT_GT(Row(r->protocols[1], "clean")->visibility->hidden_joints, 0);
