@@ -13,6 +13,7 @@
 
 #include "posecast/datasets/csv.h"
 #include "posecast/renderer/png_io.h"
+#include "posecast/scenarios/simulation.h"
 
 namespace posecast {
 namespace {
@@ -27,17 +28,46 @@ std::string FrameFile(const std::string& folder, const char* sub, int frame) {
   return (fs::path(folder) / sub / name).string();
 }
 
+// the occlusion cell of a joints.csv row: a JointOcclusionName, or empty for unknown
+StatusOr<uint8_t> OcclusionCell(const CsvTable& csv, size_t r, int col) {
+  if (col < 0 || csv.rows[r][col].empty()) return kJointOcclusionUnknown;
+  for (uint8_t o = 0; o <= static_cast<uint8_t>(JointOcclusion::kOutOfView); ++o)
+    if (csv.rows[r][col] == JointOcclusionName(static_cast<JointOcclusion>(o))) return o;
+  return InvalidArgumentError(csv.path + ":" + std::to_string(csv.lines[r]) +
+                              ": column 'occlusion': expected visible, occluder, self, "
+                              "out_of_view or nothing, got '" +
+                              csv.rows[r][col] + "'");
+}
+
+// the part_occluded cell: a share in [0, 1], or empty for unknown (NaN)
+StatusOr<float> PartOccludedCell(const CsvTable& csv, size_t r, int col) {
+  if (col < 0) return std::numeric_limits<float>::quiet_NaN();
+  POSECAST_ASSIGN_OR_RETURN(double v, csv.Real(r, col));
+  if (!std::isnan(v) && !(v >= 0 && v <= 1))
+    return InvalidArgumentError(csv.path + ":" + std::to_string(csv.lines[r]) +
+                                ": column 'part_occluded': expected a share in [0, 1], got '" +
+                                csv.rows[r][col] + "'");
+  return static_cast<float>(v);
+}
+
 // joints.csv into a sequence, frames ascending
 Status ReadJoints(DatasetSequence* t) {
   POSECAST_ASSIGN_OR_RETURN(CsvTable csv, ReadCsv(t->joints_csv));
   POSECAST_RETURN_IF_ERROR(csv.Require({"frame", "joint", "world_x", "world_y", "world_z"}));
   const int fcol = csv.Column("frame"), jcol = csv.Column("joint");
+  const int ocol = csv.Column("occlusion"), pcol = csv.Column("part_occluded");
   std::map<int, size_t> slot;
   std::map<std::pair<int, int>, int> seen;
   std::vector<int> frames;
   std::vector<JointPositions15> world, camera;
+  std::vector<std::array<uint8_t, kJointCount>> occlusion;
+  std::vector<std::array<float, kJointCount>> part_occluded;
   JointPositions15 nan_pose;
   for (auto& j : nan_pose) j.setConstant(kNaN);
+  std::array<uint8_t, kJointCount> unknown_states;
+  unknown_states.fill(kJointOcclusionUnknown);
+  std::array<float, kJointCount> unknown_shares;
+  unknown_shares.fill(std::numeric_limits<float>::quiet_NaN());
   for (size_t r = 0; r < csv.rows.size(); ++r) {
     POSECAST_ASSIGN_OR_RETURN(int frame, csv.Int(r, fcol));
     POSECAST_ASSIGN_OR_RETURN(int joint, csv.Joint(r, jcol));
@@ -50,15 +80,21 @@ Status ReadJoints(DatasetSequence* t) {
       frames.push_back(frame);
       world.push_back(nan_pose);
       camera.push_back(nan_pose);
+      occlusion.push_back(unknown_states);
+      part_occluded.push_back(unknown_shares);
     }
     POSECAST_ASSIGN_OR_RETURN(world[it->second][joint], csv.Xyz(r, "world_"));
     POSECAST_ASSIGN_OR_RETURN(camera[it->second][joint], csv.Xyz(r, "camera_"));
+    POSECAST_ASSIGN_OR_RETURN(occlusion[it->second][joint], OcclusionCell(csv, r, ocol));
+    POSECAST_ASSIGN_OR_RETURN(part_occluded[it->second][joint], PartOccludedCell(csv, r, pcol));
   }
   if (frames.empty()) return InvalidArgumentError(t->joints_csv + ": no frames");
   for (const auto& [frame, i] : slot) {  // std::map: frames ascending
     t->frames.push_back(frame);
     t->world.push_back(world[i]);
     t->camera.push_back(camera[i]);
+    t->joint_occlusion.push_back(occlusion[i]);
+    t->joint_part_occluded.push_back(part_occluded[i]);
     std::array<bool, kJointCount> wv, cv;
     for (int j = 0; j < kJointCount; ++j) {
       wv[j] = world[i][j].allFinite();
@@ -70,6 +106,26 @@ Status ReadJoints(DatasetSequence* t) {
   return Status::Ok();
 }
 
+// a per-frame list of meta.json (indexed by frame number) into `out`, one value per frame of
+// `frames`: numbers in [0, 1] or null; an absent key or a frame beyond the list stays NaN
+Status ReadFrameList(const std::string& file, const json& meta, const char* key,
+                     const std::vector<int>& frames, std::vector<double>* out) {
+  if (!meta.contains(key)) return Status::Ok();
+  const json& list = meta.at(key);
+  if (!list.is_array())
+    return InvalidArgumentError(file + ": '" + key + "' must be a list, one entry per frame");
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (frames[i] < 0 || static_cast<size_t>(frames[i]) >= list.size()) continue;
+    const json& v = list.at(frames[i]);
+    if (v.is_null()) continue;
+    if (!v.is_number() || !(v.get<double>() >= 0 && v.get<double>() <= 1))
+      return InvalidArgumentError(file + ": '" + key + "' entry " + std::to_string(frames[i]) +
+                                  " must be a number in [0, 1] or null");
+    (*out)[i] = v.get<double>();
+  }
+  return Status::Ok();
+}
+
 StatusOr<DatasetSequence> OpenSequence(const fs::path& dir) {
   DatasetSequence t;
   t.name = dir.filename().string();
@@ -77,11 +133,20 @@ StatusOr<DatasetSequence> OpenSequence(const fs::path& dir) {
   t.folder = dir.string();
   t.joints_csv = (dir / "joints.csv").string();
   POSECAST_RETURN_IF_ERROR(ReadJoints(&t));
+  t.occluded_fraction.assign(t.frames.size(), kNaN);
+  t.occlusion_target.assign(t.frames.size(), kNaN);
   std::ifstream mf(dir / "meta.json");
   if (mf) {
     const json mj = json::parse(mf, nullptr, /*allow_exceptions=*/false);
-    if (!mj.is_discarded() && mj.is_object() && mj.contains("action") && mj["action"].is_string())
-      t.action = mj["action"].get<std::string>();
+    if (!mj.is_discarded() && mj.is_object()) {
+      if (mj.contains("action") && mj["action"].is_string())
+        t.action = mj["action"].get<std::string>();
+      const std::string file = (dir / "meta.json").string();
+      POSECAST_RETURN_IF_ERROR(
+          ReadFrameList(file, mj, "occluded_fraction", t.frames, &t.occluded_fraction));
+      POSECAST_RETURN_IF_ERROR(
+          ReadFrameList(file, mj, "occlusion_target", t.frames, &t.occlusion_target));
+    }
   }
   return t;
 }

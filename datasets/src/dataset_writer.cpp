@@ -13,9 +13,11 @@
 #include <nlohmann/json.hpp>
 
 #include "durable.h"
+#include "frame_journal.h"
 #include "posecast/core/atomic_file.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/renderer/png_io.h"
+#include "posecast/scenarios/simulation.h"
 
 namespace posecast {
 namespace {
@@ -31,16 +33,6 @@ std::string FrameName(int frame, const char* ext) {
   std::snprintf(buf, sizeof(buf), "%06d.%s", frame, ext);
   return buf;
 }
-
-// what the journal keeps of a frame (images are on disk already)
-struct FrameMeta {
-  int frame = 0;
-  double time_s = 0;
-  CameraPose pose;
-  std::array<Eigen::Vector3d, kJointCount> joints_world;
-  std::array<bool, kJointCount> visible{};
-  double occluded_fraction = 0;
-};
 
 json IntrinsicsJson(const CameraIntrinsics& k) {
   return {{"width", k.width}, {"height", k.height}, {"fx", k.fx},    {"fy", k.fy},
@@ -64,46 +56,6 @@ bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
          a.cx == b.cx && a.cy == b.cy && a.skew == b.skew;
 }
 
-json RowMajor(const Eigen::Matrix3d& r) {
-  return json::array({json::array({r(0, 0), r(0, 1), r(0, 2)}),
-                      json::array({r(1, 0), r(1, 1), r(1, 2)}),
-                      json::array({r(2, 0), r(2, 1), r(2, 2)})});
-}
-
-json Vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-json MetaToJson(const FrameMeta& m) {
-  json joints = json::array(), visible = json::array();
-  for (int j = 0; j < kJointCount; ++j) {
-    joints.push_back(Vec3(m.joints_world[j]));
-    visible.push_back(m.visible[j]);
-  }
-  return {{"frame", m.frame},
-          {"time_s", m.time_s},
-          {"R", RowMajor(m.pose.R)},
-          {"centre", Vec3(m.pose.centre)},
-          {"joints_world", joints},
-          {"visible", visible},
-          {"occluded_fraction", m.occluded_fraction}};
-}
-
-FrameMeta MetaFromJson(const json& j) {
-  FrameMeta m;
-  m.frame = j.at("frame").get<int>();
-  m.time_s = j.at("time_s").get<double>();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) m.pose.R(r, c) = j.at("R").at(r).at(c).get<double>();
-  }
-  for (int k = 0; k < 3; ++k) m.pose.centre[k] = j.at("centre").at(k).get<double>();
-  for (int i = 0; i < kJointCount; ++i) {
-    for (int k = 0; k < 3; ++k)
-      m.joints_world[i][k] = j.at("joints_world").at(i).at(k).get<double>();
-    m.visible[i] = j.at("visible").at(i).get<bool>();
-  }
-  m.occluded_fraction = j.at("occluded_fraction").get<double>();
-  return m;
-}
-
 // the frame files of an earlier run, for --force
 void RemoveFrameFiles(const fs::path& dir, const char* ext) {
   std::error_code ec;
@@ -114,12 +66,6 @@ void RemoveFrameFiles(const fs::path& dir, const char* ext) {
     if (std::regex_match(e.path().filename().string(), name)) doomed.push_back(e.path());
   }
   for (const auto& p : doomed) fs::remove(p, ec);
-}
-
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
 }
 
 }  // namespace
@@ -137,7 +83,52 @@ Status FrameRecord::Validate() const {
                                 std::to_string(occluded_fraction));
   }
   if (!std::isfinite(time_s)) return InvalidArgumentError("frame record: 'time_s' must be finite");
+  return ValidateOcclusion();
+}
+
+Status FrameRecord::ValidateOcclusion() const {
+  auto fraction = [](double v) { return v >= 0 && v <= 1; };
+  if (!std::isnan(occlusion_target) && !fraction(occlusion_target))
+    return InvalidArgumentError("frame record: 'occlusion_target' must be in [0, 1] or NaN, got " +
+                                std::to_string(occlusion_target));
+  for (int j = 0; j < kJointCount; ++j) {
+    const std::string joint(kJointNames[j]);
+    if (joint_occlusion[j] > static_cast<uint8_t>(JointOcclusion::kOutOfView))
+      return InvalidArgumentError("frame record: joint '" + joint + "': 'joint_occlusion' " +
+                                  std::to_string(joint_occlusion[j]) +
+                                  " is no JointOcclusion value (0..3)");
+    if (!fraction(joint_part_occluded[j]))
+      return InvalidArgumentError("frame record: joint '" + joint +
+                                  "': 'joint_part_occluded' must be in [0, 1], got " +
+                                  std::to_string(joint_part_occluded[j]));
+  }
+  for (int p = 1; p < kBodyPartCount; ++p) {
+    if (part_pixels[p] < 0 || !fraction(part_occluded[p]))
+      return InvalidArgumentError("frame record: part '" + std::string(kBodyPartNames[p]) +
+                                  "': 'part_pixels' must be >= 0 and 'part_occluded' in [0, 1]");
+  }
+  const size_t pixels = static_cast<size_t>(width) * height;
+  for (const auto& [buffer, name] : {std::make_pair(&occlusion_mask, "occlusion_mask"),
+                                     std::make_pair(&amodal_labels, "amodal_labels")}) {
+    if (!buffer->empty() && buffer->size() != pixels)
+      return InvalidArgumentError("frame record: '" + std::string(name) + "' holds " +
+                                  std::to_string(buffer->size()) + " values for " +
+                                  std::to_string(pixels) + " pixels");
+  }
   return Status::Ok();
+}
+
+FrameOcclusion FrameRecord::Occlusion() const {
+  FrameOcclusion o;
+  o.occluded_fraction = occluded_fraction;
+  o.occlusion_target = occlusion_target;
+  o.occluder_kind = occluder_kind;
+  o.has_ground_truth = true;
+  o.joint_occlusion = joint_occlusion;
+  o.joint_part_occluded = joint_part_occluded;
+  for (int p = 1; p < kBodyPartCount; ++p)
+    if (part_pixels[p] > 0) o.part_occluded[p] = part_occluded[p];
+  return o;
 }
 
 Status WriteDepthPcd(const std::string& path, const FrameRecord& frame) {
@@ -273,6 +264,8 @@ struct SequenceWriter::Impl {
     RemoveFrameFiles(folder / "depth", "png");
     RemoveFrameFiles(folder / "labels", "png");
     RemoveFrameFiles(folder / "cloud", "pcd");
+    RemoveFrameFiles(folder / "occlusion", "png");
+    RemoveFrameFiles(folder / "amodal_labels", "png");
     frames.clear();
     intrinsics.reset();
     journal_bytes = 0;
@@ -296,27 +289,7 @@ struct SequenceWriter::Impl {
   }
 
   Status WriteJointsCsv() const {
-    std::string out =
-        "frame,time_s,joint,world_x,world_y,world_z,camera_x,camera_y,camera_z,u,v,visible\n";
-    Camera camera;
-    camera.intrinsics = *intrinsics;
-    for (const FrameMeta& m : frames) {
-      camera.pose = m.pose;
-      for (int j = 0; j < kJointCount; ++j) {
-        const Eigen::Vector3d& w = m.joints_world[j];
-        const Eigen::Vector3d c = m.pose.WorldToCamera(w);
-        Eigen::Vector2d uv;
-        const bool in_front = camera.ProjectWorld(w, &uv, nullptr);
-        out +=
-            std::to_string(m.frame) + "," + Fixed(m.time_s, 6) + "," + std::string(kJointNames[j]);
-        for (int k = 0; k < 3; ++k) out += "," + Fixed(w[k], 6);
-        for (int k = 0; k < 3; ++k) out += "," + Fixed(c[k], 6);
-        // a joint behind the camera has no pixel
-        out += in_front ? "," + Fixed(uv.x(), 3) + "," + Fixed(uv.y(), 3) : std::string(",,");
-        out += m.visible[j] ? ",1\n" : ",0\n";
-      }
-    }
-    return WriteAllDurably(Path("joints.csv"), out, options.fsync);
+    return WriteAllDurably(Path("joints.csv"), JointsCsvText(*intrinsics, frames), options.fsync);
   }
 
   Status WriteCameraJson() const {
@@ -339,11 +312,6 @@ struct SequenceWriter::Impl {
   }
 
   Status WriteMetaJson() const {
-    json occluded = json::array(), times = json::array();
-    for (const FrameMeta& m : frames) {
-      occluded.push_back(m.occluded_fraction);
-      times.push_back(m.time_s);
-    }
     json j = {{"format", "posecast-sequence"},
               {"version", 1},
               {"posecast_version", PosecastVersion()},
@@ -353,9 +321,9 @@ struct SequenceWriter::Impl {
               {"sensor_preset", info.sensor_preset},
               {"action", info.action},
               {"noise", info.noise},
-              {"frame_count", frames.size()},
-              {"time_s", times},
-              {"occluded_fraction", occluded}};
+              {"occlusion", OcclusionBlockJson(info.occlusion)},
+              {"frame_count", frames.size()}};
+    AddFrameLists(frames, &j);
     return WriteAllDurably(Path("meta.json"), j.dump(2) + "\n", options.fsync);
   }
 };
@@ -384,8 +352,11 @@ StatusOr<std::unique_ptr<SequenceWriter>> SequenceWriter::Open(
   POSECAST_ASSIGN_OR_RETURN(PngEncoder png, PngEncoder::Create(options.png));
   impl->png.emplace(std::move(png));
   if (!impl->resumed) impl->StartOver();
-  const std::vector<std::pair<bool, const char*>> dirs = {
-      {options.depth_png, "depth"}, {options.labels_png, "labels"}, {options.cloud_pcd, "cloud"}};
+  const std::vector<std::pair<bool, const char*>> dirs = {{options.depth_png, "depth"},
+                                                          {options.labels_png, "labels"},
+                                                          {options.cloud_pcd, "cloud"},
+                                                          {options.occlusion_png, "occlusion"},
+                                                          {options.occlusion_png, "amodal_labels"}};
   for (const auto& [wanted, name] : dirs) {
     if (!wanted) continue;
     fs::create_directories(impl->folder / name, ec);
@@ -428,13 +399,27 @@ Status SequenceWriter::WriteFrame(const FrameRecord& frame) {
     const std::string path = im.Path("cloud/" + FrameName(index, "pcd"));
     POSECAST_RETURN_IF_ERROR(WriteDepthPcd(path, frame, &im.cloud_xyz));
   }
+  if (o.occlusion_png) {
+    for (const auto& [pixels, sub] : {std::make_pair(&frame.occlusion_mask, "occlusion/"),
+                                      std::make_pair(&frame.amodal_labels, "amodal_labels/")}) {
+      const std::string path = im.Path(sub + FrameName(index, "png"));
+      if (pixels->empty())
+        return InvalidArgumentError(
+            path + ": the frame carries no " +
+            (pixels == &frame.occlusion_mask ? "occlusion mask" : "amodal labels") +
+            " (the occlusion outputs need the occlusion ground truth)");
+      POSECAST_RETURN_IF_ERROR(
+          im.png->EncodeGray8(frame.width, frame.height, *pixels).WithContext(path));
+      POSECAST_RETURN_IF_ERROR(im.png->WriteFile(path));
+    }
+  }
   FrameMeta m;
   m.frame = index;
   m.time_s = frame.time_s;
   m.pose = frame.camera.pose;
   m.joints_world = frame.joints_world;
-  m.visible = frame.joint_visible;
-  m.occluded_fraction = frame.occluded_fraction;
+  for (int j = 0; j < kJointCount; ++j) m.visible[j] = frame.JointVisible(j);
+  m.occlusion = frame.Occlusion();
   im.unsynced = true;
   POSECAST_RETURN_IF_ERROR(impl_->AppendJournal(m));
   impl_->frames.push_back(m);
@@ -454,6 +439,13 @@ Status SequenceWriter::Finish() {
   if (o.meta_json) POSECAST_RETURN_IF_ERROR(impl_->WriteMetaJson());
   impl_->finished = true;
   return impl_->WriteProgress();
+}
+
+std::vector<FrameOcclusion> SequenceWriter::FrameOcclusions() const {
+  std::vector<FrameOcclusion> out;
+  out.reserve(impl_->frames.size());
+  for (const FrameMeta& m : impl_->frames) out.push_back(m.occlusion);
+  return out;
 }
 
 }  // namespace posecast

@@ -26,8 +26,15 @@ void ToRecord(const SimulatedFrame& f, FrameRecord* r) {
   r->labels.assign(f.depth.body_part.begin(), f.depth.body_part.end());
   r->camera = f.camera;
   r->joints_world = f.joints_world;
-  r->joint_visible = f.joint_visible;
+  r->joint_occlusion = f.joint_occlusion;
+  r->joint_part_occluded = f.joint_part_occluded;
   r->occluded_fraction = f.occluded_fraction;
+  r->occlusion_target = f.occlusion_target;
+  r->occluder_kind = f.occluder_kind;
+  r->occlusion_mask.assign(f.occlusion_mask.begin(), f.occlusion_mask.end());
+  r->amodal_labels.assign(f.amodal_part.begin(), f.amodal_part.end());
+  r->part_pixels = f.part_pixels;
+  r->part_occluded = f.part_occluded;
   r->time_s = f.time_s;
 }
 
@@ -70,6 +77,12 @@ std::string FrameName(int frame) {
 }
 
 }  // namespace
+
+bool OcclusionOutputsOn(const Scenario& scenario) {
+  return scenario.outputs.occlusion_png.value_or(!scenario.occluders.empty() ||
+                                                 scenario.random_occluders.has_value() ||
+                                                 scenario.occlusion.has_value());
+}
 
 Status FrameSource::RenderInto(int sequence, int frame, SimulatedFrame* out) {
   POSECAST_ASSIGN_OR_RETURN(*out, Render(sequence, frame));
@@ -176,12 +189,14 @@ SequenceInfo InfoOf(const FrameSource& source, int s) {
   info.sensor_preset = preset.name;
   info.action = spec.action;
   info.noise = NoiseRecord(scenario, preset);
+  info.occlusion = scenario.occlusion;
   return info;
 }
 
-SequenceWriterOptions WriterOptionsOf(const ScenarioOutputs& outputs,
-                                      const GenerateOptions& options) {
+SequenceWriterOptions WriterOptionsOf(const Scenario& scenario, const GenerateOptions& options) {
+  const ScenarioOutputs& outputs = scenario.outputs;
   SequenceWriterOptions wo;
+  wo.occlusion_png = OcclusionOutputsOn(scenario);
   wo.depth_png = outputs.depth_png;
   wo.labels_png = outputs.labels_png;
   wo.cloud_pcd = outputs.cloud_pcd;
@@ -242,6 +257,7 @@ class FrameSink {
   }
 
   const GenerateTimes& times() const { return times_; }
+  const OcclusionSummary& occlusion() const { return occlusion_; }
   int64_t frames_written() const { return frames_written_; }
   int64_t previews() const { return previews_; }
 
@@ -259,6 +275,8 @@ class FrameSink {
   // next sequence is written; one at a time, and its error fails the run at the next finish or
   // at Close(). The files are the same either way: Finish() touches only its own folder.
   Status FinishSequence() {
+    // every frame of the sequence, resumed ones included, is in its journal
+    for (const FrameOcclusion& f : writer_->FrameOcclusions()) occlusion_.Add(f);
     if (options_.writer_threads == 0) {
       return Timed(&times_.finish_s, [&] { return writer_->Finish(); });
     }
@@ -329,6 +347,7 @@ class FrameSink {
   ItopWriter* itop_writer_ = nullptr;
   FrameRecord record_;
   GenerateTimes times_;
+  OcclusionSummary occlusion_;
 };
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
@@ -377,9 +396,9 @@ StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& op
     for (size_t s = 0; s < sequences.size(); ++s) {
       const int seq = static_cast<int>(s);
       const std::string folder = (fs::path(options.out_dir) / sequences[s].name).string();
-      POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<SequenceWriter> writer,
-                                SequenceWriter::Open(folder, InfoOf(source, seq),
-                                                     WriterOptionsOf(scenario.outputs, options)));
+      POSECAST_ASSIGN_OR_RETURN(
+          std::unique_ptr<SequenceWriter> writer,
+          SequenceWriter::Open(folder, InfoOf(source, seq), WriterOptionsOf(scenario, options)));
       const int resume_from = std::min(writer->frames_done(), frames[s]);
       report.frames_resumed += resume_from;
       // frames on disk are skipped unless the ITOP pair needs them again
@@ -420,6 +439,11 @@ StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& op
   POSECAST_RETURN_IF_ERROR(written);
   POSECAST_RETURN_IF_ERROR(rendered);
   POSECAST_RETURN_IF_ERROR(sink.Close());
+  if (OcclusionOutputsOn(scenario)) {
+    report.occlusion_summary = (fs::path(options.out_dir) / kOcclusionSummaryFile).string();
+    POSECAST_RETURN_IF_ERROR(
+        WriteAllDurably(report.occlusion_summary, sink.occlusion().ToJson(), options.fsync));
+  }
   report.frames_written = sink.frames_written();
   report.previews = sink.previews();
   const double render_s = times.render_s, wait_s = times.wait_s;

@@ -224,7 +224,7 @@ Status ItopWriter::Append(const FrameRecord& frame, bool is_valid) {
   int32_t visible[kJointCount], uv[kJointCount][2];
   float xyz[kJointCount][3];
   for (int j = 0; j < kJointCount; ++j) {
-    visible[j] = frame.joint_visible[j] ? 1 : 0;
+    visible[j] = frame.JointVisible(j) ? 1 : 0;
     const Eigen::Vector3d c = frame.camera.pose.WorldToCamera(frame.joints_world[j]);
     xyz[j][0] = static_cast<float>(c.x());
     xyz[j][1] = static_cast<float>(-c.y());

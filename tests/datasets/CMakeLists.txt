@@ -9,3 +9,8 @@ target_link_libraries(datasets_itop_writer_test PRIVATE ${HDF5_C_LIBRARIES})
 posecast_test(datasets dataset LIBS posecast::datasets)
 posecast_test(datasets generator LIBS posecast::datasets)
 posecast_test(datasets png_encoder LIBS posecast::datasets)
+# the occlusion outputs: the summary, and the writer's and reader's occlusion fields
+find_package(nlohmann_json 3 REQUIRED)
+posecast_test(datasets occlusion_summary LIBS posecast::datasets nlohmann_json::nlohmann_json)
+posecast_test(datasets occlusion_outputs LIBS posecast::datasets nlohmann_json::nlohmann_json)
+posecast_test(datasets occlusion_generator LIBS posecast::datasets nlohmann_json::nlohmann_json)

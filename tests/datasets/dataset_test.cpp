@@ -30,7 +30,6 @@ FrameRecord MakeFrame(int index) {
   f.camera.pose = CameraPose::LookAt({0.1 * index, -2.5, 1}, {0, 0, 1});
   for (int j = 0; j < kJointCount; ++j) {
     f.joints_world[j] = Eigen::Vector3d(0.01 * j, 0.1 * index, 1.0 + 0.05 * j);
-    f.joint_visible[j] = true;
   }
   f.time_s = index / 25.0;
   return f;

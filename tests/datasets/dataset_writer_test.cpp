@@ -44,7 +44,8 @@ FrameRecord MakeFrame(int index) {
   f.camera.pose = CameraPose::LookAt({0, -2.5, 1}, {0, 0, 1});
   for (int j = 0; j < kJointCount; ++j) {
     f.joints_world[j] = Eigen::Vector3d(0.01 * j, 0.1 * index, 1.0 + 0.05 * j);
-    f.joint_visible[j] = (j % 3) != 0;
+    // every third joint hidden: by an occluder, the body itself or out of view in turn
+    f.joint_occlusion[j] = j % 3 != 0 ? 0 : static_cast<uint8_t>(1 + (j / 3) % 3);
   }
   f.joints_world[kJointCount - 1] = Eigen::Vector3d(0, -5, 1);  // behind the camera
   f.occluded_fraction = 0.1 * index;
@@ -116,7 +117,7 @@ TEST_F(SequenceWriterTest, WritesImagesAndRecords) {
   std::getline(csv, line);
   EXPECT_EQ(line,
             "frame,time_s,joint,world_x,world_y,world_z,camera_x,camera_y,camera_z,u,v,"
-            "visible");
+            "visible,occlusion,part_occluded");
   int rows = 0;
   std::string head_row, last_row;
   while (std::getline(csv, line)) {
@@ -128,7 +129,8 @@ TEST_F(SequenceWriterTest, WritesImagesAndRecords) {
   // frame 1 head: world (0, 0.1, 1) seen from (0, -2.5, 1) looking +Y: camera (0, 0, 2.6),
   // the principal point (1.5, 1)
   EXPECT_EQ(head_row,
-            "1,0.040000,head,0.000000,0.100000,1.000000,0.000000,0.000000,2.600000,1.500,1.000,0");
+            "1,0.040000,head,0.000000,0.100000,1.000000,0.000000,0.000000,2.600000,1.500,1.000,0,"
+            "occluder,0.0000");
   // the joint behind the camera has no pixel
   EXPECT_NE(last_row.find("left_ankle"), std::string::npos);
   EXPECT_NE(last_row.find(",,,1"), std::string::npos) << last_row;

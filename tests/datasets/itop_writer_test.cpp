@@ -72,7 +72,8 @@ FrameRecord MakeFrame(int index, int width, int height) {
   for (int j = 0; j < kJointCount; ++j) {
     // camera frame: x right = world +X, y down = world -Z, z forward = world +Y
     f.joints_world[j] = Eigen::Vector3d(0.1 * j, 0.2 * index, 1.0 - 0.05 * j);
-    f.joint_visible[j] = (j + index) % 2 == 0;
+    // visible, else hidden by an occluder or by the body itself: both count as not visible
+    f.joint_occlusion[j] = (j + index) % 2 == 0 ? 0 : (j % 4 == 1 ? 1 : 2);
   }
   return f;
 }

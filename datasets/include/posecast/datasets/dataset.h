@@ -4,9 +4,12 @@
 // A dataset is a sequence folder (joints.csv, camera.json, meta.json, depth/, labels/) or a
 // folder of such sequence folders, taken in name order. joints.csv is required (header row
 // frame,time_s,joint,world_x,world_y,world_z,camera_x,camera_y,camera_z,u,v,visible, columns
-// found by name; at least frame, joint and world_x..z); a joint whose world (or camera)
-// coordinates are empty or not finite has no ground truth there. meta.json gives the action
-// label when present. camera.json and the images are read when a frame asks for them.
+// found by name; at least frame, joint and world_x..z; the columns occlusion and
+// part_occluded, written since the occlusion ground truth, are read when present); a joint
+// whose world (or camera) coordinates are empty or not finite has no ground truth there.
+// meta.json gives the action label and the per-frame occluded_fraction and occlusion_target
+// when present. camera.json and the images are read when a frame asks for them. Datasets
+// written before a field existed read as unknown: kJointOcclusionUnknown, NaN.
 #pragma once
 
 #include <array>
@@ -19,6 +22,7 @@
 #include "posecast/core/depth_image.h"
 #include "posecast/core/joints.h"
 #include "posecast/core/status.h"
+#include "posecast/datasets/occlusion_summary.h"
 
 namespace posecast {
 
@@ -32,6 +36,15 @@ struct DatasetSequence {
   std::vector<JointPositions15> world;   ///< world metres, NaN = no ground truth
   std::vector<JointPositions15> camera;  ///< camera frame (x right, y down, z forward), m
   std::vector<std::array<bool, kJointCount>> world_valid, camera_valid;
+  /// Per frame and joint: joints.csv's occlusion as a JointOcclusion value (posecast/
+  /// scenarios/simulation.h), kJointOcclusionUnknown where the column or the cell is empty.
+  std::vector<std::array<uint8_t, kJointCount>> joint_occlusion;
+  /// Per frame and joint: joints.csv's part_occluded, the hidden share of the joint's body
+  /// part, NaN where unknown.
+  std::vector<std::array<float, kJointCount>> joint_part_occluded;
+  /// Per frame: meta.json's occluded_fraction (NaN when meta.json or the frame's entry is
+  /// absent) and occlusion_target (NaN without a target, or when unknown).
+  std::vector<double> occluded_fraction, occlusion_target;
 
   /// "<folder>/depth/NNNNNN.png" and "<folder>/labels/NNNNNN.png".
   std::string DepthPath(int frame) const;

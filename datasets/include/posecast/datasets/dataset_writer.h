@@ -2,13 +2,25 @@
 //
 //   depth/NNNNNN.png    16-bit gray, camera-frame depth z in millimetres, 0 = no measurement
 //   labels/NNNNNN.png   8-bit gray, BodyPart values (posecast/core/joints.h), 0 = no body
+//   occlusion/NNNNNN.png  with SequenceWriterOptions::occlusion_png: 8-bit gray, the occlusion
+//                       mask as SimulatedFrame::occlusion_mask holds it (0 no body on the ray,
+//                       1 body seen, 2 body seen hiding more of itself, 3 + k hidden by occluder k)
+//   amodal_labels/NNNNNN.png  with occlusion_png: 8-bit gray, the body part each pixel would see
+//                       without occluders (SimulatedFrame::amodal_part), 0 = none
 //   cloud/NNNNNN.pcd    optional: PCD v0.7 binary, FIELDS x y z (float32, camera frame, metres),
 //                       one point per valid depth pixel, VIEWPOINT the camera (identity)
-//   joints.csv          frame,time_s,joint,world_x..z,camera_x..z,u,v,visible (ITOP joint order)
+//   joints.csv          frame,time_s,joint,world_x..z,camera_x..z,u,v,visible,occlusion,
+//                       part_occluded: one row per frame and joint (ITOP joint order);
+//                       occlusion is JointOcclusionName() (visible = 1 exactly when it is
+//                       "visible"), part_occluded the hidden share of the joint's body part
+//                       (4 decimals); both empty for frames recorded without them
 //   camera.json         intrinsics and per-frame extrinsics: R (world to camera, row-major) and
 //                       the centre C in world metres (Eq. 2.9)
 //   meta.json           scenario name and text hash, seed, posecast version, noise settings as
-//                       written, per-frame occluded fraction
+//                       written, the scenario's occlusion block (null without one), and per
+//                       frame (lists indexed by frame): time_s, occluded_fraction,
+//                       occlusion_target (null without a target), occluder_kind ("" = none) and
+//                       part_occluded ({part name: hidden share} for the parts with pixels)
 //   progress.json       the resume record, rewritten atomically after every frame
 //   frames.jsonl        one JSON line per finished frame, from which Finish() builds the
 //                       joints, camera and meta files (kept, so a finished sequence can grow)
@@ -32,8 +44,10 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,7 +57,9 @@
 #include "posecast/core/depth_image.h"
 #include "posecast/core/joints.h"
 #include "posecast/core/status.h"
+#include "posecast/datasets/occlusion_summary.h"
 #include "posecast/datasets/png_encoder.h"
+#include "posecast/scenarios/scenario.h"
 
 namespace posecast {
 
@@ -51,13 +67,37 @@ namespace posecast {
 /// are constant in a sequence, the pose is this frame's) and its ground truth.
 struct FrameRecord : DepthImage {
   std::array<Eigen::Vector3d, kJointCount> joints_world;  ///< ITOP order, world metres
-  std::array<bool, kJointCount> joint_visible{};          ///< joint seen (not occluded)
+  /// Per joint, why it is or is not seen: JointOcclusion values (posecast/scenarios/
+  /// simulation.h). The one definition of visibility: a joint is visible (joints.csv's
+  /// `visible`, the ITOP pair's visible_joints) exactly when its value is kVisible (0).
+  std::array<uint8_t, kJointCount> joint_occlusion{};
+  /// Per joint: the hidden share of its body part (JointBodyPart), [0, 1].
+  std::array<float, kJointCount> joint_part_occluded{};
   double occluded_fraction = 0;  ///< fraction of the body's pixels hidden by occluders, [0, 1]
-  double time_s = 0;             ///< time of the frame in the sequence, seconds
+  /// The fraction the scenario's occlusion block aimed at, [0, 1]; NaN without one.
+  double occlusion_target = std::numeric_limits<double>::quiet_NaN();
+  std::string occluder_kind;  ///< the kind placed for the target (OccluderKindName), "" = none
+  /// Per pixel: the occlusion mask (SimulatedFrame::occlusion_mask) and the amodal body parts;
+  /// empty = not available (then occlusion_png cannot be written).
+  std::vector<uint8_t> occlusion_mask, amodal_labels;
+  /// Per body part (BodyPart value, [0] unused): its pixels without occluders and their
+  /// hidden share, [0, 1].
+  std::array<int32_t, kBodyPartCount> part_pixels{};
+  std::array<float, kBodyPartCount> part_occluded{};
+  double time_s = 0;  ///< time of the frame in the sequence, seconds
 
-  /// DepthImage::Validate(), then the joints, the occluded fraction and the time are finite and
-  /// in range; the message names the field.
+  /// True when joint j's occlusion is kVisible.
+  bool JointVisible(int j) const { return joint_occlusion[j] == 0; }
+  /// The frame's occlusion fields as a dataset records them (part_occluded NaN for the parts
+  /// without pixels).
+  FrameOcclusion Occlusion() const;
+
+  /// DepthImage::Validate(), then the joints, the occlusion fields and the time are finite and
+  /// in range and the mask and amodal labels empty or one per pixel; the message names the
+  /// field.
   Status Validate() const;
+  /// The occlusion fields' part of Validate().
+  Status ValidateOcclusion() const;
 };
 
 /// What identifies a sequence; recorded in meta.json and progress.json.
@@ -71,6 +111,8 @@ struct SequenceInfo {
   /// Noise settings as written in the scenario (effect or effect.parameter -> text), plus
   /// "enabled".
   std::map<std::string, std::string> noise;
+  /// The scenario's occlusion block, recorded in meta.json; none = null.
+  std::optional<ScenarioOcclusion> occlusion;
 };
 
 /// Which files a SequenceWriter produces.
@@ -81,6 +123,8 @@ struct SequenceWriterOptions {
   bool joints_csv = true;
   bool camera_json = true;
   bool meta_json = true;
+  /// occlusion/ and amodal_labels/ PNGs (every frame must then carry its mask and labels).
+  bool occlusion_png = false;
   /// Start over when the folder holds a sequence of another scenario hash (the command line's
   /// --force); its frame files and records are removed first.
   bool force = false;
@@ -117,6 +161,10 @@ class SequenceWriter {
   /// Writes joints.csv, camera.json and meta.json for every frame done, and marks the sequence
   /// finished in progress.json. May be called again after more frames.
   Status Finish();
+
+  /// The occlusion records of the frames done, resumed ones included (from the journal;
+  /// frames recorded by an older posecast have only the occluded fraction), in frame order.
+  std::vector<FrameOcclusion> FrameOcclusions() const;
 
  private:
   struct Impl;

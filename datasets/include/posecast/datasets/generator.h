@@ -3,7 +3,10 @@
 // DIR/<sequence>/ holds depth/NNNNNN.png (16-bit millimetres, 0 = invalid), labels/NNNNNN.png,
 // joints.csv, camera.json, meta.json, optional cloud/NNNNNN.pcd and previews/NNNNNN.png (see
 // dataset_writer.h); DIR/itop/<name>_depth_map.h5 and <name>_labels.h5 hold every frame of the
-// run in the ITOP dataset's layout (itop_writer.h), one pair per sensor resolution. Every file is
+// run in the ITOP dataset's layout (itop_writer.h), one pair per sensor resolution. With the
+// occlusion outputs on (OcclusionOutputsOn), each sequence also gets occlusion/ and
+// amodal_labels/, and DIR/occlusion_summary.json summarises every frame of the run's sequences,
+// resumed ones included (occlusion_summary.h). Every file is
 // written under a temporary name and renamed when complete. A run that is interrupted resumes
 // where it stopped: sequences keep their finished frames; the ITOP pair, which is only renamed
 // into place at the end, is rebuilt from re-rendered frames (rendering is deterministic, so the
@@ -22,6 +25,7 @@
 #include <vector>
 
 #include "posecast/core/status.h"
+#include "posecast/datasets/occlusion_summary.h"
 #include "posecast/datasets/png_encoder.h"
 #include "posecast/renderer/png_io.h"
 #include "posecast/scenarios/simulation.h"
@@ -109,8 +113,18 @@ struct GenerateReport {
   int64_t frames_resumed = 0;  ///< frames found complete on disk
   int64_t previews = 0;
   double mean_occluded_fraction = 0;
+  /// DIR/occlusion_summary.json when the occlusion outputs are on, else empty.
+  std::string occlusion_summary;
   GenerateTimes times;
 };
+
+/// The name of the run's occlusion summary in DIR.
+inline constexpr const char* kOcclusionSummaryFile = "occlusion_summary.json";
+
+/// Whether a run writes the occlusion outputs (masks, amodal labels, the summary): the
+/// scenario's outputs.occlusion_png, which by default is on when the scenario has occluders,
+/// random_occluders or an occlusion block.
+bool OcclusionOutputsOn(const Scenario& scenario);
 
 /// Generates every sequence of `source` into options.out_dir.
 StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& options);

@@ -7,7 +7,8 @@
 //   <name>_labels.h5
 //     id                      N          string    as above
 //     is_valid                N          uint8     1 when the frame's labels are usable
-//     visible_joints          N x 15     int32     1 when the joint is visible
+//     visible_joints          N x 15     int32     1 when the joint is visible (its occlusion
+//                                                  is JointOcclusion::kVisible)
 //     image_coordinates       N x 15 x 2 int32     (u, v) pixel rounded to nearest; -1 behind
 //                                                  the camera
 //     real_world_coordinates  N x 15 x 3 float32   ITOP's frame: x right, y up, z forward,
