@@ -22,10 +22,10 @@ StatusOr<std::unique_ptr<AbiFrameSource>> AbiFrameSource::Create(
   std::unique_ptr<AbiFrameSource> source(new AbiFrameSource());
   source->plugin_ = std::move(plugin);
   source->scenario_ = std::move(scenario);
-  if (POSECAST_ABI_MINOR_OF(source->plugin_->api().abi_version) < 2)
+  if (POSECAST_ABI_MINOR_OF(source->plugin_->api().abi_version) < 5)
     return InvalidArgumentError(std::string(source->plugin_->path()) +
-                                ": posecast generate needs a plug-in of ABI 1.2 or newer (it "
-                                "reports each sequence's sensor)");
+                                ": posecast generate needs a plug-in of ABI 1.5 or newer (it "
+                                "reports each sequence's sensor and the occlusion ground truth)");
   std::vector<posecast_kv> config;
   const std::string seed_text = seed ? std::to_string(*seed) : "";
   if (!scenario_path.empty()) config.push_back({"scenario", scenario_path.c_str()});
@@ -104,7 +104,9 @@ Status AbiFrameSource::RenderInto(int sequence, int frame, SimulatedFrame* resul
   DepthFrame& d = out.depth;
   GeometryFrame& g = out.ideal;
   for (auto* v : {&d.depth_m, &d.range_m, &d.amplitude, &g.depth_m}) v->resize(n);
-  for (auto* v : {&d.valid, &d.body_part, &d.hit_kind, &g.hit_kind, &g.body_part}) v->resize(n);
+  for (auto* v : {&d.valid, &d.body_part, &d.hit_kind, &g.hit_kind, &g.body_part,
+                  &out.occlusion_mask, &out.amodal_part})
+    v->resize(n);
 
   posecast_frame f;
   std::memset(&f, 0, sizeof f);
@@ -119,6 +121,8 @@ Status AbiFrameSource::RenderInto(int sequence, int frame, SimulatedFrame* resul
   f.ideal_depth_m = g.depth_m.data();
   f.ideal_hit_kind = g.hit_kind.data();
   f.ideal_body_part = g.body_part.data();
+  f.occlusion_mask = out.occlusion_mask.data();  // ABI 1.5
+  f.amodal_part = out.amodal_part.data();
   POSECAST_RETURN_IF_ERROR(Check(api.render(instance_, &f), "render"));
 
   out.sequence = f.sequence;
@@ -148,6 +152,17 @@ Status AbiFrameSource::RenderInto(int sequence, int frame, SimulatedFrame* resul
     out.joint_visible[j] = f.joint_visible[j] != 0;
   }
   out.occluded_fraction = f.occluded_fraction;
+  // ABI 1.5: the occlusion ground truth
+  for (int j = 0; j < kJointCount; ++j) {
+    out.joint_occlusion[j] = f.joint_occlusion[j];
+    out.joint_part_occluded[j] = f.joint_part_occluded[j];
+  }
+  out.occlusion_target = f.occlusion_target;
+  out.occluder_kind = f.occluder_kind ? f.occluder_kind : "";
+  for (int p = 0; p < kBodyPartCount; ++p) {
+    out.part_pixels[p] = f.part_pixels[p];
+    out.part_occluded[p] = f.part_occluded[p];
+  }
   return Status::Ok();
 }
 

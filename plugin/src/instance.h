@@ -93,6 +93,12 @@ struct MinimumSize<posecast_instance_info> {
   static constexpr size_t kBytes = offsetof(posecast_instance_info, body_index);
   static constexpr const char* kAbi = "1.0";
 };
+// ABI 1.5 appended the occlusion ground truth: a 1.0 host's frame ends at occluded_fraction
+template <>
+struct MinimumSize<posecast_frame> {
+  static constexpr size_t kBytes = offsetof(posecast_frame, occlusion_mask);
+  static constexpr const char* kAbi = "1.0";
+};
 template <>
 struct MinimumSize<posecast_viewpoint_constraints> {
   static constexpr size_t kBytes = sizeof(posecast_viewpoint_constraints);

@@ -19,7 +19,8 @@
 #define POSECAST_TABLE_SIZE_1_1 (offsetof(posecast_plugin, estimate) + sizeof(void*))
 /* ABI 1.3 appended model_action_count, model_action_name and last_action_votes */
 #define POSECAST_TABLE_SIZE_1_3 (offsetof(posecast_plugin, last_action_votes) + sizeof(void*))
-/* ABI 1.4 appended load_viewmodel and suggest_viewpoint */
+/* ABI 1.4 appended load_viewmodel and suggest_viewpoint (1.5 appended fields to posecast_frame
+ * only) */
 #define POSECAST_TABLE_SIZE_1_4 (offsetof(posecast_plugin, suggest_viewpoint) + sizeof(void*))
 
 /* the table size a plug-in of `minor` must report (minors this loader knows) */

@@ -242,6 +242,47 @@ void CopyOut(const std::vector<T>& from, size_t pixels, T* to) {
   std::fill(to + n, to + pixels, T(0));
 }
 
+// the ABI's numbers are posecast's
+static_assert(POSECAST_BODY_PART_COUNT == posecast::kBodyPartCount);
+static_assert(POSECAST_MASK_NONE == posecast::kMaskNone &&
+              POSECAST_MASK_VISIBLE == posecast::kMaskVisible &&
+              POSECAST_MASK_SELF_OCCLUDING == posecast::kMaskSelfOccluding &&
+              POSECAST_MASK_OCCLUDER_BASE == posecast::kMaskOccluderBase);
+static_assert(POSECAST_JOINT_VISIBLE == static_cast<int>(posecast::JointOcclusion::kVisible) &&
+              POSECAST_JOINT_OCCLUDER == static_cast<int>(posecast::JointOcclusion::kOccluder) &&
+              POSECAST_JOINT_SELF == static_cast<int>(posecast::JointOcclusion::kSelf) &&
+              POSECAST_JOINT_OUT_OF_VIEW == static_cast<int>(posecast::JointOcclusion::kOutOfView));
+
+// ABI 1.5's fields, each only when the host's struct holds it
+void FillOcclusion(const SimulatedFrame& f, size_t pixels, posecast_frame* out) {
+  if (POSECAST_HAS_FIELD(out, posecast_frame, occlusion_mask))
+    CopyOut(f.occlusion_mask, pixels, out->occlusion_mask);
+  if (POSECAST_HAS_FIELD(out, posecast_frame, joint_occlusion))
+    std::memcpy(out->joint_occlusion, f.joint_occlusion.data(), sizeof out->joint_occlusion);
+  if (POSECAST_HAS_FIELD(out, posecast_frame, joint_part_occluded))
+    std::memcpy(out->joint_part_occluded, f.joint_part_occluded.data(),
+                sizeof out->joint_part_occluded);
+  if (POSECAST_HAS_FIELD(out, posecast_frame, occlusion_target))
+    out->occlusion_target = f.occlusion_target;
+  if (POSECAST_HAS_FIELD(out, posecast_frame, amodal_part))
+    CopyOut(f.amodal_part, pixels, out->amodal_part);
+  if (POSECAST_HAS_FIELD(out, posecast_frame, occluder_kind))
+    out->occluder_kind = f.occluder_kind.c_str();  // the instance's frame: lives to the next render
+  if (POSECAST_HAS_FIELD(out, posecast_frame, part_pixels))
+    std::memcpy(out->part_pixels, f.part_pixels.data(), sizeof out->part_pixels);
+  if (POSECAST_HAS_FIELD(out, posecast_frame, part_occluded))
+    std::memcpy(out->part_occluded, f.part_occluded.data(), sizeof out->part_occluded);
+}
+
+// ABI 1.5's host buffers, NULL when the host's struct does not reach them
+uint8_t* OcclusionMaskBuffer(const posecast_frame* frame) {
+  return POSECAST_HAS_FIELD(frame, posecast_frame, occlusion_mask) ? frame->occlusion_mask
+                                                                   : nullptr;
+}
+uint8_t* AmodalPartBuffer(const posecast_frame* frame) {
+  return POSECAST_HAS_FIELD(frame, posecast_frame, amodal_part) ? frame->amodal_part : nullptr;
+}
+
 void Fill(const SimulatedFrame& f, posecast_frame* out) {
   const size_t pixels = f.depth.pixel_count();
   CopyOut(f.depth.depth_m, pixels, out->depth_m);
@@ -269,6 +310,7 @@ void Fill(const SimulatedFrame& f, posecast_frame* out) {
     out->joint_visible[j] = f.joint_visible[j] ? 1 : 0;
   }
   out->occluded_fraction = f.occluded_fraction;
+  FillOcclusion(f, pixels, out);
 }
 
 posecast_status Render(posecast_instance* instance, posecast_frame* frame) {
@@ -281,7 +323,7 @@ posecast_status Render(posecast_instance* instance, posecast_frame* frame) {
     if (frame->pixel_capacity < pixels &&
         (frame->depth_m || frame->range_m || frame->amplitude || frame->valid || frame->body_part ||
          frame->hit_kind || frame->ideal_depth_m || frame->ideal_hit_kind ||
-         frame->ideal_body_part))
+         frame->ideal_body_part || OcclusionMaskBuffer(frame) || AmodalPartBuffer(frame)))
       return {POSECAST_ERROR_BUFFER_TOO_SMALL,
               "pixel_capacity " + std::to_string(frame->pixel_capacity) + " is less than " +
                   std::to_string(k.width) + " x " + std::to_string(k.height) + " = " +

@@ -34,6 +34,11 @@ target_compile_definitions(plugin_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugi
 add_dependencies(plugin_abi_test posecast_plugin fake_major2 fake_minor9 fake_short
   fake_no_symbol)
 
+# ABI 1.5: the occlusion ground truth of posecast_frame, and 1.4-sized frames
+posecast_test(plugin occlusion_abi LIBS posecast::plugin_loader posecast::scenarios)
+target_compile_definitions(plugin_occlusion_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}")
+add_dependencies(plugin_occlusion_abi_test posecast_plugin)
+
 # ABI 1.1: load_model() and estimate() against EstimateWorldPose, and 1.0-sized tables
 posecast_test(plugin estimate_abi LIBS posecast::plugin_loader posecast::experiments)
 target_compile_definitions(plugin_estimate_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"
@@ -88,7 +93,7 @@ add_test(NAME plugin.exports_only_query COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM
 # `posecast plugin info` prints the table
 add_test(NAME plugin.cli_info COMMAND posecast plugin info ${plugin_file})
 set_tests_properties(plugin.cli_info PROPERTIES
-  PASS_REGULAR_EXPRESSION "abi: +1\\.4.*estimate viewpoint.*sensor\\.fov_x_deg +number")
+  PASS_REGULAR_EXPRESSION "abi: +1\\.5.*estimate viewpoint.*sensor\\.fov_x_deg +number")
 add_test(NAME plugin.cli_info_refuses COMMAND posecast plugin info
   ${CMAKE_CURRENT_BINARY_DIR}/fakes/libfake_major2.so)
 set_tests_properties(plugin.cli_info_refuses PROPERTIES WILL_FAIL ON)

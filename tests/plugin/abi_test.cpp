@@ -241,7 +241,8 @@ TEST_F(Plugin, InstanceEntryPointsRejectBadArguments) {
   EXPECT_EQ(api_->set_sensor_pose(sim, &pose), POSECAST_ERROR_INVALID_ARGUMENT);
 
   Buffers b(176 * 144);
-  b.frame.struct_size = sizeof(posecast_frame) - 8;
+  // shorter than ABI 1.0's frame (which ends at occluded_fraction)
+  b.frame.struct_size = offsetof(posecast_frame, occlusion_mask) - 8;
   EXPECT_EQ(api_->render(sim, &b.frame), POSECAST_ERROR_INVALID_ARGUMENT);
   b.frame.struct_size = sizeof(posecast_frame);
   b.frame.pixel_capacity = 176 * 144 - 1;
@@ -444,7 +445,7 @@ TEST(Loader, SearchesTheEnvironmentThenRefusesMismatchedAbis) {
     const char* file;
     const char* expected;
   } cases[] = {{"libfake_major2.so", "another major version"},
-               {"libfake_minor9.so", "is newer than the host's 1.4"},
+               {"libfake_minor9.so", "is newer than the host's 1.5"},
                {"libfake_short.so", "shorter than ABI 1.0"}};
   for (const Case& c : cases) {
     const std::string file = std::string(FAKE_PLUGIN_DIR) + "/" + c.file;

@@ -15,7 +15,7 @@ namespace {
 
 TEST_F(Viewpoint14, AHostClosingTheLoopMovesAsRunViewpointLoop) {
   EXPECT_TRUE(api_->capabilities & POSECAST_CAP_VIEWPOINT);
-  EXPECT_EQ(POSECAST_ABI_MINOR_OF(api_->abi_version), 4u);
+  EXPECT_GE(POSECAST_ABI_MINOR_OF(api_->abi_version), 4u);  // 1.4 added the viewpoint step
   auto scenario = ParseScenario(testing::kTinyViewYaml, "tiny.yaml");
   ASSERT_TRUE(scenario.ok());
   auto sim = Simulation::Create(*scenario);

@@ -5,12 +5,13 @@
  * key-value configuration, poses the sensor, and renders synthetic time-of-flight depth frames
  * with their ground truth. The header is C99 and C++; nothing C++ crosses it.
  *
- * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.4 (1.0
+ * Versions. POSECAST_PLUGIN_ABI_VERSION is (major << 16) | minor; this header is ABI 1.5 (1.0
  * plus load_model() and estimate() in 1.1, plus the sequence's scenario indices and preset in
  * posecast_instance_info in 1.2, plus the action-mixture model's action probabilities in 1.3:
  * model_action_count(), model_action_name(), last_action_votes(), plus the best-viewpoint
  * step of a moving sensor in 1.4: load_viewmodel(), suggest_viewpoint() and the new struct
- * posecast_viewpoint_constraints). A new major breaks the layout; a new minor only appends
+ * posecast_viewpoint_constraints, plus the occlusion ground truth appended to posecast_frame in
+ * 1.5). A new major breaks the layout; a new minor only appends
  * fields at the end of the structs below (or adds new structs). Every struct starts
  * with struct_size: the side that fills it (the plug-in for posecast_plugin, the host for the
  * others) sets it to the sizeof() it was compiled with, and the reader uses a field only when
@@ -39,7 +40,7 @@ extern "C" {
 #endif
 
 #define POSECAST_PLUGIN_ABI_MAJOR 1
-#define POSECAST_PLUGIN_ABI_MINOR 4
+#define POSECAST_PLUGIN_ABI_MINOR 5
 #define POSECAST_PLUGIN_ABI_VERSION \
   ((uint32_t)(((uint32_t)POSECAST_PLUGIN_ABI_MAJOR << 16) | (uint32_t)POSECAST_PLUGIN_ABI_MINOR))
 #define POSECAST_ABI_MAJOR_OF(v) ((uint32_t)(v) >> 16)
@@ -60,6 +61,24 @@ extern "C" {
         "left_wrist", "hip_centre", "right_hip", "left_hip", "right_knee", "left_knee",            \
         "right_ankle", "left_ankle"                                                                \
   }
+
+/* ABI 1.5: body parts, the index of posecast_frame.part_pixels and part_occluded (the Fig. 3.10
+ * numbering of body_part: 1 torso, 2 head, 3 left shoulder, 4 left upper arm, 5 left lower arm,
+ * 6-8 the right arm, 9 left hip, 10 left upper leg, 11 left lower leg, 12-14 the right leg; 0
+ * unused). */
+#define POSECAST_BODY_PART_COUNT 15
+
+/* ABI 1.5: values of posecast_frame.occlusion_mask. */
+#define POSECAST_MASK_NONE 0u           /* no body on the pixel's ray */
+#define POSECAST_MASK_VISIBLE 1u        /* the body is seen */
+#define POSECAST_MASK_SELF_OCCLUDING 2u /* the body is seen and hides more of itself behind */
+#define POSECAST_MASK_OCCLUDER_BASE 3u  /* 3 + k: occluder k hides the body (capped at 255) */
+
+/* ABI 1.5: values of posecast_frame.joint_occlusion: why a joint is or is not seen. */
+#define POSECAST_JOINT_VISIBLE 0u     /* its body part's surface is seen at its pixel */
+#define POSECAST_JOINT_OCCLUDER 1u    /* an occluder hides it */
+#define POSECAST_JOINT_SELF 2u        /* the body's own surface lies more than 0.15 m in front */
+#define POSECAST_JOINT_OUT_OF_VIEW 3u /* behind the camera, outside the image, or no body there */
 
 /* Status codes. 0 is success; the message (last_error() or create()'s buffer) says the rest. */
 typedef int32_t posecast_status;
@@ -158,6 +177,25 @@ typedef struct posecast_frame {
   double joints_pixel[2 * POSECAST_JOINT_COUNT];    /* (u, v); NaN behind the camera */
   uint8_t joint_visible[POSECAST_JOINT_COUNT];      /* 1 = projects onto its own surface */
   double occluded_fraction;                         /* body pixels hidden by occluders, [0, 1] */
+  /* ---- ABI 1.5: appended; read and written only when they lie inside struct_size (a 1.4 host's
+   * struct ends at occluded_fraction and is accepted as before). A 1.4 or older plug-in leaves
+   * them as the host set them: read them only when POSECAST_ABI_MINOR_OF(table->abi_version)
+   * >= 5. occlusion_mask and amodal_part are host buffers like those above (pixel_capacity
+   * elements, NULL = skipped). ---- */
+  uint8_t* occlusion_mask; /* per pixel: POSECAST_MASK_* (k counts the scenario's occluders of
+                              the sequence, then those placed for the frame, in order) */
+  uint8_t joint_occlusion[POSECAST_JOINT_COUNT];   /* POSECAST_JOINT_*; 0 exactly when visible */
+  float joint_part_occluded[POSECAST_JOINT_COUNT]; /* hidden share of the joint's body part:
+                                                      head and neck the head, hip_centre the
+                                                      torso, elbows and knees the upper limb,
+                                                      wrists and ankles the lower, [0, 1] */
+  double occlusion_target;   /* the fraction the scenario's occlusion block aimed at; NaN without */
+  uint8_t* amodal_part;      /* per pixel: the body part it would see without occluders; 0 = none */
+  const char* occluder_kind; /* the occluder kind placed for the target ("box", "cylinder",
+                                "wall", "doorframe", "furniture", "person"), "" = none; valid
+                                until the next render() or destroy() */
+  int32_t part_pixels[POSECAST_BODY_PART_COUNT]; /* each part's pixels without occluders */
+  float part_occluded[POSECAST_BODY_PART_COUNT]; /* their share occluders hide; 0 without pixels */
 } posecast_frame;
 
 /* ABI 1.4: values of posecast_viewpoint_constraints.mode. */
