@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -10,6 +11,7 @@
 #include "cli_commands.h"
 #include "plugin_host.h"
 #include "posecast/datasets/generator.h"
+#include "posecast/experiments/occlusion_figures.h"
 #include "posecast/scenarios/scenario.h"
 
 namespace posecast::cli {
@@ -95,6 +97,13 @@ Status Run(const GenerateArgs& a) {
       t.render_s, t.wait_s, t.write_s, t.itop_s, t.preview_s, t.finish_s,
       a.writer_threads == 0 ? "serial" : "on a writer thread");
   std::printf("frames rendered through %s\n", frames->plugin().report().c_str());
+  // the occlusion figure is drawn from the summary the generator wrote (the charts live in
+  // experiments, which the datasets module does not reach)
+  if (!report.occlusion_summary.empty()) {
+    const std::string png = (std::filesystem::path(a.out) / "occlusion_histogram.png").string();
+    POSECAST_RETURN_IF_ERROR(WriteOcclusionHistogram(report.occlusion_summary, png));
+    std::printf("occlusion summary: %s, %s\n", report.occlusion_summary.c_str(), png.c_str());
+  }
   return Status::Ok();
 }
 

@@ -10,3 +10,7 @@ target_link_libraries(experiments_score_test PRIVATE ${HDF5_C_LIBRARIES})
 posecast_test(experiments plot LIBS posecast::experiments)
 target_include_directories(experiments_plot_test PRIVATE ${PROJECT_SOURCE_DIR}/experiments/src)
 posecast_test(experiments viewpoint_eval LIBS posecast::experiments nlohmann_json::nlohmann_json)
+# the occlusion figure of posecast generate (uses the chart colours: src/ on the include path)
+posecast_test(experiments occlusion_figures LIBS posecast::experiments)
+target_include_directories(experiments_occlusion_figures_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/experiments/src)
