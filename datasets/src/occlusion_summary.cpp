@@ -24,6 +24,40 @@ ordered_json Share(int64_t count, int64_t of) {
   return of > 0 ? Rounded(static_cast<double>(count) / of) : ordered_json(nullptr);
 }
 
+bool HoldsObjects(const ordered_json& j) {
+  if (j.is_object()) return true;
+  if (j.is_array())
+    for (const ordered_json& e : j)
+      if (HoldsObjects(e)) return true;
+  return false;
+}
+
+// JSON with objects indented two spaces a level and lists of numbers on one line (the bins, the
+// counts), so the file reads as a table
+std::string Pretty(const ordered_json& j, int depth) {
+  const std::string in(2 * (depth + 1), ' ');
+  std::string out;
+  if (j.is_object() && !j.empty()) {
+    out = "{\n";
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it != j.begin()) out += ",\n";
+      out += in + ordered_json(it.key()).dump() + ": " + Pretty(it.value(), depth + 1);
+    }
+    return out + "\n" + std::string(2 * depth, ' ') + "}";
+  }
+  if (j.is_array() && !HoldsObjects(j)) {
+    out = "[";
+    for (size_t i = 0; i < j.size(); ++i) out += (i ? ", " : "") + Pretty(j[i], depth + 1);
+    return out + "]";
+  }
+  if (j.is_array() && !j.empty()) {
+    out = "[\n";
+    for (size_t i = 0; i < j.size(); ++i) out += (i ? ",\n" : "") + in + Pretty(j[i], depth + 1);
+    return out + "\n" + std::string(2 * depth, ' ') + "]";
+  }
+  return j.dump();
+}
+
 ordered_json Counts(const std::array<int64_t, kBins>& c) {
   ordered_json a = ordered_json::array();
   for (int64_t n : c) a.push_back(n);
@@ -132,7 +166,7 @@ std::string OcclusionSummary::ToJson() const {
   ordered_json kinds = ordered_json::object();
   for (const auto& [kind, n] : kinds_) kinds[kind] = n;  // std::map: sorted
   j["occluder_kinds"] = kinds;
-  return j.dump(2) + "\n";
+  return Pretty(j, 0) + "\n";
 }
 
 }  // namespace posecast

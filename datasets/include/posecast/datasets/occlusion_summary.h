@@ -77,7 +77,8 @@ class OcclusionSummary {
   /// Adds one frame. Its fields must be in range (as FrameRecord::Validate() checks them).
   void Add(const FrameOcclusion& frame);
   int64_t frames() const { return frames_; }
-  /// The summary as JSON text (2-space indented, a final newline).
+  /// The summary as JSON text (objects indented 2 spaces a level, lists of numbers on one line, a
+  /// final newline).
   std::string ToJson() const;
 
  private:
