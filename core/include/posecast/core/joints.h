@@ -80,6 +80,10 @@ inline constexpr std::array<std::string_view, kBodyPartCount> kBodyPartNames = {
 /// Looks a body part up by its snake_case name.
 std::optional<BodyPart> BodyPartFromName(std::string_view name);
 
+/// A joint's occlusion state (JointOcclusion, posecast/scenarios/simulation.h: 0..3) that is not
+/// known: a dataset row of an older posecast, an empty `occlusion` cell of joints.csv.
+inline constexpr uint8_t kJointOcclusionUnknown = 255;
+
 /// The body part a joint lies in, for per-joint occlusion: head and neck the head, the hip
 /// centre the torso, shoulders and hips their own parts, elbows and knees the upper arm and
 /// leg, wrists and ankles the lower arm and leg.

@@ -40,11 +40,6 @@
 
 namespace posecast {
 
-/// A joint occlusion state that a dataset does not know (a record of an older posecast, an empty
-/// `occlusion` cell of joints.csv). Known states are JointOcclusion values 0..3
-/// (posecast/scenarios/simulation.h).
-inline constexpr uint8_t kJointOcclusionUnknown = 255;
-
 /// The occlusion ground truth of one frame as a dataset records it.
 struct FrameOcclusion {
   /// The share of the body's pixels that occluders hide, [0, 1].

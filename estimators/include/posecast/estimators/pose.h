@@ -25,8 +25,6 @@ using Pose15 = std::array<Eigen::Vector3d, kJointCount>;
 /// distance product Q * F^T reads both operands along rows.
 using FeatureMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-/// FrameMetadata::joint_occlusion of a joint whose visibility is not known.
-inline constexpr uint8_t kJointOcclusionUnknown = 255;
 /// Every joint kJointOcclusionUnknown.
 inline std::array<uint8_t, kJointCount> UnknownJointOcclusion() {
   std::array<uint8_t, kJointCount> a;
