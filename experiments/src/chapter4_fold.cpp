@@ -23,19 +23,6 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-std::vector<ScoredFrame> Score(const TrainingSet& test, const std::vector<Pose15>& estimates) {
-  std::vector<ScoredFrame> out;
-  for (size_t q = 0; q < test.size(); ++q) {
-    ScoredFrame f;
-    f.sequence = test.meta[q].sequence;
-    f.frame = test.meta[q].frame;
-    f.truth = test.poses[q];
-    f.estimate = estimates[q];
-    out.push_back(std::move(f));
-  }
-  return out;
-}
-
 // mean over rows of |a - b|^2 / |b|^2
 double RelativeError(const FeatureMatrix& a, const FeatureMatrix& b) {
   double sum = 0;
@@ -152,7 +139,7 @@ Status RunChapter4Fold(const Chapter4Fold& fold, const ExperimentOptions& o,
                             nnd.Estimate(test.features, o.threads));
   const std::vector<Pose15>* est[3] = {&amm_est, &nn_est, &nnd_est};
   for (int m = 0; m < 3; ++m) {
-    std::vector<ScoredFrame> s = Score(test, *est[m]);
+    std::vector<ScoredFrame> s = ScoredRows(test, *est[m]);
     out->models[m].insert(out->models[m].end(), s.begin(), s.end());
   }
   out->key_poses.push_back(static_cast<int>(poses.size()));
@@ -205,7 +192,7 @@ Status RunChapter4Fold(const Chapter4Fold& fold, const ExperimentOptions& o,
         POSECAST_ASSIGN_OR_RETURN(e, swept.Estimate(test.features, o.threads));
         trained.push_back({clusters, e});
       }
-      std::vector<ScoredFrame> s = Score(test, e);
+      std::vector<ScoredFrame> s = ScoredRows(test, e);
       out->sweep[i].insert(out->sweep[i].end(), s.begin(), s.end());
       out->sweep_prototypes[i].push_back(h);
     }

@@ -39,6 +39,7 @@
 #include "posecast/estimators/pose_model.h"
 #include "posecast/estimators/protocols.h"
 #include "posecast/experiments/experiment.h"
+#include "posecast/experiments/protocol_runner.h"
 #include "posecast/experiments/results.h"
 #include "posecast/scenarios/occlusion.h"
 
@@ -285,18 +286,10 @@ HiddenVisibleErrors Visibility(const TrainingSet& test, const std::vector<Pose15
   return v;
 }
 
-StatusOr<ExperimentRow> ScoredRow(const std::string& feature, const std::string& model, int k,
-                                  const std::string& training, const TrainingSet& test,
-                                  const std::vector<Pose15>& estimates) {
-  std::vector<ScoredFrame> frames;
-  for (size_t q = 0; q < test.size(); ++q) {
-    ScoredFrame f;
-    f.sequence = test.meta[q].sequence;
-    f.frame = test.meta[q].frame;
-    f.truth = test.poses[q];
-    f.estimate = estimates[q];
-    frames.push_back(std::move(f));
-  }
+StatusOr<ExperimentRow> EvaluatedRow(const std::string& feature, const std::string& model, int k,
+                                     const std::string& training, const TrainingSet& test,
+                                     const std::vector<Pose15>& estimates) {
+  const std::vector<ScoredFrame> frames = ScoredRows(test, estimates);
   ExperimentRow row;
   row.feature = feature;
   row.model = model;
@@ -391,8 +384,8 @@ StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation, const Exper
     for (size_t r = 0; r < all.size(); ++r) all[r] = static_cast<int>(r);
     const Pose15 mean = MeanPose(clean_train[0].poses, all);
     POSECAST_ASSIGN_OR_RETURN(const ExperimentRow ref,
-                              ScoredRow("", "mean-pose", 0, "clean", clean_test[0],
-                                        std::vector<Pose15>(clean_test[0].size(), mean)));
+                              EvaluatedRow("", "mean-pose", 0, "clean", clean_test[0],
+                                           std::vector<Pose15>(clean_test[0].size(), mean)));
     char line[160];
     std::snprintf(line, sizeof line,
                   "reference: the training frames' mean pose given for every test frame has "
@@ -537,12 +530,12 @@ StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation, const Exper
           POSECAST_ASSIGN_OR_RETURN(std::vector<Pose15> est,
                                     model->Estimate(test.features, o.threads));
           POSECAST_ASSIGN_OR_RETURN(ExperimentRow row,
-                                    ScoredRow(label, m, o.k, kOcclusionTrainings[t], test, est));
+                                    EvaluatedRow(label, m, o.k, kOcclusionTrainings[t], test, est));
           result.protocols[k].rows.push_back(std::move(row));
           if (t == 0 && !reconstructed.empty()) {
             POSECAST_ASSIGN_OR_RETURN(est, model->Estimate(reconstructed[k].features, o.threads));
-            POSECAST_ASSIGN_OR_RETURN(ExperimentRow rec,
-                                      ScoredRow(label, m, o.k, kOcclusionReconstructed, test, est));
+            POSECAST_ASSIGN_OR_RETURN(
+                ExperimentRow rec, EvaluatedRow(label, m, o.k, kOcclusionReconstructed, test, est));
             result.protocols[k].rows.push_back(std::move(rec));
           }
         }

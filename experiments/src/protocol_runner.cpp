@@ -15,7 +15,9 @@ FeatureMatrix Rows(const FeatureMatrix& f, const std::vector<int>& idx) {
   return out;
 }
 
-ScoredFrame Scored(const TrainingSet& set, int i, const Pose15& estimate) {
+}  // namespace
+
+ScoredFrame ScoredRow(const TrainingSet& set, int i, const Pose15& estimate) {
   ScoredFrame s;
   s.sequence = set.meta[i].sequence;
   s.frame = set.meta[i].frame;
@@ -24,7 +26,13 @@ ScoredFrame Scored(const TrainingSet& set, int i, const Pose15& estimate) {
   return s;
 }
 
-}  // namespace
+std::vector<ScoredFrame> ScoredRows(const TrainingSet& set, const std::vector<Pose15>& estimates) {
+  std::vector<ScoredFrame> out;
+  out.reserve(set.size());
+  for (size_t i = 0; i < set.size(); ++i)
+    out.push_back(ScoredRow(set, static_cast<int>(i), estimates[i]));
+  return out;
+}
 
 StatusOr<std::vector<Protocol>> StandardProtocols(const TrainingSet& set, const Scenario& scenario,
                                                   const ExperimentOptions& o,
@@ -92,7 +100,7 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
         std::vector<int> idx;
         for (int r = 0; r < std::min<int>(ks[ki], static_cast<int>(nbrs[q].size())); ++r)
           idx.push_back(nbrs[q][r].index);
-        knn[ki].push_back(Scored(set, split.test[q], MeanPose(train_poses, idx)));
+        knn[ki].push_back(ScoredRow(set, split.test[q], MeanPose(train_poses, idx)));
       }
     }
     // each index at the tables' k, scored against the exact neighbours found above
@@ -119,7 +127,7 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
           idx.push_back(nb.index);
           for (int r = 0; r < k; ++r) found[v] += nbrs[q][r].index == nb.index;
         }
-        indexed[v].push_back(Scored(set, split.test[q], MeanPose(train_poses, idx)));
+        indexed[v].push_back(ScoredRow(set, split.test[q], MeanPose(train_poses, idx)));
       }
     }
     if (o.svm) {
@@ -129,7 +137,7 @@ Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Pr
       if (!s.ok()) return s.status().WithContext(p.name + ": SVM on " + feature);
       POSECAST_ASSIGN_OR_RETURN(std::vector<Pose15> e, s->Estimate(test, o.threads));
       for (size_t q = 0; q < split.test.size(); ++q)
-        svm[0].push_back(Scored(set, split.test[q], e[q]));
+        svm[0].push_back(ScoredRow(set, split.test[q], e[q]));
     }
   }
   std::set<int> done;

@@ -90,6 +90,10 @@ void SetUpRay(const CastRay& r, RTCRay* ray) {
 
 }  // namespace
 
+Eigen::Vector3d PixelDirection(const Camera& camera, double u, double v) {
+  return (camera.pose.R.transpose() * camera.intrinsics.Unproject(u, v)).normalized();
+}
+
 RayCaster::RayCaster(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RayCaster::~RayCaster() = default;
 

@@ -6,6 +6,7 @@
 
 #include "posecast/core/joints.h"
 #include "posecast/scenarios/occluders.h"
+#include "posecast/scenarios/occlusion.h"
 
 namespace posecast {
 namespace {
@@ -87,6 +88,10 @@ StatusOr<std::unique_ptr<OcclusionPlacer>> OcclusionPlacer::Create(
   std::unique_ptr<OcclusionPlacer> p(new OcclusionPlacer());
   p->threads_ = threads;
   p->block_ = block;
+  // the parts (sorted) all in the legs group
+  POSECAST_ASSIGN_OR_RETURN(const std::vector<uint8_t> legs, ExpandOcclusionParts({"legs"}));
+  p->legs_only_ = !block.parts.empty() &&
+                  std::includes(legs.begin(), legs.end(), block.parts.begin(), block.parts.end());
   for (TriangleMesh& m : furniture) {
     m.vertex_part.clear();
     StandOnFloor(&m);
@@ -103,13 +108,7 @@ OccluderShape OcclusionPlacer::DrawShape(OccluderKind kind, Rng& rng) const {
   s.side = rng.Uniform() < 0.5 ? -1 : 1;
   // only the lower body is hidden first by an occluder that grows from the floor; with no parts
   // named, half of the floor-standing occluders rise and half slide
-  bool lower = !block_.parts.empty();
-  for (uint8_t part : block_.parts) {
-    const auto b = static_cast<BodyPart>(part);
-    lower = lower && (b == BodyPart::kLeftHip || b == BodyPart::kRightHip ||
-                      b == BodyPart::kLeftUpperLeg || b == BodyPart::kRightUpperLeg ||
-                      b == BodyPart::kLeftLowerLeg || b == BodyPart::kRightLowerLeg);
-  }
+  const bool lower = legs_only_;
   const double coin = rng.Uniform();
   const bool can_rise =
       kind == OccluderKind::kBox || kind == OccluderKind::kCylinder || kind == OccluderKind::kWall;
@@ -143,13 +142,11 @@ StatusOr<std::optional<PlacedOccluder>> OcclusionPlacer::Place(const OcclusionVi
   std::vector<CastRay> all;
   std::vector<Eigen::Vector3d> points;
   std::vector<bool> aim;
-  const Eigen::Matrix3d rt = cam.pose.R.transpose();
   for (size_t i = 0; i < g.pixel_count(); ++i) {
     if (g.hit_kind[i] != static_cast<uint8_t>(HitKind::kBody)) continue;
     CastRay r;
-    const Eigen::Vector3d d = (rt * cam.intrinsics.Unproject(static_cast<double>(i % g.width),
-                                                             static_cast<double>(i / g.width)))
-                                  .normalized();
+    const Eigen::Vector3d d =
+        PixelDirection(cam, static_cast<double>(i % g.width), static_cast<double>(i / g.width));
     r.origin = v.origin.cast<float>();
     r.direction = d.cast<float>();
     r.tnear = 1e-3f;

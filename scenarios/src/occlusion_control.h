@@ -78,6 +78,7 @@ class OcclusionPlacer {
   std::vector<TriangleMesh> furniture_;
   std::unique_ptr<RayCaster> caster_;
   int threads_ = 1;
+  bool legs_only_ = false;  ///< every aimed-at part is in the legs group
 };
 
 }  // namespace posecast

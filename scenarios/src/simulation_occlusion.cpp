@@ -173,7 +173,6 @@ void Simulation::Impl::MarkSelfOccluding(const TriangleMesh& body, const Geometr
   }
   if (!self_caster->SetStatic({&body}).ok()) return;
   const Camera& cam = out->camera;
-  const Eigen::Matrix3d rt = cam.pose.R.transpose();
   // every body pixel's ray, continued behind the surface it sees
   std::vector<size_t> pixels;
   std::vector<CastRay> rays;
@@ -183,9 +182,8 @@ void Simulation::Impl::MarkSelfOccluding(const TriangleMesh& body, const Geometr
       continue;
     CastRay r;
     r.origin = cam.pose.centre.cast<float>();
-    r.direction = (rt * cam.intrinsics.Unproject(static_cast<double>(i % alone.width),
-                                                 static_cast<double>(i / alone.width)))
-                      .normalized()
+    r.direction = PixelDirection(cam, static_cast<double>(i % alone.width),
+                                 static_cast<double>(i / alone.width))
                       .cast<float>();
     r.tnear = alone.range_m[i] + 1e-3f;
     pixels.push_back(i);

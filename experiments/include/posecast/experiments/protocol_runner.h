@@ -36,6 +36,11 @@ ProtocolResult StartProtocolResult(const Protocol& protocol);
 Status RunKnnAndSvm(const TrainingSet& set, const std::string& feature, const Protocol& protocol,
                     const ExperimentOptions& options, std::vector<ExperimentRow>* rows);
 
+/// Row i of `set` with an estimate of its pose, for EvaluatePoses.
+ScoredFrame ScoredRow(const TrainingSet& set, int i, const Pose15& estimate);
+/// Every row of `set` with its estimate (estimates[i] for row i).
+std::vector<ScoredFrame> ScoredRows(const TrainingSet& set, const std::vector<Pose15>& estimates);
+
 /// The row of (feature, model, k, search) in a protocol's result (k ignored for SVM; search ""
 /// = the exact k-NN), or nullptr.
 const ExperimentRow* FindRow(const ProtocolResult& protocol, const std::string& feature,

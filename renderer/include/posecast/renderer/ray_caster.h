@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "posecast/core/camera.h"
 #include "posecast/core/status.h"
 #include "posecast/core/triangle_mesh.h"
 
@@ -24,6 +25,10 @@ struct CastRay {
   Eigen::Vector3f direction = Eigen::Vector3f::UnitZ();
   float tnear = 0, tfar = 1e30f;
 };
+
+/// The unit world direction from `camera`'s centre through pixel (u, v) (pixel centres at
+/// integers): a ray's parameter along it is the range.
+Eigen::Vector3d PixelDirection(const Camera& camera, double u, double v);
 
 /// The first hit of a ray.
 struct CastHit {
