@@ -11,6 +11,7 @@
 #include "cli_commands.h"
 #include "plugin_host.h"
 #include "posecast/datasets/generator.h"
+#include "posecast/datasets/shards.h"
 #include "posecast/experiments/occlusion_figures.h"
 #include "posecast/scenarios/scenario.h"
 
@@ -27,7 +28,40 @@ struct GenerateArgs {
   int writer_threads = 1;
   int png_level = PngEncodeOptions().level;
   std::string plugin;  // empty = the CLI's own plug-in, found as plugin_host.h says
+  std::string shard;   // "I/N", empty = the whole run
+  int plan_shards = 0;
 };
+
+struct MergeArgs {
+  std::vector<std::string> parts;
+  std::string out;
+};
+
+// the partition of the run into `count` shards, one line per shard, and its balance
+void PrintPlan(const FrameSource& source, const std::optional<int>& cap, int count) {
+  std::vector<int> frames;
+  int64_t total = 0;
+  for (const SequenceSpec& s : source.sequences()) {
+    frames.push_back(cap ? std::min(s.frame_count, *cap) : s.frame_count);
+    total += frames.back();
+  }
+  std::printf("%lld frames of %zu sequences in %d shards:\n", static_cast<long long>(total),
+              frames.size(), count);
+  for (int i = 0; i < count; ++i) {
+    const std::vector<ShardRange> ranges = ShardRanges(frames, {i, count});
+    int64_t n = 0;
+    std::string where;
+    for (const ShardRange& r : ranges) {
+      n += r.frames();
+      if (!where.empty()) where += ", ";
+      where += source.sequences()[r.sequence].name + " " + std::to_string(r.first) + "-" +
+               std::to_string(r.end - 1);
+    }
+    std::printf("  shard %d/%d: %lld frames: %s\n", i, count, static_cast<long long>(n),
+                where.empty() ? "(none)" : where.c_str());
+  }
+  std::printf("balance (largest shard / mean): %.4f\n", ShardBalance(frames, count));
+}
 
 std::string Clock(double seconds) {
   const int s = static_cast<int>(seconds + 0.5);
@@ -51,8 +85,17 @@ Status Run(const GenerateArgs& a) {
       AbiFrameSource::Create(std::move(plugin), std::move(scenario).value(),
                              a.scenario.empty() ? std::string() : ResolveInput(a.scenario),
                              a.seed));
+  if (a.plan_shards > 0) {
+    PrintPlan(*frames, a.frames > 0 ? std::optional<int>(a.frames) : std::nullopt, a.plan_shards);
+    return Status::Ok();
+  }
+  if (a.out.empty()) return InvalidArgumentError("'--out' must name a folder");
   GenerateOptions go;
   go.out_dir = a.out;
+  if (!a.shard.empty()) {
+    POSECAST_ASSIGN_OR_RETURN(Shard shard, ParseShard(a.shard));
+    go.shard = shard;
+  }
   if (a.frames > 0) go.frames = a.frames;
   go.force = a.force;
   go.preview_every = a.previews;
@@ -79,12 +122,18 @@ Status Run(const GenerateArgs& a) {
   if (tty) std::fprintf(stderr, "\n");
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (go.shard) {
+    int64_t n = 0;
+    for (const ShardRange& r : report.ranges) n += r.frames();
+    std::printf("shard %d/%d: %lld frames in %zu ranges; merge the parts with posecast merge\n",
+                go.shard->index, go.shard->count, static_cast<long long>(n), report.ranges.size());
+  }
   std::printf(
-      "generated %d sequences into %s: %lld frames written, %lld already complete, "
+      "generated %d %s into %s: %lld frames written, %lld already complete, "
       "%lld previews, mean occluded fraction %.3f, %.1f s\n",
-      report.sequences, a.out.c_str(), static_cast<long long>(report.frames_written),
-      static_cast<long long>(report.frames_resumed), static_cast<long long>(report.previews),
-      report.mean_occluded_fraction, elapsed);
+      report.sequences, go.shard ? "sequence ranges" : "sequences", a.out.c_str(),
+      static_cast<long long>(report.frames_written), static_cast<long long>(report.frames_resumed),
+      static_cast<long long>(report.previews), report.mean_occluded_fraction, elapsed);
   // frames/s end to end, and where the time went: rendering (this thread), waiting for the
   // writer thread, and the writer's own parts (which overlap the rendering)
   const GenerateTimes& t = report.times;
@@ -107,6 +156,19 @@ Status Run(const GenerateArgs& a) {
   return Status::Ok();
 }
 
+Status RunMerge(const MergeArgs& a) {
+  POSECAST_ASSIGN_OR_RETURN(MergeReport report, MergeShards(a.parts, a.out));
+  std::printf("merged %d shards into %s: %d sequences, %lld frames, %d ITOP pairs, %.1f s\n",
+              report.shards, a.out.c_str(), report.sequences, static_cast<long long>(report.frames),
+              report.itop_pairs, report.seconds);
+  if (!report.occlusion_summary.empty()) {
+    const std::string png = (std::filesystem::path(a.out) / "occlusion_histogram.png").string();
+    POSECAST_RETURN_IF_ERROR(WriteOcclusionHistogram(report.occlusion_summary, png));
+    std::printf("occlusion summary: %s, %s\n", report.occlusion_summary.c_str(), png.c_str());
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 void AddGenerateCommands(CLI::App& app, CommandRegistry& registry) {
@@ -116,7 +178,12 @@ void AddGenerateCommands(CLI::App& app, CommandRegistry& registry) {
   static uint64_t seed = 0;
   gen->add_option("SCENARIO", args.scenario,
                   "Scenario YAML (default: the embedded default scenario)");
-  gen->add_option("--out", args.out, "Output folder")->required();
+  gen->add_option("--out", args.out, "Output folder (a shard's part folder with --shard)");
+  gen->add_option("--shard", args.shard,
+                  "Write only shard I of N (from 0) of the run's frames, for posecast merge");
+  gen->add_option("--plan-shards", args.plan_shards,
+                  "Print how the run's frames split into N shards, and render nothing")
+      ->check(CLI::Range(1, kMaxShards));
   gen->add_option("--frames", args.frames, "At most this many frames per sequence (0 = all)")
       ->check(CLI::Range(0, 10000000));
   CLI::Option* seed_opt =
@@ -137,6 +204,14 @@ void AddGenerateCommands(CLI::App& app, CommandRegistry& registry) {
     if (seed_opt->count()) args.seed = seed;
     return Run(args);
   });
+
+  CLI::App* merge = app.add_subcommand(
+      "merge", "Join the part folders of every shard of a run into the run's dataset");
+  static MergeArgs merge_args;
+  merge->add_option("PARTS", merge_args.parts, "The shards' part folders, in any order")
+      ->required();
+  merge->add_option("--out", merge_args.out, "Output folder (new, or empty)")->required();
+  registry.Bind(merge, [] { return RunMerge(merge_args); });
 }
 
 }  // namespace posecast::cli

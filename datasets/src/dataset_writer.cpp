@@ -1,5 +1,6 @@
 #include "posecast/datasets/dataset_writer.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <optional>
 #include <regex>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -70,101 +72,6 @@ void RemoveFrameFiles(const fs::path& dir, const char* ext) {
 
 }  // namespace
 
-Status FrameRecord::Validate() const {
-  POSECAST_RETURN_IF_ERROR(DepthImage::Validate().WithContext("frame record"));
-  for (int j = 0; j < kJointCount; ++j) {
-    if (!joints_world[j].allFinite()) {
-      return InvalidArgumentError("frame record: joint '" + std::string(kJointNames[j]) +
-                                  "' position must be finite");
-    }
-  }
-  if (!(occluded_fraction >= 0 && occluded_fraction <= 1)) {
-    return InvalidArgumentError("frame record: 'occluded_fraction' must be in [0, 1], got " +
-                                std::to_string(occluded_fraction));
-  }
-  if (!std::isfinite(time_s)) return InvalidArgumentError("frame record: 'time_s' must be finite");
-  return ValidateOcclusion();
-}
-
-Status FrameRecord::ValidateOcclusion() const {
-  auto fraction = [](double v) { return v >= 0 && v <= 1; };
-  if (!std::isnan(occlusion_target) && !fraction(occlusion_target))
-    return InvalidArgumentError("frame record: 'occlusion_target' must be in [0, 1] or NaN, got " +
-                                std::to_string(occlusion_target));
-  for (int j = 0; j < kJointCount; ++j) {
-    const std::string joint(kJointNames[j]);
-    if (joint_occlusion[j] > static_cast<uint8_t>(JointOcclusion::kOutOfView))
-      return InvalidArgumentError("frame record: joint '" + joint + "': 'joint_occlusion' " +
-                                  std::to_string(joint_occlusion[j]) +
-                                  " is no JointOcclusion value (0..3)");
-    if (!fraction(joint_part_occluded[j]))
-      return InvalidArgumentError("frame record: joint '" + joint +
-                                  "': 'joint_part_occluded' must be in [0, 1], got " +
-                                  std::to_string(joint_part_occluded[j]));
-  }
-  for (int p = 1; p < kBodyPartCount; ++p) {
-    if (part_pixels[p] < 0 || !fraction(part_occluded[p]))
-      return InvalidArgumentError("frame record: part '" + std::string(kBodyPartNames[p]) +
-                                  "': 'part_pixels' must be >= 0 and 'part_occluded' in [0, 1]");
-  }
-  const size_t pixels = static_cast<size_t>(width) * height;
-  for (const auto& [buffer, name] : {std::make_pair(&occlusion_mask, "occlusion_mask"),
-                                     std::make_pair(&amodal_labels, "amodal_labels")}) {
-    if (!buffer->empty() && buffer->size() != pixels)
-      return InvalidArgumentError("frame record: '" + std::string(name) + "' holds " +
-                                  std::to_string(buffer->size()) + " values for " +
-                                  std::to_string(pixels) + " pixels");
-  }
-  return Status::Ok();
-}
-
-FrameOcclusion FrameRecord::Occlusion() const {
-  FrameOcclusion o;
-  o.occluded_fraction = occluded_fraction;
-  o.occlusion_target = occlusion_target;
-  o.occluder_kind = occluder_kind;
-  o.has_ground_truth = true;
-  o.joint_occlusion = joint_occlusion;
-  o.joint_part_occluded = joint_part_occluded;
-  for (int p = 1; p < kBodyPartCount; ++p)
-    if (part_pixels[p] > 0) o.part_occluded[p] = part_occluded[p];
-  return o;
-}
-
-Status WriteDepthPcd(const std::string& path, const FrameRecord& frame) {
-  std::vector<float> xyz;
-  return WriteDepthPcd(path, frame, &xyz);
-}
-
-Status WriteDepthPcd(const std::string& path, const FrameRecord& frame, std::vector<float>* out) {
-  POSECAST_RETURN_IF_ERROR(frame.Validate());
-  const CameraIntrinsics& k = frame.camera.intrinsics;
-  std::vector<float>& xyz = *out;
-  xyz.clear();
-  xyz.reserve(frame.depth_m.size() * 3);
-  for (int r = 0; r < frame.height; ++r) {
-    for (int c = 0; c < frame.width; ++c) {
-      const float z = frame.depth_m[static_cast<size_t>(r) * frame.width + c];
-      if (!(z > 0) || !std::isfinite(z)) continue;
-      const Eigen::Vector3d p = k.Unproject(c, r) * z;
-      xyz.push_back(static_cast<float>(p.x()));
-      xyz.push_back(static_cast<float>(p.y()));
-      xyz.push_back(static_cast<float>(p.z()));
-    }
-  }
-  const size_t points = xyz.size() / 3;
-  std::ostringstream h;
-  h << "# .PCD v0.7 - Point Cloud Data file format\n"
-    << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-    << "WIDTH " << points << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
-    << "POINTS " << points << "\nDATA binary\n";
-  AtomicFile file(path);
-  POSECAST_RETURN_IF_ERROR(file.Open());
-  POSECAST_RETURN_IF_ERROR(file.Write(h.str()));
-  POSECAST_RETURN_IF_ERROR(file.Write(xyz.data(), xyz.size() * sizeof(float)));
-  return file.Commit();
-}
-
 struct SequenceWriter::Impl {
   fs::path folder;
   std::string folder_name;
@@ -181,6 +88,9 @@ struct SequenceWriter::Impl {
   std::vector<float> cloud_xyz;
   // frame files were written since the last Finish(), which syncs them
   bool unsynced = false;
+  // Assemble(): meta.json as the parts wrote it, without the per-frame lists, which
+  // WriteMetaJson() fills for the whole sequence
+  std::optional<json> meta_base;
 
   std::string Path(const std::string& name) const { return (folder / name).string(); }
 
@@ -190,6 +100,8 @@ struct SequenceWriter::Impl {
               {"sequence_name", info.sequence_name},    {"frames_done", frames.size()},
               {"journal_bytes", journal_bytes},         {"finished", finished}};
     j["intrinsics"] = intrinsics ? IntrinsicsJson(*intrinsics) : json(nullptr);
+    // a shard's part; a whole sequence's record is as it always was
+    if (options.first_frame != 0) j["first_frame"] = options.first_frame;
     // per frame it is not synced; the finished record is (see the top of dataset_writer.h)
     return WriteAllDurably(Path(kProgressFile), j.dump(2) + "\n", finished && options.fsync);
   }
@@ -214,6 +126,16 @@ struct SequenceWriter::Impl {
                                   "; the folder holds another scenario's frames (use --force to "
                                   "overwrite them)");
     }
+    const int first = p.contains("first_frame") && p["first_frame"].is_number_integer()
+                          ? p["first_frame"].get<int>()
+                          : 0;
+    if (first != options.first_frame) {
+      if (options.force) return false;
+      return InvalidArgumentError(progress_path + ": the folder's frames start at frame " +
+                                  std::to_string(first) + ", this run's at frame " +
+                                  std::to_string(options.first_frame) +
+                                  " (another shard's part; use --force to overwrite it)");
+    }
     try {
       const size_t done = p.at("frames_done").get<size_t>();
       journal_bytes = p.at("journal_bytes").get<uint64_t>();
@@ -235,7 +157,7 @@ struct SequenceWriter::Impl {
                                     " frame records, progress.json says " + std::to_string(done));
       }
       for (size_t i = 0; i < frames.size(); ++i) {
-        if (frames[i].frame != static_cast<int>(i)) {
+        if (frames[i].frame != options.first_frame + static_cast<int>(i)) {
           return InvalidArgumentError(journal + ": record " + std::to_string(i) + " is of frame " +
                                       std::to_string(frames[i].frame));
         }
@@ -312,19 +234,24 @@ struct SequenceWriter::Impl {
   }
 
   Status WriteMetaJson() const {
-    json j = {{"format", "posecast-sequence"},
-              {"version", 1},
-              {"posecast_version", PosecastVersion()},
-              {"scenario", {{"name", info.scenario_name}, {"text_hash", info.scenario_hash}}},
-              {"seed", info.seed},
-              {"sequence", info.sequence_name},
-              {"sensor_preset", info.sensor_preset},
-              {"action", info.action},
-              {"noise", info.noise},
-              {"occlusion", OcclusionBlockJson(info.occlusion)},
-              {"frame_count", frames.size()}};
+    json j = meta_base ? *meta_base : MetaBase();
+    j["frame_count"] = frames.size();
     AddFrameLists(frames, &j);
     return WriteAllDurably(Path("meta.json"), j.dump(2) + "\n", options.fsync);
+  }
+
+  // meta.json without the frame count and the per-frame lists
+  json MetaBase() const {
+    return {{"format", "posecast-sequence"},
+            {"version", 1},
+            {"posecast_version", PosecastVersion()},
+            {"scenario", {{"name", info.scenario_name}, {"text_hash", info.scenario_hash}}},
+            {"seed", info.seed},
+            {"sequence", info.sequence_name},
+            {"sensor_preset", info.sensor_preset},
+            {"action", info.action},
+            {"noise", info.noise},
+            {"occlusion", OcclusionBlockJson(info.occlusion)}};
   }
 };
 
@@ -335,6 +262,10 @@ StatusOr<std::unique_ptr<SequenceWriter>> SequenceWriter::Open(
     const std::string& folder, const SequenceInfo& info, const SequenceWriterOptions& options) {
   if (info.scenario_hash.empty()) {
     return InvalidArgumentError(folder + ": 'scenario_hash' must not be empty");
+  }
+  if (options.first_frame < 0 || options.first_frame > 999999) {
+    return InvalidArgumentError(folder + ": 'first_frame' must be in [0, 999999], got " +
+                                std::to_string(options.first_frame));
   }
   auto impl = std::make_unique<Impl>();
   impl->folder = folder;
@@ -375,7 +306,7 @@ Status SequenceWriter::WriteFrame(const FrameRecord& frame) {
     return InvalidArgumentError(impl_->folder.string() +
                                 ": camera intrinsics differ from the sequence's first frame");
   }
-  const int index = frames_done();
+  const int index = impl_->options.first_frame + frames_done();
   Impl& im = *impl_;
   const SequenceWriterOptions& o = im.options;
   if (o.depth_png) {
@@ -439,6 +370,148 @@ Status SequenceWriter::Finish() {
   if (o.meta_json) POSECAST_RETURN_IF_ERROR(impl_->WriteMetaJson());
   impl_->finished = true;
   return impl_->WriteProgress();
+}
+
+namespace {
+
+// records written by the writer itself stay far below these
+constexpr uint64_t kMaxRecordBytes = uint64_t{64} << 20;
+constexpr uint64_t kMaxJournalBytes = uint64_t{4} << 30;
+
+// the keys of meta.json that hold the sequence's frames rather than its settings
+constexpr const char* kMetaFrameKeys[] = {"frame_count",      "time_s",        "occluded_fraction",
+                                          "occlusion_target", "occluder_kind", "part_occluded"};
+
+StatusOr<json> ReadJsonRecord(const fs::path& path) {
+  POSECAST_ASSIGN_OR_RETURN(std::string text, ReadFileCapped(path.string(), kMaxRecordBytes));
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    return InvalidArgumentError(path.string() + ": not a JSON object");
+  return j;
+}
+
+}  // namespace
+
+Status SequenceWriter::Assemble(const std::vector<std::string>& parts, const std::string& folder,
+                                const SequenceWriterOptions& options) {
+  if (parts.empty()) return InvalidArgumentError(folder + ": no parts to assemble");
+  if (options.first_frame != 0)
+    return InvalidArgumentError(folder + ": an assembled sequence starts at frame 0");
+  std::error_code ec;
+  if (fs::exists(folder, ec))
+    return InvalidArgumentError(folder + ": exists already (a sequence is assembled afresh)");
+  auto impl = std::make_unique<Impl>();
+  Impl& im = *impl;
+  im.folder = folder;
+  im.folder_name = folder;
+  im.options = options;
+  fs::create_directories(im.folder, ec);
+  if (ec) return IoError(folder + ": cannot create the folder (" + ec.message() + ")");
+  const std::vector<std::tuple<bool, const char*, const char*>> files = {
+      {options.depth_png, "depth", "png"},
+      {options.labels_png, "labels", "png"},
+      {options.cloud_pcd, "cloud", "pcd"},
+      {options.occlusion_png, "occlusion", "png"},
+      {options.occlusion_png, "amodal_labels", "png"}};
+  for (const auto& [wanted, sub, ext] : files) {
+    if (!wanted) continue;
+    fs::create_directories(im.folder / sub, ec);
+    if (ec) return IoError(im.Path(sub) + ": cannot create the folder (" + ec.message() + ")");
+  }
+  std::string journal;
+  for (const std::string& part_name : parts) {
+    const fs::path part(part_name);
+    const size_t part_first = im.frames.size();
+    const fs::path progress_path = part / kProgressFile;
+    POSECAST_ASSIGN_OR_RETURN(json p, ReadJsonRecord(progress_path));
+    const std::string where = progress_path.string() + ": ";
+    try {
+      if (p.at("format") != "posecast-sequence-progress")
+        return InvalidArgumentError(where + "not a posecast progress record");
+      if (!p.at("finished").get<bool>())
+        return InvalidArgumentError(where + "the sequence is not finished (rerun its shard)");
+      const std::string hash = p.at("scenario_hash").get<std::string>();
+      const std::string sequence = p.at("sequence_name").get<std::string>();
+      if (im.info.scenario_hash.empty()) {
+        im.info.scenario_hash = hash;
+        im.info.scenario_name = p.at("scenario_name").get<std::string>();
+        im.info.sequence_name = sequence;
+      } else if (hash != im.info.scenario_hash || sequence != im.info.sequence_name) {
+        return InvalidArgumentError(where + "holds sequence '" + sequence + "' of scenario hash " +
+                                    hash + ", the first part '" + im.info.sequence_name + "' of " +
+                                    im.info.scenario_hash);
+      }
+      const int first = p.value("first_frame", 0);
+      if (first != static_cast<int>(im.frames.size()))
+        return InvalidArgumentError(where + "starts at frame " + std::to_string(first) +
+                                    ", the parts before it end at frame " +
+                                    std::to_string(im.frames.size()));
+      const CameraIntrinsics k = IntrinsicsFromJson(p.at("intrinsics"));
+      if (im.intrinsics && !SameIntrinsics(*im.intrinsics, k))
+        return InvalidArgumentError(where + "its intrinsics differ from the first part's");
+      im.intrinsics = k;
+      const size_t done = p.at("frames_done").get<size_t>();
+      const uint64_t bytes = p.at("journal_bytes").get<uint64_t>();
+      // the journal the record vouches for: its first journal_bytes bytes
+      const std::string journal_path = (part / kJournalFile).string();
+      POSECAST_ASSIGN_OR_RETURN(std::string text, ReadFileCapped(journal_path, kMaxJournalBytes));
+      if (text.size() < bytes)
+        return InvalidArgumentError(journal_path + ": shorter than progress.json records (" +
+                                    std::to_string(bytes) + " bytes)");
+      text.resize(bytes);
+      std::istringstream lines(text);
+      std::string line;
+      size_t read = 0;
+      while (std::getline(lines, line)) {
+        FrameMeta m = MetaFromJson(json::parse(line));
+        if (m.frame != first + static_cast<int>(read))
+          return InvalidArgumentError(journal_path + ": record " + std::to_string(read) +
+                                      " is of frame " + std::to_string(m.frame) + ", expected " +
+                                      std::to_string(first + read));
+        im.frames.push_back(std::move(m));
+        ++read;
+      }
+      if (read != done)
+        return InvalidArgumentError(journal_path + ": holds " + std::to_string(read) +
+                                    " frame records, progress.json says " + std::to_string(done));
+      journal += text;
+      if (options.meta_json) {
+        POSECAST_ASSIGN_OR_RETURN(json meta, ReadJsonRecord(part / "meta.json"));
+        for (const char* key : kMetaFrameKeys) meta.erase(key);
+        if (im.meta_base && *im.meta_base != meta)
+          return InvalidArgumentError((part / "meta.json").string() +
+                                      ": its settings differ from the first part's meta.json");
+        im.meta_base = std::move(meta);
+      }
+    } catch (const std::exception& e) {
+      return InvalidArgumentError(where + "unreadable record (" + e.what() + ")");
+    }
+    // the part's frame files, and its previews, under the same names
+    for (const auto& [wanted, sub, ext] : files) {
+      if (!wanted) continue;
+      for (size_t f = part_first; f < im.frames.size(); ++f) {
+        const std::string name = std::string(sub) + "/" + FrameName(static_cast<int>(f), ext);
+        POSECAST_RETURN_IF_ERROR(LinkOrCopy((part / name).string(), im.Path(name)));
+      }
+    }
+    if (fs::is_directory(part / "previews", ec)) {
+      fs::create_directories(im.folder / "previews", ec);
+      std::vector<fs::path> previews;
+      for (const auto& e : fs::directory_iterator(part / "previews", ec))
+        if (e.path().extension() == ".png") previews.push_back(e.path());
+      std::sort(previews.begin(), previews.end());
+      for (const fs::path& from : previews) {
+        POSECAST_RETURN_IF_ERROR(
+            LinkOrCopy(from.string(), (im.folder / "previews" / from.filename()).string()));
+      }
+    }
+  }
+  // the journal as one writer would have appended it, then what Finish() writes
+  POSECAST_RETURN_IF_ERROR(WriteAllDurably(im.Path(kJournalFile), journal, false));
+  im.journal_bytes = journal.size();
+  im.unsynced = true;
+  SequenceWriter writer(std::move(impl));
+  return writer.Finish();
 }
 
 std::vector<FrameOcclusion> SequenceWriter::FrameOcclusions() const {

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "posecast/core/atomic_file.h"
 
@@ -48,6 +49,36 @@ Status WriteAllDurably(const std::string& path, std::string_view contents, bool 
   POSECAST_RETURN_IF_ERROR(file.Commit());
   std::string folder = std::filesystem::path(path).parent_path().string();
   return FsyncPath(folder.empty() ? "." : folder);
+}
+
+StatusOr<std::string> ReadFileCapped(const std::string& path, uint64_t max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return NotFoundError(path + ": no such file");
+  const uintmax_t size = fs::file_size(path, ec);
+  if (ec) return IoError(path + ": cannot read its size (" + ec.message() + ")");
+  if (size > max_bytes) {
+    return InvalidArgumentError(path + ": " + std::to_string(size) + " bytes, more than the " +
+                                std::to_string(max_bytes) + " such a file may hold");
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes(static_cast<size_t>(size), '\0');
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(size)))
+    return IoError(path + ": cannot read (" + std::strerror(errno) + ")");
+  return bytes;
+}
+
+Status LinkOrCopy(const std::string& from, const std::string& to) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_hard_link(from, to, ec);
+  if (!ec) return Status::Ok();
+  if (!fs::is_regular_file(from)) return NotFoundError(from + ": no such file");
+  // another file system, or one without hard links
+  ec.clear();
+  fs::copy_file(from, to, ec);
+  if (ec) return IoError(to + ": cannot copy " + from + " (" + ec.message() + ")");
+  return Status::Ok();
 }
 
 }  // namespace posecast

@@ -3,6 +3,7 @@
 // records that vouch for the frames are renamed into place, each synced with its folder.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -17,6 +18,14 @@ Status FsyncPath(const std::string& path);
 /// about one journal commit plus the writeback of what is dirty, where an fsync of each of a
 /// sequence's hundreds of frame files costs a commit each.
 Status SyncFileSystemOf(const std::string& path);
+
+/// The bytes of the regular file `path`, refused (naming the path and the size) when it is not
+/// a regular file or is larger than `max_bytes`.
+StatusOr<std::string> ReadFileCapped(const std::string& path, uint64_t max_bytes);
+
+/// Makes `to` (which must not exist) the same file as `from`: a hard link where the file
+/// system allows one, else a copy. Errors name both paths.
+Status LinkOrCopy(const std::string& from, const std::string& to);
 
 /// Replaces `path` with `contents` atomically (AtomicFile); with `sync`, the temporary is
 /// fsynced before the rename and the folder after it, so the new file survives a power loss.

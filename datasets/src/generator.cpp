@@ -13,6 +13,7 @@
 #include "posecast/datasets/dataset_writer.h"
 #include "posecast/datasets/itop_writer.h"
 #include "posecast/renderer/preview.h"
+#include "shard_manifest.h"
 #include "write_pipeline.h"
 
 namespace posecast {
@@ -166,6 +167,16 @@ class ItopPairs {
     for (auto& [size, w] : writers_) POSECAST_RETURN_IF_ERROR(w->Close());
     return Status::Ok();
   }
+  // the pairs opened, for a shard's manifest
+  std::vector<ShardManifest::ItopFile> Files() const {
+    std::vector<ShardManifest::ItopFile> files;
+    for (const auto& [size, w] : writers_) {
+      std::string stem = fs::path(w->depth_path()).filename().string();
+      stem.resize(stem.size() - std::string("_depth_map.h5").size());
+      files.push_back({stem, size.first, size.second, w->frame_count()});
+    }
+    return files;
+  }
   bool empty() const { return writers_.empty(); }
 
  private:
@@ -175,15 +186,20 @@ class ItopPairs {
   std::map<std::pair<int, int>, std::unique_ptr<ItopWriter>> writers_;
 };
 
+// the scenario text's hash, and the seed when it is not the scenario's
+std::string RunHash(const FrameSource& source) {
+  const Scenario& scenario = source.scenario();
+  return scenario.text_hash +
+         (source.seed() == scenario.seed ? "" : "-seed" + std::to_string(source.seed()));
+}
+
 SequenceInfo InfoOf(const FrameSource& source, int s) {
   const Scenario& scenario = source.scenario();
   const SequenceSpec& spec = source.sequences()[s];
   const SensorPreset& preset = source.preset(s);
   SequenceInfo info;
   info.scenario_name = scenario.name;
-  info.scenario_hash =
-      scenario.text_hash +
-      (source.seed() == scenario.seed ? "" : "-seed" + std::to_string(source.seed()));
+  info.scenario_hash = RunHash(source);
   info.seed = source.seed();
   info.sequence_name = spec.name;
   info.sensor_preset = preset.name;
@@ -257,6 +273,7 @@ class FrameSink {
   }
 
   const GenerateTimes& times() const { return times_; }
+  std::vector<ShardManifest::ItopFile> itop_files() const { return itop_.Files(); }
   const OcclusionSummary& occlusion() const { return occlusion_; }
   int64_t frames_written() const { return frames_written_; }
   int64_t previews() const { return previews_; }
@@ -350,6 +367,56 @@ class FrameSink {
   OcclusionSummary occlusion_;
 };
 
+// A shard's part folder: a manifest left by an earlier run of the folder must be of the same
+// shard of the same run (or --force); it is removed, as the part is incomplete until the end.
+Status StartShard(const FrameSource& source, const std::vector<int>& frames,
+                  const GenerateOptions& options) {
+  const fs::path path = fs::path(options.out_dir) / kShardManifestFile;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return Status::Ok();
+  StatusOr<ShardManifest> old = ShardManifest::Read(options.out_dir);
+  const Shard& shard = *options.shard;
+  if (!options.force) {
+    if (!old.ok()) return old.status();
+    std::vector<std::pair<std::string, int>> sequences;
+    for (size_t s = 0; s < frames.size(); ++s)
+      sequences.emplace_back(source.sequences()[s].name, frames[s]);
+    if (old->shard.index != shard.index || old->shard.count != shard.count ||
+        old->scenario_hash != RunHash(source) || old->sequences != sequences) {
+      return InvalidArgumentError(
+          path.string() + ": the folder holds shard " + std::to_string(old->shard.index) + "/" +
+          std::to_string(old->shard.count) + " of scenario hash " + old->scenario_hash +
+          ", this run is shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) +
+          " of " + RunHash(source) +
+          " (give each shard its own folder, or use --force to overwrite)");
+    }
+  }
+  fs::remove(path, ec);
+  if (ec) return IoError(path.string() + ": cannot remove (" + ec.message() + ")");
+  return Status::Ok();
+}
+
+Status FinishShard(const FrameSource& source, const std::vector<int>& frames,
+                   const GenerateOptions& options, const GenerateReport& report,
+                   std::vector<ShardManifest::ItopFile> itop) {
+  const Scenario& scenario = source.scenario();
+  ShardManifest m;
+  m.shard = *options.shard;
+  m.scenario_name = scenario.name;
+  m.scenario_hash = RunHash(source);
+  m.seed = source.seed();
+  m.posecast_version = PosecastVersion();
+  for (size_t s = 0; s < frames.size(); ++s)
+    m.sequences.emplace_back(source.sequences()[s].name, frames[s]);
+  m.ranges = report.ranges;
+  m.outputs = WriterOptionsOf(scenario, options);
+  m.itop_h5 = scenario.outputs.itop_h5;
+  m.occlusion_summary = OcclusionOutputsOn(scenario);
+  m.itop = std::move(itop);
+  return WriteAllDurably((fs::path(options.out_dir) / kShardManifestFile).string(), m.ToJson(),
+                         options.fsync);
+}
+
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -375,15 +442,22 @@ StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& op
   const std::vector<SequenceSpec>& sequences = source.sequences();
 
   std::vector<int> frames(sequences.size());
-  int64_t total = 0;
   for (size_t s = 0; s < sequences.size(); ++s) {
     frames[s] = sequences[s].frame_count;
     if (options.frames) frames[s] = std::min(frames[s], *options.frames);
-    total += frames[s];
   }
-
+  // the whole run, or the shard's part of it
   GenerateReport report;
-  report.sequences = static_cast<int>(sequences.size());
+  if (options.shard) {
+    report.ranges = ShardRanges(frames, *options.shard);
+    POSECAST_RETURN_IF_ERROR(StartShard(source, frames, options));
+  } else {
+    for (size_t s = 0; s < sequences.size(); ++s)
+      report.ranges.push_back({static_cast<int>(s), 0, frames[s]});
+  }
+  int64_t total = 0;
+  for (const ShardRange& r : report.ranges) total += r.frames();
+  report.sequences = static_cast<int>(report.ranges.size());
   int64_t done = 0;
   double occluded_sum = 0;
   GenerateTimes& times = report.times;
@@ -393,24 +467,25 @@ StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& op
                          [&sink](WriteJob& job) { return sink.Run(job); });
   // renders sequence after sequence into the pipeline; the first error of either side ends it
   auto render_all = [&]() -> Status {
-    for (size_t s = 0; s < sequences.size(); ++s) {
-      const int seq = static_cast<int>(s);
-      const std::string folder = (fs::path(options.out_dir) / sequences[s].name).string();
-      POSECAST_ASSIGN_OR_RETURN(
-          std::unique_ptr<SequenceWriter> writer,
-          SequenceWriter::Open(folder, InfoOf(source, seq), WriterOptionsOf(scenario, options)));
-      const int resume_from = std::min(writer->frames_done(), frames[s]);
-      report.frames_resumed += resume_from;
+    for (const ShardRange& range : report.ranges) {
+      const int seq = range.sequence;
+      const std::string folder = (fs::path(options.out_dir) / sequences[seq].name).string();
+      SequenceWriterOptions wo = WriterOptionsOf(scenario, options);
+      wo.first_frame = range.first;
+      POSECAST_ASSIGN_OR_RETURN(std::unique_ptr<SequenceWriter> writer,
+                                SequenceWriter::Open(folder, InfoOf(source, seq), wo));
+      const int resume_from = std::min(range.first + writer->frames_done(), range.end);
+      report.frames_resumed += resume_from - range.first;
       // frames on disk are skipped unless the ITOP pair needs them again
-      const int first = scenario.outputs.itop_h5 ? 0 : resume_from;
-      done += first;
+      const int first = scenario.outputs.itop_h5 ? range.first : resume_from;
+      done += first - range.first;
       WriteJob begin;
       begin.kind = WriteJob::Kind::kBegin;
       begin.sequence = seq;
       begin.writer = std::move(writer);
-      begin.skipped = first;
+      begin.skipped = first - range.first;
       POSECAST_RETURN_IF_ERROR(pipeline.Submit(std::move(begin)));
-      for (int f = first; f < frames[s]; ++f) {
+      for (int f = first; f < range.end; ++f) {
         SimulatedFrame* slot = pipeline.Acquire(&times.wait_s);
         if (slot == nullptr) return pipeline.Finish();
         const auto t0 = std::chrono::steady_clock::now();
@@ -439,7 +514,10 @@ StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& op
   POSECAST_RETURN_IF_ERROR(written);
   POSECAST_RETURN_IF_ERROR(rendered);
   POSECAST_RETURN_IF_ERROR(sink.Close());
-  if (OcclusionOutputsOn(scenario)) {
+  if (options.shard) {
+    // last: the manifest that says the part is complete
+    POSECAST_RETURN_IF_ERROR(FinishShard(source, frames, options, report, sink.itop_files()));
+  } else if (OcclusionOutputsOn(scenario)) {
     report.occlusion_summary = (fs::path(options.out_dir) / kOcclusionSummaryFile).string();
     POSECAST_RETURN_IF_ERROR(
         WriteAllDurably(report.occlusion_summary, sink.occlusion().ToJson(), options.fsync));

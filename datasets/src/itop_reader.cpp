@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <fstream>
+#include <optional>
+#include <utility>
 
 #include "quiet_hdf5.h"
 
@@ -28,10 +30,13 @@ class H5File {
     return Status::Ok();
   }
 
-  // reads dataset `name`, whose shape must be (N, inner...), as `mem_type` into *out; *n = N
+  // reads dataset `name`, whose shape must be (N, inner...), as `mem_type` into *out; *n = N.
+  // With `rows`, only rows [rows->first, rows->first + rows->second) are read (they must be in
+  // the file), and *out holds just them.
   template <typename T>
   Status Read(const char* name, hid_t mem_type, const std::vector<hsize_t>& inner, hsize_t* n,
-              std::vector<T>* out) const {
+              std::vector<T>* out,
+              const std::optional<std::pair<hsize_t, hsize_t>>& rows = std::nullopt) const {
     const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
     if (ds < 0) return InvalidArgumentError(path_ + ": no dataset '" + name + "'");
     const hid_t space = H5Dget_space(ds);
@@ -60,10 +65,29 @@ class H5File {
         return InvalidArgumentError(path_ + ": '" + name + "' holds more than " +
                                     std::to_string(kMaxElements) + " values");
       }
-      out->resize(count);
       *n = dims[0];
-      if (count > 0 && H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out->data()) < 0)
+      hid_t mem_space = H5S_ALL, file_space = H5S_ALL;
+      if (rows) {
+        if (rows->first > dims[0] || rows->second > dims[0] - rows->first) {
+          H5Sclose(space);
+          H5Dclose(ds);
+          return InvalidArgumentError(path_ + ": '" + name + "' has " + std::to_string(dims[0]) +
+                                      " rows, not rows " + std::to_string(rows->first) + " to " +
+                                      std::to_string(rows->first + rows->second));
+        }
+        std::vector<hsize_t> start(dims.size(), 0), shape = dims;
+        start[0] = rows->first;
+        shape[0] = rows->second;
+        count = dims[0] ? count / dims[0] * rows->second : 0;
+        file_space = space;
+        H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, shape.data(),
+                            nullptr);
+        mem_space = H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr);
+      }
+      out->resize(count);
+      if (count > 0 && H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, out->data()) < 0)
         status = InvalidArgumentError(path_ + ": cannot read '" + name + "' as its ITOP type");
+      if (mem_space != H5S_ALL) H5Sclose(mem_space);
     }
     H5Sclose(space);
     H5Dclose(ds);
@@ -133,6 +157,11 @@ bool IsHdf5File(const std::string& path) {
 }
 
 StatusOr<ItopPair> ReadItopPair(const std::string& depth_map_h5, const std::string& labels_h5) {
+  return ReadItopPairRows(depth_map_h5, labels_h5, 0, -1);
+}
+
+StatusOr<ItopPair> ReadItopPairRows(const std::string& depth_map_h5, const std::string& labels_h5,
+                                    int64_t first, int64_t count) {
   QuietHdf5 quiet;
   const H5File depth(depth_map_h5), labels(labels_h5);
   POSECAST_RETURN_IF_ERROR(depth.Check());
@@ -144,28 +173,36 @@ StatusOr<ItopPair> ReadItopPair(const std::string& depth_map_h5, const std::stri
   POSECAST_RETURN_IF_ERROR(labels.ReadIds("id", &m, &label_ids));
   if (label_ids != p.ids)
     return InvalidArgumentError(labels_h5 + ": its 'id' list differs from " + depth_map_h5 + "'s");
+  if (first < 0 || static_cast<hsize_t>(first) > n ||
+      (count >= 0 && static_cast<hsize_t>(count) > n - first))
+    return InvalidArgumentError(depth_map_h5 + ": holds " + std::to_string(n) +
+                                " frames, not frames " + std::to_string(first) + " to " +
+                                std::to_string(first + count));
+  const std::pair<hsize_t, hsize_t> rows(first, count < 0 ? n - first : count);
+  p.ids.erase(p.ids.begin() + rows.first + rows.second, p.ids.end());
+  p.ids.erase(p.ids.begin(), p.ids.begin() + rows.first);
   // the image size comes from the data's own shape
   std::vector<hsize_t> dims;
   if (!depth.Dims("data", &dims)) return InvalidArgumentError(depth_map_h5 + ": no dataset 'data'");
   if (dims.size() != 3) return InvalidArgumentError(depth_map_h5 + ": 'data' must be N x H x W");
   const hsize_t h = dims[1], w = dims[2], j = 15;
-  POSECAST_RETURN_IF_ERROR(depth.Read("data", H5T_NATIVE_FLOAT, {h, w}, &m, &p.depth_m));
+  POSECAST_RETURN_IF_ERROR(depth.Read("data", H5T_NATIVE_FLOAT, {h, w}, &m, &p.depth_m, rows));
   POSECAST_RETURN_IF_ERROR(SameCount(depth_map_h5, "data", m, n));
-  POSECAST_RETURN_IF_ERROR(labels.Read("is_valid", H5T_NATIVE_UINT8, {}, &m, &p.is_valid));
+  POSECAST_RETURN_IF_ERROR(labels.Read("is_valid", H5T_NATIVE_UINT8, {}, &m, &p.is_valid, rows));
   POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "is_valid", m, n));
   POSECAST_RETURN_IF_ERROR(
-      labels.Read("visible_joints", H5T_NATIVE_INT32, {j}, &m, &p.visible_joints));
+      labels.Read("visible_joints", H5T_NATIVE_INT32, {j}, &m, &p.visible_joints, rows));
   POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "visible_joints", m, n));
   POSECAST_RETURN_IF_ERROR(
-      labels.Read("image_coordinates", H5T_NATIVE_INT32, {j, 2}, &m, &p.image_coordinates));
+      labels.Read("image_coordinates", H5T_NATIVE_INT32, {j, 2}, &m, &p.image_coordinates, rows));
   POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "image_coordinates", m, n));
   POSECAST_RETURN_IF_ERROR(labels.Read("real_world_coordinates", H5T_NATIVE_FLOAT, {j, 3}, &m,
-                                       &p.real_world_coordinates));
+                                       &p.real_world_coordinates, rows));
   POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "real_world_coordinates", m, n));
   POSECAST_RETURN_IF_ERROR(
-      labels.Read("segmentation", H5T_NATIVE_INT8, {h, w}, &m, &p.segmentation));
+      labels.Read("segmentation", H5T_NATIVE_INT8, {h, w}, &m, &p.segmentation, rows));
   POSECAST_RETURN_IF_ERROR(SameCount(labels_h5, "segmentation", m, n));
-  p.frames = static_cast<int>(n);
+  p.frames = static_cast<int>(rows.second);
   p.height = static_cast<int>(h);
   p.width = static_cast<int>(w);
   return p;

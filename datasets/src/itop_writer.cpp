@@ -252,6 +252,43 @@ Status ItopWriter::Append(const FrameRecord& frame, bool is_valid) {
   return Status::Ok();
 }
 
+Status ItopWriter::AppendFrom(const ItopPair& pair, int row) {
+  Impl& m = *impl_;
+  if (m.closed) return InvalidArgumentError(m.depth_path + ": AppendFrom() after Close()");
+  if (pair.width != m.width || pair.height != m.height)
+    return InvalidArgumentError(m.depth_path + ": frames are " + std::to_string(pair.width) +
+                                " x " + std::to_string(pair.height) + ", the file holds " +
+                                std::to_string(m.width) + " x " + std::to_string(m.height));
+  const size_t n = static_cast<size_t>(m.width) * m.height, j = kJointCount;
+  const size_t r = static_cast<size_t>(row);
+  if (row < 0 || row >= pair.frames || pair.depth_m.size() < (r + 1) * n ||
+      pair.segmentation.size() < (r + 1) * n || pair.is_valid.size() <= r ||
+      pair.visible_joints.size() < (r + 1) * j || pair.image_coordinates.size() < (r + 1) * j * 2 ||
+      pair.real_world_coordinates.size() < (r + 1) * j * 3)
+    return InvalidArgumentError(m.depth_path + ": no row " + std::to_string(row) +
+                                " in the pair to append");
+  if (m.frames >= kMaxFrames)
+    return InvalidArgumentError(m.depth_path + ": ITOP ids hold at most " +
+                                std::to_string(kMaxFrames) + " frames per file");
+  char id[32] = {0};
+  std::snprintf(id, sizeof(id), "%02d_%05d", m.options.subject_id, m.frames);
+  QuietHdf5 quiet;
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.data, pair.depth_m.data() + r * n, m.depth_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.depth_id, id, m.depth_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.labels_id, id, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(AppendRow(&m.is_valid, pair.is_valid.data() + r, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(
+      AppendRow(&m.visible, pair.visible_joints.data() + r * j, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(
+      AppendRow(&m.image_coords, pair.image_coordinates.data() + r * j * 2, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(
+      AppendRow(&m.world_coords, pair.real_world_coordinates.data() + r * j * 3, m.labels_path));
+  POSECAST_RETURN_IF_ERROR(
+      AppendRow(&m.segmentation, pair.segmentation.data() + r * n, m.labels_path));
+  ++m.frames;
+  return Status::Ok();
+}
+
 Status ItopWriter::Close() {
   Impl& m = *impl_;
   if (m.closed) return Status::Ok();

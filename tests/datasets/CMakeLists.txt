@@ -14,3 +14,5 @@ find_package(nlohmann_json 3 REQUIRED)
 posecast_test(datasets occlusion_summary LIBS posecast::datasets nlohmann_json::nlohmann_json)
 posecast_test(datasets occlusion_outputs LIBS posecast::datasets nlohmann_json::nlohmann_json)
 posecast_test(datasets occlusion_generator LIBS posecast::datasets nlohmann_json::nlohmann_json)
+# sharded generation: the partition, and merged parts against a single run byte for byte
+posecast_test(datasets shards LIBS posecast::datasets)

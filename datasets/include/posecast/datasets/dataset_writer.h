@@ -132,6 +132,10 @@ struct SequenceWriterOptions {
   PngEncodeOptions png;
   /// Sync the sequence's files in Finish() (see the top of this file).
   bool fsync = true;
+  /// The index of the folder's first frame: 0 for a whole sequence; a shard's part of a
+  /// sequence (posecast/datasets/shards.h) starts where its range does. progress.json records
+  /// it when it is not 0, and a folder is resumed only by a writer with the same first frame.
+  int first_frame = 0;
 };
 
 /// Writes the frames of one sequence folder, resumably.
@@ -148,14 +152,14 @@ class SequenceWriter {
   SequenceWriter(const SequenceWriter&) = delete;
   SequenceWriter& operator=(const SequenceWriter&) = delete;
 
-  /// Frames complete on disk; the index the next WriteFrame() writes.
+  /// Frames complete on disk; the next WriteFrame() writes frame first_frame + frames_done().
   int frames_done() const;
   /// True when Open() found earlier frames of the same scenario.
   bool resumed() const;
   const std::string& folder() const;
 
-  /// Writes frame frames_done(): its images, then its record, then progress.json. The
-  /// intrinsics must equal the first frame's.
+  /// Writes frame first_frame + frames_done(): its images, then its record, then progress.json.
+  /// The intrinsics must equal the first frame's.
   Status WriteFrame(const FrameRecord& frame);
 
   /// Writes joints.csv, camera.json and meta.json for every frame done, and marks the sequence
@@ -165,6 +169,17 @@ class SequenceWriter {
   /// The occlusion records of the frames done, resumed ones included (from the journal;
   /// frames recorded by an older posecast have only the occluded fraction), in frame order.
   std::vector<FrameOcclusion> FrameOcclusions() const;
+
+  /// Builds the sequence folder `folder` (which must not exist) from `parts`: finished folders
+  /// of the same sequence and scenario hash whose frame ranges follow each other from frame 0,
+  /// as the shards of a run write them. Frame files and previews are hard-linked where the file
+  /// system allows, else copied; frames.jsonl is the parts' journals end to end; joints.csv,
+  /// camera.json, meta.json and progress.json are written from the records as Finish() writes
+  /// them, so the folder is byte for byte the one a single writer would have written. Writes
+  /// the files `options` asks for (each must be in every part); options.first_frame must be 0.
+  /// Errors name the part and the file.
+  static Status Assemble(const std::vector<std::string>& parts, const std::string& folder,
+                         const SequenceWriterOptions& options);
 
  private:
   struct Impl;

@@ -17,6 +17,9 @@
 // and the files are those of the serial mode byte for byte. An error on either side stops the
 // run and is returned with the file it concerns; what was written stays resumable. What is
 // fsynced when: dataset_writer.h (sequences), itop_writer.h (the pair, at Close()).
+//
+// With GenerateOptions::shard, a run writes one shard's frames as a part folder that
+// MergeShards() joins with the other shards' into the single run's folder (shards.h).
 #pragma once
 
 #include <functional>
@@ -27,6 +30,7 @@
 #include "posecast/core/status.h"
 #include "posecast/datasets/occlusion_summary.h"
 #include "posecast/datasets/png_encoder.h"
+#include "posecast/datasets/shards.h"
 #include "posecast/renderer/png_io.h"
 #include "posecast/scenarios/simulation.h"
 
@@ -90,6 +94,9 @@ struct GenerateOptions {
   /// Sync each sequence when it is finished and the ITOP pair when it is closed
   /// (dataset_writer.h says what is synced when).
   bool fsync = true;
+  /// Write only this shard's frames into out_dir, as a part folder for MergeShards()
+  /// (shards.h): its ranges of the run's sequences, its ITOP rows, and shard.json when done.
+  std::optional<Shard> shard;
 };
 
 /// Where a run's time went, seconds. Rendering and waiting are the caller's thread; the rest is
@@ -109,6 +116,8 @@ struct GenerateTimes {
 /// What a run did.
 struct GenerateReport {
   int sequences = 0;
+  /// The (sequence, frames) ranges the run wrote: one per sequence, or the shard's.
+  std::vector<ShardRange> ranges;
   int64_t frames_written = 0;  ///< new frames
   int64_t frames_resumed = 0;  ///< frames found complete on disk
   int64_t previews = 0;

@@ -29,6 +29,12 @@ struct ItopPair {
 /// disagree on the frame count or ids.
 StatusOr<ItopPair> ReadItopPair(const std::string& depth_map_h5, const std::string& labels_h5);
 
+/// Frames [first, first + count) of the pair (count < 0: to the end), checked as
+/// ReadItopPair() checks the whole pair; `frames` and `ids` are those of the rows read. Reading
+/// a long pair in blocks keeps the memory to one block.
+StatusOr<ItopPair> ReadItopPairRows(const std::string& depth_map_h5, const std::string& labels_h5,
+                                    int64_t first, int64_t count);
+
 /// The rows of an HDF5 file's 'real_world_coordinates' dataset (N x 15 x 3, ITOP's frame).
 StatusOr<std::vector<JointPositions15>> ReadItopJointRows(const std::string& h5_path);
 

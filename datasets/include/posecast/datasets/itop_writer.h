@@ -26,6 +26,7 @@
 
 #include "posecast/core/status.h"
 #include "posecast/datasets/dataset_writer.h"
+#include "posecast/datasets/itop_reader.h"
 
 namespace posecast {
 
@@ -52,6 +53,10 @@ class ItopWriter {
   /// Appends one frame: its id is "SS_FFFFF" with FFFFF = frame_count() before the call (at
   /// most 100000 frames per file). The frame's size must be the writer's.
   Status Append(const FrameRecord& frame, bool is_valid = true);
+  /// Appends row `row` of `pair` (read with itop_reader.h) as it is, with the next id, so that
+  /// the frames of several files are joined into one (posecast merge): appending each frame's
+  /// row gives the bytes Append() gave for the frame. The pair's frame size must be the writer's.
+  Status AppendFrom(const ItopPair& pair, int row);
   /// Flushes, closes and renames both files into place. Appending afterwards is an error.
   Status Close();
 
