@@ -9,6 +9,7 @@
 
 #include "cli_commands.h"
 #include "posecast/experiments/experiment.h"
+#include "posecast/experiments/feature_shards.h"
 #include "posecast/experiments/results.h"
 #include "posecast/scenarios/scenario.h"
 #include "posecast/scenarios/simulation.h"
@@ -38,6 +39,7 @@ struct EvaluateArgs {
   bool no_sweep = false;
   bool no_svm = false, no_cv = false;
   std::optional<uint64_t> seed;
+  std::string shard;  // "I/N": only extract shard I's features (feature_shards.h)
 };
 
 // "a,b,c" -> {"a", "b", "c"}; "none" or "" -> {}
@@ -106,6 +108,18 @@ Status Run(const EvaluateArgs& a) {
   o.log = [&](const std::string& line) {
     std::fprintf(stderr, "[%6.1f s] %s\n", elapsed(), line.c_str());
   };
+  if (!a.shard.empty()) {
+    POSECAST_ASSIGN_OR_RETURN(const Shard shard, ParseShard(a.shard));
+    POSECAST_ASSIGN_OR_RETURN(FeatureShardReport r, ExtractExperimentShard(*sim, o, shard));
+    std::printf(
+        "shard %d/%d of experiment '%s': %lld of %lld frames in %d extractions (%lld rendered) "
+        "into %s/cache, %.1f s; merge the parts with posecast merge, then run posecast evaluate "
+        "on the merged folder\n",
+        shard.index, shard.count, o.experiment.c_str(), static_cast<long long>(r.frames),
+        static_cast<long long>(r.frames_total), r.jobs, static_cast<long long>(r.frames_rendered),
+        a.out.c_str(), elapsed());
+    return Status::Ok();
+  }
   POSECAST_ASSIGN_OR_RETURN(ExperimentResult r, RunExperiment(*sim, o));
   std::printf("%d frames of scenario '%s' (%s)\n\n", r.frames, scenario->name.c_str(),
               o.selection.ToString().c_str());
@@ -207,6 +221,9 @@ void AddExperimentCommands(CLI::App& app, CommandRegistry& registry) {
                 "occlusion: skip the clean-trained models on reconstructed VISH (Eq. 4.3-4.4)");
   cmd->add_flag("--no-sweep", args.no_sweep,
                 "chapter4: skip NND-AMM at every threshold 0 .. 1.1 (Fig. 4.20-4.23)");
+  cmd->add_option("--shard", args.shard,
+                  "Only extract shard I of N (from 0) of the experiment's features into --out, "
+                  "for posecast merge");
   cmd->add_option("--threads", args.threads, "Threads (0 = all cores)")->check(CLI::Range(0, 256));
   cmd->add_flag("--no-svm", args.no_svm, "Skip the SVM models");
   cmd->add_flag("--no-cv", args.no_cv, "Skip 5-fold cross-validation");

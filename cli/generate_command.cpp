@@ -12,6 +12,7 @@
 #include "plugin_host.h"
 #include "posecast/datasets/generator.h"
 #include "posecast/datasets/shards.h"
+#include "posecast/experiments/feature_shards.h"
 #include "posecast/experiments/occlusion_figures.h"
 #include "posecast/scenarios/scenario.h"
 
@@ -157,6 +158,18 @@ Status Run(const GenerateArgs& a) {
 }
 
 Status RunMerge(const MergeArgs& a) {
+  if (a.parts.empty()) return InvalidArgumentError("no part folders given");
+  // the parts of a sharded extraction (posecast evaluate --shard) or of a sharded generation
+  POSECAST_ASSIGN_OR_RETURN(const std::string format, ShardPartFormat(a.parts.front()));
+  if (format == kFeatureShardFormat) {
+    POSECAST_ASSIGN_OR_RETURN(FeatureMergeReport report, MergeFeatureShards(a.parts, a.out));
+    std::printf(
+        "merged %d shards into %s/cache: %d feature files, %lld rows, %.1f s; posecast evaluate "
+        "--out %s reads them\n",
+        report.shards, a.out.c_str(), report.files, static_cast<long long>(report.frames),
+        report.seconds, a.out.c_str());
+    return Status::Ok();
+  }
   POSECAST_ASSIGN_OR_RETURN(MergeReport report, MergeShards(a.parts, a.out));
   std::printf("merged %d shards into %s: %d sequences, %lld frames, %d ITOP pairs, %.1f s\n",
               report.shards, a.out.c_str(), report.sequences, static_cast<long long>(report.frames),

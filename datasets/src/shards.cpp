@@ -81,57 +81,53 @@ StatusOr<std::string> SummaryOf(const fs::path& dir, const ShardManifest& first)
   return summary.ToJson();
 }
 
-// the merge's working folder: removed when the merge fails, renamed into place when it is done
-class MergeFolder {
- public:
-  explicit MergeFolder(fs::path out) : out_(std::move(out)) {
-    path_ = out_;
-    path_ += ".merging";
-  }
-  ~MergeFolder() {
-    if (!done_) Remove();
-  }
-  Status Create() {
-    std::error_code ec;
-    if (fs::exists(path_, ec)) {
-      // what an interrupted merge left behind, recognised by its marker
-      if (!fs::exists(path_ / kMergeMarker, ec))
-        return InvalidArgumentError(path_.string() +
-                                    ": exists and is not a merge's working folder; move it away");
-      Remove();
-    }
-    fs::create_directories(path_, ec);
-    if (ec) return IoError(path_.string() + ": cannot create (" + ec.message() + ")");
-    return WriteAllDurably((path_ / kMergeMarker).string(), "", false);
-  }
-  const fs::path& path() const { return path_; }
-  Status Commit(bool sync) {
-    std::error_code ec;
-    fs::remove(path_ / kMergeMarker, ec);
-    if (sync) {
-      POSECAST_RETURN_IF_ERROR(SyncFileSystemOf(path_.string()));
-      POSECAST_RETURN_IF_ERROR(FsyncPath(path_.string()));
-    }
-    if (fs::exists(out_, ec)) fs::remove(out_, ec);  // empty: checked before the merge
-    fs::rename(path_, out_, ec);
-    if (ec)
-      return IoError(out_.string() + ": cannot rename the merged folder into place (" +
-                     ec.message() + ")");
-    done_ = true;
-    const fs::path parent = fs::absolute(out_).parent_path();
-    return sync ? FsyncPath(parent.string()) : Status::Ok();
-  }
-
- private:
-  void Remove() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path out_, path_;
-  bool done_ = false;
-};
-
 }  // namespace
+
+MergeFolder::MergeFolder(const std::string& out) : out_(out), path_(out + ".merging") {}
+
+MergeFolder::~MergeFolder() {
+  // only a folder this object created: never one that Create() refused
+  if (created_ && !done_) Remove();
+}
+
+void MergeFolder::Remove() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+Status MergeFolder::Create() {
+  std::error_code ec;
+  if (fs::exists(out_, ec) && (!fs::is_directory(out_, ec) || !fs::is_empty(out_, ec)))
+    return InvalidArgumentError(out_ +
+                                ": exists and is not an empty folder; merge into a new folder");
+  if (fs::exists(path_, ec)) {
+    // what an interrupted merge left behind, recognised by its marker
+    if (!fs::exists(fs::path(path_) / kMergeMarker, ec))
+      return InvalidArgumentError(path_ +
+                                  ": exists and is not a merge's working folder; move it away");
+    Remove();
+  }
+  fs::create_directories(path_, ec);
+  if (ec) return IoError(path_ + ": cannot create (" + ec.message() + ")");
+  created_ = true;
+  return WriteAllDurably((fs::path(path_) / kMergeMarker).string(), "", false);
+}
+
+Status MergeFolder::Commit(bool sync) {
+  std::error_code ec;
+  fs::remove(fs::path(path_) / kMergeMarker, ec);
+  if (sync) {
+    POSECAST_RETURN_IF_ERROR(SyncFileSystemOf(path_));
+    POSECAST_RETURN_IF_ERROR(FsyncPath(path_));
+  }
+  if (fs::exists(out_, ec)) fs::remove(out_, ec);  // empty: Create() checked
+  fs::rename(path_, out_, ec);
+  if (ec)
+    return IoError(out_ + ": cannot rename the merged folder into place (" + ec.message() + ")");
+  done_ = true;
+  const fs::path parent = fs::absolute(out_).parent_path();
+  return sync ? FsyncPath(parent.string()) : Status::Ok();
+}
 
 StatusOr<Shard> ParseShard(std::string_view text) {
   const std::string quoted = "'--shard " + std::string(text) + "'";
@@ -326,9 +322,9 @@ StatusOr<MergeReport> MergeShards(const std::vector<std::string>& parts, const s
     return a.shard.index < b.shard.index;
   });
 
-  MergeFolder folder{fs::path(out_dir)};
+  MergeFolder folder(out_dir);
   POSECAST_RETURN_IF_ERROR(folder.Create());
-  const fs::path& dir = folder.path();
+  const fs::path dir = folder.path();
   MergeReport report;
   report.shards = count;
   // every sequence from the parts that hold its ranges, in shard order

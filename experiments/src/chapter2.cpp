@@ -11,6 +11,10 @@
 
 namespace posecast {
 
+StatusOr<std::vector<ExtractionJob>> PlanChapter2(const Simulation&, const ExperimentOptions& o) {
+  return std::vector<ExtractionJob>{{"the features", std::nullopt, o.features}};
+}
+
 StatusOr<ExperimentResult> RunChapter2(Simulation& simulation, const ExperimentOptions& o) {
   namespace fs = std::filesystem;
   POSECAST_RETURN_IF_ERROR(PrepareExperiment(o));

@@ -299,6 +299,10 @@ std::string FormatChapter3Table(const ExperimentResult& result) {
   return out;
 }
 
+StatusOr<std::vector<ExtractionJob>> PlanChapter3(const Simulation&, const ExperimentOptions&) {
+  return std::vector<ExtractionJob>{{"VISH", std::nullopt, {FeatureSpec{FeatureKind::kVish, ""}}}};
+}
+
 StatusOr<ExperimentResult> RunChapter3(Simulation& simulation, const ExperimentOptions& o) {
   namespace fs = std::filesystem;
   POSECAST_RETURN_IF_ERROR(PrepareExperiment(o));

@@ -31,6 +31,34 @@
 
 namespace posecast {
 
+namespace {
+
+// the plain VISH and one occluded VISH per leaf cuboid (Sec. 4.4.1)
+std::vector<FeatureSpec> Chapter4Features() {
+  std::vector<FeatureSpec> specs = {{FeatureKind::kVish, ""}};
+  for (int leaf = 0; leaf < kChapter4Leaves; ++leaf)
+    specs.push_back({FeatureKind::kVish, "occlude_leaf=" + std::to_string(leaf)});
+  return specs;
+}
+
+}  // namespace
+
+StatusOr<std::vector<ExtractionJob>> PlanChapter4(const Simulation& simulation,
+                                                  const ExperimentOptions& o) {
+  std::vector<ExtractionJob> jobs = {
+      {"VISH and its occluded-leaf variants", std::nullopt, Chapter4Features()}};
+  for (double fraction : o.chapter4_real_fractions) {
+    if (!(fraction > 0 && fraction < 1))
+      return InvalidArgumentError(
+          "chapter4: every real occlusion fraction must be in (0, 1), got " +
+          std::to_string(fraction));
+    jobs.push_back({"VISH with random box occluders at " + std::to_string(fraction),
+                    Chapter4RealOcclusionScenario(simulation.scenario(), fraction),
+                    {FeatureSpec{FeatureKind::kVish, ""}}});
+  }
+  return jobs;
+}
+
 StatusOr<ExperimentResult> RunChapter4(Simulation& simulation, const ExperimentOptions& o) {
   namespace fs = std::filesystem;
   POSECAST_RETURN_IF_ERROR(PrepareExperiment(o));
@@ -47,9 +75,7 @@ StatusOr<ExperimentResult> RunChapter4(Simulation& simulation, const ExperimentO
   };
   ExperimentResult result;
   // the plain VISH and one occluded VISH per leaf cuboid (Sec. 4.4.1), extracted once, cached
-  std::vector<FeatureSpec> specs = {{FeatureKind::kVish, ""}};
-  for (int leaf = 0; leaf < kChapter4Leaves; ++leaf)
-    specs.push_back({FeatureKind::kVish, "occlude_leaf=" + std::to_string(leaf)});
+  const std::vector<FeatureSpec> specs = Chapter4Features();
   POSECAST_ASSIGN_OR_RETURN(
       std::vector<TrainingSet> sets,
       ExtractScenarioFeatures(simulation, specs, o.Extraction(), &result.extraction));

@@ -236,13 +236,8 @@ Status AddChapter4Rows(const Chapter4Scores& s, const std::string& variant, Prot
   return Status::Ok();
 }
 
-StatusOr<TrainingSet> ExtractWithRealOccluders(Simulation& simulation, const ExperimentOptions& o,
-                                               double fraction, const TrainingSet& clean,
-                                               ExperimentResult* result) {
-  if (!(fraction > 0 && fraction < 1))
-    return InvalidArgumentError("chapter4: a real occlusion fraction must be in (0, 1), got " +
-                                std::to_string(fraction));
-  Scenario scenario = simulation.scenario();
+Scenario Chapter4RealOcclusionScenario(const Scenario& base, double fraction) {
+  Scenario scenario = base;
   ScenarioRandomOccluders random;
   random.count = 2;
   random.target_fraction = fraction;
@@ -250,6 +245,16 @@ StatusOr<TrainingSet> ExtractWithRealOccluders(Simulation& simulation, const Exp
   scenario.random_occluders = random;
   // the cache key names the scenario text: this one is the text plus its occluders
   scenario.text_hash += "+chapter4-random-occluders-" + std::to_string(fraction);
+  return scenario;
+}
+
+StatusOr<TrainingSet> ExtractWithRealOccluders(Simulation& simulation, const ExperimentOptions& o,
+                                               double fraction, const TrainingSet& clean,
+                                               ExperimentResult* result) {
+  if (!(fraction > 0 && fraction < 1))
+    return InvalidArgumentError("chapter4: a real occlusion fraction must be in (0, 1), got " +
+                                std::to_string(fraction));
+  const Scenario scenario = Chapter4RealOcclusionScenario(simulation.scenario(), fraction);
   SimulationOptions so;
   so.seed = simulation.seed();
   so.threads = o.threads;

@@ -67,6 +67,9 @@ Status RunChapter4Fold(const Chapter4Fold& fold, const ExperimentOptions& o,
 void AppendChapter4(const Chapter4Scores& from, Chapter4Scores* to);
 /// Three rows (amm, nn-amm, nnd-amm) of `variant`.
 Status AddChapter4Rows(const Chapter4Scores& s, const std::string& variant, ProtocolResult* p);
+/// The scenario with the random box occluders hiding `fraction` of the body (two boxes), its
+/// text hash marked so that its features are cached apart.
+Scenario Chapter4RealOcclusionScenario(const Scenario& base, double fraction);
 /// `clean`'s frames rendered again with random box occluders hiding `fraction` of the body.
 StatusOr<TrainingSet> ExtractWithRealOccluders(Simulation& simulation, const ExperimentOptions& o,
                                                double fraction, const TrainingSet& clean,

@@ -122,25 +122,51 @@ StatusOr<std::vector<TrainingSet>> ExtractScenarioFeatures(Simulation& simulatio
   if (options.selection.every < 1)
     return InvalidArgumentError("frame selection 'every' must be >= 1, got " +
                                 std::to_string(options.selection.every));
+  if (options.shard && options.cache_dir.empty())
+    return InvalidArgumentError("a sharded extraction needs a cache folder to write its part");
+  // the frames, in sequence then frame order; a shard's slice of them
+  std::vector<std::pair<int, int>> frames;
+  const std::vector<SequenceSpec>& seqs = simulation.sequences();
+  for (size_t q = 0; q < seqs.size(); ++q) {
+    for (int f : SelectedFrames(seqs[q].frame_count, options.selection))
+      frames.emplace_back(static_cast<int>(q), f);
+  }
+  const int64_t all_frames = static_cast<int64_t>(frames.size());
+  int64_t slice_first = 0, slice_end = all_frames;
+  if (options.shard) {
+    // the partition of generate, over the selected frames
+    const int count = options.shard->count;
+    slice_first = all_frames * options.shard->index / count;
+    slice_end = all_frames * (options.shard->index + 1) / count;
+    frames.erase(frames.begin() + slice_end, frames.end());
+    frames.erase(frames.begin(), frames.begin() + slice_first);
+  }
+  rep.frames = static_cast<int64_t>(frames.size());
+
   std::vector<FeatureSpec> specs(nf);
   std::vector<std::string> keys(nf), paths(nf);
   for (size_t s = 0; s < nf; ++s) {
     POSECAST_ASSIGN_OR_RETURN(specs[s], Canonical(features[s]));
     keys[s] = FeatureCacheKey(simulation.scenario(), simulation.seed(), options.selection,
                               specs[s].ToString());
+    if (options.shard) {
+      FeatureShardFile f;
+      f.key = keys[s];
+      f.file = fs::path(FeatureCachePath("", specs[s], keys[s])).filename().string();
+      keys[s] += "|shard=" + std::to_string(options.shard->index) + "/" +
+                 std::to_string(options.shard->count);
+      f.part_key = keys[s];
+      f.part_file = fs::path(FeatureCachePath("", specs[s], keys[s])).filename().string();
+      f.frames = all_frames;
+      f.first = slice_first;
+      f.end = slice_end;
+      rep.shard_files.push_back(f);
+    }
     if (!options.cache_dir.empty())
       paths[s] = FeatureCachePath(options.cache_dir, specs[s], keys[s]);
   }
   rep.cache_files = paths;
   rep.from_cache.assign(nf, false);
-
-  // the frames, in sequence then frame order
-  std::vector<std::pair<int, int>> frames;
-  const std::vector<SequenceSpec>& seqs = simulation.sequences();
-  for (size_t q = 0; q < seqs.size(); ++q)
-    for (int f : SelectedFrames(seqs[q].frame_count, options.selection))
-      frames.emplace_back(static_cast<int>(q), f);
-  rep.frames = static_cast<int64_t>(frames.size());
 
   std::vector<TrainingSet> out(nf);
   const std::vector<int> todo = ReadCached(paths, keys, frames.size(), &out, &rep);

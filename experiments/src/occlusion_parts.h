@@ -2,11 +2,14 @@
 // names, where its rows are found, and its tables and figures (occlusion_report.cpp).
 #pragma once
 
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "posecast/core/status.h"
 #include "posecast/experiments/experiment.h"
+#include "posecast/scenarios/occlusion.h"
 
 namespace posecast {
 
@@ -17,6 +20,35 @@ inline constexpr const char* kOcclusionTrainings[3] = {"clean", "occluded", "mix
 inline constexpr const char* kOcclusionReconstructed = "clean+reconstructed";
 /// The level the study's two figures are read at: the cut at 0.3 occlusion, the cost at 0.
 inline constexpr double kOcclusionReportLevel = 0.3;
+
+/// A fraction as the study names it, two decimals ("0.30").
+std::string OcclusionFractionText(double f);
+
+/// The scenario without any occluder (static, random, its occlusion block): the only
+/// occlusion of the study is its own. Its text hash says so when anything was removed.
+Scenario StudyBaseScenario(const Scenario& s);
+/// The occlusion block of a study variant: the scenario's own kinds, tolerance, distances,
+/// furniture, person and seed offset when it has a block (else box, cylinder, wall,
+/// furniture), per frame; target and parts unset.
+ScenarioOcclusion StudyOcclusionTemplate(const Scenario& s);
+/// The occluded training set's block: targets uniform in [0, the largest test level].
+ScenarioOcclusion StudyTrainingOcclusion(const ScenarioOcclusion& base, const ExperimentOptions& o);
+/// A test set's block: target fixed, aimed at the part group `parts` ("" = the whole body).
+StatusOr<ScenarioOcclusion> StudyTestOcclusion(const ScenarioOcclusion& base, double target,
+                                               const std::string& parts);
+/// The clips of `base` named in `clips` (by file stem), with `occlusion` (none: clean); the
+/// text hash gets the variant's description, so each variant is cached apart.
+Scenario StudyVariantScenario(const Scenario& base, const std::set<std::string>& clips,
+                              const std::optional<ScenarioOcclusion>& occlusion);
+
+/// The held-out-clips split of the study, planned from the sequences' frame lists without
+/// rendering.
+struct StudyClips {
+  int frames = 0;  ///< selected frames of the scenario
+  std::set<std::string> train, test;
+  size_t train_frames = 0, test_frames = 0;
+};
+StatusOr<StudyClips> PlanStudyClips(const Simulation& simulation, const ExperimentOptions& o);
 
 /// The whole-body test set whose target is nearest `level` (nullptr when there is none).
 const ProtocolResult* OcclusionLevel(const ExperimentResult& result, double level);

@@ -53,11 +53,7 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-std::string Fraction(double f) {
-  char s[32];
-  std::snprintf(s, sizeof s, "%.2f", f);
-  return s;
-}
+std::string Fraction(double f) { return OcclusionFractionText(f); }
 
 // a test set: its protocol name, what it aimed at, and its rows per feature in the clean
 // test order
@@ -102,49 +98,6 @@ Status CheckOptions(const ExperimentOptions& o) {
   return Status::Ok();
 }
 
-// the scenario without any occluder: the only occlusion of the study is its own
-Scenario WithoutOccluders(const Scenario& s) {
-  Scenario out = s;
-  if (s.occluders.empty() && !s.random_occluders && !s.occlusion) return out;
-  out.occluders.clear();
-  out.random_occluders.reset();
-  out.occlusion.reset();
-  out.text_hash += "+occlusion-study-no-occluders";
-  return out;
-}
-
-// the occlusion block of a study variant: the scenario's own kinds, tolerance, distances,
-// furniture, person and seed offset when it has a block; its target and parts are set later
-ScenarioOcclusion OcclusionTemplate(const Scenario& s) {
-  ScenarioOcclusion o;
-  if (s.occlusion) {
-    o = *s.occlusion;
-  } else {
-    o.kinds = {OccluderKind::kBox, OccluderKind::kCylinder, OccluderKind::kWall,
-               OccluderKind::kFurniture};
-  }
-  o.per_frame = true;
-  o.parts.clear();
-  o.part_names.clear();
-  return o;
-}
-
-// what a variant's block changes against the scenario text, for its cache key
-std::string Describe(const ScenarioOcclusion& o) {
-  std::string d = "target=";
-  const OcclusionTarget& t = o.target;
-  if (t.kind == OcclusionTarget::Kind::kFixed) d += Fraction(t.value);
-  if (t.kind == OcclusionTarget::Kind::kUniform)
-    d += "uniform:" + Fraction(t.low) + "," + Fraction(t.high);
-  d += "|parts=";
-  for (const std::string& p : o.part_names) d += p + ",";
-  d += "|kinds=";
-  for (OccluderKind k : o.kinds) d += std::string(OccluderKindName(k)) + ",";
-  return d;
-}
-
-std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
-
 // `variant`'s rows in the order of `reference`'s (sequence, frame) pairs
 StatusOr<TrainingSet> Aligned(const TrainingSet& variant, const TrainingSet& reference,
                               const std::string& name) {
@@ -171,15 +124,7 @@ StatusOr<std::vector<TrainingSet>> ExtractVariant(const Scenario& base, uint64_t
                                                   const ExperimentOptions& o,
                                                   ExperimentResult* result) {
   const Clock::time_point t0 = Clock::now();
-  Scenario s = base;
-  s.clips.clear();
-  for (const ScenarioClip& c : base.clips)
-    if (clips.count(Stem(c.file))) s.clips.push_back(c);
-  s.occlusion = occlusion;
-  std::string list;
-  for (const std::string& c : clips) list += c + ",";
-  s.text_hash +=
-      "+occlusion-study|clips=" + list + "|" + (occlusion ? Describe(*occlusion) : "clean");
+  const Scenario s = StudyVariantScenario(base, clips, occlusion);
   SimulationOptions so;
   so.seed = seed;
   so.threads = o.threads;
@@ -309,23 +254,6 @@ double RelativeError(const FeatureMatrix& a, const FeatureMatrix& b) {
   return a.rows() > 0 ? sum / static_cast<double>(a.rows()) : 0;
 }
 
-// the frames ExtractScenarioFeatures would give, with their meta but without rendering
-std::vector<FrameMetadata> PlannedFrames(const Simulation& simulation, const FrameSelection& sel) {
-  std::vector<FrameMetadata> out;
-  const Scenario& s = simulation.scenario();
-  for (const SequenceSpec& q : simulation.sequences())
-    for (int f : SelectedFrames(q.frame_count, sel)) {
-      FrameMetadata m;
-      m.sequence = q.name;
-      m.frame = f;
-      m.action = q.action;
-      m.body = s.bodies[q.body].name;
-      m.clip = Stem(s.clips[q.clip].file);
-      out.push_back(std::move(m));
-    }
-  return out;
-}
-
 std::string ClipList(const std::set<std::string>& clips) {
   std::string s;
   for (const std::string& c : clips) s += (s.empty() ? "" : ", ") + c;
@@ -333,6 +261,35 @@ std::string ClipList(const std::set<std::string>& clips) {
 }
 
 }  // namespace
+
+StatusOr<std::vector<ExtractionJob>> PlanOcclusionStudy(const Simulation& simulation,
+                                                        const ExperimentOptions& o) {
+  POSECAST_RETURN_IF_ERROR(CheckOptions(o));
+  const Scenario base = StudyBaseScenario(simulation.scenario());
+  const ScenarioOcclusion occlusion = StudyOcclusionTemplate(simulation.scenario());
+  POSECAST_ASSIGN_OR_RETURN(const StudyClips clips, PlanStudyClips(simulation, o));
+  // the sets RunOcclusionStudy extracts, in its order
+  std::vector<ExtractionJob> jobs;
+  auto add = [&](const std::string& name, const std::set<std::string>& c,
+                 const std::optional<ScenarioOcclusion>& occ) {
+    jobs.push_back({name, StudyVariantScenario(base, c, occ), o.features});
+  };
+  add("clean training set", clips.train, std::nullopt);
+  add("clean test set", clips.test, std::nullopt);
+  add("occluded training set", clips.train, StudyTrainingOcclusion(occlusion, o));
+  for (double level : o.occlusion_levels) {
+    if (level == 0) continue;  // the clean test set
+    POSECAST_ASSIGN_OR_RETURN(const ScenarioOcclusion occ,
+                              StudyTestOcclusion(occlusion, level, ""));
+    add("test set level-" + Fraction(level), clips.test, occ);
+  }
+  for (const std::string& p : o.occlusion_parts) {
+    POSECAST_ASSIGN_OR_RETURN(const ScenarioOcclusion occ,
+                              StudyTestOcclusion(occlusion, o.occlusion_part_level, p));
+    add("test set part-" + p + "-" + Fraction(o.occlusion_part_level), clips.test, occ);
+  }
+  return jobs;
+}
 
 StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation, const ExperimentOptions& o) {
   POSECAST_RETURN_IF_ERROR(PrepareExperiment(o));
@@ -346,28 +303,20 @@ StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation, const Exper
     log(s);
   };
   ExperimentResult result;
-  const Scenario base = WithoutOccluders(simulation.scenario());
+  const Scenario base = StudyBaseScenario(simulation.scenario());
   const bool had_occluders = base.text_hash != simulation.scenario().text_hash;
-  const ScenarioOcclusion occlusion = OcclusionTemplate(simulation.scenario());
+  const ScenarioOcclusion occlusion = StudyOcclusionTemplate(simulation.scenario());
   Clock::time_point t0 = Clock::now();
 
   // the split, planned from the sequences' frame lists without rendering
   if (had_occluders) note("the scenario's occluders and occlusion block are left out of every set");
-  const std::vector<FrameMetadata> planned = PlannedFrames(simulation, o.selection);
-  result.frames = static_cast<int>(planned.size());
-  if (planned.size() < 10)
-    return InvalidArgumentError("occlusion: only " + std::to_string(planned.size()) +
-                                " frames selected; need at least 10");
-  StatusOr<DataSplit> split = HeldOutClipSplit(planned, 0.2, o.split_seed);
-  if (!split.ok())
-    return split.status().WithContext(
-        "occlusion: the held-out-clips split (the scenario needs two clips of a tested action)");
-  std::set<std::string> train_clips, test_clips;
-  for (int r : split->train) train_clips.insert(planned[r].clip);
-  for (int r : split->test) test_clips.insert(planned[r].clip);
+  POSECAST_ASSIGN_OR_RETURN(const StudyClips clips, PlanStudyClips(simulation, o));
+  result.frames = clips.frames;
+  const std::set<std::string>& train_clips = clips.train;
+  const std::set<std::string>& test_clips = clips.test;
   note("held-out clips: train " + ClipList(train_clips) + " (" +
-       std::to_string(split->train.size()) + " frames), test " + ClipList(test_clips) + " (" +
-       std::to_string(split->test.size()) + " frames)");
+       std::to_string(clips.train_frames) + " frames), test " + ClipList(test_clips) + " (" +
+       std::to_string(clips.test_frames) + " frames)");
   // the clean sets: the training and the test clips without occluders; every other set renders
   // the same clips, so its sequences and their noise streams are the clean set's
   const size_t nf = o.features.size();
@@ -395,11 +344,7 @@ StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation, const Exper
   }
 
   // the occluded and the mixed training sets
-  const double top = *std::max_element(o.occlusion_levels.begin(), o.occlusion_levels.end());
-  ScenarioOcclusion train_occ = occlusion;
-  train_occ.target.kind = OcclusionTarget::Kind::kUniform;
-  train_occ.target.low = 0;
-  train_occ.target.high = std::max(top, 0.05);
+  const ScenarioOcclusion train_occ = StudyTrainingOcclusion(occlusion, o);
   std::string kinds;
   for (OccluderKind k : train_occ.kinds)
     kinds += (kinds.empty() ? "" : ", ") + std::string(OccluderKindName(k));
@@ -434,13 +379,8 @@ StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation, const Exper
     if (target == 0 && parts.empty()) {
       t.sets = clean_test;  // the clean frames of the test clips
     } else {
-      ScenarioOcclusion occ = occlusion;
-      occ.target = OcclusionTarget{};
-      occ.target.value = target;
-      if (!parts.empty()) {
-        POSECAST_ASSIGN_OR_RETURN(occ.parts, ExpandOcclusionParts({parts}));
-        occ.part_names = {parts};
-      }
+      POSECAST_ASSIGN_OR_RETURN(const ScenarioOcclusion occ,
+                                StudyTestOcclusion(occlusion, target, parts));
       POSECAST_ASSIGN_OR_RETURN(std::vector<TrainingSet> raw,
                                 ExtractVariant(base, simulation.seed(), test_clips, occ,
                                                "test set " + t.name, o, &result));

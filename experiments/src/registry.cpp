@@ -12,20 +12,20 @@ const std::vector<ExperimentInfo>& Experiments() {
   static const std::vector<ExperimentInfo> experiments = {
       {"chapter2",
        "VISH, VFH, AGEX x k-NN and SVM under four protocols (Sec. 2.3, Tables 2.2 / 2.3)",
-       &RunChapter2},
+       &RunChapter2, &PlanChapter2},
       {"chapter3",
        "VISH nearest neighbour, VISH + AMM and AMM + kinematic model (Sec. 3.4, Table 3.2)",
-       &RunChapter3},
+       &RunChapter3, &PlanChapter3},
       {"chapter4",
        "AMM, NN-AMM and NND-AMM; occluded and reconstructed VISH (Sec. 4.5, Tables 4.2 / 4.4)",
-       &RunChapter4},
+       &RunChapter4, &PlanChapter4},
       {"occlusion",
        "robustness to occlusion: k-NN, SVM, AMM, NN-AMM, NND-AMM trained on clean, occluded and "
        "mixed frames, tested at occluded fractions 0 .. 0.6 and per hidden part group",
-       &RunOcclusionStudy},
+       &RunOcclusionStudy, &PlanOcclusionStudy},
       {"vish",
        "why VISH k-NN has a heavy tail (by action, block, node) and the weighted VISH variants",
-       &RunVishAnalysis},
+       &RunVishAnalysis, &PlanVishAnalysis},
   };
   return experiments;
 }

@@ -221,14 +221,22 @@ StatusOr<std::string> Investigate(const TrainingSet& set, const DataSplit& split
   return out;
 }
 
+// the plain VISH and its relative-shape variant
+std::vector<FeatureSpec> VishAnalysisFeatures() {
+  return {{FeatureKind::kVish, ""}, {FeatureKind::kVish, "shape_relative=1"}};
+}
+
 }  // namespace
+
+StatusOr<std::vector<ExtractionJob>> PlanVishAnalysis(const Simulation&, const ExperimentOptions&) {
+  return std::vector<ExtractionJob>{{"VISH variants", std::nullopt, VishAnalysisFeatures()}};
+}
 
 StatusOr<ExperimentResult> RunVishAnalysis(Simulation& simulation, const ExperimentOptions& o) {
   namespace fs = std::filesystem;
   POSECAST_RETURN_IF_ERROR(PrepareExperiment(o));
   ExperimentResult result;
-  const std::vector<FeatureSpec> specs = {{FeatureKind::kVish, ""},
-                                          {FeatureKind::kVish, "shape_relative=1"}};
+  const std::vector<FeatureSpec> specs = VishAnalysisFeatures();
   POSECAST_ASSIGN_OR_RETURN(
       std::vector<TrainingSet> sets,
       ExtractScenarioFeatures(simulation, specs, o.Extraction(), &result.extraction));

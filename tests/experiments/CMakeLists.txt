@@ -15,3 +15,5 @@ posecast_test(experiments occlusion_study LIBS posecast::experiments nlohmann_js
 posecast_test(experiments occlusion_figures LIBS posecast::experiments)
 target_include_directories(experiments_occlusion_figures_test PRIVATE
   ${PROJECT_SOURCE_DIR}/experiments/src)
+# sharded feature extraction: merged parts against a single extraction byte for byte
+posecast_test(experiments feature_shards LIBS posecast::experiments)

@@ -81,6 +81,29 @@ struct MergeReport {
   double seconds = 0;
 };
 
+/// The working folder of a merge into `out`: built as "<out>.merging" and renamed over `out`
+/// (which must not exist or be empty) by Commit(); removed when destroyed uncommitted. A
+/// working folder left by an interrupted merge (it holds a marker file) is removed by the next
+/// Create(); any other folder of that name is an error.
+class MergeFolder {
+ public:
+  explicit MergeFolder(const std::string& out);
+  ~MergeFolder();
+  MergeFolder(const MergeFolder&) = delete;
+  MergeFolder& operator=(const MergeFolder&) = delete;
+  /// Checks `out` and creates the working folder.
+  Status Create();
+  const std::string& path() const { return path_; }
+  /// Renames the working folder to `out`; with `sync`, its file system is synced first and
+  /// the parent folder after.
+  Status Commit(bool sync);
+
+ private:
+  void Remove();
+  std::string out_, path_;
+  bool created_ = false, done_ = false;
+};
+
 /// Joins `parts` (the part folders of every shard of one run, in any order) into `out_dir`,
 /// which must not exist or be empty. A part that is not complete, belongs to another run, or
 /// is given twice, and a shard that is missing, is an error naming it (and, for a missing

@@ -137,11 +137,28 @@ struct ExperimentResult {
   std::string text;  ///< tables the experiment prints beside the protocols' (chapter3: Table 3.2)
 };
 
-/// An experiment as registered: a name for the command line, a line of help, and its runner.
+/// One feature extraction an experiment runs: the selected frames (options.selection) of
+/// `scenario`, or of the experiment's own simulation when it has none, with `features`, into
+/// out_dir/cache. Rendered with the simulation's seed.
+struct ExtractionJob {
+  std::string name;
+  std::optional<Scenario> scenario;
+  std::vector<FeatureSpec> features;
+};
+
+/// Every extraction an experiment will run with these options, in its order: what a sharded
+/// extraction (feature_shards.h) extracts ahead, so that the experiment then reads them all
+/// from the cache.
+using ExtractionPlan = StatusOr<std::vector<ExtractionJob>> (*)(const Simulation& simulation,
+                                                                const ExperimentOptions& options);
+
+/// An experiment as registered: a name for the command line, a line of help, its runner, and
+/// its extraction plan.
 struct ExperimentInfo {
   const char* name;
   const char* description;
   StatusOr<ExperimentResult> (*run)(Simulation& simulation, const ExperimentOptions& options);
+  ExtractionPlan plan;
 };
 
 /// Parses a --knn-index list: comma-separated KnnIndexSpec texts, e.g.
@@ -167,25 +184,35 @@ StatusOr<ExperimentResult> RunExperiment(Simulation& simulation, const Experimen
 /// The chapter-2 experiment (chapter2.cpp): VISH, VFH and AGEX x k-NN (with the k sweep) and SVM
 /// under random 80/20, 5-fold CV, cross-body and held-out clips.
 StatusOr<ExperimentResult> RunChapter2(Simulation& simulation, const ExperimentOptions& options);
+StatusOr<std::vector<ExtractionJob>> PlanChapter2(const Simulation& simulation,
+                                                  const ExperimentOptions& options);
 
 /// The chapter-3 experiment (chapter3.cpp): VISH nearest neighbour, VISH + AMM and the full
 /// system under the dissertation's protocol (options.trials trials of 5-fold CV) and under
 /// held-out clips and cross-body.
 StatusOr<ExperimentResult> RunChapter3(Simulation& simulation, const ExperimentOptions& options);
+StatusOr<std::vector<ExtractionJob>> PlanChapter3(const Simulation& simulation,
+                                                  const ExperimentOptions& options);
 /// The VISH investigation (vish_analysis.cpp): the tail of VISH k-NN by action and sequence,
 /// the nearest neighbour's distance by block, the cuboids' stability between frames, and the
 /// plain against the block-scaled and relative-shape variants.
 StatusOr<ExperimentResult> RunVishAnalysis(Simulation& simulation,
                                            const ExperimentOptions& options);
+StatusOr<std::vector<ExtractionJob>> PlanVishAnalysis(const Simulation& simulation,
+                                                      const ExperimentOptions& options);
 /// The chapter-4 experiment (chapter4.cpp): AMM, NN-AMM and NND-AMM under the dissertation's
 /// protocol and held-out clips (Table 4.2), the threshold sweep (Fig. 4.20-4.23), and
 /// non-occluded, occluded and reconstructed VISH (Table 4.4) for cuboid and real occlusion.
 StatusOr<ExperimentResult> RunChapter4(Simulation& simulation, const ExperimentOptions& options);
+StatusOr<std::vector<ExtractionJob>> PlanChapter4(const Simulation& simulation,
+                                                  const ExperimentOptions& options);
 /// The occlusion robustness study (occlusion_study.cpp): estimators trained on clean, occluded
 /// and mixed frames, tested on held-out clips at occluded fractions options.occlusion_levels
 /// and with options.occlusion_parts hidden.
 StatusOr<ExperimentResult> RunOcclusionStudy(Simulation& simulation,
                                              const ExperimentOptions& options);
+StatusOr<std::vector<ExtractionJob>> PlanOcclusionStudy(const Simulation& simulation,
+                                                        const ExperimentOptions& options);
 /// Table 3.2 from a chapter-3 result: one line per protocol.
 std::string FormatChapter3Table(const ExperimentResult& result);
 

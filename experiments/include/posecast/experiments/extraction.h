@@ -9,12 +9,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "posecast/core/depth_image.h"
 #include "posecast/core/status.h"
 #include "posecast/datasets/dataset.h"
+#include "posecast/datasets/shards.h"
 #include "posecast/estimators/feature.h"
 #include "posecast/estimators/pose.h"
 #include "posecast/experiments/feature_cache.h"
@@ -29,6 +31,21 @@ struct ExtractionOptions {
   std::string cache_dir;  ///< "" = no cache
   /// Called with (frames done, frames in all) while frames are rendered and extracted.
   std::function<void(int64_t, int64_t)> progress;
+  /// Extract only this shard's frames (shards.h: a contiguous, frame-balanced slice of the
+  /// selected frames in sequence then frame order) into part cache files in cache_dir, for
+  /// MergeFeatureShards() (feature_shards.h). The result holds the slice's rows.
+  std::optional<Shard> shard;
+};
+
+/// One feature's slice written by a sharded extraction: what the merge needs to rebuild the
+/// single run's cache file.
+struct FeatureShardFile {
+  std::string file;            ///< the single run's cache file name (in cache_dir)
+  std::string key;             ///< its key
+  std::string part_file;       ///< this shard's cache file name
+  std::string part_key;        ///< its key: the key and the shard
+  int64_t frames = 0;          ///< the single run's frames
+  int64_t first = 0, end = 0;  ///< the slice [first, end) of them in this shard
 };
 
 /// What ExtractScenarioFeatures did.
@@ -38,6 +55,8 @@ struct ExtractionReport {
   int64_t frames = 0;              ///< frames per feature
   int64_t frames_rendered = 0;     ///< 0 when every feature came from the cache
   std::vector<std::string> notes;  ///< e.g. "cache file X is corrupt (...): recomputed"
+  /// With ExtractionOptions::shard: the part cache file of each feature.
+  std::vector<FeatureShardFile> shard_files;
 };
 
 /// The indices 0, every, 2 every, ... of `frame_count` frames that `selection` keeps.
