@@ -100,7 +100,10 @@ class EmbreeRenderer final : public DepthRenderer {
   }
 
   Status Init() {
-    device_ = rtcNewDevice(nullptr);
+    // Embree's own threads (scene builds) as many as posecast's, so that POSECAST_THREADS (a
+    // cluster task's CPUs) bounds both
+    const std::string config = "threads=" + std::to_string(DefaultThreadCount());
+    device_ = rtcNewDevice(config.c_str());
     if (!device_) {
       return InternalError(std::string("Embree: cannot create a device: ") +
                            ErrorName(rtcGetDeviceError(nullptr)));

@@ -4,3 +4,8 @@ posecast_test(cli generate LIBS posecast::datasets)
 target_compile_definitions(cli_generate_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
   POSECAST_CLI="$<TARGET_FILE:posecast>")
 add_dependencies(cli_generate_test posecast posecast_plugin)
+# sharded generation as concurrent processes, merged by the CLI
+posecast_test(cli shard)
+target_compile_definitions(cli_shard_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
+  POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_shard_test posecast posecast_plugin)
