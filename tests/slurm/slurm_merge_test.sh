@@ -2,15 +2,17 @@
 # The sharded generation on a real, private, single-node Slurm cluster: brings up its own
 # munged, slurmctld and slurmd on localhost (own key, socket, ports, state and logs in a
 # temporary folder; no system daemon is used or touched), runs `posecast generate --frames K`
-# locally, submits the same run as a 4-task array and its merge through scripts/slurm/submit,
-# and compares the merged folder with the single run file by file (sha256).
+# locally, submits the same run as arrays of 1, 2, 4 and 7 tasks, each with its merge, through
+# scripts/slurm/submit, and compares each merged folder with the single run file by file
+# (sha256).
 #
 #   tests/slurm/slurm_merge_test.sh [--dummy] [POSECAST]
 #
 # POSECAST (argument or environment) is the binary, default build/bin/posecast of this clone;
 # --dummy checks the cluster and the scripts with a stand-in posecast (each shard writes one
 # line, the merge joins them) and needs no build. FRAMES (default 8) is --frames, SHARDS
-# (default 4) the array's size, SLURM_TEST_TIMEOUT (default 150) the seconds the jobs may take,
+# (default "1 2 4 7") the arrays' sizes, SLURM_TEST_TIMEOUT (default 150) the seconds the jobs
+# may take,
 # KEEP_TMP=1 keeps the temporary folder. Prints PASS and exits 0, or FAIL with the queue, the
 # job logs and the daemons' logs and exits 1; prints SKIP and exits 0 only when Slurm can not
 # run here (its daemons are not installed, or do not come up within 30 s).
@@ -20,7 +22,7 @@ dummy=0
 if [ "${1:-}" = "--dummy" ]; then dummy=1; shift; fi
 posecast=${1:-${POSECAST:-$repo/build/bin/posecast}}
 frames=${FRAMES:-8}
-shards=${SHARDS:-4}
+shard_counts=${SHARDS:-1 2 4 7}
 timeout_s=${SLURM_TEST_TIMEOUT:-150}
 start_timeout_s=30
 start_time=$SECONDS
@@ -72,7 +74,7 @@ trap 'exit 130' INT TERM
 # the daemons' logs, their stderr where they died before opening the log, the jobs' output
 tail_logs() {
   local f
-  for f in "$tmp"/log/*.log "$tmp"/log/*.err "$tmp"/parts/logs/*.out; do
+  for f in "$tmp"/log/*.log "$tmp"/log/*.err "$tmp"/parts-*/logs/*.out; do
     [ -s "$f" ] || continue
     [[ "$f" == *.err ]] && [ -s "${f%.err}.log" ] && continue
     echo "----- tail of ${f#"$tmp"/}"
@@ -206,13 +208,19 @@ EOF
   chmod +x "$posecast"
 fi
 
-submitted=$("$repo/scripts/slurm/submit" --shards "$shards" --parts "$tmp/parts" \
-  --out "$tmp/merged" --frames "$frames" --posecast "$posecast")
-array_job=$(sed -n 's/^array_job=//p' <<<"$submitted")
-merge_job=$(sed -n 's/^merge_job=//p' <<<"$submitted")
-[ -n "$array_job" ] && [ -n "$merge_job" ] || fail "submit printed no job ids: '$submitted'"
-jobs_submitted=("$array_job" "$merge_job")
-log "submitted array job $array_job ($shards tasks) and merge job $merge_job"
+# every array and its merge at once: the cluster runs them side by side
+declare -A array_of merge_of
+for shards in $shard_counts; do
+  submitted=$("$repo/scripts/slurm/submit" --shards "$shards" --parts "$tmp/parts-$shards" \
+    --out "$tmp/merged-$shards" --frames "$frames" --posecast "$posecast")
+  array_job=$(sed -n 's/^array_job=//p' <<<"$submitted")
+  merge_job=$(sed -n 's/^merge_job=//p' <<<"$submitted")
+  [ -n "$array_job" ] && [ -n "$merge_job" ] || fail "submit printed no job ids: '$submitted'"
+  jobs_submitted+=("$array_job" "$merge_job")
+  array_of[$shards]=$array_job
+  merge_of[$shards]=$merge_job
+  log "submitted array job $array_job ($shards tasks) and merge job $merge_job"
+done
 
 if [ "$dummy" -eq 0 ]; then
   # the reference: the same run in one process, while the cluster works
@@ -223,38 +231,44 @@ if [ "$dummy" -eq 0 ]; then
 fi
 
 wait_start=$SECONDS
-while [ -n "$(squeue -h -j "$array_job,$merge_job" -o %i 2>/dev/null)" ]; do
+while [ -n "$(squeue -h -j "$(IFS=,; echo "${jobs_submitted[*]}")" -o %i 2>/dev/null)" ]; do
   [ $((SECONDS - wait_start)) -lt "$timeout_s" ] || fail "the jobs did not finish within $timeout_s s"
   sleep 1
 done
 job_states() { scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | sort | uniq -c; }
-array_states=$(job_states "$array_job")
-merge_state=$(job_states "$merge_job")
-[ "$(echo "$array_states" | awk '{print $1, $2}')" = "$shards JobState=COMPLETED" ] ||
-  fail "array job $array_job: $(echo "$array_states" | paste -sd' ') (expected $shards COMPLETED)"
-[ "$(echo "$merge_state" | awk '{print $2}')" = JobState=COMPLETED ] ||
-  fail "merge job $merge_job: $(echo "$merge_state" | paste -sd' ') (expected COMPLETED)"
-log "array and merge completed in $((SECONDS - wait_start)) s after the submission"
+for shards in $shard_counts; do
+  array_states=$(job_states "${array_of[$shards]}")
+  merge_state=$(job_states "${merge_of[$shards]}")
+  [ "$(echo "$array_states" | awk '{print $1, $2}')" = "$shards JobState=COMPLETED" ] ||
+    fail "array job ${array_of[$shards]}: $(echo "$array_states" | paste -sd' ') (expected $shards COMPLETED)"
+  [ "$(echo "$merge_state" | awk '{print $2}')" = JobState=COMPLETED ] ||
+    fail "merge job ${merge_of[$shards]}: $(echo "$merge_state" | paste -sd' ') (expected COMPLETED)"
+done
+log "every array and merge completed in $((SECONDS - wait_start)) s after the submissions"
 
 if [ "$dummy" -eq 1 ]; then
-  expected=$(for ((i = 0; i < shards; i++)); do echo "shard $i/$shards on $node"; done)
-  [ "$(cat "$tmp/merged/all.txt" 2>/dev/null)" = "$expected" ] ||
-    fail "the merged file is not the $shards shards' lines in order"
-  log "PASS: $shards array tasks and the dependent merge ran on the private cluster" \
-    "($((SECONDS - start_time)) s)"
+  for shards in $shard_counts; do
+    expected=$(for ((i = 0; i < shards; i++)); do echo "shard $i/$shards on $node"; done)
+    [ "$(cat "$tmp/merged-$shards/all.txt" 2>/dev/null)" = "$expected" ] ||
+      fail "the merged file of $shards shards is not their lines in order"
+  done
+  log "PASS: arrays of $shard_counts tasks and their dependent merges ran on the private" \
+    "cluster ($((SECONDS - start_time)) s)"
   exit 0
 fi
 
 digests() { (cd "$1" && find . -type f -print0 | sort -z | xargs -0 -r sha256sum); }
 digests "$tmp/single" >"$tmp/single.sha256"
-digests "$tmp/merged" >"$tmp/merged.sha256"
 count=$(wc -l <"$tmp/single.sha256")
 [ "$count" -gt 0 ] || fail "the single run wrote no file"
-if ! diff "$tmp/single.sha256" "$tmp/merged.sha256" >"$tmp/sha256.diff"; then
-  echo "----- sha256 differences (< single, > merged), first 40 lines"
-  head -n 40 "$tmp/sha256.diff"
-  fail "the merge of $shards shards differs from the single run in" \
-    "$(sed -n 's/^[<>] [0-9a-f]*  //p' "$tmp/sha256.diff" | sort -u | wc -l) of $count files"
-fi
-log "PASS: $count files, merged from $shards Slurm shards, byte-identical to the single run" \
-  "(--frames $frames, $((SECONDS - start_time)) s)"
+for shards in $shard_counts; do
+  digests "$tmp/merged-$shards" >"$tmp/merged-$shards.sha256"
+  if ! diff "$tmp/single.sha256" "$tmp/merged-$shards.sha256" >"$tmp/sha256.diff"; then
+    echo "----- sha256 differences (< single, > merged), first 40 lines"
+    head -n 40 "$tmp/sha256.diff"
+    fail "the merge of $shards shards differs from the single run in" \
+      "$(sed -n 's/^[<>] [0-9a-f]*  //p' "$tmp/sha256.diff" | sort -u | wc -l) of $count files"
+  fi
+  log "PASS: $count files, merged from $shards Slurm shards, byte-identical to the single run"
+done
+log "PASS: every merge equals the single run (--frames $frames, $((SECONDS - start_time)) s)"
