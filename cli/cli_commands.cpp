@@ -41,7 +41,8 @@ int CommandRegistry::Run() const {
     }
     if (!status.ok()) {
       std::fprintf(stderr, "%s: %s\n", CommandPath(command).c_str(), status.message().c_str());
-      return 1;
+      // an estimate of a frame without a person is told apart from a failure
+      return status.code() == StatusCode::kNoPerson ? 3 : 1;
     }
     return 0;
   }

@@ -247,8 +247,14 @@ class AgexExtractor final : public FeatureExtractor {
 }  // namespace
 
 StatusOr<Eigen::VectorXf> FeatureExtractor::Extract(const DepthImage& input) const {
+  return Extract(input, nullptr);
+}
+
+StatusOr<Eigen::VectorXf> FeatureExtractor::Extract(const DepthImage& input,
+                                                    CloudSummary* kept) const {
   POSECAST_ASSIGN_OR_RETURN(PointCloud cloud, DepthToPointCloud(input));
   POSECAST_ASSIGN_OR_RETURN(PointCloud pre, Preprocess(cloud, preprocess_, threads_));
+  if (kept) *kept = SummariseCloud(pre);
   POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf f, ExtractFromCloud(pre, input.camera));
   if (f.size() != dimension()) {
     return InternalError(name() + ": produced " + std::to_string(f.size()) + " values, expected " +

@@ -72,6 +72,11 @@ StatusOr<PoseErrorReport> EvaluatePoses(const std::vector<ScoredFrame>& frames) 
       seqs.back().s.sequence = f.sequence;
     }
     Accumulator& acc = seqs[it->second];
+    if (!f.estimated) {
+      ++acc.s.unestimated_frames;
+      ++all.s.unestimated_frames;
+      continue;
+    }
     std::array<double, kJointCount> err{};
     std::array<bool, kJointCount> ok{};
     int valid = 0;
@@ -107,6 +112,12 @@ std::string FormatReport(const PoseErrorReport& r, bool curve) {
   std::snprintf(line, sizeof line, "frames scored: %d (skipped without ground truth: %d)\n",
                 o.frames, o.skipped_frames);
   out += line;
+  if (o.unestimated_frames > 0) {
+    std::snprintf(line, sizeof line,
+                  "frames not estimated: %d (the estimator gave no pose: not in the errors)\n",
+                  o.unestimated_frames);
+    out += line;
+  }
   std::snprintf(line, sizeof line, "zeta_1: %.4f m (std %.4f m over %ld joint errors)\n", o.zeta1_m,
                 o.zeta1_std_m, o.joints);
   out += line;

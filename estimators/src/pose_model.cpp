@@ -196,7 +196,14 @@ StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseMode
 
 StatusOr<Pose15> EstimateWorldPose(const PoseModel& model, const FeatureExtractor& extractor,
                                    const DepthImage& input, Eigen::VectorXd* action_votes) {
-  POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf f, extractor.Extract(input));
+  CloudSummary kept;
+  kept.points = -1;  // set once the frame is pre-processed
+  StatusOr<Eigen::VectorXf> feature = extractor.Extract(input, &kept);
+  // an empty, one-pixel or noise frame has no pose to estimate (whether or not its feature
+  // could be computed)
+  if (kept.points >= 0) POSECAST_RETURN_IF_ERROR(CheckPersonCloud(kept));
+  POSECAST_RETURN_IF_ERROR(feature.status());
+  const Eigen::VectorXf& f = *feature;
   if (f.size() != model.dimension())
     return InvalidArgumentError("feature of " + std::to_string(f.size()) +
                                 " values, the model expects " + std::to_string(model.dimension()));

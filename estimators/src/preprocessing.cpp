@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace posecast {
@@ -146,6 +147,43 @@ Status PreprocessParams::Validate() const {
     return InvalidArgumentError("pre-processing: 'region' needs min <= max on every axis");
   }
   return remove_outliers ? outliers.Validate() : Status::Ok();
+}
+
+CloudSummary SummariseCloud(const PointCloud& cloud) {
+  CloudSummary s;
+  s.points = cloud.size();
+  if (cloud.empty()) return s;
+  std::vector<float> v(static_cast<size_t>(cloud.size()));
+  const size_t lo = v.size() * 2 / 100, hi = v.size() - 1 - v.size() * 2 / 100;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int i = 0; i < cloud.size(); ++i) v[static_cast<size_t>(i)] = cloud.points(axis, i);
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(lo), v.end());
+    s.low[axis] = v[lo];
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(hi), v.end());
+    s.high[axis] = v[hi];
+  }
+  return s;
+}
+
+Status CheckPersonCloud(const CloudSummary& kept) {
+  char why[200];
+  if (kept.points < kMinPersonPoints) {
+    std::snprintf(why, sizeof why,
+                  "no person found: the pre-processed frame holds %d points, a person at least %d",
+                  kept.points, kMinPersonPoints);
+    return NoPersonError(why);
+  }
+  const Eigen::Vector3d extent = kept.high - kept.low;
+  if (extent.x() > kMaxPersonWidthM || extent.y() > kMaxPersonWidthM ||
+      extent.z() > kMaxPersonHeightM) {
+    std::snprintf(why, sizeof why,
+                  "no person found: the pre-processed points span %.2f x %.2f x %.2f m (x, y, "
+                  "height; 2nd-98th percentiles), more than a person's %.1f x %.1f x %.1f m",
+                  extent.x(), extent.y(), extent.z(), kMaxPersonWidthM, kMaxPersonWidthM,
+                  kMaxPersonHeightM);
+    return NoPersonError(why);
+  }
+  return Status::Ok();
 }
 
 StatusOr<PointCloud> Preprocess(const PointCloud& cloud, const PreprocessParams& params,

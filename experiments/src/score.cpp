@@ -40,11 +40,28 @@ StatusOr<Predictions> LoadPredictions(const std::string& path) {
   POSECAST_ASSIGN_OR_RETURN(CsvTable csv, ReadCsv(path));
   POSECAST_RETURN_IF_ERROR(csv.Require({"frame", "joint", "world_x", "world_y", "world_z"}));
   const int fcol = csv.Column("frame"), jcol = csv.Column("joint"), scol = csv.Column("sequence");
+  const int status_col = csv.Column("status");
   for (size_t r = 0; r < csv.rows.size(); ++r) {
     POSECAST_ASSIGN_OR_RETURN(int frame, csv.Int(r, fcol));
     POSECAST_ASSIGN_OR_RETURN(int joint, csv.Joint(r, jcol));
-    POSECAST_ASSIGN_OR_RETURN(Eigen::Vector3d xyz, csv.Xyz(r, "world_"));
     const std::string where = path + ":" + std::to_string(csv.lines[r]);
+    const std::pair<std::string, int> key(scol >= 0 ? csv.rows[r][scol] : std::string(), frame);
+    const std::string status = status_col >= 0 ? csv.rows[r][status_col] : "ok";
+    if (status != "ok" && status != "no_person" && status != "error")
+      return InvalidArgumentError(
+          where + ": column 'status': expected ok, no_person or error, got '" + status + "'");
+    const bool given = p.csv.count(key) > 0;
+    if (status != "ok") {
+      if (given)
+        return InvalidArgumentError(where + ": frame " + std::to_string(frame) +
+                                    " has joints with status ok and rows with status " + status);
+      p.unestimated.insert(key);
+      continue;
+    }
+    if (p.unestimated.count(key))
+      return InvalidArgumentError(where + ": frame " + std::to_string(frame) +
+                                  " was marked not estimated on an earlier row");
+    POSECAST_ASSIGN_OR_RETURN(Eigen::Vector3d xyz, csv.Xyz(r, "world_"));
     if (!xyz.allFinite())
       return InvalidArgumentError(where + ": world_x/y/z must be finite numbers");
     auto& entry = p.csv[{scol >= 0 ? csv.rows[r][scol] : std::string(), frame}];
@@ -54,7 +71,8 @@ StatusOr<Predictions> LoadPredictions(const std::string& path) {
     entry.first[joint] = xyz;
     entry.second[joint] = true;
   }
-  if (p.csv.empty()) return InvalidArgumentError(path + ": no prediction rows");
+  if (p.csv.empty() && p.unestimated.empty())
+    return InvalidArgumentError(path + ": no prediction rows");
   return p;
 }
 
@@ -91,10 +109,11 @@ StatusOr<std::vector<ScoredFrame>> MatchPredictions(const Dataset& dataset,
   }
   bool has_sequence = false;
   for (const auto& [key, value] : pred.csv) has_sequence |= !key.first.empty();
+  for (const auto& key : pred.unestimated) has_sequence |= !key.first.empty();
   if (!has_sequence && truth.size() > 1)
     return InvalidArgumentError(pred.path + ": no 'sequence' column, but the truth holds " +
                                 std::to_string(truth.size()) + " sequences");
-  size_t matched = 0;
+  size_t matched = 0, unestimated = 0;
   for (const DatasetSequence& s : truth) {
     const std::string key = has_sequence ? s.name : std::string();
     for (size_t i = 0; i < s.frames.size(); ++i) {
@@ -103,6 +122,12 @@ StatusOr<std::vector<ScoredFrame>> MatchPredictions(const Dataset& dataset,
       f.frame = s.frames[i];
       f.truth = s.world[i];
       f.truth_valid = s.world_valid[i];
+      if (pred.unestimated.count({key, s.frames[i]})) {
+        f.estimated = false;
+        ++unestimated;
+        out.push_back(std::move(f));
+        continue;
+      }
       auto it = pred.csv.find({key, s.frames[i]});
       const bool any_truth =
           std::find(f.truth_valid.begin(), f.truth_valid.end(), true) != f.truth_valid.end();
@@ -127,9 +152,11 @@ StatusOr<std::vector<ScoredFrame>> MatchPredictions(const Dataset& dataset,
   if (!missing.empty())
     return InvalidArgumentError(pred.path + ": missing predictions for " +
                                 std::to_string(missing.size()) + " item(s): " + Listed(missing));
-  if (matched != pred.csv.size()) {
+  if (matched != pred.csv.size() || unestimated != pred.unestimated.size()) {
     std::vector<std::string> extra;
-    for (const auto& [key, value] : pred.csv) {
+    std::vector<std::pair<std::string, int>> keys(pred.unestimated.begin(), pred.unestimated.end());
+    for (const auto& [key, value] : pred.csv) keys.push_back(key);
+    for (const auto& key : keys) {
       bool found = false;
       for (const DatasetSequence& s : truth)
         if ((!has_sequence || s.name == key.first) &&

@@ -15,6 +15,7 @@ posecast_status ToCode(StatusCode code) {
     case StatusCode::kIoError: return POSECAST_ERROR_IO;
     case StatusCode::kUnsupported: return POSECAST_ERROR_UNSUPPORTED;
     case StatusCode::kInternal: return POSECAST_ERROR_INTERNAL;
+    case StatusCode::kNoPerson: return POSECAST_ERROR_NO_PERSON;
   }
   return POSECAST_ERROR_INTERNAL;
 }

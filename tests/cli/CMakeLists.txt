@@ -9,3 +9,8 @@ posecast_test(cli shard)
 target_compile_definitions(cli_shard_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
   POSECAST_CLI="$<TARGET_FILE:posecast>")
 add_dependencies(cli_shard_test posecast posecast_plugin)
+# the CI user's loop: generate, train, estimate --sequence, score --max-zeta1
+posecast_test(cli ci_loop LIBS posecast::renderer)
+target_compile_definitions(cli_ci_loop_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
+  POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_ci_loop_test posecast posecast_plugin)

@@ -36,3 +36,5 @@ posecast_test(estimators bayes_to_nn LIBS posecast::estimators)
 posecast_test(estimators key_pose_clusters LIBS posecast::estimators)
 # the reconstructed VISH of Sec. 4.4.2
 posecast_test(estimators feature_reconstruction LIBS posecast::estimators)
+# the estimate's "no person found" check
+posecast_test(estimators person_check LIBS posecast::estimators)

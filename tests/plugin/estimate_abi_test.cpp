@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <unistd.h>
 
 #include <dlfcn.h>
@@ -265,13 +267,18 @@ TEST_F(Estimate, BadArgumentsAndFilesFailWithMessages) {
   EXPECT_EQ(api_->estimate(sim_, depth_.data(), pixels_, nullptr, joints),
             POSECAST_ERROR_INVALID_ARGUMENT);
   EXPECT_NE(Error().find("render() first"), std::string::npos) << Error();
-  // an empty frame has no body to describe
-  std::vector<float> empty(pixels_, 0.f);
+  // an empty frame, a single reading and sensor noise hold no person: their own status, and
+  // nothing is written
   ASSERT_EQ(api_->render(sim_, &frame_), POSECAST_OK);
-  const posecast_status s = api_->estimate(sim_, empty.data(), pixels_, nullptr, joints);
-  if (s != POSECAST_OK) {
-    EXPECT_GT(Error().size(), 10u);
-    // nothing was written by a failed call
+  std::vector<float> empty(pixels_, 0.f), one(pixels_, 0.f), noise(pixels_);
+  one[pixels_ / 2 + 88] = 3.f;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> range(0.5f, 5.f);
+  for (float& d : noise) d = range(rng);
+  for (const std::vector<float>* frame : {&empty, &one, &noise}) {
+    EXPECT_EQ(api_->estimate(sim_, frame->data(), pixels_, nullptr, joints),
+              POSECAST_ERROR_NO_PERSON);
+    EXPECT_NE(Error().find("no person found"), std::string::npos) << Error();
     for (double v : joints) EXPECT_EQ(v, -7);
   }
   // and a good call clears the message

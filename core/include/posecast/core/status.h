@@ -21,6 +21,7 @@ enum class StatusCode {
   kIoError,          ///< the operating system refused a read or a write
   kUnsupported,      ///< a valid request this build cannot serve (format, ABI version)
   kInternal,         ///< a third-party library failed in an unexpected way
+  kNoPerson,         ///< an estimate's input holds no person (an empty or implausible cloud)
 };
 
 /// Returns a short lowercase name of a code, e.g. "invalid argument".
@@ -62,6 +63,7 @@ inline Status UnsupportedError(std::string m) {
   return Status(StatusCode::kUnsupported, std::move(m));
 }
 inline Status InternalError(std::string m) { return Status(StatusCode::kInternal, std::move(m)); }
+inline Status NoPersonError(std::string m) { return Status(StatusCode::kNoPerson, std::move(m)); }
 
 /// Either a value of type T or a failed Status.
 template <typename T>

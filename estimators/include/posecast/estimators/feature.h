@@ -91,6 +91,9 @@ class FeatureExtractor {
 
   /// Depth frame -> world point cloud -> pre-processing (Sec. 2.2.1) -> feature.
   StatusOr<Eigen::VectorXf> Extract(const DepthImage& input) const;
+  /// The same, with `kept` (when not null) describing the pre-processed cloud the feature was
+  /// taken from.
+  StatusOr<Eigen::VectorXf> Extract(const DepthImage& input, CloudSummary* kept) const;
 
   /// Threads one Extract / ExtractFromCloud call may use inside (0 = DefaultThreadCount(),
   /// default 1): VISH's organised-image pre-processing, frame normals and nodes. The vector

@@ -35,6 +35,9 @@ struct ScoredFrame {
   Pose15 truth;
   Pose15 estimate;
   std::array<bool, kJointCount> truth_valid;  ///< false: the joint has no ground truth
+  /// false: the estimator gave no pose for the frame (e.g. it found no person); the frame is
+  /// counted in ErrorSummary::unestimated_frames and not in the errors
+  bool estimated = true;
 
   ScoredFrame() { truth_valid.fill(true); }
 };
@@ -44,6 +47,7 @@ struct ErrorSummary {
   std::string sequence;          ///< the sequence, "" for the overall summary
   int frames = 0;                ///< frames scored (N_f)
   int skipped_frames = 0;        ///< frames without any valid ground-truth joint
+  int unestimated_frames = 0;    ///< frames the estimator gave no pose for (not scored)
   long joints = 0;               ///< joint errors pooled (sum of N_s)
   double zeta1_m = 0;            ///< Eq. (2.12)/(4.5): mean over frames of the mean joint error
   double zeta1_std_m = 0;        ///< population std of the pooled joint errors (see above)

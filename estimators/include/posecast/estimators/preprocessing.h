@@ -104,6 +104,27 @@ struct PreprocessParams {
   Status Validate() const;
 };
 
+/// What pre-processing kept of a frame: enough to tell a person from an empty frame, a stray
+/// pixel or sensor noise.
+struct CloudSummary {
+  int points = 0;
+  /// the 2nd and 98th percentiles of the points' world x, y and z (metres): the cloud's extent
+  /// without its few stray points; zero for an empty cloud
+  Eigen::Vector3d low = Eigen::Vector3d::Zero(), high = Eigen::Vector3d::Zero();
+};
+CloudSummary SummariseCloud(const PointCloud& cloud);
+
+/// The fewest points a pre-processed cloud may hold to be a person (a person 5 m from an
+/// SR4000 still gives about a thousand).
+inline constexpr int kMinPersonPoints = 50;
+/// The largest robust extent of a person, metres: across (world x and y each), and in height.
+inline constexpr double kMaxPersonWidthM = 3.0, kMaxPersonHeightM = 2.6;
+
+/// Ok when `kept` can be a person's cloud; else a kNoPerson status saying what is wrong: fewer
+/// than kMinPersonPoints points, or a robust extent beyond a person's. An estimate of such a
+/// frame would be a confident pose of nothing.
+Status CheckPersonCloud(const CloudSummary& kept);
+
 /// CropToRegion then RemoveOutliers, as configured: P -> P_A -> P_H; `threads` as in
 /// RemoveOutliers.
 StatusOr<PointCloud> Preprocess(const PointCloud& cloud, const PreprocessParams& params,

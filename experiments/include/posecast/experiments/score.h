@@ -7,7 +7,9 @@
 // Predictions, either
 //  - CSV with a header row and at least the columns frame, joint, world_x, world_y, world_z
 //    (world metres), plus a `sequence` column (the sequence folder's name) when the truth holds
-//    more than one sequence; or
+//    more than one sequence, and an optional `status` column: "ok", or "no_person" / "error"
+//    for a frame the estimator gave no pose for (its coordinates may be empty; every row of
+//    the frame says so), which is counted as not estimated rather than scored; or
 //  - ITOP-style HDF5 (the file starts with HDF5's signature): dataset real_world_coordinates,
 //    N x 15 x 3 float, ITOP's frame (x right, y up, z forward, metres = posecast's camera frame
 //    with y negated). Row r is the r-th truth frame, sequences in name order, frames ascending;
@@ -16,6 +18,7 @@
 
 #include <array>
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,6 +37,8 @@ struct Predictions {
   /// CSV: (sequence or "", frame) -> joints and which of them were given
   std::map<std::pair<std::string, int>, std::pair<Pose15, std::array<bool, kJointCount>>> csv;
   std::vector<Pose15> rows;  ///< HDF5: real_world_coordinates rows
+  /// CSV: the (sequence or "", frame) the estimator gave no pose for (status not "ok")
+  std::set<std::pair<std::string, int>> unestimated;
 };
 
 /// Reads a CSV or ITOP HDF5 prediction file (errors name the file, line and column).

@@ -89,6 +89,10 @@ typedef int32_t posecast_status;
 #define POSECAST_ERROR_UNSUPPORTED 4      /* e.g. an ABI version this plug-in cannot serve */
 #define POSECAST_ERROR_INTERNAL 5         /* an unexpected failure inside the plug-in */
 #define POSECAST_ERROR_BUFFER_TOO_SMALL 6 /* a caller buffer holds fewer than width*height */
+/* estimate(): the frame holds no person: after pre-processing, too few points or a cloud no
+ * person's shape fits (an empty, a one-pixel or a noise frame); nothing is written. A host that
+ * predates the code sees a failure, as for any other nonzero status. */
+#define POSECAST_ERROR_NO_PERSON 7
 
 /* Capability bits of posecast_plugin.capabilities. */
 #define POSECAST_CAP_DEPTH 0x1u        /* render(): depth_m, range_m, amplitude, valid */
