@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "posecast/core/data_paths.h"
+#include "posecast/core/file_read.h"
 
 namespace posecast {
 namespace {
@@ -80,11 +81,9 @@ StatusOr<ActionManifest> ParseActionManifest(const std::string& yaml_text,
 
 StatusOr<ActionManifest> LoadActionManifest(const std::string& path_in) {
   const std::string path = path_in.empty() ? DataPath("mocap/actions.yaml") : path_in;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open action manifest");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ParseActionManifest(ss.str(), path, std::filesystem::path(path).parent_path().string());
+  POSECAST_ASSIGN_OR_RETURN(const std::string text,
+                            ReadInputFile(path, uint64_t{16} << 20, "action manifest"));
+  return ParseActionManifest(text, path, std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace posecast

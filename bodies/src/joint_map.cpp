@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "posecast/core/data_paths.h"
+#include "posecast/core/file_read.h"
 
 namespace posecast {
 namespace {
@@ -21,11 +22,7 @@ std::string At(const std::string& source, const YAML::Node& node) {
 }
 
 StatusOr<std::string> ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return ReadInputFile(path, uint64_t{16} << 20, "joint map");
 }
 
 }  // namespace

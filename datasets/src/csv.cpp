@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "posecast/core/file_read.h"
 #include "posecast/core/joints.h"
 
 namespace posecast {
@@ -85,8 +86,10 @@ StatusOr<Eigen::Vector3d> CsvTable::Xyz(size_t r, const std::string& prefix) con
 }
 
 StatusOr<CsvTable> ReadCsv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open");
+  // joints and predictions of a few million frames fit in 1 GiB
+  constexpr uint64_t kMaxCsvBytes = uint64_t{1} << 30;
+  POSECAST_ASSIGN_OR_RETURN(const std::string text, ReadInputFile(path, kMaxCsvBytes, "CSV"));
+  std::istringstream in(text);
   CsvTable csv;
   csv.path = path;
   std::string line;

@@ -8,6 +8,7 @@
 #include "amm_file.h"
 #include "posecast/core/atomic_file.h"
 #include "posecast/core/byte_io.h"
+#include "posecast/core/file_read.h"
 #include "posecast/core/hash.h"
 #include "posecast/core/parallel.h"
 
@@ -318,12 +319,9 @@ Status SaveModel(const std::string& path, const PoseModel& model) {
 }
 
 StatusOr<PoseModel> LoadModel(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open the model file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) return IoError(path + ": read failed");
-  return ParseModel(s.str(), path);
+  POSECAST_ASSIGN_OR_RETURN(const std::string bytes,
+                            ReadInputFile(path, kMaxModelFileBytes, "model"));
+  return ParseModel(bytes, path);
 }
 
 }  // namespace posecast

@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "posecast/core/data_paths.h"
+#include "posecast/core/file_read.h"
 
 namespace posecast {
 namespace {
@@ -347,14 +348,13 @@ StatusOr<SensorPreset> ParseSensorPreset(const std::string& yaml_text, const std
 StatusOr<SensorPreset> LoadSensorPreset(const std::string& name_or_path) {
   const std::string path =
       LooksLikePath(name_or_path) ? name_or_path : DataPath("presets/" + name_or_path + ".yaml");
-  std::ifstream in(path);
-  if (!in) {
-    if (LooksLikePath(name_or_path)) return NotFoundError(path + ": cannot open sensor preset");
+  StatusOr<std::string> text = ReadInputFile(path, uint64_t{16} << 20, "sensor preset");
+  if (!text.ok()) {
+    if (LooksLikePath(name_or_path) || text.status().code() != StatusCode::kNotFound)
+      return text.status();
     return NotFoundError("unknown sensor preset '" + name_or_path + "': cannot open " + path);
   }
-  std::stringstream text;
-  text << in.rdbuf();
-  POSECAST_ASSIGN_OR_RETURN(SensorPreset preset, ParseSensorPreset(text.str(), path));
+  POSECAST_ASSIGN_OR_RETURN(SensorPreset preset, ParseSensorPreset(*text, path));
   if (preset.name.empty() && !LooksLikePath(name_or_path)) preset.name = name_or_path;
   return preset;
 }

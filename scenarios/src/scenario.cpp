@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "posecast/core/file_read.h"
 #include "posecast/scenarios/occluders.h"
 #include "scenario_parser.h"
 
@@ -403,12 +404,11 @@ StatusOr<Scenario> ParseScenario(const std::string& yaml_text, const std::string
 }
 
 StatusOr<Scenario> LoadScenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open the scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return IoError(path + ": read failed");
-  return ParseScenario(text.str(), path);
+  // a scenario is a page of YAML; 64 MiB is far above any real one
+  constexpr uint64_t kMaxScenarioBytes = uint64_t{64} << 20;
+  POSECAST_ASSIGN_OR_RETURN(const std::string text,
+                            ReadInputFile(path, kMaxScenarioBytes, "scenario"));
+  return ParseScenario(text, path);
 }
 
 StatusOr<Scenario> DefaultScenario() {

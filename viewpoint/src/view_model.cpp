@@ -10,6 +10,7 @@
 
 #include "posecast/core/atomic_file.h"
 #include "posecast/core/byte_io.h"
+#include "posecast/core/file_read.h"
 #include "posecast/core/hash.h"
 
 namespace posecast {
@@ -369,12 +370,10 @@ Status SaveViewModel(const std::string& path, const ViewModel& model) {
 }
 
 StatusOr<ViewModel> LoadViewModel(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open the viewpoint model");
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) return IoError(path + ": read failed");
-  return ParseViewModel(s.str(), path);
+  // it embeds a pose model, so it may be as large as one
+  POSECAST_ASSIGN_OR_RETURN(const std::string bytes,
+                            ReadInputFile(path, kMaxModelFileBytes, "viewpoint model"));
+  return ParseViewModel(bytes, path);
 }
 
 }  // namespace posecast

@@ -59,6 +59,9 @@ inline constexpr char kModelFileMagic[12] = {'P', 'O', 'S', 'E', 'C', 'A',
                                              'S', 'T', 'M', 'D', 'L', '\0'};
 inline constexpr uint32_t kModelFileVersion = 5;
 inline constexpr size_t kModelFileHeaderBytes = 32;
+/// The largest model file LoadModel reads (4 GiB; a k-NN model of a million 1,000-value rows
+/// is 4 GB): a larger file, a device or a FIFO is refused before any byte is held.
+inline constexpr uint64_t kMaxModelFileBytes = uint64_t{4} << 30;
 
 enum class ModelKind : uint8_t { kKnn = 1, kSvm = 2, kAmm = 3, kNeural = 4 };
 
