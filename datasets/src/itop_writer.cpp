@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <vector>
 
@@ -17,6 +18,41 @@ namespace {
 constexpr int kIdBytes = 8;  // "SS_FFFFF"
 constexpr int kMaxFrames = 100000;
 
+// When a write fails (a full disk), H5Fclose fails too and HDF5 keeps the half-closed file
+// among its ids; the H5close it registers with atexit then closes it again and crashes
+// (SIGSEGV in H5F__close_cb). posecast closes every file it opens itself, so the library's
+// exit handler is turned off before HDF5 starts; a file whose close failed is left to the
+// operating system, and its temporary is removed by AtomicFile.
+const bool kNoHdf5AtExit = H5dont_atexit() >= 0;
+
+// the operating system's reason for the HDF5 failure just reported (the sec2 driver's
+// "error message = '...'", e.g. "No space left on device"); empty when HDF5 names none. Call
+// it before any other HDF5 call, which clears the error stack.
+std::string SystemCause() {
+  std::string cause;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_DOWNWARD,
+      [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+        auto* out = static_cast<std::string*>(data);
+        const char* key = "error message = '";
+        const char* m = e->desc != nullptr ? std::strstr(e->desc, key) : nullptr;
+        if (m != nullptr && out->empty()) {
+          m += std::strlen(key);
+          const char* end = std::strchr(m, '\'');
+          *out = end != nullptr ? std::string(m, end) : std::string(m);
+        }
+        return 0;
+      },
+      &cause);
+  return cause;
+}
+
+// an HDF5 failure at `where`: an i/o error naming the system's cause when there is one
+Status Hdf5Failure(const std::string& where, const std::string& what, const std::string& cause) {
+  if (cause.empty()) return InternalError(where + ": HDF5 could not " + what);
+  return IoError(where + ": HDF5 could not " + what + ": " + cause);
+}
+
 // one dataset growing along its first axis
 struct Stream {
   hid_t dataset = -1;
@@ -24,9 +60,12 @@ struct Stream {
   std::vector<hsize_t> inner;  // the dimensions after N
   hsize_t rows = 0;
 
-  void Close() {
-    if (dataset >= 0) H5Dclose(dataset);
+  // closes the dataset (which writes its cached chunks); false, with *cause, when that failed
+  bool Close(std::string* cause) {
+    const bool ok = dataset < 0 || H5Dclose(dataset) >= 0;
+    if (!ok && cause->empty()) *cause = SystemCause();
     dataset = -1;
+    return ok;
   }
 };
 
@@ -74,16 +113,16 @@ Status AppendRow(Stream* s, const void* values, const std::string& where) {
     start.push_back(0);
     count.push_back(d);
   }
-  if (H5Dset_extent(s->dataset, size.data()) < 0) {
-    return InternalError(where + ": HDF5 could not extend a dataset");
-  }
+  if (H5Dset_extent(s->dataset, size.data()) < 0)
+    return Hdf5Failure(where, "extend a dataset", SystemCause());
   const hid_t file_space = H5Dget_space(s->dataset);
   H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
   const hid_t mem_space = H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr);
   const herr_t rc = H5Dwrite(s->dataset, s->mem_type, mem_space, file_space, H5P_DEFAULT, values);
+  const std::string cause = rc < 0 ? SystemCause() : std::string();
   H5Sclose(mem_space);
   H5Sclose(file_space);
-  if (rc < 0) return InternalError(where + ": HDF5 could not write a frame");
+  if (rc < 0) return Hdf5Failure(where, "write a frame", cause);
   ++s->rows;
   return Status::Ok();
 }
@@ -103,24 +142,30 @@ struct ItopWriter::Impl {
   std::vector<float> depth;
   std::vector<int8_t> seg;
 
-  // closes every HDF5 handle; true when all closed cleanly
-  bool CloseHandles() {
+  // closes every HDF5 handle; true when all closed cleanly, else *cause says why (or is empty)
+  bool CloseHandles(std::string* cause) {
     bool ok = true;
     for (Stream* s : {&data, &depth_id, &labels_id, &is_valid, &visible, &image_coords,
                       &world_coords, &segmentation}) {
-      s->Close();
+      ok = s->Close(cause) && ok;
     }
     if (id_type >= 0) H5Tclose(id_type);
     id_type = -1;
-    if (depth_h5 >= 0) ok = H5Fclose(depth_h5) >= 0 && ok;
-    if (labels_h5 >= 0) ok = H5Fclose(labels_h5) >= 0 && ok;
-    depth_h5 = labels_h5 = -1;
+    for (hid_t* f : {&depth_h5, &labels_h5}) {
+      if (*f < 0) continue;
+      if (H5Fclose(*f) < 0) {
+        ok = false;
+        if (cause->empty()) *cause = SystemCause();
+      }
+      *f = -1;
+    }
     return ok;
   }
 
   ~Impl() {
     QuietHdf5 quiet;
-    CloseHandles();
+    std::string ignored;
+    CloseHandles(&ignored);
     // the AtomicFile members remove the temporaries unless Close() committed them
   }
 };
@@ -294,14 +339,16 @@ Status ItopWriter::Close() {
   if (m.closed) return Status::Ok();
   m.closed = true;
   bool ok;
+  std::string cause;
   {
     QuietHdf5 quiet;
-    ok = m.CloseHandles();
+    ok = m.CloseHandles(&cause);
   }
   if (!ok) {
     m.depth_file.Discard();
     m.labels_file.Discard();
-    return IoError(m.depth_path + ": HDF5 could not finish the files");
+    return IoError(m.depth_path + ": HDF5 could not finish the files" +
+                   (cause.empty() ? std::string() : ": " + cause));
   }
   if (m.options.fsync) {
     for (AtomicFile* f : {&m.depth_file, &m.labels_file}) {

@@ -16,3 +16,5 @@ posecast_test(datasets occlusion_outputs LIBS posecast::datasets nlohmann_json::
 posecast_test(datasets occlusion_generator LIBS posecast::datasets nlohmann_json::nlohmann_json)
 # sharded generation: the partition, and merged parts against a single run byte for byte
 posecast_test(datasets shards LIBS posecast::datasets)
+# a full disk (a small tmpfs, when the test may mount one) while the pair is written
+posecast_test(datasets itop_writer_full_disk LIBS posecast::datasets)
