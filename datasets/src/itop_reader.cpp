@@ -7,6 +7,7 @@
 #include <optional>
 #include <utility>
 
+#include "posecast/core/file_read.h"
 #include "quiet_hdf5.h"
 
 namespace posecast {
@@ -14,6 +15,11 @@ namespace {
 
 // the most values one dataset may hold: 2^31 (8 GiB of float32), far above any ITOP file
 constexpr hsize_t kMaxElements = hsize_t{1} << 31;
+// the largest HDF5 file opened, the most its values may inflate (see CheckStorage), and the
+// bytes any dataset may hold without storing them
+constexpr uint64_t kMaxHdf5FileBytes = uint64_t{1} << 40;
+constexpr uint64_t kMaxInflation = 1100;
+constexpr uint64_t kStorageSlackBytes = uint64_t{1} << 16;
 
 // one open HDF5 file, closed on scope exit
 class H5File {
@@ -26,8 +32,43 @@ class H5File {
   H5File(const H5File&) = delete;
   H5File& operator=(const H5File&) = delete;
   Status Check() const {
+    POSECAST_RETURN_IF_ERROR(CheckInputFile(path_, kMaxHdf5FileBytes, "HDF5").status());
     if (id_ < 0) return InvalidArgumentError(path_ + ": HDF5 cannot open the file");
     return Status::Ok();
+  }
+
+  // Only datasets whose values lie in this file are read: a virtual dataset (which may map
+  // onto itself, and HDF5 then recurses until it crashes) or one in external raw files is
+  // refused by name.
+  Status CheckKind(hid_t ds, const char* name) const {
+    const hid_t dcpl = H5Dget_create_plist(ds);
+    if (dcpl < 0) return InvalidArgumentError(path_ + ": cannot read the layout of '" + name + "'");
+    const H5D_layout_t layout = H5Pget_layout(dcpl);
+    const int external = H5Pget_external_count(dcpl);
+    H5Pclose(dcpl);
+    if (layout == H5D_VIRTUAL)
+      return UnsupportedError(path_ + ": '" + name +
+                              "' is a virtual dataset; expected its values stored in this file");
+    if (external != 0)
+      return UnsupportedError(path_ + ": '" + name +
+                              "' is stored in external files; expected its values in this file");
+    if (layout != H5D_CONTIGUOUS && layout != H5D_CHUNKED && layout != H5D_COMPACT)
+      return InvalidArgumentError(path_ + ": '" + name + "' has an unknown storage layout");
+    return Status::Ok();
+  }
+
+  // A dataset's shape may claim far more values than the file stores (unwritten values read as
+  // the fill value): 2e7 rows in a 1.4 KB file would take gigabytes. What is read must be at
+  // most kMaxInflation times the bytes the dataset takes in the file (deflate's best ratio is
+  // about 1032:1, so a compressed ITOP dataset always passes), plus a little for tiny ones.
+  Status CheckStorage(hid_t ds, const char* name, uint64_t bytes) const {
+    const uint64_t stored = H5Dget_storage_size(ds);
+    const uint64_t allowed = stored * kMaxInflation + kStorageSlackBytes;
+    if (bytes <= allowed) return Status::Ok();
+    return InvalidArgumentError(path_ + ": '" + name + "' claims " + std::to_string(bytes) +
+                                " bytes of values but stores " + std::to_string(stored) +
+                                " in the file; expected at most " + std::to_string(kMaxInflation) +
+                                " times that");
   }
 
   // reads dataset `name`, whose shape must be (N, inner...), as `mem_type` into *out; *n = N.
@@ -39,6 +80,10 @@ class H5File {
               const std::optional<std::pair<hsize_t, hsize_t>>& rows = std::nullopt) const {
     const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
     if (ds < 0) return InvalidArgumentError(path_ + ": no dataset '" + name + "'");
+    if (Status kind = CheckKind(ds, name); !kind.ok()) {
+      H5Dclose(ds);
+      return kind;
+    }
     const hid_t space = H5Dget_space(ds);
     const int rank = H5Sget_simple_extent_ndims(space);
     std::vector<hsize_t> dims(rank > 0 ? rank : 0);
@@ -84,8 +129,10 @@ class H5File {
                             nullptr);
         mem_space = H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr);
       }
-      out->resize(count);
-      if (count > 0 && H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, out->data()) < 0)
+      status = CheckStorage(ds, name, count * sizeof(T));
+      if (status.ok()) out->resize(count);
+      if (status.ok() && count > 0 &&
+          H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, out->data()) < 0)
         status = InvalidArgumentError(path_ + ": cannot read '" + name + "' as its ITOP type");
       if (mem_space != H5S_ALL) H5Sclose(mem_space);
     }
@@ -117,8 +164,14 @@ class H5File {
     if (*n > kMaxElements / 8)
       return InvalidArgumentError(path_ + ": '" + name + "' lists more than " +
                                   std::to_string(kMaxElements / 8) + " ids");
-    std::vector<char> bytes(*n * 8);
     const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
+    Status checked = CheckKind(ds, name);
+    if (checked.ok()) checked = CheckStorage(ds, name, *n * 8);
+    if (!checked.ok()) {
+      H5Dclose(ds);
+      return checked;
+    }
+    std::vector<char> bytes(*n * 8);
     const hid_t type = H5Tcopy(H5T_C_S1);
     H5Tset_size(type, 8);
     H5Tset_strpad(type, H5T_STR_NULLPAD);
