@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "libsvm_text.h"
 #include "posecast/core/parallel.h"
 
 namespace posecast {
@@ -176,6 +177,11 @@ StatusOr<SvmPoseEstimator> SvmPoseEstimator::FromParts(std::vector<Pose15> proto
   if (prototypes.empty()) return InvalidArgumentError("SVM model: no prototypes");
   if (offset.size() == 0 || offset.size() != scale.size())
     return InvalidArgumentError("SVM model: feature scaling has mismatched sizes");
+  if (offset.size() > (1 << 24))
+    return InvalidArgumentError("SVM model: " + std::to_string(offset.size()) +
+                                " feature values, at most 16777216 are supported");
+  POSECAST_RETURN_IF_ERROR(
+      CheckLibsvmModelText(libsvm_model_text, static_cast<int>(offset.size()), prototypes.size()));
   SvmPoseEstimator e;
   Impl& m = *e.impl_;
   POSECAST_ASSIGN_OR_RETURN(m.model, LoadFromText(libsvm_model_text));

@@ -36,3 +36,4 @@ posecast_test(estimators bayes_to_nn LIBS posecast::estimators)
 posecast_test(estimators key_pose_clusters LIBS posecast::estimators)
 # the reconstructed VISH of Sec. 4.4.2
 posecast_test(estimators feature_reconstruction LIBS posecast::estimators)
+posecast_test(estimators model_file_counts LIBS posecast::estimators)
