@@ -1,6 +1,7 @@
 #include "posecast/bodies/skinned_mesh.h"
 
 #include "assimp_frames.h"
+#include "gltf_check.h"
 
 #include <algorithm>
 #include <array>
@@ -195,8 +196,7 @@ namespace {
 
 // the scene of the file at `path`, owned by `importer`
 StatusOr<const aiScene*> ReadScene(const std::string& path, Assimp::Importer* importer) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(path + ": no such file");
+  POSECAST_RETURN_IF_ERROR(CheckGltfForAssimp(path));
   importer->SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, 4);
   importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
   const aiScene* scene = importer->ReadFile(
@@ -215,6 +215,13 @@ struct SkinnedParts {
   std::vector<const aiNode*> bone_nodes;  // the node of every bone of every skinned mesh
 };
 
+bool AllFinite(const aiMatrix4x4& m) {
+  for (unsigned r = 0; r < 4; ++r)
+    for (unsigned c = 0; c < 4; ++c)
+      if (!std::isfinite(m[r][c])) return false;
+  return true;
+}
+
 StatusOr<SkinnedParts> FindSkinnedParts(const aiScene* scene, const std::string& path) {
   SkinnedParts parts;
   parts.mesh_node.assign(scene->mNumMeshes, nullptr);
@@ -224,6 +231,10 @@ StatusOr<SkinnedParts> FindSkinnedParts(const aiScene* scene, const std::string&
     if (mesh->mNumBones == 0 || !(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
     parts.meshes.push_back(m);
     for (unsigned b = 0; b < mesh->mNumBones; ++b) {
+      if (!AllFinite(mesh->mBones[b]->mOffsetMatrix))
+        return InvalidArgumentError(path + ": mesh '" + mesh->mName.C_Str() + "' bone '" +
+                                    mesh->mBones[b]->mName.C_Str() +
+                                    "' has a non-finite inverse bind matrix");
       const aiNode* node = scene->mRootNode->FindNode(mesh->mBones[b]->mName);
       if (node == nullptr)
         return InvalidArgumentError(path + ": mesh '" + mesh->mName.C_Str() + "' has bone '" +
@@ -332,14 +343,20 @@ int FallbackJoint(const aiNode* mesh_node, const Joints& joints) {
 }
 
 // the four largest weights of each vertex of `mesh`, normalised, into columns base... of `out`
-void WriteWeights(const aiScene* scene, const aiMesh* mesh, const Joints& joints, int fallback,
-                  size_t base, SkinnedMesh* out) {
+Status WriteWeights(const aiScene* scene, const aiMesh* mesh, const Joints& joints, int fallback,
+                    size_t base, const std::string& path, SkinnedMesh* out) {
   std::vector<std::vector<std::pair<float, int>>> w(mesh->mNumVertices);
   for (unsigned b = 0; b < mesh->mNumBones; ++b) {
     const aiBone* bone = mesh->mBones[b];
     const int j = BoneJoint(scene, joints, bone);
     for (unsigned k = 0; k < bone->mNumWeights; ++k) {
       const aiVertexWeight& vw = bone->mWeights[k];
+      if (!std::isfinite(vw.mWeight))
+        return InvalidArgumentError(path + ": mesh '" + mesh->mName.C_Str() + "' vertex " +
+                                    std::to_string(vw.mVertexId) +
+                                    " has a non-finite weight for "
+                                    "bone '" +
+                                    bone->mName.C_Str() + "'; expected finite weights");
       if (vw.mVertexId < mesh->mNumVertices && vw.mWeight > 0)
         w[vw.mVertexId].emplace_back(vw.mWeight, j);
     }
@@ -360,6 +377,7 @@ void WriteWeights(const aiScene* scene, const aiMesh* mesh, const Joints& joints
       out->joint_weights(k, base + v) = static_cast<float>(list[k].first / sum);
     }
   }
+  return Status::Ok();
 }
 
 // the skinned meshes merged: vertices (in the first primitive's bind space), triangles and
@@ -384,6 +402,12 @@ Status MergeMeshes(const aiScene* scene, const SkinnedParts& parts, const Joints
     const Eigen::Affine3f a = mesh_a[s].cast<float>();
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D& p = mesh->mVertices[v];
+      // a NaN here would pass as a body of height -inf and be blamed on the clip much later
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        return InvalidArgumentError(path + ": mesh '" + mesh->mName.C_Str() + "' vertex " +
+                                    std::to_string(v) + " is at (" + std::to_string(p.x) + ", " +
+                                    std::to_string(p.y) + ", " + std::to_string(p.z) +
+                                    "); expected finite coordinates");
       out->bind_vertices.col(base + v) = a * Eigen::Vector3f(p.x, p.y, p.z);
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
@@ -394,7 +418,7 @@ Status MergeMeshes(const aiScene* scene, const SkinnedParts& parts, const Joints
       ++tri;
     }
     const int fallback = FallbackJoint(parts.mesh_node[parts.meshes[s]], joints);
-    WriteWeights(scene, mesh, joints, fallback, base, out);
+    POSECAST_RETURN_IF_ERROR(WriteWeights(scene, mesh, joints, fallback, base, path, out));
     base += mesh->mNumVertices;
   }
   return Status::Ok();

@@ -5,16 +5,16 @@
 #include <assimp/Importer.hpp>
 
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 
 #include "assimp_frames.h"
+#include "gltf_check.h"
 
 namespace posecast {
 
 StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path, MeshUpAxis up) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    return NotFoundError(path + ": no such mesh file");
+  POSECAST_RETURN_IF_ERROR(CheckGltfForAssimp(path));
   Assimp::Importer importer;
   // PreTransformVertices bakes every node transform into the vertices
   const aiScene* scene =
@@ -50,6 +50,11 @@ StatusOr<TriangleMesh> LoadTriangleMesh(const std::string& path, MeshUpAxis up) 
     const aiMesh* mesh = scene->mMeshes[m];
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D& p = mesh->mVertices[v];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        return InvalidArgumentError(path + ": mesh '" + mesh->mName.C_Str() + "' vertex " +
+                                    std::to_string(v) +
+                                    " has a non-finite position; expected "
+                                    "finite coordinates");
       out.vertices.col(static_cast<Eigen::Index>(v0 + v)) =
           (unit * (to_z_up * Eigen::Vector3d(p.x, p.y, p.z))).cast<float>();
     }
