@@ -10,6 +10,7 @@
 #include <string>
 
 #include "posecast/core/atomic_file.h"
+#include "posecast/core/file_read.h"
 
 namespace posecast {
 namespace {
@@ -101,6 +102,9 @@ enum class Want { kRgb8, kGray16, kGray8 };
 
 // the largest image ReadPng* decodes: 16384 x 16384, the largest sensor preset's frame
 constexpr uint64_t kMaxReadPixels = uint64_t{1} << 28;
+// the largest ancillary chunk libpng may allocate, and the largest PNG file read
+constexpr png_alloc_size_t kMaxChunkBytes = png_alloc_size_t{8} << 20;
+constexpr uint64_t kMaxPngFileBytes = uint64_t{2} << 30;
 
 // Decodes `file` (signature already checked and consumed) into `out`. Returns an empty string on
 // success, else a message. `rows` and `out` are owned by the caller, so a longjmp skips no
@@ -120,6 +124,12 @@ std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_
   }
   png_init_io(png, file);
   png_set_sig_bytes(png, 8);
+  // libpng's own bounds, set here rather than trusted from its build: no dimension above the
+  // largest sensor's, no ancillary chunk (text, ICC profile, also once inflated) above 8 MiB,
+  // and few of them, so a chunk length of 0x7fffffff is an error, not a 2 GiB allocation
+  png_set_user_limits(png, 16384, 16384);
+  png_set_chunk_malloc_max(png, kMaxChunkBytes);
+  png_set_chunk_cache_max(png, 256);
   png_read_info(png, info);
   int interlace = 0;
   png_get_IHDR(png, info, &out->width, &out->height, &out->bit_depth, &out->color_type, &interlace,
@@ -174,6 +184,7 @@ std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_
 }
 
 StatusOr<DecodedImage> ReadPng(const std::string& path, Want want) {
+  POSECAST_RETURN_IF_ERROR(CheckInputFile(path, kMaxPngFileBytes, "PNG").status());
   FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
     const Status error = errno == ENOENT ? NotFoundError(path + ": no such file")
