@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <new>
 
 #include "posecast/core/data_paths.h"
 
@@ -36,6 +37,11 @@ int CommandRegistry::Run() const {
     Status status;
     try {
       status = action();
+    } catch (const std::bad_alloc&) {
+      // a size the checks let through still needed more memory than the machine gave
+      status = InternalError(
+          "out of memory: an allocation failed (lower the sensor size, the frames, the threads "
+          "or the scenario's sequences)");
     } catch (const std::exception& e) {
       status = InternalError(e.what());
     }

@@ -71,7 +71,8 @@ posecast_status Guard(posecast_instance* instance, const char* function, Body&& 
   try {
     f = body();
   } catch (const std::bad_alloc&) {
-    f = {POSECAST_ERROR_INTERNAL, "out of memory"};
+    f = {POSECAST_ERROR_INTERNAL,
+         "out of memory: an allocation failed (lower the sensor size or the threads)"};
   } catch (const std::exception& e) {
     f = {POSECAST_ERROR_INTERNAL, std::string("unexpected exception: ") + e.what()};
   } catch (...) {

@@ -115,7 +115,8 @@ posecast_status Create(const posecast_kv* config, uint32_t count, posecast_insta
     if (out != nullptr) *out = nullptr;
     f = CreateImpl(config, count, out);
   } catch (const std::bad_alloc&) {
-    f = {POSECAST_ERROR_INTERNAL, "out of memory"};
+    f = {POSECAST_ERROR_INTERNAL,
+         "out of memory: an allocation failed (lower the sensor size or the threads)"};
   } catch (const std::exception& e) {
     f = {POSECAST_ERROR_INTERNAL, std::string("unexpected exception: ") + e.what()};
   } catch (...) {

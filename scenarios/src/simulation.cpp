@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 
@@ -237,6 +239,53 @@ Status Simulation::Impl::RenderGeometry(int sequence, double t, const CameraPose
 Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Simulation::~Simulation() = default;
 
+namespace {
+
+// the memory the kernel could give this process now (MemAvailable), 0 when unknown
+uint64_t AvailableMemoryBytes() {
+  std::FILE* f = std::fopen("/proc/meminfo", "r");
+  if (f == nullptr) return 0;
+  char line[256];
+  unsigned long long kib = 0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "MemAvailable: %llu kB", &kib) == 1) break;
+  std::fclose(f);
+  return static_cast<uint64_t>(kib) * 1024;
+}
+
+std::string Gigabytes(uint64_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f GB", static_cast<double>(bytes) / 1e9);
+  return buf;
+}
+
+}  // namespace
+
+Status CheckFrameMemory(const Scenario& scenario, const std::vector<SensorPreset>& presets,
+                        const std::vector<int>& subframes, int threads, uint64_t available) {
+  if (available == 0) return Status::Ok();
+  // rough, on the high side: the ray caster's geometry frame, the ToF model's phasor and noise
+  // buffers and the frame record take about 64 bytes a pixel; motion blur keeps one geometry
+  // frame per sub-frame; and each render thread plus the writer's queue holds a frame
+  const uint64_t in_flight = static_cast<uint64_t>(std::max(threads, 1)) + 2;
+  for (size_t s = 0; s < presets.size(); ++s) {
+    const uint64_t pixels = static_cast<uint64_t>(presets[s].intrinsics.width) *
+                            static_cast<uint64_t>(presets[s].intrinsics.height);
+    const uint64_t k = static_cast<uint64_t>(std::max(s < subframes.size() ? subframes[s] : 1, 1));
+    const uint64_t need = pixels * kFrameBytesPerPixel * k * in_flight;
+    if (need <= available) continue;
+    return InvalidArgumentError(
+        scenario.source + ": sensor '" + scenario.sensors[s].name + "' (" +
+        std::to_string(presets[s].intrinsics.width) + " x " +
+        std::to_string(presets[s].intrinsics.height) + " pixels) needs about " + Gigabytes(need) +
+        " of frame buffers (" + std::to_string(kFrameBytesPerPixel) + " bytes a pixel x " +
+        std::to_string(k) + " sub-frames x " + std::to_string(in_flight) +
+        " frames in flight), more than the " + Gigabytes(available) +
+        " this machine has available (MemAvailable); use a smaller sensor or fewer threads");
+  }
+  return Status::Ok();
+}
+
 StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const Scenario& scenario,
                                                          const SimulationOptions& options) {
   auto impl = std::make_unique<Impl>();
@@ -244,6 +293,9 @@ StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const Scenario& scenari
   impl->options = options;
   impl->seed = options.seed ? *options.seed : scenario.seed;
   POSECAST_RETURN_IF_ERROR(impl->Load());
+  const int threads = options.threads > 0 ? options.threads : DefaultThreadCount();
+  POSECAST_RETURN_IF_ERROR(
+      CheckFrameMemory(scenario, impl->presets, impl->subframes, threads, AvailableMemoryBytes()));
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
 }
 

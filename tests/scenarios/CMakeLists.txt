@@ -11,3 +11,4 @@ target_compile_definitions(scenarios_occluders_test PRIVATE
   POSECAST_MAKE_PROPS="$<TARGET_FILE:posecast_make_props>")
 add_dependencies(scenarios_occluders_test posecast_make_props)
 posecast_test(scenarios occlusion LIBS posecast::scenarios)
+posecast_test(scenarios frame_memory LIBS posecast::scenarios)

@@ -118,6 +118,17 @@ struct SimulationOptions {
   RendererBackend backend = RendererBackend::kEmbree;
 };
 
+/// The bytes of frame buffers a pixel of a sensor takes while its frame is made (a high
+/// estimate: geometry frame, ToF buffers, frame record).
+inline constexpr uint64_t kFrameBytesPerPixel = 64;
+
+/// Refuses a scenario whose sensors cannot run in `available` bytes (0 = unknown: passes): a
+/// sensor needs kFrameBytesPerPixel x pixels x its motion-blur `subframes` x (threads + 2)
+/// frames in flight. The error names the scenario's source, the sensor, the estimate and the
+/// limit. Simulation::Create applies it with the machine's MemAvailable (/proc/meminfo).
+Status CheckFrameMemory(const Scenario& scenario, const std::vector<SensorPreset>& presets,
+                        const std::vector<int>& subframes, int threads, uint64_t available);
+
 /// A scenario ready to render.
 class Simulation {
  public:
