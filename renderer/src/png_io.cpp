@@ -124,10 +124,10 @@ std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_
   }
   png_init_io(png, file);
   png_set_sig_bytes(png, 8);
-  // libpng's own bounds, set here rather than trusted from its build: no dimension above the
-  // largest sensor's, no ancillary chunk (text, ICC profile, also once inflated) above 8 MiB,
-  // and few of them, so a chunk length of 0x7fffffff is an error, not a 2 GiB allocation
-  png_set_user_limits(png, 16384, 16384);
+  // libpng's own bounds, set here rather than trusted from its build: no dimension above 10^6
+  // (the pixel count is checked below, with a clearer message), no ancillary chunk (text, ICC
+  // profile, also once inflated) above 8 MiB, and few of them
+  png_set_user_limits(png, 1000000, 1000000);
   png_set_chunk_malloc_max(png, kMaxChunkBytes);
   png_set_chunk_cache_max(png, 256);
   png_read_info(png, info);
@@ -183,8 +183,32 @@ std::string DecodePng(FILE* file, Want want, DecodedImage* out, std::vector<png_
   return std::string();
 }
 
+// Walks the chunk headers after the signature: each chunk's data must lie inside the file.
+// libpng allocates a chunk's claimed length before it finds the file too short (a zTXt chunk
+// of 0x7fffffff bytes took 2 GB in spite of its limits). Returns "" or the problem.
+std::string CheckChunkLengths(FILE* file, uint64_t size) {
+  uint64_t at = 8;
+  while (at + 12 <= size) {
+    unsigned char head[8];
+    if (std::fseek(file, static_cast<long>(at), SEEK_SET) != 0 || std::fread(head, 1, 8, file) != 8)
+      return "cannot read the chunk header at byte " + std::to_string(at);
+    const uint64_t length = uint64_t{head[0]} << 24 | uint64_t{head[1]} << 16 |
+                            uint64_t{head[2]} << 8 | uint64_t{head[3]};
+    const std::string type(reinterpret_cast<const char*>(head + 4), 4);
+    // the data and its 4-byte CRC must fit in what follows the 8-byte chunk header
+    if (length + 4 > size - at - 8)
+      return "chunk '" + type + "' at byte " + std::to_string(at) + " claims " +
+             std::to_string(length) + " bytes, the file has " + std::to_string(size - at - 8) +
+             " after its header";
+    at += 12 + length;
+    if (type == "IEND") break;
+  }
+  std::fseek(file, 8, SEEK_SET);
+  return std::string();
+}
+
 StatusOr<DecodedImage> ReadPng(const std::string& path, Want want) {
-  POSECAST_RETURN_IF_ERROR(CheckInputFile(path, kMaxPngFileBytes, "PNG").status());
+  POSECAST_ASSIGN_OR_RETURN(const uint64_t size, CheckInputFile(path, kMaxPngFileBytes, "PNG"));
   FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
     const Status error = errno == ENOENT ? NotFoundError(path + ": no such file")
@@ -195,6 +219,10 @@ StatusOr<DecodedImage> ReadPng(const std::string& path, Want want) {
   if (std::fread(signature, 1, 8, file) != 8 || png_sig_cmp(signature, 0, 8) != 0) {
     std::fclose(file);
     return InvalidArgumentError(path + ": not a PNG file (bad signature)");
+  }
+  if (const std::string bad = CheckChunkLengths(file, size); !bad.empty()) {
+    std::fclose(file);
+    return InvalidArgumentError(path + ": " + bad);
   }
   DecodedImage image;
   std::vector<png_bytep> rows;

@@ -44,8 +44,11 @@ TEST(PngLimits, ChunkOf0x7fffffffBytesIsAnError) {
   fs::remove(path);
   ASSERT_FALSE(image.ok());
   EXPECT_EQ(image.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(image.status().message().rfind(path + ": ", 0), 0u) << image.status().message();
-  EXPECT_EQ(image.status().message().find('\n'), std::string::npos);
+  // the signature (8) and the IHDR chunk (25) come first, then the zTXt header (12) and 64 bytes
+  EXPECT_EQ(image.status().message(),
+            path +
+                ": chunk 'zTXt' at byte 33 claims 2147483647 bytes, the file has 64 after its "
+                "header");
 }
 
 TEST(PngLimits, DeviceIsRefusedByName) {
