@@ -38,3 +38,5 @@ posecast_test(estimators key_pose_clusters LIBS posecast::estimators)
 posecast_test(estimators feature_reconstruction LIBS posecast::estimators)
 # the estimate's "no person found" check
 posecast_test(estimators person_check LIBS posecast::estimators)
+# model files whose counts disagree with their CRC-checked bytes
+posecast_test(estimators model_file_counts LIBS posecast::estimators)
