@@ -178,13 +178,20 @@ TEST(LoadSkinnedMeshTest, MissingFileIsNotFoundAndNamesIt) {
   EXPECT_NE(mesh.status().message().find("no/such/body.glb"), std::string::npos);
 }
 
-TEST(LoadSkinnedMeshTest, GarbageReportsAssimpsErrorAndTheFile) {
+TEST(LoadSkinnedMeshTest, GarbageReportsTheErrorAndTheFile) {
+  // a .glb that is not one is refused by the glb check before Assimp sees it
   const std::string path = WriteTemp("garbage.glb", "glTF this is not a binary glTF");
   const auto mesh = LoadSkinnedMesh(path);
   ASSERT_FALSE(mesh.ok());
   EXPECT_EQ(mesh.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(mesh.status().message().find(path), std::string::npos);
-  EXPECT_NE(mesh.status().message().find("Assimp"), std::string::npos);
+  EXPECT_NE(mesh.status().message().find("glb"), std::string::npos) << mesh.status().message();
+  // a format only Assimp reads reports Assimp's error
+  const std::string obj = WriteTemp("garbage.fbx", "this is not an FBX file at all");
+  const auto fbx = LoadSkinnedMesh(obj);
+  ASSERT_FALSE(fbx.ok());
+  EXPECT_NE(fbx.status().message().find(obj), std::string::npos);
+  EXPECT_NE(fbx.status().message().find("Assimp"), std::string::npos) << fbx.status().message();
 }
 
 TEST(LoadSkinnedMeshTest, UnskinnedMeshIsRejected) {
