@@ -33,10 +33,12 @@ std::string Fnv1a64Hex(std::string_view bytes) {
   return buf;
 }
 
-uint32_t Crc32(const void* data, size_t size) {
+uint32_t Crc32(const void* data, size_t size) { return Crc32Update(0, data, size); }
+
+uint32_t Crc32Update(uint32_t crc, const void* data, size_t size) {
   static const std::array<uint32_t, 256> table = MakeCrcTable();
   const auto* p = static_cast<const uint8_t*>(data);
-  uint32_t c = 0xFFFFFFFFu;
+  uint32_t c = crc ^ 0xFFFFFFFFu;
   for (size_t i = 0; i < size; ++i) c = table[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
   return c ^ 0xFFFFFFFFu;
 }

@@ -18,6 +18,7 @@
 #include "frame_journal.h"
 #include "posecast/core/atomic_file.h"
 #include "posecast/core/data_paths.h"
+#include "posecast/core/hash.h"
 #include "posecast/renderer/png_io.h"
 #include "posecast/scenarios/simulation.h"
 
@@ -53,6 +54,12 @@ CameraIntrinsics IntrinsicsFromJson(const json& j) {
   return k;
 }
 
+std::string CrcHex(uint32_t crc) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%08x", static_cast<unsigned>(crc));
+  return buf;
+}
+
 bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
          a.cx == b.cx && a.cy == b.cy && a.skew == b.skew;
@@ -80,6 +87,8 @@ struct SequenceWriter::Impl {
   std::optional<CameraIntrinsics> intrinsics;
   std::vector<FrameMeta> frames;
   uint64_t journal_bytes = 0;
+  // CRC-32 of the journal's first journal_bytes bytes, recorded in progress.json
+  uint32_t journal_crc = 0;
   bool resumed = false;
   bool finished = false;
   // reused from frame to frame
@@ -95,10 +104,15 @@ struct SequenceWriter::Impl {
   std::string Path(const std::string& name) const { return (folder / name).string(); }
 
   Status WriteProgress() const {
-    json j = {{"format", "posecast-sequence-progress"}, {"version", 1},
-              {"scenario_name", info.scenario_name},    {"scenario_hash", info.scenario_hash},
-              {"sequence_name", info.sequence_name},    {"frames_done", frames.size()},
-              {"journal_bytes", journal_bytes},         {"finished", finished}};
+    json j = {{"format", "posecast-sequence-progress"},
+              {"version", 1},
+              {"scenario_name", info.scenario_name},
+              {"scenario_hash", info.scenario_hash},
+              {"sequence_name", info.sequence_name},
+              {"frames_done", frames.size()},
+              {"journal_bytes", journal_bytes},
+              {"journal_crc32", journal_crc},
+              {"finished", finished}};
     j["intrinsics"] = intrinsics ? IntrinsicsJson(*intrinsics) : json(nullptr);
     // a shard's part; a whole sequence's record is as it always was
     if (options.first_frame != 0) j["first_frame"] = options.first_frame;
@@ -147,7 +161,21 @@ struct SequenceWriter::Impl {
       }
       // a crash between the journal append and the progress write leaves extra bytes
       if (fs::exists(journal, ec)) fs::resize_file(journal, journal_bytes);
-      std::ifstream jin(journal);
+      std::string text;
+      if (journal_bytes > 0) {
+        POSECAST_ASSIGN_OR_RETURN(text, ReadFileCapped(journal, journal_bytes));
+      }
+      journal_crc = Crc32(text.data(), text.size());
+      // an edit that keeps the records parseable is still refused (a record without the key
+      // is an older posecast's)
+      if (p.contains("journal_crc32") && p["journal_crc32"].get<uint32_t>() != journal_crc) {
+        if (options.force) return false;
+        return InvalidArgumentError(
+            journal + ": its CRC-32 is " + CrcHex(journal_crc) + " but progress.json records " +
+            CrcHex(p["journal_crc32"].get<uint32_t>()) +
+            ": the journal was changed after posecast wrote it (use --force to start over)");
+      }
+      std::istringstream jin(text);
       std::string line;
       while (frames.size() < done && std::getline(jin, line)) {
         frames.push_back(MetaFromJson(json::parse(line)));
@@ -191,6 +219,7 @@ struct SequenceWriter::Impl {
     frames.clear();
     intrinsics.reset();
     journal_bytes = 0;
+    journal_crc = 0;
   }
 
   Status AppendJournal(const FrameMeta& m) {
@@ -207,6 +236,7 @@ struct SequenceWriter::Impl {
       return IoError(path + ": append failed");
     }
     journal_bytes += line.size();
+    journal_crc = Crc32Update(journal_crc, line.data(), line.size());
     return Status::Ok();
   }
 
@@ -459,6 +489,12 @@ Status SequenceWriter::Assemble(const std::vector<std::string>& parts, const std
         return InvalidArgumentError(journal_path + ": shorter than progress.json records (" +
                                     std::to_string(bytes) + " bytes)");
       text.resize(bytes);
+      if (p.contains("journal_crc32") &&
+          p["journal_crc32"].get<uint32_t>() != Crc32(text.data(), text.size()))
+        return InvalidArgumentError(
+            journal_path + ": its CRC-32 is " + CrcHex(Crc32(text.data(), text.size())) +
+            " but progress.json records " + CrcHex(p["journal_crc32"].get<uint32_t>()) +
+            ": the journal was changed after posecast wrote it");
       std::istringstream lines(text);
       std::string line;
       size_t read = 0;
@@ -509,6 +545,7 @@ Status SequenceWriter::Assemble(const std::vector<std::string>& parts, const std
   // the journal as one writer would have appended it, then what Finish() writes
   POSECAST_RETURN_IF_ERROR(WriteAllDurably(im.Path(kJournalFile), journal, false));
   im.journal_bytes = journal.size();
+  im.journal_crc = Crc32(journal.data(), journal.size());
   im.unsynced = true;
   SequenceWriter writer(std::move(impl));
   return writer.Finish();

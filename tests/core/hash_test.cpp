@@ -17,6 +17,10 @@ TEST(Hash, Fnv1a64MatchesTheReferenceVectors) {
 TEST(Hash, Crc32MatchesTheStandardCheckValue) {
   EXPECT_EQ(Crc32("123456789", 9), 0xCBF43926u);
   EXPECT_EQ(Crc32("", 0), 0u);
+  // continued over pieces, the stream's CRC is the whole's
+  EXPECT_EQ(Crc32Update(Crc32("1234", 4), "56789", 5), 0xCBF43926u);
+  EXPECT_EQ(Crc32Update(0, "123456789", 9), 0xCBF43926u);
+  EXPECT_EQ(Crc32Update(Crc32("123456789", 9), "", 0), 0xCBF43926u);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "posecast/core/hash.h"
 #include "posecast/renderer/png_io.h"
 
 namespace posecast {
@@ -265,6 +266,109 @@ TEST_F(SequenceWriterTest, RejectsBadFrames) {
   SequenceInfo no_hash = Info();
   no_hash.scenario_hash.clear();
   EXPECT_FALSE(SequenceWriter::Open((dir_ / "x").string(), no_hash).ok());
+}
+
+// the journal's CRC-32 as progress.json records it
+TEST_F(SequenceWriterTest, ProgressRecordsTheJournalsChecksum) {
+  {
+    auto w = SequenceWriter::Open(dir_.string(), Info());
+    ASSERT_TRUE(w.ok());
+    for (int f = 0; f < 3; ++f) ASSERT_TRUE((*w)->WriteFrame(MakeFrame(f)).ok());
+  }
+  const std::string journal = Slurp(dir_ / "frames.jsonl");
+  const std::string progress = Slurp(dir_ / "progress.json");
+  EXPECT_NE(progress.find("\"journal_crc32\": " +
+                          std::to_string(Crc32(journal.data(), journal.size())) + ","),
+            std::string::npos)
+      << progress;
+  // a resumed writer goes on from the recorded value
+  {
+    auto w = SequenceWriter::Open(dir_.string(), Info());
+    ASSERT_TRUE(w.ok()) << w.status().ToString();
+    ASSERT_TRUE((*w)->WriteFrame(MakeFrame(3)).ok());
+    ASSERT_TRUE((*w)->Finish().ok());
+  }
+  const std::string longer = Slurp(dir_ / "frames.jsonl");
+  EXPECT_NE(Slurp(dir_ / "progress.json")
+                .find("\"journal_crc32\": " + std::to_string(Crc32(longer.data(), longer.size()))),
+            std::string::npos);
+}
+
+TEST_F(SequenceWriterTest, AnEditedJournalIsRefused) {
+  {
+    auto w = SequenceWriter::Open(dir_.string(), Info());
+    ASSERT_TRUE(w.ok());
+    for (int f = 0; f < 3; ++f) ASSERT_TRUE((*w)->WriteFrame(MakeFrame(f)).ok());
+  }
+  // one digit of frame 1's time changed: every record still parses
+  std::string journal = Slurp(dir_ / "frames.jsonl");
+  const size_t at = journal.find("0.04");
+  ASSERT_NE(at, std::string::npos) << journal;
+  journal[at + 3] = '5';
+  { std::ofstream(dir_ / "frames.jsonl", std::ios::binary | std::ios::trunc) << journal; }
+  auto refused = SequenceWriter::Open(dir_.string(), Info());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  const std::string m = refused.status().message();
+  EXPECT_NE(m.find((dir_ / "frames.jsonl").string() + ": its CRC-32 is "), std::string::npos) << m;
+  EXPECT_NE(m.find("--force"), std::string::npos) << m;
+  EXPECT_TRUE(fs::exists(dir_ / "depth" / "000002.png"));  // nothing was touched
+  // --force starts the sequence over
+  SequenceWriterOptions force;
+  force.force = true;
+  auto w = SequenceWriter::Open(dir_.string(), Info(), force);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  EXPECT_FALSE((*w)->resumed());
+  EXPECT_EQ((*w)->frames_done(), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "depth" / "000002.png"));
+}
+
+// the shards' parts assembled: the checksum is the single writer's, and an edited part is refused
+TEST_F(SequenceWriterTest, AssembledChecksumIsTheSingleWritersAndPartsAreChecked) {
+  auto write = [&](const fs::path& folder, int first, int end) {
+    SequenceWriterOptions o;
+    o.first_frame = first;
+    auto w = SequenceWriter::Open(folder.string(), Info(), o);
+    ASSERT_TRUE(w.ok()) << w.status().ToString();
+    for (int f = first; f < end; ++f) ASSERT_TRUE((*w)->WriteFrame(MakeFrame(f)).ok());
+    ASSERT_TRUE((*w)->Finish().ok());
+  };
+  write(dir_ / "single", 0, 4);
+  write(dir_ / "part0", 0, 2);
+  write(dir_ / "part1", 2, 4);
+  const std::vector<std::string> parts = {(dir_ / "part0").string(), (dir_ / "part1").string()};
+  ASSERT_TRUE(SequenceWriter::Assemble(parts, (dir_ / "merged").string(), {}).ok());
+  for (const char* f : {"progress.json", "frames.jsonl", "meta.json", "joints.csv"})
+    EXPECT_EQ(Slurp(dir_ / "merged" / f), Slurp(dir_ / "single" / f)) << f;
+  EXPECT_NE(Slurp(dir_ / "merged" / "progress.json").find("\"journal_crc32\""), std::string::npos);
+  // one digit of part 1's journal changed
+  std::string journal = Slurp(dir_ / "part1" / "frames.jsonl");
+  const size_t at = journal.find("\"time_s\":0.08");
+  ASSERT_NE(at, std::string::npos) << journal;
+  journal[at + 13] = '9';
+  { std::ofstream(dir_ / "part1" / "frames.jsonl", std::ios::binary | std::ios::trunc) << journal; }
+  const Status refused = SequenceWriter::Assemble(parts, (dir_ / "merged2").string(), {});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find((dir_ / "part1" / "frames.jsonl").string() + ": its CRC-32"),
+            std::string::npos)
+      << refused.message();
+}
+
+TEST_F(SequenceWriterTest, ARecordWithoutAChecksumIsResumed) {
+  {
+    auto w = SequenceWriter::Open(dir_.string(), Info());
+    ASSERT_TRUE(w.ok());
+    for (int f = 0; f < 2; ++f) ASSERT_TRUE((*w)->WriteFrame(MakeFrame(f)).ok());
+  }
+  // an older posecast's record
+  std::string progress = Slurp(dir_ / "progress.json");
+  const size_t key = progress.find("  \"journal_crc32\"");
+  ASSERT_NE(key, std::string::npos);
+  progress.erase(key, progress.find('\n', key) + 1 - key);
+  { std::ofstream(dir_ / "progress.json", std::ios::trunc) << progress; }
+  auto w = SequenceWriter::Open(dir_.string(), Info());
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  EXPECT_EQ((*w)->frames_done(), 2);
 }
 
 TEST_F(SequenceWriterTest, CorruptProgressIsAnError) {

@@ -321,6 +321,8 @@ TEST_F(OcclusionOutputsTest, ResumesAJournalWithoutTheOcclusionKeys) {
   { std::ofstream(dir_ / "frames.jsonl", std::ios::binary) << journal; }
   json progress = json::parse(Slurp(dir_ / "progress.json"));
   progress["journal_bytes"] = journal.size();
+  // the older posecast that wrote such a journal recorded no checksum of it
+  progress.erase("journal_crc32");
   { std::ofstream(dir_ / "progress.json") << progress.dump(2); }
 
   auto w = SequenceWriter::Open(dir_.string(), Info(), WithOcclusion());

@@ -15,5 +15,8 @@ uint64_t Fnv1a64(std::string_view bytes);
 std::string Fnv1a64Hex(std::string_view bytes);
 /// CRC-32 (IEEE 802.3 polynomial, reflected, as zlib's crc32) of `size` bytes.
 uint32_t Crc32(const void* data, size_t size);
+/// The CRC-32 of a stream continued by `size` more bytes, as zlib's crc32(crc, data, size):
+/// Crc32Update(Crc32(a), b) == Crc32(a + b), and Crc32Update(0, b) == Crc32(b).
+uint32_t Crc32Update(uint32_t crc, const void* data, size_t size);
 
 }  // namespace posecast

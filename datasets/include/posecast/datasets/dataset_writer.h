@@ -21,7 +21,9 @@
 //                       frame (lists indexed by frame): time_s, occluded_fraction,
 //                       occlusion_target (null without a target), occluder_kind ("" = none) and
 //                       part_occluded ({part name: hidden share} for the parts with pixels)
-//   progress.json       the resume record, rewritten atomically after every frame
+//   progress.json       the resume record, rewritten atomically after every frame: the frames
+//                       done, and the journal's length and CRC-32 (journal_crc32), so that a
+//                       journal changed since it was written is refused on resume
 //   frames.jsonl        one JSON line per finished frame, from which Finish() builds the
 //                       joints, camera and meta files (kept, so a finished sequence can grow)
 //
