@@ -1,11 +1,14 @@
 #include "posecast/core/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <utility>
+#include <vector>
 
 namespace posecast {
 namespace {
@@ -18,7 +21,49 @@ std::string TempPathFor(const std::string& path) {
          std::to_string(counter.fetch_add(1));
 }
 
+// true unless the process is known to be gone (kill(pid, 0) answers "no such process")
+bool ProcessMayBeRunning(long long pid) {
+  if (pid <= 0 || pid > 0x7fffffffLL) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH;
+}
+
 }  // namespace
+
+bool ParseAtomicTempName(std::string_view name, long long* pid) {
+  // "<name>.tmp-<pid>-<n>": a non-empty name, then the digits of pid and n
+  const size_t tmp = name.rfind(".tmp-");
+  if (tmp == std::string_view::npos || tmp == 0) return false;
+  const std::string_view rest = name.substr(tmp + 5);
+  const size_t dash = rest.find('-');
+  if (dash == std::string_view::npos || dash == 0 || dash + 1 == rest.size()) return false;
+  auto digits = [](std::string_view s) {
+    for (char c : s)
+      if (c < '0' || c > '9') return false;
+    return s.size() <= 18;
+  };
+  if (!digits(rest.substr(0, dash)) || !digits(rest.substr(dash + 1))) return false;
+  if (pid) *pid = std::stoll(std::string(rest.substr(0, dash)));
+  return true;
+}
+
+int RemoveStaleTemporaries(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return 0;
+  const long long self = static_cast<long long>(::getpid());
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::directory_iterator(folder, ec)) {
+    long long pid = 0;
+    std::error_code type_ec;
+    if (!e.is_regular_file(type_ec)) continue;
+    if (!ParseAtomicTempName(e.path().filename().string(), &pid)) continue;
+    if (pid == self || ProcessMayBeRunning(pid)) continue;
+    stale.push_back(e.path());
+  }
+  int removed = 0;
+  for (const fs::path& p : stale) removed += fs::remove(p, ec) ? 1 : 0;
+  return removed;
+}
 
 AtomicFile::AtomicFile(std::string path)
     : path_(std::move(path)), temp_path_(path_.empty() ? std::string() : TempPathFor(path_)) {}

@@ -305,6 +305,9 @@ StatusOr<std::unique_ptr<SequenceWriter>> SequenceWriter::Open(
   std::error_code ec;
   fs::create_directories(impl->folder, ec);
   if (ec) return IoError(folder + ": cannot create the folder (" + ec.message() + ")");
+  // what an interrupted run was writing when it was killed: one process writes a folder
+  for (const char* sub : {"", "depth", "labels", "cloud", "occlusion", "amodal_labels", "previews"})
+    RemoveStaleTemporaries((impl->folder / sub).string());
   try {
     POSECAST_ASSIGN_OR_RETURN(impl->resumed, impl->Resume());
   } catch (const std::exception& e) {

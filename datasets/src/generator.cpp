@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "durable.h"
+#include "posecast/core/atomic_file.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/datasets/dataset_writer.h"
 #include "posecast/datasets/itop_writer.h"
@@ -333,14 +334,16 @@ class FrameSink {
     FrameRecord& r = record_;
     ToRecord(frame, &r);
     if (job.write_files) {
-      POSECAST_RETURN_IF_ERROR(Timed(&times_.write_s, [&] { return writer_->WriteFrame(r); }));
-      ++frames_written_;
+      // the preview before the frame: once progress.json counts the frame, a resumed run skips
+      // it, so a kill between the two must not lose the preview
       if (preview_every_ > 0 && job.frame % preview_every_ == 0) {
         POSECAST_RETURN_IF_ERROR(Timed(&times_.preview_s, [&] {
           return WritePreview(frame, writer_->folder(), job.frame, &*png_);
         }));
         ++previews_;
       }
+      POSECAST_RETURN_IF_ERROR(Timed(&times_.write_s, [&] { return writer_->WriteFrame(r); }));
+      ++frames_written_;
     }
     if (itop_writer_) {
       POSECAST_RETURN_IF_ERROR(Timed(&times_.itop_s, [&] { return itop_writer_->Append(r); }));
@@ -438,6 +441,8 @@ StatusOr<GenerateReport> Generate(FrameSource& source, const GenerateOptions& op
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec) return IoError(options.out_dir + ": cannot create folder: " + ec.message());
+  // the run's own files (occlusion summary, a shard's manifest) an interrupted run was writing
+  RemoveStaleTemporaries(options.out_dir);
   const Scenario& scenario = source.scenario();
   const std::vector<SequenceSpec>& sequences = source.sequences();
 

@@ -151,6 +151,8 @@ StatusOr<std::unique_ptr<ItopWriter>> ItopWriter::Create(const std::string& fold
   if (!std::filesystem::is_directory(folder, ec)) {
     return NotFoundError("ITOP writer: folder " + folder + " does not exist");
   }
+  // the pair's temporaries of an interrupted run (kept while their process runs)
+  RemoveStaleTemporaries(folder);
   QuietHdf5 quiet;
   auto impl = std::make_unique<Impl>();
   impl->width = width;

@@ -9,3 +9,8 @@ posecast_test(cli shard)
 target_compile_definitions(cli_shard_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
   POSECAST_CLI="$<TARGET_FILE:posecast>")
 add_dependencies(cli_shard_test posecast posecast_plugin)
+# same bytes from run to run, killed runs resumed without leftovers, outputs checked first
+posecast_test(cli outputs)
+target_compile_definitions(cli_outputs_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
+  POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_outputs_test posecast posecast_plugin)

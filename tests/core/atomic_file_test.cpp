@@ -1,5 +1,6 @@
 #include "posecast/core/atomic_file.h"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -132,6 +133,51 @@ TEST_F(AtomicFileTest, FailuresAreStatuses) {
   ASSERT_TRUE(AtomicFile::WriteAll((dir_ / "g.txt").string(), "abc").ok());
   EXPECT_EQ(Slurp(dir_ / "g.txt"), "abc");
   EXPECT_EQ(FileCount(), 1u);
+}
+
+TEST_F(AtomicFileTest, ParsesOnlyItsOwnTemporaryNames) {
+  long long pid = 0;
+  AtomicFile f((dir_ / "x.h5").string());
+  EXPECT_TRUE(ParseAtomicTempName(fs::path(f.temp_path()).filename().string(), &pid));
+  EXPECT_EQ(pid, static_cast<long long>(::getpid()));
+  EXPECT_TRUE(ParseAtomicTempName("a.json.tmp-123-45", &pid));
+  EXPECT_EQ(pid, 123);
+  for (const char* other : {"a.json", ".tmp-1-2", "a.tmp-1", "a.tmp-1-", "a.tmp--2", "a.tmp-x-2",
+                            "a.tmp-1-2b", "a.tmp-1-2-3"}) {
+    EXPECT_FALSE(ParseAtomicTempName(other, nullptr)) << other;
+  }
+}
+
+// a process that has ended: its pid is free (until the system reuses it)
+long long DeadPid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return child;
+}
+
+TEST_F(AtomicFileTest, RemovesOnlyTheTemporariesOfEndedProcesses) {
+  const long long dead = DeadPid(), self = ::getpid(), parent = ::getppid();
+  auto touch = [&](const std::string& name) { std::ofstream(dir_ / name) << "x"; };
+  const std::string stale1 = "a.h5.tmp-" + std::to_string(dead) + "-0";
+  const std::string stale2 = "b.png.tmp-" + std::to_string(dead) + "-17";
+  const std::string mine = "a.h5.tmp-" + std::to_string(self) + "-3";
+  const std::string live = "c.json.tmp-" + std::to_string(parent) + "-1";
+  for (const std::string& n : {stale1, stale2, mine, live, std::string("d.json"),
+                               std::string("e.tmp-x-1"), std::string("f.tmp-1")}) {
+    touch(n);
+  }
+  fs::create_directories(dir_ / "sub");
+  { std::ofstream(dir_ / "sub" / stale1) << "x"; }
+  EXPECT_EQ(RemoveStaleTemporaries(dir_.string()), 2);
+  EXPECT_FALSE(fs::exists(dir_ / stale1));
+  EXPECT_FALSE(fs::exists(dir_ / stale2));
+  for (const std::string& n : {mine, live, std::string("d.json"), std::string("e.tmp-x-1"),
+                               std::string("f.tmp-1"), std::string("sub/") + stale1}) {
+    EXPECT_TRUE(fs::exists(dir_ / n)) << n;
+  }
+  EXPECT_EQ(RemoveStaleTemporaries((dir_ / "missing").string()), 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "posecast/datasets/dataset_writer.h"
 
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -369,6 +370,35 @@ TEST_F(SequenceWriterTest, ARecordWithoutAChecksumIsResumed) {
   auto w = SequenceWriter::Open(dir_.string(), Info());
   ASSERT_TRUE(w.ok()) << w.status().ToString();
   EXPECT_EQ((*w)->frames_done(), 2);
+}
+
+TEST_F(SequenceWriterTest, OpenRemovesTheTemporariesOfAKilledRun) {
+  {
+    auto w = SequenceWriter::Open(dir_.string(), Info());
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE((*w)->WriteFrame(MakeFrame(0)).ok());
+  }
+  // a process that has ended, and the names its writes had when it was killed
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  const std::string dead = ".tmp-" + std::to_string(child) + "-";
+  const std::string mine = ".tmp-" + std::to_string(::getpid()) + "-";
+  fs::create_directories(dir_ / "previews");
+  for (const std::string& name :
+       {"progress.json" + dead + "7", "depth/000001.png" + dead + "8",
+        "labels/000001.png" + dead + "9", "previews/000001.png" + dead + "10",
+        "depth/000001.png" + mine + "99"}) {
+    std::ofstream(dir_ / name) << "partial";
+  }
+  EXPECT_EQ(TempFiles(), 5);
+  auto w = SequenceWriter::Open(dir_.string(), Info());
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  EXPECT_EQ((*w)->frames_done(), 1);
+  // this process's own temporary may be a write in progress: kept
+  EXPECT_EQ(TempFiles(), 1);
+  EXPECT_TRUE(fs::exists(dir_ / ("depth/000001.png" + mine + "99")));
 }
 
 TEST_F(SequenceWriterTest, CorruptProgressIsAnError) {

@@ -61,4 +61,14 @@ class AtomicFile {
   bool released_ = false;   // the temporary is gone: renamed or removed
 };
 
+/// When `file_name` (a name, not a path) is an AtomicFile temporary "<name>.tmp-<pid>-<n>",
+/// returns true and sets *pid (when not null) to the process that made it.
+bool ParseAtomicTempName(std::string_view file_name, long long* pid);
+
+/// Removes the AtomicFile temporaries in `folder` (not in its subfolders) that a process which
+/// is no longer running left behind: a write interrupted by a kill or a crash. Those of this
+/// process and of any live process are kept, so a guard writing now is never disturbed. Returns
+/// how many were removed; a missing folder has none.
+int RemoveStaleTemporaries(const std::string& folder);
+
 }  // namespace posecast
