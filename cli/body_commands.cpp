@@ -8,6 +8,7 @@
 #include "posecast/bodies/retarget.h"
 #include "posecast/bodies/skinning.h"
 #include "posecast/bodies/static_mesh.h"
+#include "posecast/core/atomic_file.h"
 #include "posecast/core/data_paths.h"
 #include "posecast/renderer/png_io.h"
 #include "posecast/renderer/preview.h"
@@ -76,6 +77,7 @@ Status PreviewMeshFile(const std::string& mesh_path, const std::string& png_path
 }
 
 Status BodyPose(const PoseArgs& a) {
+  POSECAST_RETURN_IF_ERROR(CheckWritableFile(a.out).WithContext("--out"));
   POSECAST_ASSIGN_OR_RETURN(Body body, LoadBody(ResolveInput(a.body)));
   RetargetOptions options;
   options.fps = a.fps;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli_commands.h"
+#include "posecast/core/atomic_file.h"
 #include "posecast/experiments/experiment.h"
 #include "posecast/experiments/feature_shards.h"
 #include "posecast/experiments/results.h"
@@ -59,6 +60,7 @@ std::vector<std::string> SplitList(const std::string& text) {
 Status Run(const EvaluateArgs& a) {
   // a wrong name or feature list fails before the scenario is loaded
   POSECAST_RETURN_IF_ERROR(FindExperiment(a.experiment).status());
+  POSECAST_RETURN_IF_ERROR(CheckWritableFolder(a.out).WithContext("--out"));
   ExperimentOptions o;
   if (!a.features.empty()) POSECAST_RETURN_IF_ERROR(ParseFeatureList(a.features, &o));
   if (!a.knn_index.empty()) POSECAST_RETURN_IF_ERROR(ParseKnnIndexList(a.knn_index, &o));

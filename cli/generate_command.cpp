@@ -10,6 +10,7 @@
 #include "abi_frame_source.h"
 #include "cli_commands.h"
 #include "plugin_host.h"
+#include "posecast/core/atomic_file.h"
 #include "posecast/datasets/generator.h"
 #include "posecast/datasets/shards.h"
 #include "posecast/experiments/feature_shards.h"
@@ -75,6 +76,9 @@ std::string Clock(double seconds) {
 }
 
 Status Run(const GenerateArgs& a) {
+  // a folder that cannot be written fails before the bodies load (--plan-shards writes nothing)
+  if (a.plan_shards == 0 && !a.out.empty())
+    POSECAST_RETURN_IF_ERROR(CheckWritableFolder(a.out).WithContext("--out"));
   StatusOr<Scenario> scenario =
       a.scenario.empty() ? DefaultScenario() : LoadScenario(ResolveInput(a.scenario));
   if (!scenario.ok()) return scenario.status();
@@ -159,6 +163,7 @@ Status Run(const GenerateArgs& a) {
 
 Status RunMerge(const MergeArgs& a) {
   if (a.parts.empty()) return InvalidArgumentError("no part folders given");
+  POSECAST_RETURN_IF_ERROR(CheckWritableFolder(a.out).WithContext("--out"));
   // the parts of a sharded extraction (posecast evaluate --shard) or of a sharded generation
   POSECAST_ASSIGN_OR_RETURN(const std::string format, ShardPartFormat(a.parts.front()));
   if (format == kFeatureShardFormat) {

@@ -45,6 +45,7 @@ struct JointsArgs {
 };
 
 Status MocapJoints(const JointsArgs& a) {
+  POSECAST_RETURN_IF_ERROR(CheckWritableFile(a.out).WithContext("--out"));
   POSECAST_ASSIGN_OR_RETURN(Body body, LoadBody(ResolveInput(a.body)));
   RetargetOptions options;
   options.fps = a.fps;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli_commands.h"
+#include "posecast/core/atomic_file.h"
 #include "posecast/datasets/dataset.h"
 #include "posecast/estimators/model_file.h"
 #include "posecast/estimators/pose_model.h"
@@ -32,6 +33,8 @@ struct TrainArgs {
 };
 
 Status Run(const TrainArgs& a) {
+  // an output that cannot be written fails now, not after the rendering and the extraction
+  POSECAST_RETURN_IF_ERROR(CheckWritableFile(a.out).WithContext("--out"));
   POSECAST_ASSIGN_OR_RETURN(ModelSpec spec, ModelSpec::Parse(a.model, a.k));
   spec.vish_alpha = a.vish_weights;
   spec.nn.threshold = a.threshold;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli_commands.h"
+#include "posecast/core/atomic_file.h"
 #include "posecast/estimators/model_file.h"
 #include "posecast/experiments/viewpoint_eval.h"
 #include "posecast/scenarios/scenario.h"
@@ -43,6 +44,7 @@ StatusOr<std::unique_ptr<Simulation>> Open(const ViewpointArgs& a) {
 }
 
 Status Train(const ViewpointArgs& a) {
+  POSECAST_RETURN_IF_ERROR(CheckWritableFile(a.out).WithContext("--out"));
   POSECAST_ASSIGN_OR_RETURN(PoseModel model, LoadModel(a.model));
   ViewTrainOptions o;
   POSECAST_ASSIGN_OR_RETURN(o.grid, ViewpointGrid::Parse(a.grid));
@@ -77,6 +79,7 @@ Status Train(const ViewpointArgs& a) {
 }
 
 Status Evaluate(const ViewpointArgs& a) {
+  POSECAST_RETURN_IF_ERROR(CheckWritableFolder(a.out).WithContext("--out"));
   POSECAST_ASSIGN_OR_RETURN(ViewModel vm, LoadViewModel(a.viewmodel));
   ViewpointEvalOptions o;
   o.out_dir = a.out;

@@ -27,6 +27,19 @@ bool ProcessMayBeRunning(long long pid) {
   return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH;
 }
 
+// a probe file created and removed in `folder`: the one test that sees read-only file systems
+// and permissions as they are (root passes access(W_OK) on a read-only mount's folder too)
+Status ProbeFolder(const std::string& folder, const std::string& what) {
+  AtomicFile probe((std::filesystem::path(folder) / ".posecast-write-check").string());
+  std::FILE* f = std::fopen(probe.temp_path().c_str(), "wb");
+  if (!f) {
+    return IoError(what + ": cannot write in " + folder + " (" + std::strerror(errno) + ")");
+  }
+  std::fclose(f);
+  probe.Discard();
+  return Status::Ok();
+}
+
 }  // namespace
 
 bool ParseAtomicTempName(std::string_view name, long long* pid) {
@@ -63,6 +76,39 @@ int RemoveStaleTemporaries(const std::string& folder) {
   int removed = 0;
   for (const fs::path& p : stale) removed += fs::remove(p, ec) ? 1 : 0;
   return removed;
+}
+
+Status CheckWritableFolder(const std::string& folder) {
+  namespace fs = std::filesystem;
+  if (folder.empty()) return InvalidArgumentError("the output folder must not be empty");
+  std::error_code ec;
+  // the folder, or the nearest ancestor that exists (the command creates the rest)
+  fs::path existing = fs::absolute(folder, ec);
+  if (ec) existing = folder;
+  while (!fs::exists(existing, ec) && existing.has_relative_path())
+    existing = existing.parent_path();
+  if (!fs::is_directory(existing, ec)) {
+    return InvalidArgumentError(folder + ": " + existing.string() + " is not a folder");
+  }
+  return ProbeFolder(existing.string(), folder);
+}
+
+Status CheckWritableFile(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty()) return InvalidArgumentError("the output file must not be empty");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    return InvalidArgumentError(path + ": is a folder, not a file to write");
+  }
+  fs::path parent = fs::path(path).parent_path();
+  if (parent.empty()) parent = ".";
+  if (!fs::exists(parent, ec)) {
+    return NotFoundError(path + ": the folder " + parent.string() + " does not exist");
+  }
+  if (!fs::is_directory(parent, ec)) {
+    return InvalidArgumentError(path + ": " + parent.string() + " is not a folder");
+  }
+  return ProbeFolder(parent.string(), path);
 }
 
 AtomicFile::AtomicFile(std::string path)

@@ -1,6 +1,6 @@
 // Nothing lost, nothing left over, same bytes: two runs of a seed write the same bytes in every
-// file, and a killed run resumes into the uninterrupted run's files and leaves no temporary
-// behind.
+// file, a killed run resumes into the uninterrupted run's files and leaves no temporary behind,
+// and an output that cannot be written fails before any work.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -158,6 +158,35 @@ TEST_F(OutputsCliTest, AKilledRunResumesIntoTheSameBytesAndLeavesNoTemporary) {
   EXPECT_EQ(TempFilesUnder(killed), 0);
   ASSERT_EQ(Posecast(Generate(dir_ / "whole"), &log), 0) << log;
   ExpectSameFiles(dir_ / "whole", killed);
+}
+
+TEST_F(OutputsCliTest, AnUnwritableOutputFailsBeforeAnyWork) {
+  { std::ofstream(dir_ / "plain") << "a file, not a folder"; }
+  const std::string under_file = (dir_ / "plain" / "out").string();
+  const std::string yaml = (dir_ / "s.yaml").string();
+  std::string log;
+  // train: no frame is rendered when the model file cannot be written
+  EXPECT_EQ(Posecast("train " + yaml + " --model VISH:knn --out /proc/posecast-model.bin", &log),
+            1);
+  EXPECT_NE(log.find("posecast train: --out: /proc/posecast-model.bin: cannot write in /proc"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("rendered"), std::string::npos) << log;
+  EXPECT_EQ(Posecast("train " + yaml + " --model VISH:knn --out " + under_file, &log), 1);
+  EXPECT_NE(log.find("is not a folder"), std::string::npos) << log;
+  EXPECT_EQ(Posecast("train " + yaml + " --model VISH:knn --out " + dir_.string(), &log), 1);
+  EXPECT_NE(log.find("is a folder, not a file"), std::string::npos) << log;
+  // the folder outputs
+  for (const std::string& cmd :
+       {Generate(under_file), "evaluate " + yaml + " --out " + under_file,
+        "merge " + dir_.string() + " --out " + under_file,
+        "viewpoint evaluate " + yaml + " --viewmodel none.bin --out " + under_file,
+        "viewpoint train " + yaml + " --model none.bin --out " + under_file}) {
+    EXPECT_EQ(Posecast(cmd, &log), 1) << cmd;
+    EXPECT_NE(log.find(": --out: " + under_file), std::string::npos) << cmd << "\n" << log;
+    EXPECT_NE(log.find("is not a folder"), std::string::npos) << cmd << "\n" << log;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "female_002_01_cam"));
 }
 
 }  // namespace

@@ -180,5 +180,38 @@ TEST_F(AtomicFileTest, RemovesOnlyTheTemporariesOfEndedProcesses) {
   EXPECT_EQ(RemoveStaleTemporaries((dir_ / "missing").string()), 0);
 }
 
+TEST_F(AtomicFileTest, ChecksOutputsBeforeTheWork) {
+  // a folder that exists, one still to create, and a file in either
+  EXPECT_TRUE(CheckWritableFolder(dir_.string()).ok());
+  EXPECT_TRUE(CheckWritableFolder((dir_ / "new" / "deeper").string()).ok());
+  EXPECT_FALSE(fs::exists(dir_ / "new"));  // checking creates nothing
+  EXPECT_TRUE(CheckWritableFile((dir_ / "model.bin").string()).ok());
+  EXPECT_EQ(FileCount(), 0u);  // the probe is gone
+  // a regular file where a folder should be
+  { std::ofstream(dir_ / "plain") << "x"; }
+  const Status under_file = CheckWritableFolder((dir_ / "plain" / "out").string());
+  EXPECT_FALSE(under_file.ok());
+  EXPECT_NE(under_file.message().find("plain is not a folder"), std::string::npos)
+      << under_file.message();
+  EXPECT_FALSE(CheckWritableFile((dir_ / "plain" / "m.bin").string()).ok());
+  // a missing folder for a file, and a folder given as the file
+  const Status missing = CheckWritableFile((dir_ / "nope" / "m.bin").string());
+  EXPECT_EQ(missing.code(), StatusCode::kNotFound);
+  EXPECT_NE(missing.message().find("does not exist"), std::string::npos) << missing.message();
+  const Status folder = CheckWritableFile(dir_.string());
+  EXPECT_NE(folder.message().find("is a folder, not a file"), std::string::npos);
+  // a folder without write permission (root writes anyway; /proc refuses everyone)
+  const Status proc = CheckWritableFile("/proc/posecast-model.bin");
+  EXPECT_FALSE(proc.ok());
+  EXPECT_NE(proc.message().find("cannot write in /proc"), std::string::npos) << proc.message();
+  EXPECT_FALSE(CheckWritableFolder("/proc/posecast-out").ok());
+  if (::geteuid() != 0) {
+    fs::create_directories(dir_ / "ro");
+    fs::permissions(dir_ / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    EXPECT_FALSE(CheckWritableFolder((dir_ / "ro" / "out").string()).ok());
+    fs::permissions(dir_ / "ro", fs::perms::owner_all);
+  }
+}
+
 }  // namespace
 }  // namespace posecast

@@ -71,4 +71,13 @@ bool ParseAtomicTempName(std::string_view file_name, long long* pid);
 /// how many were removed; a missing folder has none.
 int RemoveStaleTemporaries(const std::string& folder);
 
+/// Checks, before any work, that a command can create `folder` (when missing) and write files
+/// in it: the folder, or its nearest existing ancestor, must be a folder in which a file can be
+/// created (a probe file, created and removed at once). The error names the folder and why.
+Status CheckWritableFolder(const std::string& folder);
+
+/// Checks, before any work, that `path` can be written as a file: it is not a folder, its
+/// folder exists and a file can be created in it. The error names the path and why.
+Status CheckWritableFile(const std::string& path);
+
 }  // namespace posecast
