@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <string_view>
 #include <unordered_map>
@@ -467,6 +468,10 @@ StatusOr<BvhClip> ParseBvh(const std::string& text, const std::string& source,
 }
 
 StatusOr<BvhClip> LoadBvh(const std::string& path, const BvhParseOptions& options) {
+  // a folder opens as a stream whose size reads as the largest offset
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    return InvalidArgumentError(path + ": is a directory, not a BVH file");
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(path + ": cannot open the BVH file");
   in.seekg(0, std::ios::end);

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "posecast/core/message_text.h"
 #include "posecast/scenarios/occluders.h"
 #include "scenario_parser.h"
 
@@ -385,11 +386,16 @@ StatusOr<Scenario> ParseScenario(const std::string& yaml_text, const std::string
                                  const ScenarioParseOptions& options) {
   try {
     scenario_parsing::Parser parser(source, options);
-    return parser.Parse(yaml_text);
+    StatusOr<Scenario> scenario = parser.Parse(yaml_text);
+    // values the messages quote are the file's text: no control character reaches a terminal
+    if (!scenario.ok())
+      return Status(scenario.status().code(),
+                    EscapeForMessage(scenario.status().message(), size_t{1} << 16));
+    return scenario;
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": " << e.msg;
-    return InvalidArgumentError(os.str());
+    return InvalidArgumentError(EscapeForMessage(os.str(), size_t{1} << 16));
   } catch (const std::exception& e) {
     return InternalError(source + ": " + e.what());
   }
@@ -403,6 +409,9 @@ StatusOr<Scenario> ParseScenario(const std::string& yaml_text, const std::string
 }
 
 StatusOr<Scenario> LoadScenario(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    return InvalidArgumentError(path + ": is a directory, not a scenario file");
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(path + ": cannot open the scenario file");
   std::ostringstream text;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "posecast/core/data_paths.h"
+#include "posecast/core/message_text.h"
 
 namespace posecast::scenario_parsing {
 
@@ -31,7 +32,8 @@ Status Parser::Error(const YAML::Node& at, const std::string& key, const std::st
   std::ostringstream os;
   os << source_;
   if (!m.is_null()) os << ":" << m.line + 1 << ":" << m.column + 1;
-  os << ": '" << key << "' " << what;
+  // the key as the file spells it, control characters escaped
+  os << ": " << QuoteForMessage(key) << " " << what;
   return InvalidArgumentError(os.str());
 }
 

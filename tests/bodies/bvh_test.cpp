@@ -444,6 +444,15 @@ TEST(BvhLoad, FileErrorsNameTheFile) {
   EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
 }
 
+TEST(BvhLoad, AFolderIsRefusedByName) {
+  // a folder opens as a stream whose end lies at the largest offset: no size in the message
+  const std::string folder = std::string(POSECAST_TESTDATA_DIR);
+  const StatusOr<BvhClip> clip = LoadBvh(folder);
+  ASSERT_FALSE(clip.ok());
+  EXPECT_EQ(clip.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(clip.status().message(), folder + ": is a directory, not a BVH file");
+}
+
 TEST(BvhParse, MultipleRootsNamesWithSpacesAndBracesOnTheNameLine) {
   const std::string text = R"(HIERARCHY
 ROOT Left Hand {

@@ -189,5 +189,16 @@ TEST_F(OutputsCliTest, AnUnwritableOutputFailsBeforeAnyWork) {
   EXPECT_FALSE(fs::exists(dir_ / "female_002_01_cam"));
 }
 
+TEST_F(OutputsCliTest, FoldersGivenAsFilesAreNamed) {
+  std::string log;
+  EXPECT_EQ(Posecast("mocap info " + dir_.string(), &log), 1);
+  EXPECT_NE(log.find(dir_.string() + ": is a directory, not a BVH file"), std::string::npos) << log;
+  EXPECT_EQ(log.find("9223372036854775807"), std::string::npos) << log;
+  EXPECT_EQ(Posecast("generate " + dir_.string() + " --out " + (dir_ / "o").string(), &log), 1);
+  EXPECT_NE(log.find(dir_.string() + ": is a directory, not a scenario file"), std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("null"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace posecast

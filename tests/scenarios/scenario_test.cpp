@@ -181,6 +181,30 @@ TEST(ScenarioTest, LoadScenarioResolvesAgainstItsFolder) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(ScenarioTest, AFolderIsRefusedByName) {
+  const auto dir = std::filesystem::temp_directory_path() / "posecast_scenario_folder_test";
+  std::filesystem::create_directories(dir);
+  const auto s = LoadScenario(dir.string());
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().message(), dir.string() + ": is a directory, not a scenario file");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ScenarioErrorTest, ControlCharactersInKeysAndValuesAreEscaped) {
+  // an escape sequence and a carriage return in a key, a bell in a value (YAML's escapes)
+  auto s = ParseScenario(std::string(kMinimal) + "\"col\\e[2Jour\\r\": red\n", "s.yaml");
+  ASSERT_FALSE(s.ok());
+  const std::string m = s.status().message();
+  EXPECT_NE(m.find("'col\\x1b[2Jour\\r' is not a known key"), std::string::npos) << m;
+  for (char c : m) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f) << m;
+  std::string text = kMinimal;
+  text.replace(text.find("seed: 7"), 7, "seed: \"4\\a2\"");
+  s = ParseScenario(text, "s.yaml");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.status().message().find("\\x07"), std::string::npos) << s.status().message();
+  for (char c : s.status().message()) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20);
+}
+
 TEST(ScenarioErrorTest, UnknownKeyNamesLineAndColumn) {
   const std::string text = std::string(kMinimal) + "colour: red\n";
   EXPECT_EQ(ErrorOf(text).rfind("test.yaml:14:1: 'colour' is not a known key", 0), 0u)
