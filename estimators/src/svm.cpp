@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "libsvm_text.h"
 #include "posecast/core/parallel.h"
 
 namespace posecast {
@@ -58,6 +59,8 @@ StatusOr<std::string> SaveToText(const svm_model* model) {
 }
 
 StatusOr<ModelPtr> LoadFromText(const std::string& text) {
+  // libsvm would print its complaints about the header on stderr: posecast says them instead
+  POSECAST_RETURN_IF_ERROR(CheckLibsvmHeader(text));
   TempFile tmp;
   if (tmp.path().empty()) return IoError("SVM: cannot create a temporary file for libsvm");
   {

@@ -94,5 +94,45 @@ TEST(Svm, RejectsBadInput) {
   EXPECT_FALSE(svm->Estimate(FeatureMatrix::Zero(1, 5)).ok());
 }
 
+TEST(Svm, AMalformedLibsvmTextIsRefusedWithoutLibsvmPrinting) {
+  const Toy t = MakeToy(40, 5);
+  SvmOptions o;
+  o.prototypes = 4;
+  auto svm = SvmPoseEstimator::Train(t.features, t.poses, o);
+  ASSERT_TRUE(svm.ok());
+  const std::string good = svm->libsvm_model_text();
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string text = good;
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    return text;
+  };
+  const std::pair<std::string, std::string> cases[] = {
+      {"not a model", "'not' is not a key"},
+      {with("kernel_type rbf", "kernel_type nope"), "'kernel_type' must be one of"},
+      {with("gamma ", "gamma x"), "'gamma' must be one number"},
+      {with("nr_class 4", "nr_class 5"), "'rho' must hold 10 values (nr_class 5), found 6"},
+      {with("label 0", "label zero"), "'label' holds 'zero', not a number"},
+      {good.substr(0, good.find("\nSV\n") + 1), "no 'SV' line"},
+      {with("\nSV\n", "\n"), "is not a key of a libsvm model"},
+      {"svm_type c_svc\nrho 1\nSV\n", "'rho' comes before 'nr_class'"},
+      {with("svm_type", "svm_\x1btype"), "'svm_\\x1btype' is not a key"}};
+  for (const auto& [text, message] : cases) {
+    ::testing::internal::CaptureStderr();
+    auto loaded = SvmPoseEstimator::FromParts(svm->prototypes(), svm->offset(), svm->scale(), text);
+    const std::string printed = ::testing::internal::GetCapturedStderr();
+    ASSERT_FALSE(loaded.ok()) << message;
+    EXPECT_NE(loaded.status().message().find(message), std::string::npos)
+        << loaded.status().message();
+    EXPECT_EQ(printed, "") << message;
+  }
+  // the text libsvm wrote passes, and libsvm reads it silently
+  ::testing::internal::CaptureStderr();
+  EXPECT_TRUE(
+      SvmPoseEstimator::FromParts(svm->prototypes(), svm->offset(), svm->scale(), good).ok());
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+}
+
 }  // namespace
 }  // namespace posecast
