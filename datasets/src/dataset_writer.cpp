@@ -308,10 +308,14 @@ StatusOr<std::unique_ptr<SequenceWriter>> SequenceWriter::Open(
   // what an interrupted run was writing when it was killed: one process writes a folder
   for (const char* sub : {"", "depth", "labels", "cloud", "occlusion", "amodal_labels", "previews"})
     RemoveStaleTemporaries((impl->folder / sub).string());
+  // every message about an unusable record says that --force starts over: so it does
   try {
-    POSECAST_ASSIGN_OR_RETURN(impl->resumed, impl->Resume());
+    StatusOr<bool> resumed = impl->Resume();
+    if (!resumed.ok() && !options.force) return resumed.status();
+    impl->resumed = resumed.ok() && *resumed;
   } catch (const std::exception& e) {
-    return IoError(folder + ": " + e.what());
+    if (!options.force) return IoError(folder + ": " + e.what());
+    impl->resumed = false;
   }
   POSECAST_ASSIGN_OR_RETURN(PngEncoder png, PngEncoder::Create(options.png));
   impl->png.emplace(std::move(png));

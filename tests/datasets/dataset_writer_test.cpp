@@ -407,6 +407,23 @@ TEST_F(SequenceWriterTest, CorruptProgressIsAnError) {
   auto w = SequenceWriter::Open(dir_.string(), Info());
   ASSERT_FALSE(w.ok());
   EXPECT_NE(w.status().message().find("progress.json"), std::string::npos);
+  EXPECT_NE(w.status().message().find("--force"), std::string::npos);
+  // as the message says, --force starts over
+  SequenceWriterOptions force;
+  force.force = true;
+  auto over = SequenceWriter::Open(dir_.string(), Info(), force);
+  ASSERT_TRUE(over.ok()) << over.status().ToString();
+  EXPECT_EQ((*over)->frames_done(), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "progress.json"));
+  // and so it does for a journal shorter than its record
+  ASSERT_TRUE((*over)->WriteFrame(MakeFrame(0)).ok());
+  ASSERT_TRUE((*over)->WriteFrame(MakeFrame(1)).ok());
+  fs::resize_file(dir_ / "frames.jsonl", 10);
+  EXPECT_NE(SequenceWriter::Open(dir_.string(), Info()).status().message().find("shorter than"),
+            std::string::npos);
+  auto again = SequenceWriter::Open(dir_.string(), Info(), force);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ((*again)->frames_done(), 0);
 }
 
 }  // namespace
