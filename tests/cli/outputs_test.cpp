@@ -123,6 +123,38 @@ TEST_F(OutputsCliTest, TwoRunsOfASeedWriteTheSameBytesInEveryFile) {
   }
 }
 
+TEST_F(OutputsCliTest, EvaluateWritesTheSameBytesTwice) {
+  // two clips of 6 frames: the 10 frames an experiment needs at least
+  std::ofstream(dir_ / "two.yaml") << R"(schema_version: 1
+name: two-walks
+seed: 11
+frames: 6
+bodies:
+  - {name: female, file: bodies/quaternius-human-female.glb}
+clips:
+  - {file: mocap/cmu-iclone/002_01.bvh, action: walk}
+  - {file: mocap/cmu-3dsmax/131_01.bvh, action: walk2}
+sensors:
+  - name: cam
+    preset: sr4000
+    follow: true
+    pose: {position: [1.0, -2.8, 1.1], look_at: [0.0, 0.0, 0.9]}
+)";
+  const std::string evaluate =
+      "evaluate " + (dir_ / "two.yaml").string() + " --features VISH --no-cv --no-svm --out ";
+  std::string log;
+  ASSERT_EQ(Posecast(evaluate + (dir_ / "one").string(), &log), 0) << log;
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  ASSERT_EQ(Posecast(evaluate + (dir_ / "two").string(), &log), 0) << log;
+  // the feature cache, results.json and the figures
+  const auto files = Files(dir_ / "one");
+  EXPECT_EQ(files.count("results.json"), 1u);
+  int features = 0;
+  for (const auto& [name, bytes] : files) features += name.rfind("cache/", 0) == 0;
+  EXPECT_GE(features, 1);
+  ExpectSameFiles(dir_ / "one", dir_ / "two");
+}
+
 TEST_F(OutputsCliTest, AKilledRunResumesIntoTheSameBytesAndLeavesNoTemporary) {
   Scenario(60);
   const fs::path killed = dir_ / "killed";
