@@ -1,11 +1,14 @@
 #include "posecast/core/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <utility>
+#include <vector>
 
 namespace posecast {
 namespace {
@@ -18,7 +21,95 @@ std::string TempPathFor(const std::string& path) {
          std::to_string(counter.fetch_add(1));
 }
 
+// true unless the process is known to be gone (kill(pid, 0) answers "no such process")
+bool ProcessMayBeRunning(long long pid) {
+  if (pid <= 0 || pid > 0x7fffffffLL) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH;
+}
+
+// a probe file created and removed in `folder`: the one test that sees read-only file systems
+// and permissions as they are (root passes access(W_OK) on a read-only mount's folder too)
+Status ProbeFolder(const std::string& folder, const std::string& what) {
+  AtomicFile probe((std::filesystem::path(folder) / ".posecast-write-check").string());
+  std::FILE* f = std::fopen(probe.temp_path().c_str(), "wb");
+  if (!f) {
+    return IoError(what + ": cannot write in " + folder + " (" + std::strerror(errno) + ")");
+  }
+  std::fclose(f);
+  probe.Discard();
+  return Status::Ok();
+}
+
 }  // namespace
+
+bool ParseAtomicTempName(std::string_view name, long long* pid) {
+  // "<name>.tmp-<pid>-<n>": a non-empty name, then the digits of pid and n
+  const size_t tmp = name.rfind(".tmp-");
+  if (tmp == std::string_view::npos || tmp == 0) return false;
+  const std::string_view rest = name.substr(tmp + 5);
+  const size_t dash = rest.find('-');
+  if (dash == std::string_view::npos || dash == 0 || dash + 1 == rest.size()) return false;
+  auto digits = [](std::string_view s) {
+    for (char c : s)
+      if (c < '0' || c > '9') return false;
+    return s.size() <= 18;
+  };
+  if (!digits(rest.substr(0, dash)) || !digits(rest.substr(dash + 1))) return false;
+  if (pid) *pid = std::stoll(std::string(rest.substr(0, dash)));
+  return true;
+}
+
+int RemoveStaleTemporaries(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return 0;
+  const long long self = static_cast<long long>(::getpid());
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::directory_iterator(folder, ec)) {
+    long long pid = 0;
+    std::error_code type_ec;
+    if (!e.is_regular_file(type_ec)) continue;
+    if (!ParseAtomicTempName(e.path().filename().string(), &pid)) continue;
+    if (pid == self || ProcessMayBeRunning(pid)) continue;
+    stale.push_back(e.path());
+  }
+  int removed = 0;
+  for (const fs::path& p : stale) removed += fs::remove(p, ec) ? 1 : 0;
+  return removed;
+}
+
+Status CheckWritableFolder(const std::string& folder) {
+  namespace fs = std::filesystem;
+  if (folder.empty()) return InvalidArgumentError("the output folder must not be empty");
+  std::error_code ec;
+  // the folder, or the nearest ancestor that exists (the command creates the rest)
+  fs::path existing = fs::absolute(folder, ec);
+  if (ec) existing = folder;
+  while (!fs::exists(existing, ec) && existing.has_relative_path())
+    existing = existing.parent_path();
+  if (!fs::is_directory(existing, ec)) {
+    return InvalidArgumentError(folder + ": " + existing.string() + " is not a folder");
+  }
+  return ProbeFolder(existing.string(), folder);
+}
+
+Status CheckWritableFile(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty()) return InvalidArgumentError("the output file must not be empty");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    return InvalidArgumentError(path + ": is a folder, not a file to write");
+  }
+  fs::path parent = fs::path(path).parent_path();
+  if (parent.empty()) parent = ".";
+  if (!fs::exists(parent, ec)) {
+    return NotFoundError(path + ": the folder " + parent.string() + " does not exist");
+  }
+  if (!fs::is_directory(parent, ec)) {
+    return InvalidArgumentError(path + ": " + parent.string() + " is not a folder");
+  }
+  return ProbeFolder(parent.string(), path);
+}
 
 AtomicFile::AtomicFile(std::string path)
     : path_(std::move(path)), temp_path_(path_.empty() ? std::string() : TempPathFor(path_)) {}

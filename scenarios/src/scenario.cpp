@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "posecast/core/file_read.h"
+#include "posecast/core/message_text.h"
 #include "posecast/scenarios/occluders.h"
 #include "scenario_parser.h"
 
@@ -386,11 +387,16 @@ StatusOr<Scenario> ParseScenario(const std::string& yaml_text, const std::string
                                  const ScenarioParseOptions& options) {
   try {
     scenario_parsing::Parser parser(source, options);
-    return parser.Parse(yaml_text);
+    StatusOr<Scenario> scenario = parser.Parse(yaml_text);
+    // values the messages quote are the file's text: no control character reaches a terminal
+    if (!scenario.ok())
+      return Status(scenario.status().code(),
+                    EscapeForMessage(scenario.status().message(), size_t{1} << 16));
+    return scenario;
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": " << e.msg;
-    return InvalidArgumentError(os.str());
+    return InvalidArgumentError(EscapeForMessage(os.str(), size_t{1} << 16));
   } catch (const std::exception& e) {
     return InternalError(source + ": " + e.what());
   }
@@ -404,7 +410,8 @@ StatusOr<Scenario> ParseScenario(const std::string& yaml_text, const std::string
 }
 
 StatusOr<Scenario> LoadScenario(const std::string& path) {
-  // a scenario is a page of YAML; 64 MiB is far above any real one
+  // a scenario is a page of YAML; 64 MiB is far above any real one (a folder, a device or a
+  // FIFO is refused by name)
   constexpr uint64_t kMaxScenarioBytes = uint64_t{64} << 20;
   POSECAST_ASSIGN_OR_RETURN(const std::string text,
                             ReadInputFile(path, kMaxScenarioBytes, "scenario"));

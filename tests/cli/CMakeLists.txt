@@ -14,3 +14,8 @@ posecast_test(cli ci_loop LIBS posecast::renderer)
 target_compile_definitions(cli_ci_loop_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
   POSECAST_CLI="$<TARGET_FILE:posecast>")
 add_dependencies(cli_ci_loop_test posecast posecast_plugin)
+# same bytes from run to run, killed runs resumed without leftovers, outputs checked first
+posecast_test(cli outputs)
+target_compile_definitions(cli_outputs_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
+  POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_outputs_test posecast posecast_plugin)

@@ -61,4 +61,23 @@ class AtomicFile {
   bool released_ = false;   // the temporary is gone: renamed or removed
 };
 
+/// When `file_name` (a name, not a path) is an AtomicFile temporary "<name>.tmp-<pid>-<n>",
+/// returns true and sets *pid (when not null) to the process that made it.
+bool ParseAtomicTempName(std::string_view file_name, long long* pid);
+
+/// Removes the AtomicFile temporaries in `folder` (not in its subfolders) that a process which
+/// is no longer running left behind: a write interrupted by a kill or a crash. Those of this
+/// process and of any live process are kept, so a guard writing now is never disturbed. Returns
+/// how many were removed; a missing folder has none.
+int RemoveStaleTemporaries(const std::string& folder);
+
+/// Checks, before any work, that a command can create `folder` (when missing) and write files
+/// in it: the folder, or its nearest existing ancestor, must be a folder in which a file can be
+/// created (a probe file, created and removed at once). The error names the folder and why.
+Status CheckWritableFolder(const std::string& folder);
+
+/// Checks, before any work, that `path` can be written as a file: it is not a folder, its
+/// folder exists and a file can be created in it. The error names the path and why.
+Status CheckWritableFile(const std::string& path);
+
 }  // namespace posecast
