@@ -84,7 +84,11 @@ Status CheckLibsvmHeader(std::string_view text) {
         const bool ok = per_class
                             ? IsInt(w[i], key == "nr_sv" ? 0 : -0x7fffffffL, 0x7fffffffL, nullptr)
                             : IsNumber(w[i]);
-        if (!ok) return bad("holds " + QuoteForMessage(w[i]) + ", not a number");
+        if (!ok)
+          return bad("holds " + QuoteForMessage(w[i]) + ", " +
+                     (key == "nr_sv" ? "expected a count >= 0"
+                      : per_class    ? "expected an integer"
+                                     : "not a number"));
       }
     } else {
       return bad("is not a key of a libsvm model");

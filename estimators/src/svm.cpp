@@ -183,6 +183,8 @@ StatusOr<SvmPoseEstimator> SvmPoseEstimator::FromParts(std::vector<Pose15> proto
   if (offset.size() > (1 << 24))
     return InvalidArgumentError("SVM model: " + std::to_string(offset.size()) +
                                 " feature values, at most 16777216 are supported");
+  // the header as libsvm reads it, then every count against the support vectors
+  POSECAST_RETURN_IF_ERROR(CheckLibsvmHeader(libsvm_model_text));
   POSECAST_RETURN_IF_ERROR(
       CheckLibsvmModelText(libsvm_model_text, static_cast<int>(offset.size()), prototypes.size()));
   SvmPoseEstimator e;

@@ -227,7 +227,8 @@ TEST_F(OutputsCliTest, FoldersGivenAsFilesAreNamed) {
   EXPECT_NE(log.find(dir_.string() + ": is a directory, not a BVH file"), std::string::npos) << log;
   EXPECT_EQ(log.find("9223372036854775807"), std::string::npos) << log;
   EXPECT_EQ(Posecast("generate " + dir_.string() + " --out " + (dir_ / "o").string(), &log), 1);
-  EXPECT_NE(log.find(dir_.string() + ": is a directory, not a scenario file"), std::string::npos)
+  EXPECT_NE(log.find(dir_.string() + ": is a directory, expected a regular scenario file"),
+            std::string::npos)
       << log;
   EXPECT_EQ(log.find("null"), std::string::npos) << log;
 }

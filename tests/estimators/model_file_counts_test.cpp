@@ -92,8 +92,10 @@ TEST(ModelFileCounts, NegativeTotalSvIsRefused) {
   const std::string total = Line(m.svm.libsvm_model_text(), "total_sv");
   auto parsed = ParseModel(Altered(m, total, "total_sv -5"), "svm.pcmodel");
   ASSERT_FALSE(parsed.ok());
+  // the header check, which runs first, names the line
   EXPECT_EQ(parsed.status().message(),
-            "svm.pcmodel: SVM model: libsvm text: 'total_sv' is -5, expected 1 to 2147483648");
+            "svm.pcmodel: SVM model: libsvm text line 5: 'total_sv' must be a non-negative "
+            "integer");
 }
 
 TEST(ModelFileCounts, NegativeClassCountIsRefused) {
@@ -104,9 +106,12 @@ TEST(ModelFileCounts, NegativeClassCountIsRefused) {
   changed.insert(6, "-");
   auto parsed = ParseModel(Altered(m, nr_sv, changed), "svm.pcmodel");
   ASSERT_FALSE(parsed.ok());
-  EXPECT_EQ(parsed.status().message(),
-            "svm.pcmodel: SVM model: libsvm text: 'nr_sv' of class 0 is -" +
-                nr_sv.substr(6, nr_sv.find(' ', 6) - 6) + ", expected a count >= 0");
+  // the header check, which runs first, names the line and the value
+  EXPECT_NE(
+      parsed.status().message().find("'nr_sv' holds '-" + nr_sv.substr(6, nr_sv.find(' ', 6) - 6) +
+                                     "', expected a count >= 0"),
+      std::string::npos)
+      << parsed.status().message();
 }
 
 TEST(ModelFileCounts, SupportVectorIndexOutsideTheFeaturesIsRefused) {

@@ -113,7 +113,7 @@ TEST(Svm, AMalformedLibsvmTextIsRefusedWithoutLibsvmPrinting) {
       {with("kernel_type rbf", "kernel_type nope"), "'kernel_type' must be one of"},
       {with("gamma ", "gamma x"), "'gamma' must be one number"},
       {with("nr_class 4", "nr_class 5"), "'rho' must hold 10 values (nr_class 5), found 6"},
-      {with("label 0", "label zero"), "'label' holds 'zero', not a number"},
+      {with("label 0", "label zero"), "'label' holds 'zero', expected an integer"},
       {good.substr(0, good.find("\nSV\n") + 1), "no 'SV' line"},
       {with("\nSV\n", "\n"), "is not a key of a libsvm model"},
       {"svm_type c_svc\nrho 1\nSV\n", "'rho' comes before 'nr_class'"},

@@ -186,7 +186,8 @@ TEST(ScenarioTest, AFolderIsRefusedByName) {
   std::filesystem::create_directories(dir);
   const auto s = LoadScenario(dir.string());
   ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.status().message(), dir.string() + ": is a directory, expected a regular scenario file");
+  EXPECT_EQ(s.status().message(),
+            dir.string() + ": is a directory, expected a regular scenario file");
   std::filesystem::remove_all(dir);
 }
 
