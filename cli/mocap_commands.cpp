@@ -29,6 +29,7 @@ Status MocapInfo(const std::string& path) {
               clip.has_reference_frame ? " (frame 0 is an added reference pose, skipped)" : "");
   std::printf("rate_hz:    %.3f\n", clip.rate_hz());
   std::printf("duration_s: %.3f\n", clip.duration_s());
+  for (const std::string& w : clip.warnings) std::printf("warning:    %s\n", w.c_str());
   auto manifest = LoadActionManifest();
   if (manifest.ok()) {
     auto label = manifest->LabelFor(path);

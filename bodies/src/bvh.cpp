@@ -432,11 +432,30 @@ class Parser {
       return Error(count_token.line, "expected " + std::to_string(frames * channels) +
                                          " motion values, more than the file can hold");
     }
-    const Token extra = lex_.Next();
-    if (!extra.end()) {
-      return Error(extra.line, "expected the end of the file after " + std::to_string(frames) +
-                                   " frames of " + std::to_string(channels) +
-                                   " values (as 'Frames:' says), found " + Quote(extra));
+    // rows beyond the count (seen in the wild) are taken as the count says, with a warning;
+    // anything else after the promised frames is an error
+    int64_t extra_values = 0;
+    int extra_line = 0;
+    for (Token extra = lex_.Next(); !extra.end(); extra = lex_.Next()) {
+      double v = 0;
+      if (ParseNumber(extra.text, &v) != NumberKind::kFinite) {
+        return Error(extra.line, "expected the end of the file after " + std::to_string(frames) +
+                                     " frames of " + std::to_string(channels) +
+                                     " values (as 'Frames:' says), found " + Quote(extra));
+      }
+      if (extra_values++ == 0) extra_line = extra.line;
+    }
+    if (extra_values % channels != 0) {
+      return Error(extra_line,
+                   "expected the end of the file after " + std::to_string(frames) + " frames of " +
+                       std::to_string(channels) + " values (as 'Frames:' says), found " +
+                       std::to_string(extra_values) + " more values, not a whole number of frames");
+    }
+    if (extra_values > 0) {
+      clip->warnings.push_back(source_ + ":" + std::to_string(extra_line) + ": " +
+                               std::to_string(extra_values / channels) + " motion rows after the " +
+                               std::to_string(frames) +
+                               " that 'Frames:' promises are not read (as Blender reads the file)");
     }
     return Status::Ok();
   }

@@ -310,8 +310,26 @@ TEST(BvhMalformed, TruncatedMotionBlock) {
 }
 
 TEST(BvhMalformed, ExtraNumbersAfterTheMotionBlock) {
-  ExpectErrorAt(std::string(kChain) + "\n7 8\n", 22, "expected the end of the file");
-  ExpectErrorAt(ChainWith("Frames: 2", "Frames: 1"), 20, "expected the end of the file");
+  // part of a frame, or words, after the promised frames
+  ExpectErrorAt(std::string(kChain) + "\n7 8\n", 22, "not a whole number of frames");
+  ExpectErrorAt(std::string(kChain) + "\nMOTION\n", 22, "expected the end of the file");
+}
+
+// more whole rows than 'Frames:' promises (seen in the wild): the promised ones are read, as
+// Blender reads them, and the clip says so
+TEST(BvhMalformed, MoreRowsThanFramesSaysAreReadAsPromisedWithAWarning) {
+  const StatusOr<BvhClip> clip = ParseBvh(ChainWith("Frames: 2", "Frames: 1"), "chain.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  EXPECT_EQ(clip->frame_count(), 1);
+  ASSERT_EQ(clip->warnings.size(), 1u);
+  EXPECT_EQ(clip->warnings[0],
+            "chain.bvh:20: 1 motion rows after the 1 that 'Frames:' promises are not read (as "
+            "Blender reads the file)");
+  // the promised frame is the file's first row
+  const StatusOr<BvhClip> full = ParseBvh(kChain, "chain.bvh");
+  ASSERT_TRUE(full.ok());
+  EXPECT_TRUE(clip->motion.row(0).isApprox(full->motion.row(0)));
+  EXPECT_TRUE(full->warnings.empty());
 }
 
 TEST(BvhMalformed, WrongChannelCount) {

@@ -53,6 +53,10 @@ struct BvhClip {
   /// True when frame 0 is an added reference pose (the cgspeed conversions' T-pose) rather than
   /// part of the capture. first_frame() skips it.
   bool has_reference_frame = false;
+  /// What the reader accepted but a user should know, e.g. motion rows beyond the 'Frames:'
+  /// count (read as the count says, as Blender and other readers do). One line each, naming
+  /// the file and line.
+  std::vector<std::string> warnings;
 
   int frame_count() const { return static_cast<int>(motion.rows()); }
   /// First frame of the capture proper: 1 when has_reference_frame, else 0.
