@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include "posecast/core/math.h"
@@ -326,6 +327,33 @@ class Retargeter {
   std::vector<Quaterniond> world_q_;  // per skeleton joint, scratch of Rotations()
 };
 
+// The clip's first captured frame must stand in the world: with a wrong up_axis in the joint
+// map the body would lie on the floor for the whole clip. The head must be above the feet,
+// within 60 degrees of the vertical. (The zero pose is no guide: some namings' zero pose is
+// upside down, their root rotation righting it in every frame.)
+Status CheckUpright(const BvhClip& clip, const Correspondence& k, const JointMap& map,
+                    const Quaterniond& to_world) {
+  const int head = k.src[C(CJ::kHead)], left = k.src[C(CJ::kLeftFoot)],
+            right = k.src[C(CJ::kRightFoot)];
+  if (head < 0 || left < 0 || right < 0) return Status::Ok();
+  const std::vector<Vector3d> p =
+      EvaluateSource(clip, clip.FramePose(clip.first_frame()), to_world).position;
+  const Vector3d up = p[head] - 0.5 * (p[left] + p[right]);
+  if (up.z() > 0.5 * up.norm()) return Status::Ok();
+  const char other = map.up_axis == 'z' ? 'y' : 'z';
+  char angle[64];
+  std::snprintf(angle, sizeof angle, "%.0f",
+                std::acos(std::clamp(up.z() / std::max(up.norm(), 1e-12), -1.0, 1.0)) * 180 / M_PI);
+  return InvalidArgumentError(clip.source + ": with joint map '" + map.name + "' (up_axis " +
+                              map.up_axis +
+                              ") the clip's first frame does not stand: its "
+                              "head is " +
+                              angle +
+                              " degrees from straight above its feet; the "
+                              "map's up_axis is probably wrong (try up_axis: " +
+                              other + ")");
+}
+
 // the output frames from start_s to end_s (or the clip's end) at fps
 StatusOr<int> OutputFrameCount(const BvhClip& clip, const RetargetOptions& options, double fps) {
   const double end =
@@ -349,6 +377,7 @@ StatusOr<RetargetedClip> Retarget(const Body& body, const BvhClip& clip, const J
   const double scale = retargeter.LegScale();
   if (!(scale > 0) || !std::isfinite(scale))
     return InvalidArgumentError(clip.source + ": degenerate leg length in the zero pose");
+  POSECAST_RETURN_IF_ERROR(CheckUpright(clip, k, source_map, to_world));
 
   RetargetedClip out;
   out.source = clip.source;

@@ -119,6 +119,33 @@ TEST(ActionManifestTest, LabelsEveryShippedClip) {
       << bad.status().message();
 }
 
+// a joint map whose up_axis is wrong would lay the body on the floor: refused with a hint
+TEST(RetargetTest, AWrongUpAxisIsRefusedWithAHint) {
+  auto maps = LoadJointMaps(kData + "/maps");
+  ASSERT_TRUE(maps.ok()) << maps.status().ToString();
+  for (const char* file : {"/mocap/cmu-3dsmax/131_01.bvh", "/mocap/cmu-iclone/002_01.bvh"}) {
+    SCOPED_TRACE(file);
+    auto clip = LoadBvh(kData + file);
+    ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+    std::vector<std::string> names;
+    for (const BvhJoint& j : clip->joints) names.push_back(j.name);
+    auto map = DetectJointMap(names, *maps);
+    ASSERT_TRUE(map.ok()) << map.status().ToString();
+    RetargetOptions o;
+    o.fps = 25;
+    ASSERT_TRUE(Retarget(Male(), *clip, *map, o).ok());
+    JointMap wrong = *map;
+    wrong.up_axis = map->up_axis == 'y' ? 'z' : 'y';
+    auto r = Retarget(Male(), *clip, wrong, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("first frame does not stand"), std::string::npos)
+        << r.status().message();
+    EXPECT_NE(r.status().message().find(std::string("try up_axis: ") + map->up_axis),
+              std::string::npos)
+        << r.status().message();
+  }
+}
+
 TEST(RetargetTest, TwoNamingsOfOneCaptureGiveTheSamePose) {
   // cmu-motionbuilder/01_01 and cmu-daz/01_01 are one capture converted onto two skeletons of
   // different proportions and joint placement. Read as standard BVH, the two files agree on the
