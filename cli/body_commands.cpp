@@ -1,5 +1,6 @@
 // `posecast body info|pose`: inspect and pose rigged body meshes.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "cli_commands.h"
@@ -18,7 +19,22 @@ namespace posecast::cli {
 namespace {
 
 Status BodyInfo(const std::string& path) {
-  POSECAST_ASSIGN_OR_RETURN(Body body, LoadBody(path));
+  StatusOr<Body> loaded = LoadBody(path);
+  if (!loaded.ok()) {
+    // no map knows the rig: its joint names and a draft map, to write one from
+    if (loaded.status().message().find("no joint map matches") != std::string::npos) {
+      StatusOr<SkinnedMesh> mesh = LoadSkinnedMesh(path);
+      if (mesh.ok())
+        std::printf(
+            "no joint map matches; a draft from the rig's joint names (check it, then "
+            "save it in the maps folder as a .yaml file):\n%s",
+            DraftJointMap(mesh->skeleton.joint_names, false,
+                          std::filesystem::path(path).stem().string())
+                .c_str());
+    }
+    return loaded.status();
+  }
+  Body& body = *loaded;
   const RestPoseKind rest = ClassifyRestPose(body);
   std::printf("body:       %s\n", path.c_str());
   std::printf("vertices:   %d\n", body.mesh.vertex_count());

@@ -1,5 +1,6 @@
 // `posecast mocap info|joints`: inspect motion capture and export ground-truth joints.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "cli_commands.h"
@@ -29,6 +30,14 @@ Status MocapInfo(const std::string& path) {
               clip.has_reference_frame ? " (frame 0 is an added reference pose, skipped)" : "");
   std::printf("rate_hz:    %.3f\n", clip.rate_hz());
   std::printf("duration_s: %.3f\n", clip.duration_s());
+  if (!map.ok()) {
+    // what the user needs to write the map: the joint names, and a draft from them
+    std::printf(
+        "no joint map in %s matches; a draft from the joint names (check it, then "
+        "save it there as a .yaml file):\n%s",
+        DataPath("maps").c_str(),
+        DraftJointMap(names, true, std::filesystem::path(path).stem().string()).c_str());
+  }
   for (const std::string& w : clip.warnings) std::printf("warning:    %s\n", w.c_str());
   auto manifest = LoadActionManifest();
   if (manifest.ok()) {

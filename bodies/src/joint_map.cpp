@@ -233,7 +233,8 @@ StatusOr<JointMap> DetectJointMap(const std::vector<std::string>& joint_names,
                                 "); name one explicitly");
   for (const JointMap& m : maps) names += (names.empty() ? "" : ", ") + m.name;
   return NotFoundError("no joint map matches this skeleton (known namings: " + names +
-                       "); add a map file to the maps folder");
+                       "); add a map file for it to the maps folder (posecast body info and "
+                       "mocap info print a draft from its joint names)");
 }
 
 StatusOr<std::array<int, kCanonicalJointCount>> ResolveJointMap(

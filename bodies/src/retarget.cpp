@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "posecast/core/data_paths.h"
 #include "posecast/core/math.h"
 
 namespace posecast {
@@ -420,7 +421,13 @@ StatusOr<RetargetedClip> RetargetFile(const Body& body, const std::string& bvh_p
   std::vector<std::string> names;
   for (const BvhJoint& j : clip.joints) names.push_back(j.name);
   auto map = DetectJointMap(names, maps);
-  if (!map.ok()) return map.status().WithContext(bvh_path);
+  if (!map.ok()) {
+    std::string message = map.status().message();
+    const std::string folder = maps_folder.empty() ? DataPath("maps") : maps_folder;
+    const size_t at = message.find("the maps folder");
+    if (at != std::string::npos) message.replace(at, 15, folder);
+    return Status(map.status().code(), bvh_path + ": " + message);
+  }
   return Retarget(body, clip, *map, options);
 }
 

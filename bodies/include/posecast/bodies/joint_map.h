@@ -96,6 +96,16 @@ StatusOr<JointMap> LoadJointMap(const std::string& path);
 /// Reads every *.yaml map of a folder (default: DataPath("maps")), sorted by name.
 StatusOr<std::vector<JointMap>> LoadJointMaps(const std::string& folder = "");
 
+/// A draft map file for a skeleton no map matches, for the user to check and save in the maps
+/// folder: schema, `name`, `kind` (mocap with `up_axis: y`, or rig), a `detect` list of four of
+/// its joints, and each canonical joint's guess by its name (hips, spine, chest, neck, head,
+/// clavicle / collar, upper arm, forearm, hand, thigh / up leg, shin / leg, foot, toe; the side
+/// from "Left", "L", "l" before a capital or "_l"), `?` where nothing fits. A comment lists
+/// every joint name. Names alone cannot tell numbered joints apart ("leg_joint_L_1"): such a
+/// draft is mostly guesses for the user to fix.
+std::string DraftJointMap(const std::vector<std::string>& joint_names, bool mocap,
+                          const std::string& name);
+
 /// The map whose `detect` joints are all present in `joint_names`; NotFound listing the known
 /// namings when none matches, InvalidArgument when several do.
 StatusOr<JointMap> DetectJointMap(const std::vector<std::string>& joint_names,
