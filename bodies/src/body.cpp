@@ -1,7 +1,5 @@
 #include "posecast/bodies/body.h"
 
-#include "posecast/core/data_paths.h"
-
 #include <algorithm>
 #include <cmath>
 
@@ -104,15 +102,8 @@ StatusOr<Body> LoadBody(const std::string& mesh_path, const std::string& map_pat
     POSECAST_ASSIGN_OR_RETURN(body.map, LoadJointMap(map_path));
   } else {
     POSECAST_ASSIGN_OR_RETURN(std::vector<JointMap> maps, LoadJointMaps(maps_folder));
-    auto detected = DetectJointMap(body.mesh.skeleton.joint_names, maps);
-    if (!detected.ok()) {
-      std::string message = detected.status().message();
-      // the folder the maps came from
-      const std::string folder = maps_folder.empty() ? DataPath("maps") : maps_folder;
-      const size_t at = message.find("the maps folder");
-      if (at != std::string::npos) message.replace(at, 15, folder);
-      return Status(detected.status().code(), mesh_path + ": " + message);
-    }
+    auto detected = DetectJointMap(body.mesh.skeleton.joint_names, maps, maps_folder);
+    if (!detected.ok()) return detected.status().WithContext(mesh_path);
     body.map = std::move(detected).value();
   }
   auto resolved = ResolveJointMap(body.map, body.mesh.skeleton.joint_names);

@@ -221,7 +221,8 @@ StatusOr<std::vector<JointMap>> LoadJointMaps(const std::string& folder_in) {
 }
 
 StatusOr<JointMap> DetectJointMap(const std::vector<std::string>& joint_names,
-                                  const std::vector<JointMap>& maps) {
+                                  const std::vector<JointMap>& maps,
+                                  const std::string& maps_folder) {
   std::vector<const JointMap*> hits;
   for (const JointMap& m : maps)
     if (m.Matches(joint_names)) hits.push_back(&m);
@@ -233,8 +234,9 @@ StatusOr<JointMap> DetectJointMap(const std::vector<std::string>& joint_names,
                                 "); name one explicitly");
   for (const JointMap& m : maps) names += (names.empty() ? "" : ", ") + m.name;
   return NotFoundError("no joint map matches this skeleton (known namings: " + names +
-                       "); add a map file for it to the maps folder (posecast body info and "
-                       "mocap info print a draft from its joint names)");
+                       "); add a map file for it to " +
+                       (maps_folder.empty() ? DataPath("maps") : maps_folder) +
+                       " (posecast body info and mocap info print a draft from its joint names)");
 }
 
 StatusOr<std::array<int, kCanonicalJointCount>> ResolveJointMap(

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <optional>
 
-#include "posecast/core/data_paths.h"
 #include "posecast/core/math.h"
 
 namespace posecast {
@@ -420,14 +419,8 @@ StatusOr<RetargetedClip> RetargetFile(const Body& body, const std::string& bvh_p
   POSECAST_ASSIGN_OR_RETURN(std::vector<JointMap> maps, LoadJointMaps(maps_folder));
   std::vector<std::string> names;
   for (const BvhJoint& j : clip.joints) names.push_back(j.name);
-  auto map = DetectJointMap(names, maps);
-  if (!map.ok()) {
-    std::string message = map.status().message();
-    const std::string folder = maps_folder.empty() ? DataPath("maps") : maps_folder;
-    const size_t at = message.find("the maps folder");
-    if (at != std::string::npos) message.replace(at, 15, folder);
-    return Status(map.status().code(), bvh_path + ": " + message);
-  }
+  auto map = DetectJointMap(names, maps, maps_folder);
+  if (!map.ok()) return map.status().WithContext(bvh_path);
   return Retarget(body, clip, *map, options);
 }
 

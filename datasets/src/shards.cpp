@@ -30,10 +30,6 @@ constexpr int64_t kItopBlock = 256;
 // the file in a merge's working folder that marks it as the merge's own
 constexpr const char* kMergeMarker = ".posecast-merge";
 
-std::string ShardName(int index, int count) {
-  return std::to_string(index) + "/" + std::to_string(count);
-}
-
 json OutputsJson(const SequenceWriterOptions& o) {
   return {{"depth_png", o.depth_png},        {"labels_png", o.labels_png},
           {"cloud_pcd", o.cloud_pcd},        {"joints_csv", o.joints_csv},
@@ -127,6 +123,23 @@ Status MergeFolder::Commit(bool sync) {
   done_ = true;
   const fs::path parent = fs::absolute(out_).parent_path();
   return sync ? FsyncPath(parent.string()) : Status::Ok();
+}
+
+std::string ShardText(int index, int count) {
+  return std::to_string(index) + "/" + std::to_string(count);
+}
+
+Status CheckEveryShard(const std::set<int>& given, int count, const std::string& remedy) {
+  std::string missing;
+  int missing_count = 0;
+  for (int i = 0; i < count; ++i)
+    if (!given.count(i) && ++missing_count <= 10)
+      missing += (missing.empty() ? "" : ", ") + ShardText(i, count);
+  if (missing_count == 0) return Status::Ok();
+  return InvalidArgumentError(std::to_string(missing_count) + " of the run's " +
+                              std::to_string(count) + " shards " +
+                              (missing_count == 1 ? "is" : "are") + " missing: " + missing +
+                              (missing_count > 10 ? ", ..." : "") + " (" + remedy + ")");
 }
 
 StatusOr<Shard> ParseShard(std::string_view text) {
@@ -225,7 +238,7 @@ StatusOr<ShardManifest> ShardManifest::Read(const std::string& part) {
     m.shard.count = j.at(key).get<int>();
     if (m.shard.count < 1 || m.shard.count > kMaxShards || m.shard.index < 0 ||
         m.shard.index >= m.shard.count)
-      return InvalidArgumentError(path + ": 'shard' " + ShardName(m.shard.index, m.shard.count) +
+      return InvalidArgumentError(path + ": 'shard' " + ShardText(m.shard.index, m.shard.count) +
                                   " is no shard I/N with 0 <= I < N");
     key = "scenario_name";
     m.scenario_name = j.at(key).get<std::string>();
@@ -271,7 +284,7 @@ StatusOr<ShardManifest> ShardManifest::Read(const std::string& part) {
   for (const auto& [name, n] : m.sequences) frames.push_back(n);
   if (m.ranges != ShardRanges(frames, m.shard))
     return InvalidArgumentError(path + ": its 'ranges' are not shard " +
-                                ShardName(m.shard.index, m.shard.count) + "'s of the run");
+                                ShardText(m.shard.index, m.shard.count) + "'s of the run");
   return m;
 }
 
@@ -298,26 +311,17 @@ StatusOr<MergeReport> MergeShards(const std::vector<std::string>& parts, const s
     }
     const auto [it, fresh] = by_index.emplace(m.shard.index, part);
     if (!fresh) {
-      return InvalidArgumentError("shard " + ShardName(m.shard.index, m.shard.count) +
+      return InvalidArgumentError("shard " + ShardText(m.shard.index, m.shard.count) +
                                   " is given twice: " + it->second + " and " + part);
     }
     manifests.push_back(std::move(m));
   }
   const ShardManifest& first = manifests.front();
   const int count = first.shard.count;
-  std::string missing;
-  int missing_count = 0;
-  for (int i = 0; i < count; ++i) {
-    if (by_index.count(i)) continue;
-    if (++missing_count <= 10) missing += (missing.empty() ? "" : ", ") + ShardName(i, count);
-  }
-  if (missing_count > 0) {
-    return InvalidArgumentError(
-        std::to_string(missing_count) + " of the run's " + std::to_string(count) + " shards " +
-        (missing_count == 1 ? "is" : "are") + " missing: " + missing +
-        (missing_count > 10 ? ", ..." : "") +
-        " (run posecast generate with --shard I/N for each, then merge again)");
-  }
+  std::set<int> given;
+  for (const auto& [index, part] : by_index) given.insert(index);
+  POSECAST_RETURN_IF_ERROR(CheckEveryShard(
+      given, count, "run posecast generate with --shard I/N for each, then merge again"));
   std::sort(manifests.begin(), manifests.end(), [](const ShardManifest& a, const ShardManifest& b) {
     return a.shard.index < b.shard.index;
   });

@@ -2,14 +2,13 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "posecast/core/atomic_file.h"
 #include "posecast/core/data_paths.h"
+#include "posecast/core/file_read.h"
 
 namespace posecast {
 namespace {
@@ -17,11 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr uintmax_t kMaxManifestBytes = uintmax_t{64} << 20;
-
-std::string ShardName(int index, int count) {
-  return std::to_string(index) + "/" + std::to_string(count);
-}
+constexpr uint64_t kMaxManifestBytes = uint64_t{64} << 20;
 
 // a part's manifest, parsed
 struct FeaturePart {
@@ -49,13 +44,9 @@ StatusOr<json> ReadManifest(const std::string& part) {
     return InvalidArgumentError(path +
                                 ": missing, so the part is not complete (its shard did not run "
                                 "to the end: rerun it with the same command)");
-  const uintmax_t size = fs::file_size(path, ec);
-  if (ec || size > kMaxManifestBytes)
-    return InvalidArgumentError(path + ": unreadable or larger than a manifest can be");
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  json j = json::parse(text.str(), nullptr, false);
+  POSECAST_ASSIGN_OR_RETURN(const std::string text,
+                            ReadInputFile(path, kMaxManifestBytes, "shard manifest"));
+  json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object() || !j.contains("format") || !j["format"].is_string())
     return InvalidArgumentError(path + ": not a posecast shard manifest");
   return j;
@@ -74,7 +65,7 @@ StatusOr<FeaturePart> ReadPart(const std::string& folder) {
     p.shard.count = j.at("shards").get<int>();
     if (p.shard.count < 1 || p.shard.count > kMaxShards || p.shard.index < 0 ||
         p.shard.index >= p.shard.count)
-      return InvalidArgumentError(path + ": 'shard' " + ShardName(p.shard.index, p.shard.count) +
+      return InvalidArgumentError(path + ": 'shard' " + ShardText(p.shard.index, p.shard.count) +
                                   " is no shard I/N with 0 <= I < N");
     json run = {{"shards", p.shard.count},
                 {"experiment", j.at("experiment")},
@@ -96,7 +87,7 @@ StatusOr<FeaturePart> ReadPart(const std::string& folder) {
       if (s.frames < 0 || s.first != s.frames * p.shard.index / p.shard.count ||
           s.end != s.frames * (p.shard.index + 1) / p.shard.count)
         return InvalidArgumentError(path + ": the slice of " + s.file + " is not shard " +
-                                    ShardName(p.shard.index, p.shard.count) + "'s");
+                                    ShardText(p.shard.index, p.shard.count) + "'s");
       keys.push_back({s.file, s.key, s.frames});
       p.files.push_back(std::move(s));
     }
@@ -183,21 +174,15 @@ StatusOr<FeatureMergeReport> MergeFeatureShards(const std::vector<std::string>& 
                                   "feature, shard count or posecast version)");
     const auto [it, fresh] = by_index.emplace(p.shard.index, read.size());
     if (!fresh)
-      return InvalidArgumentError("shard " + ShardName(p.shard.index, p.shard.count) +
+      return InvalidArgumentError("shard " + ShardText(p.shard.index, p.shard.count) +
                                   " is given twice: " + read[it->second].folder + " and " + folder);
     read.push_back(std::move(p));
   }
   const int count = read.front().shard.count;
-  std::string missing;
-  int missing_count = 0;
-  for (int i = 0; i < count; ++i)
-    if (!by_index.count(i) && ++missing_count <= 10)
-      missing += (missing.empty() ? "" : ", ") + ShardName(i, count);
-  if (missing_count > 0)
-    return InvalidArgumentError(std::to_string(missing_count) + " of the " + std::to_string(count) +
-                                " shards " + (missing_count == 1 ? "is" : "are") +
-                                " missing: " + missing + (missing_count > 10 ? ", ..." : "") +
-                                " (run posecast evaluate with --shard I/N for each, then merge)");
+  std::set<int> given;
+  for (const auto& [index, part] : by_index) given.insert(index);
+  POSECAST_RETURN_IF_ERROR(
+      CheckEveryShard(given, count, "run posecast evaluate with --shard I/N for each, then merge"));
 
   MergeFolder folder(out_dir);
   POSECAST_RETURN_IF_ERROR(folder.Create());

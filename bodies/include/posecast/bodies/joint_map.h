@@ -107,9 +107,11 @@ std::string DraftJointMap(const std::vector<std::string>& joint_names, bool moca
                           const std::string& name);
 
 /// The map whose `detect` joints are all present in `joint_names`; NotFound listing the known
-/// namings when none matches, InvalidArgument when several do.
+/// namings and the folder `maps_folder` the maps came from (default DataPath("maps")) when
+/// none matches, InvalidArgument when several do.
 StatusOr<JointMap> DetectJointMap(const std::vector<std::string>& joint_names,
-                                  const std::vector<JointMap>& maps);
+                                  const std::vector<JointMap>& maps,
+                                  const std::string& maps_folder = "");
 
 /// Per canonical joint, the index of the mapped joint in `joint_names` (-1 when not mapped).
 /// Fails when a required canonical joint is missing or a mapped name is not in `joint_names`;

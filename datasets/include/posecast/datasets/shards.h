@@ -25,6 +25,7 @@
 #pragma once
 
 #include <cstdint>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,14 @@ inline constexpr int kMaxShards = 100000;
 
 /// Parses "I/N" (0 <= I < N <= kMaxShards), naming what is wrong.
 StatusOr<Shard> ParseShard(std::string_view text);
+
+/// "I/N", as --shard takes it.
+std::string ShardText(int index, int count);
+
+/// Ok when `given` holds every shard index 0..count-1; else an error that counts the missing
+/// shards and names the first ten, then says `remedy` (e.g. "run posecast generate with
+/// --shard I/N for each, then merge again").
+Status CheckEveryShard(const std::set<int>& given, int count, const std::string& remedy);
 
 /// Frames [first, end) of sequence `sequence` (its index in the run).
 struct ShardRange {
