@@ -35,6 +35,7 @@ find_package(PkgConfig REQUIRED)
 # the shipped data: the source tree's data/ while building, the install tree's once installed
 set(POSECAST_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(POSECAST_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/posecast)
+set(POSECAST_DATA_INSTALL_SUBDIR ${CMAKE_INSTALL_DATADIR}/posecast)
 
 # the CLI and the plug-in it loads, side by side in the build tree; the installed plug-in's
 # folder (the loader searches it last)
@@ -69,7 +70,6 @@ install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/posecast)
 # the CMake package: find_package(posecast) in a host project (cmake/posecastConfig.cmake.in)
 include(CMakePackageConfigHelpers)
 set(POSECAST_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/posecast)
-set(POSECAST_DATA_INSTALL_SUBDIR ${CMAKE_INSTALL_DATADIR}/posecast)
 # the plug-in ABI version has one source, the header's POSECAST_PLUGIN_ABI_MAJOR / _MINOR
 set(abi_header ${PROJECT_SOURCE_DIR}/plugin/include/posecast/plugin/posecast_plugin.h)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${abi_header})

@@ -27,7 +27,8 @@ Status BodyInfo(const std::string& path) {
       if (mesh.ok())
         std::printf(
             "no joint map matches; a draft from the rig's joint names (check it, then "
-            "save it in the maps folder as a .yaml file):\n%s",
+            "save it as a .yaml file in %s):\n%s",
+            JointMapFolderHint().c_str(),
             DraftJointMap(mesh->skeleton.joint_names, false,
                           std::filesystem::path(path).stem().string())
                 .c_str());

@@ -22,11 +22,13 @@ class CommandRegistry {
   std::vector<std::pair<CLI::App*, std::function<Status()>>> actions_;
 };
 
-/// A path as the user gave it when it exists, else the same relative path inside the shipped
-/// data (so `--body bodies/cesium-man.glb` works from anywhere), else the path as given so
-/// that errors name what the user typed.
+/// A path as the user gave it when it exists, else the same relative path in the first folder
+/// of the data search path that has it (so `--body bodies/cesium-man.glb` works from anywhere),
+/// else the path as given so that errors name what the user typed.
 std::string ResolveInput(const std::string& path);
 
+/// `--data DIR` on every command and `posecast data [RELATIVE]` (data_command.cpp).
+void AddDataCommands(CLI::App& app, CommandRegistry& registry);
 void AddBodyCommands(CLI::App& app, CommandRegistry& registry);
 void AddMocapCommands(CLI::App& app, CommandRegistry& registry);
 void AddGenerateCommands(CLI::App& app, CommandRegistry& registry);

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("posecast ") + posecast::PosecastVersion());
   app.require_subcommand(1);
   posecast::cli::CommandRegistry registry;
+  posecast::cli::AddDataCommands(app, registry);
   posecast::cli::AddBodyCommands(app, registry);
   posecast::cli::AddMocapCommands(app, registry);
   posecast::cli::AddGenerateCommands(app, registry);

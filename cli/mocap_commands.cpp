@@ -33,9 +33,9 @@ Status MocapInfo(const std::string& path) {
   if (!map.ok()) {
     // what the user needs to write the map: the joint names, and a draft from them
     std::printf(
-        "no joint map in %s matches; a draft from the joint names (check it, then "
-        "save it there as a .yaml file):\n%s",
-        DataPath("maps").c_str(),
+        "no joint map matches; a draft from the joint names (check it, then save it as a "
+        ".yaml file in %s):\n%s",
+        JointMapFolderHint().c_str(),
         DraftJointMap(names, true, std::filesystem::path(path).stem().string()).c_str());
   }
   for (const std::string& w : clip.warnings) std::printf("warning:    %s\n", w.c_str());

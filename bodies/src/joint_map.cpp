@@ -203,8 +203,8 @@ StatusOr<JointMap> LoadJointMap(const std::string& path) {
   return ParseJointMap(text, path);
 }
 
-StatusOr<std::vector<JointMap>> LoadJointMaps(const std::string& folder_in) {
-  const std::string folder = folder_in.empty() ? DataPath("maps") : folder_in;
+// The *.yaml maps of one folder, sorted by file name.
+static StatusOr<std::vector<JointMap>> LoadMapFolder(const std::string& folder) {
   std::error_code ec;
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(folder, ec))
@@ -216,8 +216,40 @@ StatusOr<std::vector<JointMap>> LoadJointMaps(const std::string& folder_in) {
     POSECAST_ASSIGN_OR_RETURN(JointMap m, LoadJointMap(f));
     maps.push_back(std::move(m));
   }
-  if (maps.empty()) return NotFoundError(folder + ": no joint maps (*.yaml)");
   return maps;
+}
+
+StatusOr<std::vector<JointMap>> LoadJointMaps(const std::string& folder) {
+  if (!folder.empty()) {
+    POSECAST_ASSIGN_OR_RETURN(std::vector<JointMap> maps, LoadMapFolder(folder));
+    if (maps.empty()) return NotFoundError(folder + ": no joint maps (*.yaml)");
+    return maps;
+  }
+  // every maps/ folder of the data search path, the user's first: a map whose name an earlier
+  // folder already has is shadowed, so a user's edited copy of a shipped map replaces it
+  std::vector<JointMap> maps;
+  for (const std::string& dir : DataFolders("maps")) {
+    POSECAST_ASSIGN_OR_RETURN(std::vector<JointMap> found, LoadMapFolder(dir));
+    for (JointMap& m : found) {
+      const bool shadowed = std::any_of(maps.begin(), maps.end(),
+                                        [&](const JointMap& have) { return have.name == m.name; });
+      if (!shadowed) maps.push_back(std::move(m));
+    }
+  }
+  if (maps.empty())
+    return NotFoundError("no joint maps (*.yaml) in the data search path (searched " +
+                         DataCandidatesText("maps") + ")");
+  return maps;
+}
+
+std::string JointMapFolderHint(const std::string& maps_folder) {
+  if (!maps_folder.empty()) return maps_folder;
+  // the first folder of the search path that is not the shipped data: the user's own
+  std::string own;
+  for (const DataFolder& f : DataSearchPath())
+    if (f.origin != "shipped" && own.empty())
+      own = (std::filesystem::path(f.path) / "maps").string();
+  return (own.empty() ? DataPath("maps") : own) + " (searched " + DataCandidatesText("maps") + ")";
 }
 
 StatusOr<JointMap> DetectJointMap(const std::vector<std::string>& joint_names,
@@ -234,9 +266,8 @@ StatusOr<JointMap> DetectJointMap(const std::vector<std::string>& joint_names,
                                 "); name one explicitly");
   for (const JointMap& m : maps) names += (names.empty() ? "" : ", ") + m.name;
   return NotFoundError("no joint map matches this skeleton (known namings: " + names +
-                       "); add a map file for it to " +
-                       (maps_folder.empty() ? DataPath("maps") : maps_folder) +
-                       " (posecast body info and mocap info print a draft from its joint names)");
+                       "); add a map file for it to " + JointMapFolderHint(maps_folder) +
+                       "; posecast body info and mocap info print a draft from its joint names");
 }
 
 StatusOr<std::array<int, kCanonicalJointCount>> ResolveJointMap(

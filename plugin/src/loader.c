@@ -153,9 +153,10 @@ static int search_list(const char* list, const char* what, uint32_t host_abi,
   return 0;
 }
 
-posecast_status posecast_plugin_load(const char* path, const char* extra_dirs,
-                                     uint32_t host_abi_version, posecast_loaded_plugin* out,
-                                     char* message, size_t message_size) {
+posecast_status posecast_plugin_load_from(const char* path, const char* extra_dirs,
+                                          const char* package_dir, uint32_t host_abi_version,
+                                          posecast_loaded_plugin* out, char* message,
+                                          size_t message_size) {
   message_buffer m = {message, message_size};
   if (message != NULL && message_size > 0) message[0] = '\0';
   if (out == NULL) {
@@ -175,16 +176,20 @@ posecast_status posecast_plugin_load(const char* path, const char* extra_dirs,
     int r = search_list(getenv("POSECAST_PLUGIN_PATH"), "POSECAST_PLUGIN_PATH", host_abi_version,
                         out, &m);
     if (r == 0) r = search_list(extra_dirs, "the host's folders", host_abi_version, out, &m);
+    if (r == 0 && package_dir != NULL && *package_dir != '\0')
+      r = search_list(package_dir, "the posecast package the host was built against",
+                      host_abi_version, out, &m);
     if (r == 0)
       r = search_list(POSECAST_PLUGIN_INSTALL_DIR, "the install directory", host_abi_version, out,
                       &m);
     if (r < 0) return POSECAST_ERROR_UNSUPPORTED;
     if (r == 0) {
       const char* env = getenv("POSECAST_PLUGIN_PATH");
-      append(&m, "no %s found in POSECAST_PLUGIN_PATH (%s), %s, or the install directory %s",
+      append(&m, "no %s found in POSECAST_PLUGIN_PATH (%s), %s, %s%s or the install directory %s",
              POSECAST_PLUGIN_FILE_NAME, env && *env ? env : "unset",
              extra_dirs && *extra_dirs ? extra_dirs : "no host folders",
-             POSECAST_PLUGIN_INSTALL_DIR);
+             package_dir && *package_dir ? package_dir : "no package folder",
+             package_dir && *package_dir ? " (the package's)," : ",", POSECAST_PLUGIN_INSTALL_DIR);
       return POSECAST_ERROR_NOT_FOUND;
     }
   }
@@ -193,6 +198,13 @@ posecast_status posecast_plugin_load(const char* path, const char* extra_dirs,
          api->version ? api->version : "?", (unsigned)POSECAST_ABI_MAJOR_OF(api->abi_version),
          (unsigned)POSECAST_ABI_MINOR_OF(api->abi_version));
   return POSECAST_OK;
+}
+
+posecast_status posecast_plugin_load(const char* path, const char* extra_dirs,
+                                     uint32_t host_abi_version, posecast_loaded_plugin* out,
+                                     char* message, size_t message_size) {
+  return posecast_plugin_load_from(path, extra_dirs, NULL, host_abi_version, out, message,
+                                   message_size);
 }
 
 void posecast_plugin_unload(posecast_loaded_plugin* plugin) {

@@ -352,7 +352,9 @@ StatusOr<SensorPreset> LoadSensorPreset(const std::string& name_or_path) {
   if (!text.ok()) {
     if (LooksLikePath(name_or_path) || text.status().code() != StatusCode::kNotFound)
       return text.status();
-    return NotFoundError("unknown sensor preset '" + name_or_path + "': cannot open " + path);
+    return NotFoundError("unknown sensor preset '" + name_or_path + "': no " + name_or_path +
+                         ".yaml in the data search path (searched " +
+                         DataCandidatesText("presets/" + name_or_path + ".yaml") + ")");
   }
   POSECAST_ASSIGN_OR_RETURN(SensorPreset preset, ParseSensorPreset(*text, path));
   if (preset.name.empty() && !LooksLikePath(name_or_path)) preset.name = name_or_path;

@@ -202,7 +202,7 @@ StatusOr<ScenarioValue> Parser::Scalar(const YAML::Node& n, const std::string& k
   return ScenarioValue{n.Scalar(), m.line + 1, m.column + 1, ""};
 }
 
-// resolves a path against the scenario's folder, then the shipped data folder
+// resolves a path against the scenario's folder, then each folder of the data search path
 StatusOr<std::string> Parser::Path(const YAML::Node& n, const std::string& key) const {
   POSECAST_ASSIGN_OR_RETURN(std::string s, String(n, key));
   if (s.empty()) return Error(n, key, "must be a file path, got an empty string");
@@ -211,7 +211,7 @@ StatusOr<std::string> Parser::Path(const YAML::Node& n, const std::string& key) 
     tried.push_back(s);
   } else {
     if (!options_.base_dir.empty()) tried.push_back((fs::path(options_.base_dir) / s).string());
-    tried.push_back(DataPath(s));
+    for (std::string& c : DataCandidates(s)) tried.push_back(std::move(c));
   }
   if (!options_.check_files_exist) return tried.front();
   for (const auto& t : tried) {

@@ -19,3 +19,7 @@ posecast_test(cli outputs)
 target_compile_definitions(cli_outputs_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
   POSECAST_CLI="$<TARGET_FILE:posecast>")
 add_dependencies(cli_outputs_test posecast posecast_plugin)
+# a user's own data: --data, POSECAST_DATA_PATH and the user's folder before the shipped data
+posecast_test(cli user_data)
+target_compile_definitions(cli_user_data_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_user_data_test posecast posecast_plugin)

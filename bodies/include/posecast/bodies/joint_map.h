@@ -93,8 +93,15 @@ struct JointMap {
 StatusOr<JointMap> ParseJointMap(const std::string& yaml_text, const std::string& source);
 /// Reads a map file.
 StatusOr<JointMap> LoadJointMap(const std::string& path);
-/// Reads every *.yaml map of a folder (default: DataPath("maps")), sorted by name.
+/// Reads every *.yaml map of `folder`, sorted by file name. Without a folder: the maps/ folder
+/// of every folder of the data search path (posecast/core/data_paths.h), the user's first; a
+/// map whose `name` an earlier folder has is shadowed by it.
 StatusOr<std::vector<JointMap>> LoadJointMaps(const std::string& folder = "");
+
+/// Where a user puts a new map, for messages: `maps_folder` when given, else the maps/ folder
+/// of the first non-shipped folder of the search path ($POSECAST_DATA_PATH's first, else
+/// ~/.local/share/posecast), followed by "(searched ...)" naming every maps/ folder.
+std::string JointMapFolderHint(const std::string& maps_folder = "");
 
 /// A draft map file for a skeleton no map matches, for the user to check and save in the maps
 /// folder: schema, `name`, `kind` (mocap with `up_axis: y`, or rig), a `detect` list of four of
@@ -107,8 +114,8 @@ std::string DraftJointMap(const std::vector<std::string>& joint_names, bool moca
                           const std::string& name);
 
 /// The map whose `detect` joints are all present in `joint_names`; NotFound listing the known
-/// namings and the folder `maps_folder` the maps came from (default DataPath("maps")) when
-/// none matches, InvalidArgument when several do.
+/// namings and where to add a map (JointMapFolderHint(maps_folder)) when none matches,
+/// InvalidArgument when several do.
 StatusOr<JointMap> DetectJointMap(const std::vector<std::string>& joint_names,
                                   const std::vector<JointMap>& maps,
                                   const std::string& maps_folder = "");

@@ -5,7 +5,12 @@
  *   2. each entry of $POSECAST_PLUGIN_PATH (colon-separated; an entry is a plug-in file, or a
  *      folder holding libposecast_plugin.so);
  *   3. each folder of `extra_dirs` (colon-separated, may be NULL), e.g. next to the host;
- *   4. the install directory (POSECAST_PLUGIN_INSTALL_DIR, <prefix>/lib/posecast).
+ *   4. the plug-in folder of the posecast package the host was built against: a host of
+ *      find_package(posecast) gets POSECAST_PACKAGE_PLUGIN_DIR defined by the package (the
+ *      folder where the found tree is now, so a relocated install works), and
+ *      posecast_plugin_load() below passes it to posecast_plugin_load_from();
+ *   5. the install directory compiled into the loader (POSECAST_PLUGIN_INSTALL_DIR,
+ *      <prefix>/lib/posecast as configured).
  * The first candidate that exists is opened; its table is accepted when its major ABI version
  * equals the host's, its minor is not newer than the host's, and its struct_size covers every
  * field of its minor. A candidate that exists but fails these checks is an error (the search
@@ -39,6 +44,20 @@ typedef struct posecast_loaded_plugin {
 posecast_status posecast_plugin_load(const char* path, const char* extra_dirs,
                                      uint32_t host_abi_version, posecast_loaded_plugin* out,
                                      char* message, size_t message_size);
+
+/* posecast_plugin_load() with the package's plug-in folder `package_dir` (step 4; NULL skips
+ * it). */
+posecast_status posecast_plugin_load_from(const char* path, const char* extra_dirs,
+                                          const char* package_dir, uint32_t host_abi_version,
+                                          posecast_loaded_plugin* out, char* message,
+                                          size_t message_size);
+
+#ifdef POSECAST_PACKAGE_PLUGIN_DIR
+/* a host built against the CMake package searches the package's plug-in folder (step 4) */
+#define posecast_plugin_load(path, extra_dirs, host_abi_version, out, message, message_size)       \
+  posecast_plugin_load_from((path), (extra_dirs), POSECAST_PACKAGE_PLUGIN_DIR, (host_abi_version), \
+                            (out), (message), (message_size))
+#endif
 
 /* Releases a plug-in loaded by posecast_plugin_load() (every instance must be destroyed first;
  * the library stays mapped, RTLD_NODELETE, because its worker threads may outlive the call)

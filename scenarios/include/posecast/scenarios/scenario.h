@@ -90,8 +90,9 @@
 //     occlusion_png: bool, default true when the scenario has occluders or occlusion
 //     cloud_pcd previews: bool, default false
 //
-// Paths: absolute, or relative to the scenario file's folder, then to the shipped data folder
-// (posecast/core/data_paths.h DataPath()); the file must exist. Unknown keys, duplicate keys
+// Paths: absolute, or relative to the scenario file's folder, then to each folder of the data
+// search path, the user's before the shipped data (posecast/core/data_paths.h); the file must
+// exist. Unknown keys, duplicate keys
 // and names, wrong types, out-of-range values, missing required keys and empty lists are
 // errors.
 #pragma once
