@@ -7,6 +7,7 @@
 #include <future>
 #include <map>
 #include <optional>
+#include <tuple>
 
 #include "durable.h"
 #include "posecast/core/atomic_file.h"
@@ -132,35 +133,79 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// the run's ITOP pairs: one per sensor resolution, opened on first use, closed at the end
+// The camera of sequence s's ITOP frames: the sensor's, or ITOP's when the scenario resamples.
+ItopCamera ItopCameraOf(const FrameSource& source, int s) {
+  const SensorPreset& preset = source.preset(s);
+  ItopCamera c;
+  c.sensor = preset.name;
+  c.intrinsics = preset.intrinsics;
+  if (source.scenario().outputs.itop_resample) {
+    c.intrinsics = ItopIntrinsics();
+    c.resampled_from = preset.name;
+  }
+  return c;
+}
+
+// what puts two sequences in one ITOP pair: the same camera and sensor
+using ItopKey = std::tuple<int, int, double, double, double, double, std::string>;
+ItopKey KeyOf(const ItopCamera& c) {
+  const CameraIntrinsics& k = c.intrinsics;
+  return {k.width, k.height, k.fx, k.fy, k.cx, k.cy, c.sensor};
+}
+
+// the run's ITOP pairs: one per camera (and sensor), opened on first use, closed at the end
 class ItopPairs {
  public:
   ItopPairs(const FrameSource& source, std::string out_dir, bool fsync)
       : out_dir_(std::move(out_dir)), fsync_(fsync) {
-    name_ = source.scenario().name;
-    std::map<std::pair<int, int>, int> resolutions;
+    // every pair's name, from all the run's sequences, so that a shard names them as the run
+    // does: the scenario's name, then the size when the run has several pairs, then the sensor
+    // and a count when sizes repeat
+    std::vector<ItopKey> keys;
     for (size_t s = 0; s < source.sequences().size(); ++s) {
-      const CameraIntrinsics& k = source.preset(static_cast<int>(s)).intrinsics;
-      resolutions[{k.width, k.height}] = 1;
+      const ItopKey key = KeyOf(ItopCameraOf(source, static_cast<int>(s)));
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
     }
-    resolutions_ = static_cast<int>(resolutions.size());
+    const std::string& name = source.scenario().name;
+    std::map<std::string, int> uses;
+    std::vector<std::string> suffixes(keys.size());
+    for (int pass = 0; pass < 3; ++pass) {
+      uses.clear();
+      for (size_t i = 0; i < keys.size(); ++i) {
+        const auto& [w, h, fx, fy, cx, cy, sensor] = keys[i];
+        if (keys.size() == 1) break;
+        std::string suffix = "_" + std::to_string(w) + "x" + std::to_string(h);
+        if (pass >= 1) suffix += "_" + sensor;
+        if (pass >= 2) suffix += "_" + std::to_string(uses[suffix]);
+        suffixes[i] = suffix;
+        ++uses[suffix];
+      }
+      bool unique = true;
+      for (const auto& [suffix, n] : uses) unique = unique && n == 1;
+      if (unique) break;
+    }
+    for (size_t i = 0; i < keys.size(); ++i) names_[keys[i]] = name + suffixes[i];
   }
 
-  StatusOr<ItopWriter*> For(int w, int h) {
-    auto it = writers_.find({w, h});
+  // the pair of sequence s's frames
+  StatusOr<ItopWriter*> For(const FrameSource& source, int s) {
+    const ItopCamera camera = ItopCameraOf(source, s);
+    const ItopKey key = KeyOf(camera);
+    auto it = writers_.find(key);
     if (it != writers_.end()) return it->second.get();
     std::error_code mk;
     fs::create_directories(fs::path(out_dir_) / "itop", mk);
     if (mk) return IoError(out_dir_ + "/itop: cannot create folder: " + mk.message());
-    std::string name = name_;
-    if (resolutions_ > 1) name += "_" + std::to_string(w) + "x" + std::to_string(h);
     ItopWriterOptions options;
     options.fsync = fsync_;
+    options.camera = camera;
+    options.resample = !camera.resampled_from.empty();
     POSECAST_ASSIGN_OR_RETURN(
         std::unique_ptr<ItopWriter> wr,
-        ItopWriter::Create((fs::path(out_dir_) / "itop").string(), name, w, h, options));
+        ItopWriter::Create((fs::path(out_dir_) / "itop").string(), names_.at(key),
+                           camera.intrinsics.width, camera.intrinsics.height, options));
     ItopWriter* raw = wr.get();
-    writers_.emplace(std::make_pair(w, h), std::move(wr));
+    writers_.emplace(key, std::move(wr));
     return raw;
   }
 
@@ -171,20 +216,20 @@ class ItopPairs {
   // the pairs opened, for a shard's manifest
   std::vector<ShardManifest::ItopFile> Files() const {
     std::vector<ShardManifest::ItopFile> files;
-    for (const auto& [size, w] : writers_) {
+    for (const auto& [key, w] : writers_) {
       std::string stem = fs::path(w->depth_path()).filename().string();
       stem.resize(stem.size() - std::string("_depth_map.h5").size());
-      files.push_back({stem, size.first, size.second, w->frame_count()});
+      files.push_back({stem, std::get<0>(key), std::get<1>(key), w->frame_count()});
     }
     return files;
   }
   bool empty() const { return writers_.empty(); }
 
  private:
-  std::string out_dir_, name_;
+  std::string out_dir_;
   bool fsync_ = true;
-  int resolutions_ = 0;
-  std::map<std::pair<int, int>, std::unique_ptr<ItopWriter>> writers_;
+  std::map<ItopKey, std::string> names_;
+  std::map<ItopKey, std::unique_ptr<ItopWriter>> writers_;
 };
 
 // the scenario text's hash, and the seed when it is not the scenario's
@@ -321,10 +366,12 @@ class FrameSink {
     itop_writer_ = nullptr;
     done_ += job.skipped;
     if (!source_.scenario().outputs.itop_h5) return Status::Ok();
-    const CameraIntrinsics& k = source_.preset(job.sequence).intrinsics;
     return Timed(&times_.itop_s, [&]() -> Status {
-      POSECAST_ASSIGN_OR_RETURN(itop_writer_, itop_.For(k.width, k.height));
-      return Status::Ok();
+      POSECAST_ASSIGN_OR_RETURN(itop_writer_, itop_.For(source_, job.sequence));
+      // the person of the ids: the sequence's body
+      const SequenceSpec& spec = source_.sequences()[job.sequence];
+      return itop_writer_->SetSubjectId(spec.body).WithContext("sequence " + spec.name +
+                                                               ": its body's ITOP person number");
     });
   }
 

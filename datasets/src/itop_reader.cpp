@@ -189,6 +189,69 @@ class H5File {
     return Status::Ok();
   }
 
+  // the root group's attribute `name` as a double (any numeric type); nullopt when absent
+  std::optional<double> NumberAttribute(const char* name) const {
+    if (H5Aexists(id_, name) <= 0) return std::nullopt;
+    const hid_t a = H5Aopen(id_, name, H5P_DEFAULT);
+    if (a < 0) return std::nullopt;
+    const hid_t space = H5Aget_space(a);
+    const bool scalar = H5Sget_simple_extent_npoints(space) == 1;
+    H5Sclose(space);
+    double v = 0;
+    const bool ok = scalar && H5Aread(a, H5T_NATIVE_DOUBLE, &v) >= 0;
+    H5Aclose(a);
+    return ok ? std::optional<double>(v) : std::nullopt;
+  }
+
+  // the root group's fixed-length string attribute `name` (at most 4 KiB); "" when absent
+  std::string StringAttribute(const char* name) const {
+    if (H5Aexists(id_, name) <= 0) return "";
+    const hid_t a = H5Aopen(id_, name, H5P_DEFAULT);
+    if (a < 0) return "";
+    const hid_t type = H5Aget_type(a), space = H5Aget_space(a);
+    std::string out;
+    const size_t size = H5Tget_size(type);
+    if (H5Tget_class(type) == H5T_STRING && !H5Tis_variable_str(type) && size <= 4096 &&
+        H5Sget_simple_extent_npoints(space) == 1) {
+      std::vector<char> bytes(size + 1, '\0');
+      const hid_t mem = H5Tcopy(H5T_C_S1);
+      H5Tset_size(mem, size);
+      H5Tset_strpad(mem, H5T_STR_NULLPAD);
+      if (H5Aread(a, mem, bytes.data()) >= 0) out = std::string(bytes.data());
+      H5Tclose(mem);
+    }
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Aclose(a);
+    return out;
+  }
+
+  // the camera attributes (ItopCamera), when the file has them; an error names a bad one
+  StatusOr<std::optional<ItopCamera>> Camera() const {
+    const std::optional<double> w = NumberAttribute("width"), h = NumberAttribute("height"),
+                                fx = NumberAttribute("fx"), fy = NumberAttribute("fy"),
+                                cx = NumberAttribute("cx"), cy = NumberAttribute("cy");
+    if (!w && !h && !fx && !fy && !cx && !cy) return std::optional<ItopCamera>();
+    if (!w || !h || !fx || !fy || !cx || !cy)
+      return InvalidArgumentError(path_ +
+                                  ": camera attributes must be all of width, height, fx, fy, cx "
+                                  "and cy, or none");
+    ItopCamera c;
+    if (!(*w >= 1 && *w <= 16384 && *h >= 1 && *h <= 16384))
+      return InvalidArgumentError(path_ +
+                                  ": attributes 'width' and 'height' must be in [1, 16384]");
+    c.intrinsics.width = static_cast<int>(*w);
+    c.intrinsics.height = static_cast<int>(*h);
+    c.intrinsics.fx = *fx;
+    c.intrinsics.fy = *fy;
+    c.intrinsics.cx = *cx;
+    c.intrinsics.cy = *cy;
+    POSECAST_RETURN_IF_ERROR(c.intrinsics.Validate().WithContext(path_ + ": camera attributes"));
+    c.sensor = StringAttribute("sensor");
+    c.resampled_from = StringAttribute("resampled_from");
+    return std::optional<ItopCamera>(c);
+  }
+
  private:
   std::string path_;
   hid_t id_;
@@ -258,6 +321,14 @@ StatusOr<ItopPair> ReadItopPairRows(const std::string& depth_map_h5, const std::
   p.frames = static_cast<int>(rows.second);
   p.height = static_cast<int>(h);
   p.width = static_cast<int>(w);
+  POSECAST_ASSIGN_OR_RETURN(p.camera, depth.Camera());
+  if (p.camera &&
+      (p.camera->intrinsics.width != p.width || p.camera->intrinsics.height != p.height))
+    return InvalidArgumentError(depth_map_h5 + ": attributes 'width' and 'height' say " +
+                                std::to_string(p.camera->intrinsics.width) + " x " +
+                                std::to_string(p.camera->intrinsics.height) + ", 'data' holds " +
+                                std::to_string(p.width) + " x " + std::to_string(p.height));
+  p.joint_8 = labels.StringAttribute("joint_8");
   return p;
 }
 

@@ -2,20 +2,24 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <vector>
 
 #include "durable.h"
 #include "posecast/core/atomic_file.h"
+#include "posecast/scenarios/simulation.h"
 #include "quiet_hdf5.h"
 
 namespace posecast {
 namespace {
 
-constexpr int kIdBytes = 8;  // "SS_FFFFF"
+constexpr int kIdBytes = 8;  // "XX_YYYYY"
 constexpr int kMaxFrames = 100000;
 
 // When a write fails (a full disk), H5Fclose fails too and HDF5 keeps the half-closed file
@@ -74,6 +78,50 @@ hid_t IdType() {
   H5Tset_size(t, kIdBytes);
   H5Tset_strpad(t, H5T_STR_NULLPAD);
   return t;
+}
+
+// a scalar attribute of the file's root group
+bool WriteAttribute(hid_t file, const char* name, hid_t file_type, hid_t mem_type,
+                    const void* value) {
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t attr = H5Acreate2(file, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
+  const bool ok = attr >= 0 && H5Awrite(attr, mem_type, value) >= 0;
+  if (attr >= 0) H5Aclose(attr);
+  H5Sclose(space);
+  return ok;
+}
+
+bool WriteStringAttribute(hid_t file, const char* name, const std::string& value) {
+  const hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, std::max<size_t>(1, value.size()));
+  H5Tset_strpad(t, H5T_STR_NULLPAD);
+  const std::string padded = value.empty() ? std::string(1, '\0') : value;
+  const bool ok = WriteAttribute(file, name, t, t, padded.data());
+  H5Tclose(t);
+  return ok;
+}
+
+// the frames' camera on a file's root (ItopCamera)
+bool WriteCamera(hid_t file, const ItopCamera& c) {
+  const CameraIntrinsics& k = c.intrinsics;
+  const int32_t w = k.width, h = k.height;
+  bool ok = WriteAttribute(file, "width", H5T_STD_I32LE, H5T_NATIVE_INT32, &w) &&
+            WriteAttribute(file, "height", H5T_STD_I32LE, H5T_NATIVE_INT32, &h);
+  for (const auto& [name, v] :
+       {std::pair<const char*, double>{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}})
+    ok = ok && WriteAttribute(file, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v);
+  ok = ok && WriteStringAttribute(file, "sensor", c.sensor);
+  if (!c.resampled_from.empty())
+    ok = ok && WriteStringAttribute(file, "resampled_from", c.resampled_from);
+  return ok;
+}
+
+// the person number of an id "XX_YYYYY", or -1
+int PersonOf(const std::string& id) {
+  if (id.size() != kIdBytes || id[2] != '_' || !std::isdigit(static_cast<unsigned char>(id[0])) ||
+      !std::isdigit(static_cast<unsigned char>(id[1])))
+    return -1;
+  return (id[0] - '0') * 10 + (id[1] - '0');
 }
 
 Status CreateStream(hid_t file, const char* name, hid_t file_type, hid_t mem_type,
@@ -137,6 +185,8 @@ struct ItopWriter::Impl {
   int width = 0, height = 0;
   ItopWriterOptions options;
   int frames = 0;
+  int subject = 0;
+  std::map<int, int> person_frames;  // per person number, its frames in the file
   bool closed = false;
   // one frame's images in the file's types, reused from frame to frame
   std::vector<float> depth;
@@ -181,6 +231,16 @@ StatusOr<std::unique_ptr<ItopWriter>> ItopWriter::Create(const std::string& fold
     return InvalidArgumentError("ITOP writer: frame size " + std::to_string(width) + " x " +
                                 std::to_string(height) + " must be in [1, 16384] pixels");
   }
+  if (options.resample && !options.camera)
+    return InvalidArgumentError("ITOP writer: 'resample' needs the camera to resample into");
+  if (options.camera) {
+    const CameraIntrinsics& k = options.camera->intrinsics;
+    POSECAST_RETURN_IF_ERROR(k.Validate().WithContext("ITOP writer camera"));
+    if (k.width != width || k.height != height)
+      return InvalidArgumentError("ITOP writer: the camera's " + std::to_string(k.width) + " x " +
+                                  std::to_string(k.height) + " differs from the frame size " +
+                                  std::to_string(width) + " x " + std::to_string(height));
+  }
   if (options.subject_id < 0 || options.subject_id > 99) {
     return InvalidArgumentError("ITOP writer: 'subject_id' must be in [0, 99], got " +
                                 std::to_string(options.subject_id));
@@ -203,6 +263,7 @@ StatusOr<std::unique_ptr<ItopWriter>> ItopWriter::Create(const std::string& fold
   impl->width = width;
   impl->height = height;
   impl->options = options;
+  impl->subject = options.subject_id;
   impl->folder = folder;
   impl->depth_path = (std::filesystem::path(folder) / (name + "_depth_map.h5")).string();
   impl->labels_path = (std::filesystem::path(folder) / (name + "_labels.h5")).string();
@@ -215,6 +276,10 @@ StatusOr<std::unique_ptr<ItopWriter>> ItopWriter::Create(const std::string& fold
       H5Fcreate(impl->labels_file.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (impl->labels_h5 < 0) return IoError(impl->labels_file.temp_path() + ": HDF5 cannot create");
   impl->id_type = IdType();
+  if (!WriteStringAttribute(impl->labels_h5, "joint_8", kItopTorsoDefinition) ||
+      (options.camera && (!WriteCamera(impl->depth_h5, *options.camera) ||
+                          !WriteCamera(impl->labels_h5, *options.camera))))
+    return InternalError(impl->depth_path + ": HDF5 could not write the camera attributes");
 
   const hsize_t h = height, w = width, j = kJointCount;
   const int z = options.deflate_level;
@@ -240,21 +305,56 @@ StatusOr<std::unique_ptr<ItopWriter>> ItopWriter::Create(const std::string& fold
   return std::unique_ptr<ItopWriter>(new ItopWriter(std::move(impl)));
 }
 
-Status ItopWriter::Append(const FrameRecord& frame, bool is_valid) {
+Status ItopWriter::SetSubjectId(int subject_id) {
+  if (subject_id < 0 || subject_id > 99)
+    return InvalidArgumentError(impl_->depth_path + ": ITOP person numbers are 00 to 99, got " +
+                                std::to_string(subject_id));
+  impl_->subject = subject_id;
+  return Status::Ok();
+}
+
+namespace {
+
+// ITOP's torso is visible when it projects onto a torso pixel of the frame whose reading lies
+// at most kVisibleSurfaceDepthM in front of it: joints.csv's rule, on the written images
+bool TorsoVisible(const FrameRecord& f, const Eigen::Vector3d& torso_camera) {
+  if (!(torso_camera.z() > 0) || f.labels.empty()) return false;
+  const Eigen::Vector2d p = f.camera.intrinsics.Project(torso_camera);
+  const double col = std::floor(p.x() + 0.5), row = std::floor(p.y() + 0.5);
+  if (!(col >= 0 && col < f.width && row >= 0 && row < f.height)) return false;
+  const size_t i = static_cast<size_t>(row) * f.width + static_cast<size_t>(col);
+  const float d = f.depth_m[i];
+  return f.labels[i] == static_cast<uint8_t>(BodyPart::kTorso) && d > 0 && std::isfinite(d) &&
+         d >= torso_camera.z() - kVisibleSurfaceDepthM;
+}
+
+}  // namespace
+
+// the id of the next frame of person `person`, counting it; an error past 100000 frames
+Status ItopWriter::NextId(int person, char* id) {
+  Impl& m = *impl_;
+  int& n = m.person_frames[person];
+  if (n >= kMaxFrames)
+    return InvalidArgumentError(m.depth_path + ": ITOP ids hold at most " +
+                                std::to_string(kMaxFrames) + " frames per person and file");
+  std::snprintf(id, 32, "%02d_%05d", person, n);
+  return Status::Ok();
+}
+
+Status ItopWriter::Append(const FrameRecord& input, bool is_valid) {
   Impl& m = *impl_;
   if (m.closed) return InvalidArgumentError(m.depth_path + ": Append() after Close()");
-  POSECAST_RETURN_IF_ERROR(frame.Validate().WithContext(m.depth_path));
+  POSECAST_RETURN_IF_ERROR(input.Validate().WithContext(m.depth_path));
+  std::optional<FrameRecord> resampled;
+  if (m.options.resample) resampled = ResampleFrame(input, m.options.camera->intrinsics);
+  const FrameRecord& frame = resampled ? *resampled : input;
   if (frame.width != m.width || frame.height != m.height) {
     return InvalidArgumentError(m.depth_path + ": frame is " + std::to_string(frame.width) + " x " +
                                 std::to_string(frame.height) + ", the file holds " +
                                 std::to_string(m.width) + " x " + std::to_string(m.height));
   }
-  if (m.frames >= kMaxFrames) {
-    return InvalidArgumentError(m.depth_path + ": ITOP ids hold at most " +
-                                std::to_string(kMaxFrames) + " frames per file");
-  }
   char id[32] = {0};  // the first kIdBytes are stored
-  std::snprintf(id, sizeof(id), "%02d_%05d", m.options.subject_id, m.frames);
+  POSECAST_RETURN_IF_ERROR(NextId(m.subject, id));
 
   const size_t n = frame.depth_m.size();
   std::vector<float>& depth = m.depth;
@@ -270,9 +370,12 @@ Status ItopWriter::Append(const FrameRecord& frame, bool is_valid) {
   }
   int32_t visible[kJointCount], uv[kJointCount][2];
   float xyz[kJointCount][3];
+  const JointPositions15 world = ToItopJoints(frame.joints_world);
   for (int j = 0; j < kJointCount; ++j) {
-    visible[j] = frame.JointVisible(j) ? 1 : 0;
-    const Eigen::Vector3d c = frame.camera.pose.WorldToCamera(frame.joints_world[j]);
+    const Eigen::Vector3d c = frame.camera.pose.WorldToCamera(world[j]);
+    // ITOP's torso is not a posecast joint: its visibility is read off the frame itself
+    const bool seen = j == kItopTorsoIndex ? TorsoVisible(input, c) : frame.JointVisible(j);
+    visible[j] = seen ? 1 : 0;
     xyz[j][0] = static_cast<float>(c.x());
     xyz[j][1] = static_cast<float>(-c.y());
     xyz[j][2] = static_cast<float>(c.z());
@@ -295,6 +398,7 @@ Status ItopWriter::Append(const FrameRecord& frame, bool is_valid) {
   POSECAST_RETURN_IF_ERROR(AppendRow(&m.image_coords, uv, m.labels_path));
   POSECAST_RETURN_IF_ERROR(AppendRow(&m.world_coords, xyz, m.labels_path));
   POSECAST_RETURN_IF_ERROR(AppendRow(&m.segmentation, seg.data(), m.labels_path));
+  ++m.person_frames[m.subject];
   ++m.frames;
   return Status::Ok();
 }
@@ -314,11 +418,12 @@ Status ItopWriter::AppendFrom(const ItopPair& pair, int row) {
       pair.real_world_coordinates.size() < (r + 1) * j * 3)
     return InvalidArgumentError(m.depth_path + ": no row " + std::to_string(row) +
                                 " in the pair to append");
-  if (m.frames >= kMaxFrames)
-    return InvalidArgumentError(m.depth_path + ": ITOP ids hold at most " +
-                                std::to_string(kMaxFrames) + " frames per file");
+  const int person = r < pair.ids.size() ? PersonOf(pair.ids[r]) : -1;
+  if (person < 0)
+    return InvalidArgumentError(m.depth_path + ": row " + std::to_string(row) +
+                                " of the pair to append has no id \"XX_YYYYY\"");
   char id[32] = {0};
-  std::snprintf(id, sizeof(id), "%02d_%05d", m.options.subject_id, m.frames);
+  POSECAST_RETURN_IF_ERROR(NextId(person, id));
   QuietHdf5 quiet;
   POSECAST_RETURN_IF_ERROR(AppendRow(&m.data, pair.depth_m.data() + r * n, m.depth_path));
   POSECAST_RETURN_IF_ERROR(AppendRow(&m.depth_id, id, m.depth_path));
@@ -332,6 +437,7 @@ Status ItopWriter::AppendFrom(const ItopPair& pair, int row) {
       AppendRow(&m.world_coords, pair.real_world_coordinates.data() + r * j * 3, m.labels_path));
   POSECAST_RETURN_IF_ERROR(
       AppendRow(&m.segmentation, pair.segmentation.data() + r * n, m.labels_path));
+  ++m.person_frames[person];
   ++m.frames;
   return Status::Ok();
 }

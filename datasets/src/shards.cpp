@@ -364,8 +364,11 @@ StatusOr<MergeReport> MergeShards(const std::vector<std::string>& parts, const s
           const std::string depth = (part / (name + "_depth_map.h5")).string();
           const std::string labels = (part / (name + "_labels.h5")).string();
           if (!writer) {
+            // the merged pair records the parts' camera (its rows are already resampled)
+            POSECAST_ASSIGN_OR_RETURN(ItopPair head, ReadItopPairRows(depth, labels, 0, 0));
             ItopWriterOptions wo;
             wo.fsync = false;
+            wo.camera = head.camera;
             POSECAST_ASSIGN_OR_RETURN(
                 writer, ItopWriter::Create((dir / "itop").string(), name, f.width, f.height, wo));
           }

@@ -103,6 +103,10 @@ StatusOr<std::vector<ScoredFrame>> MatchPredictions(const Dataset& dataset,
             return InvalidArgumentError(pred.path + ": row " + std::to_string(r) + " joint '" +
                                         std::string(kJointNames[j]) + "' is not finite");
         }
+        // an ITOP file's joint 8 is ITOP's torso: the truth's is made the same point
+        constexpr int kNeck = static_cast<int>(Joint::kNeck);
+        f.truth[kItopTorsoIndex] = ItopTorso(f.truth[kNeck], f.truth[kItopTorsoIndex]);
+        f.truth_valid[kItopTorsoIndex] = f.truth_valid[kNeck] && f.truth_valid[kItopTorsoIndex];
         out.push_back(std::move(f));
       }
     return out;

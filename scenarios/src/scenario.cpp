@@ -361,9 +361,11 @@ Status Parser::ParseOutputs(const YAML::Node& n, Scenario* s) const {
   POSECAST_RETURN_IF_ERROR(RequireMap(n, "outputs"));
   ScenarioOutputs& o = s->outputs;
   const std::vector<std::pair<std::string, bool*>> fields = {
-      {"depth_png", &o.depth_png},     {"labels_png", &o.labels_png}, {"joints_csv", &o.joints_csv},
-      {"camera_json", &o.camera_json}, {"meta_json", &o.meta_json},   {"cloud_pcd", &o.cloud_pcd},
-      {"itop_h5", &o.itop_h5},         {"previews", &o.previews}};
+      {"depth_png", &o.depth_png},   {"labels_png", &o.labels_png},
+      {"joints_csv", &o.joints_csv}, {"camera_json", &o.camera_json},
+      {"meta_json", &o.meta_json},   {"cloud_pcd", &o.cloud_pcd},
+      {"itop_h5", &o.itop_h5},       {"itop_resample", &o.itop_resample},
+      {"previews", &o.previews}};
   std::vector<std::string> allowed;
   for (const auto& f : fields) allowed.push_back(f.first);
   allowed.push_back("occlusion_png");

@@ -120,11 +120,29 @@ TEST(GeneratorTest, WritesDatasetsResumesAndRepeatsBytes) {
   const size_t n = 176 * 144;
   for (size_t i = 0; i < n; ++i)  // the PNG holds millimetres, the HDF5 metres
     ASSERT_NEAR(pair->depth_m[3 * n + i], frame3->depth_m[i], 0.0005 + 1e-6) << i;
+  const auto& camera3 = dataset->sequences()[0].camera[3];
   for (int j = 0; j < kJointCount; ++j) {
-    // ITOP's y points up, posecast's camera y down
-    const Eigen::Vector3d c = dataset->sequences()[0].camera[3][j];
-    EXPECT_NEAR(pair->real_world_coordinates[(3 * 15 + j) * 3 + 1], -c.y(), 2e-6) << j;
+    // ITOP's y points up, posecast's camera y down; ITOP's joint 8 is the torso, halfway
+    // between joints.csv's neck and hip centre
+    const Eigen::Vector3d c =
+        j == 8 ? Eigen::Vector3d(0.5 * (camera3[1] + camera3[8])) : camera3[j];
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(pair->real_world_coordinates[(3 * 15 + j) * 3 + k], k == 1 ? -c.y() : c[k], 2e-6)
+          << j << " " << k;
   }
+  // the torso is not the hip centre: at least 20 cm above it
+  EXPECT_GT((camera3[1] - camera3[8]).norm(), 0.4);
+  EXPECT_EQ(pair->joint_8, "torso: midpoint of neck and hip_centre");
+  // the person of the ids is the sequence's body (index 0), the frame that person's
+  EXPECT_EQ(pair->ids, (std::vector<std::string>{"00_00000", "00_00001", "00_00002", "00_00003"}));
+  // the sensor's camera is recorded: SR4000, 176 x 144, not ITOP's
+  ASSERT_TRUE(pair->camera.has_value());
+  EXPECT_EQ(pair->camera->sensor, "sr4000");
+  EXPECT_EQ(pair->camera->resampled_from, "");
+  EXPECT_EQ(pair->camera->intrinsics.width, 176);
+  EXPECT_EQ(pair->camera->intrinsics.height, 144);
+  EXPECT_DOUBLE_EQ(pair->camera->intrinsics.fx, (*same).preset(0).intrinsics.fx);
+  EXPECT_DOUBLE_EQ(pair->camera->intrinsics.cy, (*same).preset(0).intrinsics.cy);
   fs::remove_all(dir);
 }
 
@@ -142,6 +160,63 @@ std::string TwoClips(std::string yaml) {
   yaml.replace(yaml.find(clip), clip.size(),
                clip + "  - {file: mocap/cmu-3dsmax/131_03.bvh, action: hop}\n");
   return yaml;
+}
+
+// Two bodies seen by an SR4000 and resampled into ITOP's camera: one 320 x 240 pair whose ids
+// carry each body's person number, whose attributes name the SR4000, and whose depths are the
+// sequence folder's, moved to ITOP's pixels.
+TEST(GeneratorTest, ItopPairResampledAndNumberedByBody) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("posecast_gen_rs_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  std::string yaml = WalkYaml("outputs: {itop_resample: true, depth_png: true}\n", false);
+  yaml.replace(yaml.find("frames: 6"), 9, "frames: 2");
+  yaml.replace(yaml.find("bodies:\n"), 8,
+               "bodies:\n  - {name: female, file: bodies/quaternius-human-female.glb}\n");
+  auto sim = Make(yaml);
+  ASSERT_NE(sim, nullptr);
+  ASSERT_EQ(sim->sequences().size(), 2u);
+  GenerateOptions o;
+  o.out_dir = dir.string();
+  o.fsync = false;
+  ASSERT_TRUE(Generate(*sim, o).ok());
+  auto pair = ReadItopPair((dir / "itop" / "test-walk_depth_map.h5").string(),
+                           (dir / "itop" / "test-walk_labels.h5").string());
+  ASSERT_TRUE(pair.ok()) << pair.status().ToString();
+  EXPECT_EQ(pair->width, 320);
+  EXPECT_EQ(pair->height, 240);
+  // bodies in scenario order: female = person 00, male = person 01
+  EXPECT_EQ(sim->sequences()[0].body, 0);
+  EXPECT_EQ(pair->ids, (std::vector<std::string>{"00_00000", "00_00001", "01_00000", "01_00001"}));
+  ASSERT_TRUE(pair->camera.has_value());
+  EXPECT_EQ(pair->camera->sensor, "sr4000");
+  EXPECT_EQ(pair->camera->resampled_from, "sr4000");
+  EXPECT_EQ(pair->camera->intrinsics.fx, 285.71);
+  // frame 1 of the second sequence: every ITOP reading is the PNG's reading at the SR4000 pixel
+  // its ray meets (millimetres in the PNG)
+  auto dataset = Dataset::Open(dir.string());
+  ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+  auto frame = dataset->ReadFrame(1, 1);
+  ASSERT_TRUE(frame.ok()) << frame.status().ToString();
+  const CameraIntrinsics from = sim->preset(1).intrinsics, to = ItopIntrinsics();
+  const size_t n = 320 * 240;
+  int readings = 0;
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const float d = pair->depth_m[3 * n + static_cast<size_t>(v) * 320 + u];
+      const Eigen::Vector2d p = from.Project(to.Unproject(u, v));
+      const int c = static_cast<int>(std::floor(p.x() + 0.5));
+      const int r = static_cast<int>(std::floor(p.y() + 0.5));
+      if (c < 0 || c >= from.width || r < 0 || r >= from.height) {
+        ASSERT_EQ(d, 0.0f) << u << " " << v;
+        continue;
+      }
+      ASSERT_NEAR(d, frame->depth_m[static_cast<size_t>(r) * from.width + c], 0.0005 + 1e-6)
+          << u << " " << v;
+      readings += d > 0;
+    }
+  EXPECT_GT(readings, 1000);
+  fs::remove_all(dir);
 }
 
 TEST(GeneratorTest, WriterThreadWritesTheSerialBytes) {

@@ -159,19 +159,29 @@ void WriteItop(const std::string& path, const std::vector<float>& values, hsize_
 
 TEST_F(ScoreTest, ItopHdf5ComparesInTheCameraFrameWithYUp) {
   Write("seq/joints.csv", JointsCsv(3));
-  // ITOP: x right, y up, z forward = camera (x, -y, z); truth camera = (0.1 j, -0.05 f, 4)
-  std::vector<float> v;
-  for (int f = 0; f < 3; ++f)
-    for (int j = 0; j < kJointCount; ++j) {
-      v.push_back(static_cast<float>(0.1 * j));
-      v.push_back(static_cast<float>(0.05 * f));
-      v.push_back(static_cast<float>(4.0 + 0.03));  // 3 cm too far
-    }
+  // ITOP: x right, y up, z forward = camera (x, -y, z); truth camera = (0.1 j, -0.05 f, 4).
+  // ITOP's joint 8 is the torso, halfway between the neck (x 0.1) and the hip centre (x 0.8)
+  auto rows_with_joint8_x = [](double x8) {
+    std::vector<float> v;
+    for (int f = 0; f < 3; ++f)
+      for (int j = 0; j < kJointCount; ++j) {
+        v.push_back(static_cast<float>(j == 8 ? x8 : 0.1 * j));
+        v.push_back(static_cast<float>(0.05 * f));
+        v.push_back(static_cast<float>(4.0 + 0.03));  // 3 cm too far
+      }
+    return v;
+  };
   const std::string h5 = (root_ / "pred_labels.h5").string();
-  WriteItop(h5, v, 3);
+  WriteItop(h5, rows_with_joint8_x(0.45), 3);
   auto r = ScorePredictions((root_ / "seq").string(), h5);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_NEAR(r->overall.zeta1_m, 0.03, 1e-6);
+  EXPECT_NEAR(r->overall.joint_error_m[8], 0.03, 1e-6);
+  // an ITOP file holding the hip centre at 8 is 0.35 m off the torso there
+  WriteItop(h5, rows_with_joint8_x(0.8), 3);
+  auto hip = ScorePredictions((root_ / "seq").string(), h5);
+  ASSERT_TRUE(hip.ok()) << hip.status().ToString();
+  EXPECT_NEAR(hip->overall.joint_error_m[8], std::hypot(0.35, 0.03), 1e-6);
   // a y sign error would cost 2 * 0.05 f per joint
   WriteItop(h5, std::vector<float>(2 * 45, 0.0f), 2);
   auto rows = ScorePredictions((root_ / "seq").string(), h5);

@@ -89,6 +89,8 @@
 //     depth_png labels_png joints_csv camera_json meta_json itop_h5: bool, default true
 //     occlusion_png: bool, default true when the scenario has occluders or occlusion
 //     cloud_pcd previews: bool, default false
+//     itop_resample: bool, default false: the ITOP pair's frames reprojected (nearest
+//       neighbour) into ITOP's camera, 320 x 240, f = 285.71 (datasets/itop_camera.h)
 //
 // Paths: absolute, or relative to the scenario file's folder, then to the shipped data folder
 // (posecast/core/data_paths.h DataPath()); the file must exist. Unknown keys, duplicate keys
@@ -256,6 +258,8 @@ struct ScenarioOutputs {
   bool meta_json = true;
   bool cloud_pcd = false;
   bool itop_h5 = true;
+  /// the ITOP pair's frames resampled into ITOP's camera (320 x 240, f = 285.71)
+  bool itop_resample = false;
   bool previews = false;
   /// occlusion/NNNNNN.png masks; absent = on when the scenario has occluders or occlusion
   std::optional<bool> occlusion_png;
