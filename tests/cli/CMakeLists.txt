@@ -19,3 +19,8 @@ posecast_test(cli outputs)
 target_compile_definitions(cli_outputs_test PRIVATE POSECAST_PLUGIN_FILE="$<TARGET_FILE:posecast_plugin>"
   POSECAST_CLI="$<TARGET_FILE:posecast>")
 add_dependencies(cli_outputs_test posecast posecast_plugin)
+# plugin info names each capability bit, and prints the unknown ones in hex
+posecast_test(cli plugin_info)
+target_compile_definitions(cli_plugin_info_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>"
+  FAKE_CAPS_PLUGIN="$<TARGET_FILE:fake_caps>")
+add_dependencies(cli_plugin_info_test posecast posecast_plugin fake_caps)

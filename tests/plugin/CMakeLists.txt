@@ -11,7 +11,7 @@ if(POSECAST_SANITIZE)
 endif()
 
 # fake plug-ins for the loader's version checks
-foreach(fake major2 minor9 short no_symbol v10 v11_short v13 v14_short)
+foreach(fake major2 minor9 short no_symbol v10 v11_short v13 v14_short caps)
   add_library(fake_${fake} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/fake_plugin.c)
   target_include_directories(fake_${fake} PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
   set_target_properties(fake_${fake} PROPERTIES PREFIX "lib" OUTPUT_NAME fake_${fake}
@@ -27,6 +27,9 @@ target_compile_definitions(fake_v10 PRIVATE FAKE_ABI_VERSION=0x10000u FAKE_TABLE
 target_compile_definitions(fake_v11_short PRIVATE FAKE_ABI_VERSION=0x10001u FAKE_TABLE_1_0)
 target_compile_definitions(fake_v13 PRIVATE FAKE_ABI_VERSION=0x10003u FAKE_TABLE_1_3)
 target_compile_definitions(fake_v14_short PRIVATE FAKE_ABI_VERSION=0x10004u FAKE_TABLE_1_3)
+# this ABI's full table claiming depth, estimate and two bits no ABI defines (plugin info)
+target_compile_definitions(fake_caps PRIVATE FAKE_ABI_VERSION=POSECAST_PLUGIN_ABI_VERSION
+  FAKE_TABLE_SIZE=0 "FAKE_CAPABILITIES=(POSECAST_CAP_DEPTH|POSECAST_CAP_ESTIMATE|0x300u)")
 
 posecast_test(plugin abi LIBS posecast::plugin_loader posecast::scenarios)
 target_compile_definitions(plugin_abi_test PRIVATE POSECAST_PLUGIN_FILE="${plugin_file}"

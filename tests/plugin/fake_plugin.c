@@ -1,12 +1,18 @@
 /* A fake plug-in for the loader's tests: exports posecast_plugin_query returning a table of
  * FAKE_ABI_VERSION and FAKE_TABLE_SIZE bytes (0 = the full table; FAKE_TABLE_1_0 = ABI 1.0's
- * table, FAKE_TABLE_1_3 = ABI 1.3's), or (FAKE_NO_SYMBOL) no query at all. */
+ * table, FAKE_TABLE_1_3 = ABI 1.3's), or (FAKE_NO_SYMBOL) no query at all. With
+ * FAKE_CAPABILITIES, the table claims those capability bits and no configuration keys, enough
+ * for `posecast plugin info`. */
 #include "posecast/plugin/posecast_plugin.h"
 
 #ifdef FAKE_NO_SYMBOL
 POSECAST_PLUGIN_EXPORT int posecast_fake_something(void) { return 1; }
 #else
 static posecast_plugin table;
+
+#ifdef FAKE_CAPABILITIES
+static uint32_t NoKeys(void) { return 0; }
+#endif
 
 const posecast_plugin* posecast_plugin_query(uint32_t host_abi_version) {
   (void)host_abi_version;
@@ -22,6 +28,10 @@ const posecast_plugin* posecast_plugin_query(uint32_t host_abi_version) {
   table.abi_version = FAKE_ABI_VERSION;
   table.name = "fake";
   table.version = "0.0.0";
+#ifdef FAKE_CAPABILITIES
+  table.capabilities = FAKE_CAPABILITIES;
+  table.config_key_count = NoKeys;
+#endif
   return &table;
 }
 #endif
