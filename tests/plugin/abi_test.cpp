@@ -103,6 +103,7 @@ struct Buffers {
   std::vector<float> depth, range, amplitude, ideal;
   std::vector<uint8_t> valid, parts, hits, ideal_hits, ideal_parts;
   posecast_frame frame;
+  const double* joints_world() const { return frame.joints_world_m; }
 };
 
 TEST_F(Plugin, TableDescribesItself) {
@@ -368,6 +369,53 @@ TEST_F(Plugin, FramesAreByteIdenticalToTheSimulation) {
   auto on_path = (*direct)->RenderFrame(1, 2);
   ASSERT_TRUE(on_path.ok());
   EXPECT_EQ(std::memcmp(posed.depth.data(), on_path->depth.depth_m.data(), n * 4), 0);
+  api_->destroy(sim);
+}
+
+// set_time at both ends: below 0, NaN and infinity are refused with a message and leave the
+// time as it was; past the last frame (and the clip's end) the clip holds its last pose while
+// the orbiting sensor goes on.
+TEST_F(Plugin, SetTimeRejectsTimesBeforeZeroAndClampsTheClipPastItsEnd) {
+  posecast_instance* sim = Create({{"scenario_yaml", kYaml}, {"sequence", "1"}});
+  ASSERT_NE(sim, nullptr);
+  const size_t n = 176 * 144;
+  auto render_at = [&](double t, Buffers* b) {
+    ASSERT_EQ(api_->set_time(sim, t), POSECAST_OK) << api_->last_error(sim);
+    ASSERT_EQ(api_->render(sim, &b->frame), POSECAST_OK) << api_->last_error(sim);
+  };
+  Buffers at_02(n);
+  render_at(0.2, &at_02);
+  for (double bad : {-0.1, -1e-9, double(NAN), double(INFINITY), -double(INFINITY), 1e300}) {
+    EXPECT_EQ(api_->set_time(sim, bad), POSECAST_ERROR_INVALID_ARGUMENT) << bad;
+    const std::string message = api_->last_error(sim);
+    EXPECT_NE(message.find("time_s must be finite and in [0, "), std::string::npos) << message;
+    EXPECT_NE(message.find("got "), std::string::npos) << message;
+  }
+  // the refused calls changed nothing: the frame is time 0.2's, byte for byte
+  Buffers again(n);
+  ASSERT_EQ(api_->render(sim, &again.frame), POSECAST_OK) << api_->last_error(sim);
+  EXPECT_EQ(std::memcmp(again.depth.data(), at_02.depth.data(), n * 4), 0);
+  // t = 0 is the first frame's time
+  Buffers at_0(n);
+  render_at(0.0, &at_0);
+  EXPECT_NE(std::memcmp(at_0.joints_world(), at_02.joints_world(), 45 * 8), 0);
+  // the sequence has 6 frames (0.2 s), the clip some seconds: 500 s and 1000 s are both past
+  // the clip's end, so the person stands in its last pose, while the sensor has moved on
+  Buffers late(n), later(n);
+  render_at(500.0, &late);
+  render_at(1000.0, &later);
+  for (int i = 0; i < 45; ++i)
+    EXPECT_EQ(late.frame.joints_world_m[i], later.frame.joints_world_m[i]) << i;
+  EXPECT_NE(std::memcmp(late.joints_world(), at_02.joints_world(), 45 * 8), 0);
+  double moved = 0;
+  for (int r = 0; r < 3; ++r)
+    moved = std::max(
+        moved, std::abs(late.frame.camera_pose.centre[r] - later.frame.camera_pose.centre[r]));
+  EXPECT_GT(moved, 0.1);
+  // the last noise stream INT32_MAX is still a time; one frame past it is refused
+  const double last = (static_cast<double>(INT32_MAX) - 0.5) / 25.0;
+  EXPECT_EQ(api_->set_time(sim, last), POSECAST_OK) << api_->last_error(sim);
+  EXPECT_EQ(api_->set_time(sim, last + 1.0 / 25), POSECAST_ERROR_INVALID_ARGUMENT);
   api_->destroy(sim);
 }
 

@@ -270,8 +270,13 @@ typedef struct posecast_plugin {
   /* Sets the time to frame `frame` in [0, frame_count): time_s = frame / fps, noise stream =
    * frame. This is exactly what `posecast generate` writes as frame `frame`. */
   posecast_status (*set_frame)(posecast_instance* instance, int32_t frame);
-  /* Sets the simulation time in seconds, >= 0, finite (the clip is clamped to its end). The
-   * noise stream is the nearest frame index, floor(time_s * fps + 0.5). */
+  /* Sets the simulation time in seconds. The noise stream is the nearest frame index,
+   * floor(time_s * fps + 0.5). Times past the sequence's last frame are valid: the clip plays on
+   * to its own end and then holds its last pose (it is clamped, as set_frame never needs), while
+   * the sensor's trajectory and the noise stream go on with the time. A time below 0, NaN,
+   * infinite, or past INT32_MAX / fps (the last noise stream) is rejected with
+   * POSECAST_ERROR_INVALID_ARGUMENT and a message naming time_s and the valid range; the
+   * instance keeps its time. */
   posecast_status (*set_time)(posecast_instance* instance, double time_s);
   /* Puts the sensor at `pose` for the following frames; NULL hands it back to the scenario's
    * trajectory. */
