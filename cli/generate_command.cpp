@@ -1,6 +1,7 @@
 // `posecast generate [SCENARIO] --out DIR`: render a scenario into datasets.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "abi_frame_source.h"
 #include "cli_commands.h"
 #include "plugin_host.h"
+#include "posecast/bodies/bvh.h"
 #include "posecast/core/atomic_file.h"
 #include "posecast/datasets/generator.h"
 #include "posecast/datasets/shards.h"
@@ -75,6 +77,22 @@ std::string Clock(double seconds) {
   return buf;
 }
 
+// What the scenario's BVH clips carry as warnings (BvhClip::warnings: rows beyond 'Frames:'),
+// on stderr, once per clip file however many bodies it is retargeted onto. The plug-in that
+// renders the run reads the clips too, but its ABI has no channel for warnings; a clip that
+// does not parse is left for it to report as the error it is.
+void PrintClipWarnings(const Scenario& scenario) {
+  std::vector<std::string> seen;
+  for (const ScenarioClip& clip : scenario.clips) {
+    if (std::find(seen.begin(), seen.end(), clip.file) != seen.end()) continue;
+    seen.push_back(clip.file);
+    StatusOr<BvhClip> bvh = LoadBvh(clip.file);
+    if (!bvh.ok()) continue;
+    for (const std::string& w : bvh->warnings)
+      std::fprintf(stderr, "warning: clip %s: %s\n", clip.file.c_str(), w.c_str());
+  }
+}
+
 Status Run(const GenerateArgs& a) {
   // a folder that cannot be written fails before the bodies load (--plan-shards writes nothing)
   if (a.plan_shards == 0 && !a.out.empty())
@@ -95,6 +113,7 @@ Status Run(const GenerateArgs& a) {
     return Status::Ok();
   }
   if (a.out.empty()) return InvalidArgumentError("'--out' must name a folder");
+  PrintClipWarnings(frames->scenario());
   GenerateOptions go;
   go.out_dir = a.out;
   if (!a.shard.empty()) {

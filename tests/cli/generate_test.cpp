@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "posecast/core/data_paths.h"
 #include "posecast/datasets/generator.h"
 #include "posecast/scenarios/scenario.h"
 
@@ -78,6 +79,53 @@ occluders:
     EXPECT_EQ(x, ReadAll(b / f)) << f;
     EXPECT_EQ(x, ReadAll(dir / "serial" / "female_002_01_cam" / f)) << f;
   }
+  fs::remove_all(dir);
+}
+
+// A clip whose motion runs past its 'Frames:' count: generate names it on stderr, once, though
+// two bodies wear it; a clean clip gives no warning.
+TEST(GenerateCliTest, PrintsEachClipsWarningsOnce) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("posecast_genwarn_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string bvh = ReadAll(DataPath("mocap/cmu-iclone/002_01.bvh"));
+  const size_t at = bvh.find("Frames:");
+  ASSERT_NE(at, std::string::npos);
+  const size_t end = bvh.find_first_of("\r\n", at);
+  const int frames = std::stoi(bvh.substr(at + 7, end - at - 7));
+  bvh.replace(at, end - at, "Frames: " + std::to_string(frames - 2));  // two rows beyond
+  { std::ofstream(dir / "long.bvh", std::ios::binary) << bvh; }
+  const std::string yaml = R"(schema_version: 1
+name: cli-warn
+seed: 3
+frames: 1
+bodies:
+  - {name: female, file: bodies/quaternius-human-female.glb}
+  - {name: male, file: bodies/quaternius-human-male.glb}
+clips:
+  - {file: long.bvh, action: walk}
+  - {file: mocap/cmu-iclone/002_01.bvh, action: walk}
+sensors:
+  - name: cam
+    preset: sr4000
+    pose: {position: [1.0, -2.8, 1.1], look_at: [0.0, 0.0, 0.9]}
+outputs: {itop_h5: false}
+)";
+  { std::ofstream(dir / "s.yaml") << yaml; }
+  const std::string cmd = std::string(POSECAST_CLI) + " generate " + (dir / "s.yaml").string() +
+                          " --out " + (dir / "out").string() + " --plugin " + POSECAST_PLUGIN_FILE +
+                          " > " + (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << ReadAll(dir / "err.txt");
+  const std::string err = ReadAll(dir / "err.txt");
+  const std::string want = "warning: clip " + (dir / "long.bvh").string() + ": ";
+  const size_t first = err.find(want);
+  ASSERT_NE(first, std::string::npos) << err;
+  EXPECT_EQ(err.find(want, first + 1), std::string::npos) << "printed twice:\n" << err;
+  EXPECT_NE(err.find("2 motion rows after the " + std::to_string(frames - 2)), std::string::npos)
+      << err;
+  EXPECT_EQ(err.find("002_01.bvh: "), std::string::npos) << "the clean clip warned:\n" << err;
+  EXPECT_EQ(ReadAll(dir / "out.txt").find("warning"), std::string::npos);
   fs::remove_all(dir);
 }
 
