@@ -24,3 +24,7 @@ posecast_test(cli plugin_info)
 target_compile_definitions(cli_plugin_info_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>"
   FAKE_CAPS_PLUGIN="$<TARGET_FILE:fake_caps>")
 add_dependencies(cli_plugin_info_test posecast posecast_plugin fake_caps)
+# an allocation failure under a lowered RLIMIT_AS: "out of memory: ...", exit 1, no file left
+posecast_test(cli out_of_memory)
+target_compile_definitions(cli_out_of_memory_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_out_of_memory_test posecast posecast_plugin)
