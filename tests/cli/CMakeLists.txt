@@ -23,3 +23,12 @@ add_dependencies(cli_outputs_test posecast posecast_plugin)
 posecast_test(cli user_data)
 target_compile_definitions(cli_user_data_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>")
 add_dependencies(cli_user_data_test posecast posecast_plugin)
+# plugin info names each capability bit, and prints the unknown ones in hex
+posecast_test(cli plugin_info)
+target_compile_definitions(cli_plugin_info_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>"
+  FAKE_CAPS_PLUGIN="$<TARGET_FILE:fake_caps>")
+add_dependencies(cli_plugin_info_test posecast posecast_plugin fake_caps)
+# an allocation failure under a lowered RLIMIT_AS: "out of memory: ...", exit 1, no file left
+posecast_test(cli out_of_memory)
+target_compile_definitions(cli_out_of_memory_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_out_of_memory_test posecast posecast_plugin)
