@@ -59,7 +59,9 @@ TEST(ShardsTest, PartitionCoversEveryFrameOnceAndIsBalanced) {
     for (size_t s = 0; s < frames.size(); ++s)
       for (int f = 0; f < frames[s]; ++f) want.emplace_back(static_cast<int>(s), f);
     EXPECT_EQ(seen, want);
-    if (total > 0) EXPECT_DOUBLE_EQ(ShardBalance(frames, count), double(most) * count / total);
+    if (total > 0) {
+      EXPECT_DOUBLE_EQ(ShardBalance(frames, count), double(most) * count / total);
+    }
   }
   // more shards than frames: the extra shards are empty
   EXPECT_TRUE(ShardRanges({2}, {0, 3}).empty());
