@@ -15,24 +15,16 @@
 #include <vector>
 
 #include "posecast/renderer/png_io.h"
+#include "posecast/testing/cli_files.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using posecast::testing::ReadAll;
 
 // runs `args` through the CLI; the exit code, with the output in *out
 int Posecast(const std::string& args, const fs::path& log, std::string* out = nullptr) {
-  const std::string cmd = std::string(POSECAST_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (out) *out = ReadAll(log);
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return posecast::testing::RunLogged(std::string(POSECAST_CLI) + " " + args, log, out);
 }
 
 TEST(CiLoopTest, GenerateEstimateScoreGatesOnTheSequence) {

@@ -11,18 +11,13 @@
 #include "posecast/core/data_paths.h"
 #include "posecast/datasets/generator.h"
 #include "posecast/scenarios/scenario.h"
+#include "posecast/testing/cli_files.h"
 
 namespace posecast {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using posecast::testing::ReadAll;
 
 TEST(GenerateCliTest, FramesThroughTheAbiEqualTheLibrarysBytes) {
   const fs::path dir =

@@ -11,11 +11,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include "posecast/testing/cli_files.h"
 
 namespace posecast {
 namespace {
 
 namespace fs = std::filesystem;
+using posecast::testing::ReadAll;
 
 #if defined(__SANITIZE_ADDRESS__)
 constexpr bool kAddressSanitizer = true;
@@ -28,13 +30,6 @@ constexpr bool kAddressSanitizer = false;
 #else
 constexpr bool kAddressSanitizer = false;
 #endif
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // runs posecast with `args` under an address space of `limit_mb`; its wait status
 int RunLimited(const std::vector<std::string>& args, long limit_mb, const fs::path& err) {
@@ -97,9 +92,11 @@ sensors:
     if (message.find("out of memory: an allocation failed") != std::string::npos) ++out_of_memory;
     // nothing half-written: no file at all (the frames never completed), no temporary
     std::error_code ec;
-    if (fs::exists(out, ec))
-      for (const auto& e : fs::recursive_directory_iterator(out))
+    if (fs::exists(out, ec)) {
+      for (const auto& e : fs::recursive_directory_iterator(out)) {
         EXPECT_FALSE(e.is_regular_file()) << limit_mb << " MiB left " << e.path();
+      }
+    }
   }
   EXPECT_GT(out_of_memory, 0) << "no limit ran out of memory";
   fs::remove_all(dir);

@@ -14,27 +14,14 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include "posecast/testing/cli_files.h"
 
 namespace posecast {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// every file under `root`, by its path relative to root, with its bytes
-std::map<std::string, std::string> Files(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = ReadAll(e.path());
-  }
-  return files;
-}
+using posecast::testing::Files;
+using posecast::testing::ReadAll;
 
 // the same files with the same bytes; names the first difference
 void ExpectSameFiles(const fs::path& a, const fs::path& b) {
@@ -84,11 +71,7 @@ occluders:
   }
   // runs `posecast ARGS`, its output in *log; returns the exit code
   int Posecast(const std::string& args, std::string* log) {
-    const fs::path out = dir_ / "log.txt";
-    const std::string cmd = std::string(POSECAST_CLI) + " " + args + " > " + out.string() + " 2>&1";
-    const int rc = std::system(cmd.c_str());
-    *log = ReadAll(out);
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    return testing::RunLogged(std::string(POSECAST_CLI) + " " + args, dir_ / "log.txt", log);
   }
   std::string Generate(const fs::path& out) {
     return "generate " + (dir_ / "s.yaml").string() + " --out " + out.string() +

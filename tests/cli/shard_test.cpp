@@ -9,24 +9,13 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include "posecast/testing/cli_files.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::map<std::string, std::string> Files(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = ReadAll(e.path());
-  return files;
-}
+using posecast::testing::Files;
+using posecast::testing::ReadAll;
 
 std::string Cli() { return std::string(POSECAST_CLI) + " "; }
 

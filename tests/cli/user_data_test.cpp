@@ -14,17 +14,12 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include "posecast/testing/cli_files.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using posecast::testing::ReadAll;
 
 class UserDataTest : public ::testing::Test {
  protected:
@@ -50,13 +45,10 @@ class UserDataTest : public ::testing::Test {
 
   // runs the CLI with `env` before it and an empty user folder unless `env` names another
   int Posecast(const std::string& env, const std::string& args, std::string* out) {
-    const fs::path log = dir_ / "log.txt";
-    const std::string cmd = "env -u POSECAST_DATA_PATH XDG_DATA_HOME=" + (dir_ / "xdg").string() +
-                            " " + env + " " + POSECAST_CLI + " " + args + " > " + log.string() +
-                            " 2>&1";
-    const int rc = std::system(cmd.c_str());
-    *out = ReadAll(log);
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    return posecast::testing::RunLogged(
+        "env -u POSECAST_DATA_PATH XDG_DATA_HOME=" + (dir_ / "xdg").string() + " " + env + " " +
+            POSECAST_CLI + " " + args,
+        dir_ / "log.txt", out);
   }
 
   fs::path dir_;
