@@ -194,8 +194,9 @@ StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseMode
   return MakeFeatureExtractor(spec);
 }
 
-StatusOr<Pose15> EstimateWorldPose(const PoseModel& model, const FeatureExtractor& extractor,
-                                   const DepthImage& input, Eigen::VectorXd* action_votes) {
+StatusOr<Eigen::VectorXf> ExtractForEstimate(const PoseModel& model,
+                                             const FeatureExtractor& extractor,
+                                             const DepthImage& input) {
   CloudSummary kept;
   kept.points = -1;  // set once the frame is pre-processed
   StatusOr<Eigen::VectorXf> feature = extractor.Extract(input, &kept);
@@ -203,10 +204,15 @@ StatusOr<Pose15> EstimateWorldPose(const PoseModel& model, const FeatureExtracto
   // could be computed)
   if (kept.points >= 0) POSECAST_RETURN_IF_ERROR(CheckPersonCloud(kept));
   POSECAST_RETURN_IF_ERROR(feature.status());
-  const Eigen::VectorXf& f = *feature;
-  if (f.size() != model.dimension())
-    return InvalidArgumentError("feature of " + std::to_string(f.size()) +
+  if (feature->size() != model.dimension())
+    return InvalidArgumentError("feature of " + std::to_string(feature->size()) +
                                 " values, the model expects " + std::to_string(model.dimension()));
+  return feature;
+}
+
+StatusOr<Pose15> EstimateWorldPose(const PoseModel& model, const FeatureExtractor& extractor,
+                                   const DepthImage& input, Eigen::VectorXd* action_votes) {
+  POSECAST_ASSIGN_OR_RETURN(Eigen::VectorXf f, ExtractForEstimate(model, extractor, input));
   FeatureMatrix q = f.transpose();
   Eigen::MatrixXd votes;
   POSECAST_ASSIGN_OR_RETURN(std::vector<Pose15> est, model.Estimate(q, 1, &votes));

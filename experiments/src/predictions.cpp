@@ -42,16 +42,9 @@ StatusOr<std::vector<FrameEstimate>> EstimateDataset(
               e.status = input.status();
             } else {
               cameras[i] = input->camera;
-              CloudSummary kept;
-              kept.points = -1;
-              StatusOr<Eigen::VectorXf> f = (*extractor)->Extract(*input, &kept);
               // as EstimateWorldPose decides: no person, else the feature's own failure
-              if (kept.points >= 0) e.status = CheckPersonCloud(kept);
-              if (e.status.ok() && !f.ok()) e.status = f.status();
-              if (e.status.ok() && f->size() != dim)
-                e.status =
-                    InvalidArgumentError("feature of " + std::to_string(f->size()) +
-                                         " values, the model expects " + std::to_string(dim));
+              StatusOr<Eigen::VectorXf> f = ExtractForEstimate(model, **extractor, *input);
+              e.status = f.status();
               if (e.status.ok()) {
                 features.row(static_cast<Eigen::Index>(i)) = f->transpose();
                 extracted[i] = 1;

@@ -69,6 +69,13 @@ StatusOr<Eigen::VectorXf> VishColumnScales(const Eigen::Ref<const FeatureMatrix>
 StatusOr<FeatureSpec> ModelFeatureSpec(const PoseModel& model);
 /// The extractor a model was trained with.
 StatusOr<std::unique_ptr<FeatureExtractor>> ModelFeatureExtractor(const PoseModel& model);
+/// The feature of one frame for `model`, checked as every estimate checks it: NoPerson when the
+/// pre-processed cloud is no person (CheckPersonCloud, whether or not the feature could be
+/// computed), else the extractor's own failure, else InvalidArgument when its size is not the
+/// model's dimension.
+StatusOr<Eigen::VectorXf> ExtractForEstimate(const PoseModel& model,
+                                             const FeatureExtractor& extractor,
+                                             const DepthImage& input);
 /// The model's camera-frame estimate for one frame, mapped to the world with the frame's camera.
 /// With an AMM and `action_votes`, also g_a(x) per action (PoseModel::actions()); other models
 /// leave it empty.
