@@ -44,8 +44,8 @@ json IntrinsicsJson(const CameraIntrinsics& k) {
 
 CameraIntrinsics IntrinsicsFromJson(const json& j) {
   CameraIntrinsics k;
-  k.width = j.at("width").get<int>();
-  k.height = j.at("height").get<int>();
+  k.width = JsonInteger<int>(j.at("width"), "width");
+  k.height = JsonInteger<int>(j.at("height"), "height");
   k.fx = j.at("fx").get<double>();
   k.fy = j.at("fy").get<double>();
   k.cx = j.at("cx").get<double>();
@@ -151,11 +151,14 @@ struct SequenceWriter::Impl {
                                   " (another shard's part; use --force to overwrite it)");
     }
     try {
-      const size_t done = p.at("frames_done").get<size_t>();
-      journal_bytes = p.at("journal_bytes").get<uint64_t>();
+      const size_t done = JsonInteger<size_t>(p.at("frames_done"), "frames_done");
+      journal_bytes = JsonInteger<uint64_t>(p.at("journal_bytes"), "journal_bytes");
       if (!p.at("intrinsics").is_null()) intrinsics = IntrinsicsFromJson(p.at("intrinsics"));
       const std::string journal = Path(kJournalFile);
-      if (done > 0 && fs::file_size(journal, ec) < journal_bytes) {
+      // whatever the frame count: the journal is read as long as the record says, and resizing
+      // it up to a damaged journal_bytes would read gigabytes of zeros
+      const uintmax_t journal_size = fs::exists(journal, ec) ? fs::file_size(journal, ec) : 0;
+      if (ec || journal_size < journal_bytes) {
         return InvalidArgumentError(journal + ": shorter than progress.json records (" +
                                     std::to_string(journal_bytes) + " bytes)");
       }
@@ -168,11 +171,15 @@ struct SequenceWriter::Impl {
       journal_crc = Crc32(text.data(), text.size());
       // an edit that keeps the records parseable is still refused (a record without the key
       // is an older posecast's)
-      if (p.contains("journal_crc32") && p["journal_crc32"].get<uint32_t>() != journal_crc) {
+      const std::optional<uint32_t> recorded_crc =
+          p.contains("journal_crc32")
+              ? std::optional<uint32_t>(JsonInteger<uint32_t>(p["journal_crc32"], "journal_crc32"))
+              : std::nullopt;
+      if (recorded_crc && *recorded_crc != journal_crc) {
         if (options.force) return false;
         return InvalidArgumentError(
             journal + ": its CRC-32 is " + CrcHex(journal_crc) + " but progress.json records " +
-            CrcHex(p["journal_crc32"].get<uint32_t>()) +
+            CrcHex(*recorded_crc) +
             ": the journal was changed after posecast wrote it (use --force to start over)");
       }
       std::istringstream jin(text);
@@ -478,7 +485,8 @@ Status SequenceWriter::Assemble(const std::vector<std::string>& parts, const std
                                     hash + ", the first part '" + im.info.sequence_name + "' of " +
                                     im.info.scenario_hash);
       }
-      const int first = p.value("first_frame", 0);
+      const int first =
+          p.contains("first_frame") ? JsonInteger<int>(p.at("first_frame"), "first_frame") : 0;
       if (first != static_cast<int>(im.frames.size()))
         return InvalidArgumentError(where + "starts at frame " + std::to_string(first) +
                                     ", the parts before it end at frame " +
@@ -487,8 +495,8 @@ Status SequenceWriter::Assemble(const std::vector<std::string>& parts, const std
       if (im.intrinsics && !SameIntrinsics(*im.intrinsics, k))
         return InvalidArgumentError(where + "its intrinsics differ from the first part's");
       im.intrinsics = k;
-      const size_t done = p.at("frames_done").get<size_t>();
-      const uint64_t bytes = p.at("journal_bytes").get<uint64_t>();
+      const size_t done = JsonInteger<size_t>(p.at("frames_done"), "frames_done");
+      const uint64_t bytes = JsonInteger<uint64_t>(p.at("journal_bytes"), "journal_bytes");
       // the journal the record vouches for: its first journal_bytes bytes
       const std::string journal_path = (part / kJournalFile).string();
       POSECAST_ASSIGN_OR_RETURN(std::string text, ReadFileCapped(journal_path, kMaxJournalBytes));
@@ -497,10 +505,12 @@ Status SequenceWriter::Assemble(const std::vector<std::string>& parts, const std
                                     std::to_string(bytes) + " bytes)");
       text.resize(bytes);
       if (p.contains("journal_crc32") &&
-          p["journal_crc32"].get<uint32_t>() != Crc32(text.data(), text.size()))
+          JsonInteger<uint32_t>(p["journal_crc32"], "journal_crc32") !=
+              Crc32(text.data(), text.size()))
         return InvalidArgumentError(
             journal_path + ": its CRC-32 is " + CrcHex(Crc32(text.data(), text.size())) +
-            " but progress.json records " + CrcHex(p["journal_crc32"].get<uint32_t>()) +
+            " but progress.json records " +
+            CrcHex(JsonInteger<uint32_t>(p["journal_crc32"], "journal_crc32")) +
             ": the journal was changed after posecast wrote it");
       std::istringstream lines(text);
       std::string line;

@@ -84,7 +84,7 @@ json MetaToJson(const FrameMeta& m) {
 
 FrameMeta MetaFromJson(const json& j) {
   FrameMeta m;
-  m.frame = j.at("frame").get<int>();
+  m.frame = JsonInteger<int>(j.at("frame"), "frame");
   m.time_s = j.at("time_s").get<double>();
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) m.pose.R(r, c) = j.at("R").at(r).at(c).get<double>();
@@ -104,7 +104,7 @@ FrameMeta MetaFromJson(const json& j) {
   if (!j.contains("joint_occlusion")) return m;
   o.has_ground_truth = true;
   for (int i = 0; i < kJointCount; ++i) {
-    const int state = j.at("joint_occlusion").at(i).get<int>();
+    const int state = JsonInteger<int>(j.at("joint_occlusion").at(i), "joint_occlusion");
     if (state < 0 || state > 3)
       throw std::invalid_argument("'joint_occlusion' values must be 0..3, got " +
                                   std::to_string(state));

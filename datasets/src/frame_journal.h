@@ -4,8 +4,12 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +30,30 @@ struct FrameMeta {
   std::array<bool, kJointCount> visible{};
   FrameOcclusion occlusion;  ///< occluded_fraction always; the rest when has_ground_truth
 };
+
+/// The integer `v` (the value of `key` in a record) as a T. nlohmann's get<int>() is undefined
+/// behaviour for a number like 1e300 (a float cast out of range) and wraps -1 into a size_t
+/// silently; this throws std::invalid_argument naming the key unless `v` is a JSON integer that
+/// T holds.
+template <typename T>
+T JsonInteger(const nlohmann::json& v, const char* key) {
+  static_assert(std::is_integral_v<T> && sizeof(T) <= 8, "an integer type of at most 64 bits");
+  if (v.is_number_unsigned()) {
+    const uint64_t u = v.get<uint64_t>();
+    if (u <= static_cast<uint64_t>(std::numeric_limits<T>::max())) return static_cast<T>(u);
+  } else if (v.is_number_integer()) {
+    const int64_t s = v.get<int64_t>();
+    const bool fits = std::is_signed_v<T>
+                          ? s >= static_cast<int64_t>(std::numeric_limits<T>::min()) &&
+                                s <= static_cast<int64_t>(std::numeric_limits<T>::max())
+                          : s >= 0 && static_cast<uint64_t>(s) <=
+                                          static_cast<uint64_t>(std::numeric_limits<T>::max());
+    if (fits) return static_cast<T>(s);
+  }
+  throw std::invalid_argument(std::string("'") + key + "' must be an integer in [" +
+                              std::to_string(std::numeric_limits<T>::min()) + ", " +
+                              std::to_string(std::numeric_limits<T>::max()) + "], got " + v.dump());
+}
 
 /// A rotation as three rows of three numbers, and a vector as three numbers.
 nlohmann::json RowMajor(const Eigen::Matrix3d& r);

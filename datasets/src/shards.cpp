@@ -230,12 +230,12 @@ StatusOr<ShardManifest> ShardManifest::Read(const std::string& part) {
   const char* key = "";
   try {
     key = "version";
-    if (j.at(key).get<int>() != 1)
+    if (JsonInteger<int>(j.at(key), key) != 1)
       return InvalidArgumentError(path + ": 'version' " + j.at(key).dump() + " is not 1");
     key = "shard";
-    m.shard.index = j.at(key).get<int>();
+    m.shard.index = JsonInteger<int>(j.at(key), key);
     key = "shards";
-    m.shard.count = j.at(key).get<int>();
+    m.shard.count = JsonInteger<int>(j.at(key), key);
     if (m.shard.count < 1 || m.shard.count > kMaxShards || m.shard.index < 0 ||
         m.shard.index >= m.shard.count)
       return InvalidArgumentError(path + ": 'shard' " + ShardText(m.shard.index, m.shard.count) +
@@ -245,12 +245,12 @@ StatusOr<ShardManifest> ShardManifest::Read(const std::string& part) {
     key = "scenario_hash";
     m.scenario_hash = j.at(key).get<std::string>();
     key = "seed";
-    m.seed = j.at(key).get<uint64_t>();
+    m.seed = JsonInteger<uint64_t>(j.at(key), key);
     key = "posecast";
     m.posecast_version = j.at(key).get<std::string>();
     key = "sequences";
     for (const json& s : j.at(key)) {
-      m.sequences.emplace_back(s.at(0).get<std::string>(), s.at(1).get<int>());
+      m.sequences.emplace_back(s.at(0).get<std::string>(), JsonInteger<int>(s.at(1), key));
       if (m.sequences.back().second < 0 || m.sequences.back().first.empty() ||
           m.sequences.back().first.find('/') != std::string::npos)
         return InvalidArgumentError(path + ": 'sequences': " + s.dump() +
@@ -264,13 +264,15 @@ StatusOr<ShardManifest> ShardManifest::Read(const std::string& part) {
     m.occlusion_summary = j.at(key).get<bool>();
     key = "ranges";
     for (const json& r : j.at(key)) {
-      m.ranges.push_back(
-          {r.at("index").get<int>(), r.at("first").get<int>(), r.at("end").get<int>()});
+      m.ranges.push_back({JsonInteger<int>(r.at("index"), "index"),
+                          JsonInteger<int>(r.at("first"), "first"),
+                          JsonInteger<int>(r.at("end"), "end")});
     }
     key = "itop";
     for (const json& f : j.at(key)) {
-      m.itop.push_back({f.at("name").get<std::string>(), f.at("width").get<int>(),
-                        f.at("height").get<int>(), f.at("frames").get<int64_t>()});
+      m.itop.push_back({f.at("name").get<std::string>(), JsonInteger<int>(f.at("width"), "width"),
+                        JsonInteger<int>(f.at("height"), "height"),
+                        JsonInteger<int64_t>(f.at("frames"), "frames")});
       if (m.itop.back().name.empty() || m.itop.back().name.find('/') != std::string::npos)
         return InvalidArgumentError(path + ": 'itop': '" + m.itop.back().name +
                                     "' is no file stem");

@@ -426,5 +426,34 @@ TEST_F(SequenceWriterTest, CorruptProgressIsAnError) {
   EXPECT_EQ((*again)->frames_done(), 0);
 }
 
+// the inputs tests/fuzz/corpus/journal/regression-* replay: a record of no frames whose
+// journal_bytes is 3e9 had the journal resized to 3 GB and read whole; a count of 1e300 was
+// cast to an integer (undefined behaviour)
+TEST_F(SequenceWriterTest, DamagedCountsInTheRecordAreRefused) {
+  fs::create_directories(dir_);
+  const std::string head = "{\"scenario_hash\": \"" + Info().scenario_hash + "\", ";
+  { std::ofstream(dir_ / "frames.jsonl") << "{}\n"; }
+  {
+    std::ofstream(dir_ / "progress.json")
+        << head << "\"frames_done\": 0, \"journal_bytes\": 3000000000, \"intrinsics\": null}";
+  }
+  auto huge = SequenceWriter::Open(dir_.string(), Info());
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.status().message().find("frames.jsonl: shorter than progress.json records "
+                                         "(3000000000 bytes)"),
+            std::string::npos)
+      << huge.status().message();
+  EXPECT_EQ(fs::file_size(dir_ / "frames.jsonl"), 3u);
+  {
+    std::ofstream(dir_ / "progress.json", std::ios::trunc)
+        << head << "\"frames_done\": 1e300, \"journal_bytes\": 0, \"intrinsics\": null}";
+  }
+  auto cast = SequenceWriter::Open(dir_.string(), Info());
+  ASSERT_FALSE(cast.ok());
+  EXPECT_NE(cast.status().message().find("'frames_done' must be an integer in [0, "),
+            std::string::npos)
+      << cast.status().message();
+}
+
 }  // namespace
 }  // namespace posecast
