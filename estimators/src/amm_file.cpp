@@ -99,7 +99,8 @@ StatusOr<ParsedAmm> GetAmm(ByteReader& r, uint64_t m, uint64_t d, const std::str
     const uint64_t nodes = r.U32("a tree's node count");
     if (!r.ok()) return read_error();
     constexpr uint64_t kNodeBytes = 4 + 4 + 4 + 4 + 4 + 8 + 8 + 1;
-    if (nodes == 0 || !r.Need(nodes * kNodeBytes, "a tree's nodes")) return read_error();
+    if (nodes == 0) return bad("tree " + std::to_string(t) + " has no nodes");
+    if (!r.Need(nodes * kNodeBytes, "a tree's nodes")) return read_error();
     CartTree tree;
     tree.classes = static_cast<int>(n);
     tree.nodes.resize(nodes);

@@ -1,5 +1,7 @@
 #include "posecast/estimators/amm.h"
 
+#include <cstring>
+
 #include <gtest/gtest.h>
 
 #include "posecast/core/rng.h"
@@ -242,6 +244,32 @@ TEST(AmmModelFile, DamagedTreesAreRejectedWithAClearError) {
   ASSERT_FALSE(loaded.ok());
   EXPECT_NE(loaded.status().message().find("broken.model: tree 0 node 0"), std::string::npos)
       << loaded.status().message();
+}
+
+// found by the model fuzzer (tests/fuzz/corpus/model/regression-amm-tree-without-nodes.pcm): a
+// tree of zero nodes was an error without a message
+TEST(AmmModelFile, ATreeWithoutNodesIsNamed) {
+  PoseModel m = TrainedAmmModel(false);
+  auto bytes = SerializeModel(m);
+  ASSERT_TRUE(bytes.ok());
+  // the first tree's node count follows the tree count; find it as the count of the trained tree
+  const BaggedTrees& bag = m.amm->classifier();
+  const uint32_t trees = static_cast<uint32_t>(bag.trees.size());
+  const uint32_t nodes = static_cast<uint32_t>(bag.trees[0].nodes.size());
+  std::string counts(8, '\0');
+  std::memcpy(&counts[0], &trees, 4);
+  std::memcpy(&counts[4], &nodes, 4);
+  const size_t at = bytes->find(counts, kModelFileHeaderBytes);
+  ASSERT_NE(at, std::string::npos);
+  std::string damaged = *bytes;
+  std::memset(&damaged[at + 4], 0, 4);
+  // a valid header for the damaged payload
+  const uint32_t crc =
+      Crc32(damaged.data() + kModelFileHeaderBytes, damaged.size() - kModelFileHeaderBytes);
+  std::memcpy(&damaged[24], &crc, 4);
+  auto loaded = ParseModel(damaged, "treeless.model");
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_EQ(loaded.status().message(), "treeless.model: tree 0 has no nodes");
 }
 
 TEST(AmmModelFile, TrainPoseModelSplitsTheDatabasesAndParsesTheModelName) {
