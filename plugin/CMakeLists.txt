@@ -33,8 +33,12 @@ set_target_properties(posecast_plugin PROPERTIES
   # beside the CLI (build/bin), which looks beside itself before the install directory
   LIBRARY_OUTPUT_DIRECTORY ${POSECAST_BIN_DIR})
 target_link_options(posecast_plugin PRIVATE
-  "LINKER:--version-script=${plugin_version_script}" "LINKER:--no-undefined"
-  "LINKER:--exclude-libs,ALL")
+  "LINKER:--version-script=${plugin_version_script}" "LINKER:--exclude-libs,ALL")
+# every symbol resolved at link time, except in a clang sanitizer build: clang links the ASan and
+# UBSan runtimes into executables only, so a sanitized plug-in takes them from its host
+if(NOT (POSECAST_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang"))
+  target_link_options(posecast_plugin PRIVATE "LINKER:--no-undefined")
+endif()
 
 # the example host in plain C
 add_executable(posecast_c_host ${CMAKE_CURRENT_SOURCE_DIR}/examples/c_host.c)

@@ -180,7 +180,13 @@ std::array<double, 16> ReversedZProjection(const CameraIntrinsics& k, double nea
 }  // namespace osmesa
 }  // namespace posecast
 
-#if defined(__SANITIZE_ADDRESS__)
+// gcc says __SANITIZE_ADDRESS__, clang (before 17) only __has_feature(address_sanitizer)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define POSECAST_ADDRESS_SANITIZER 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(POSECAST_ADDRESS_SANITIZER)
 // OSMesa (Mesa 22) never frees a few hundred bytes of its per-context and per-process state,
 // even for a context that is destroyed properly; LeakSanitizer would fail every sanitizer run
 // that draws. Only allocations made inside OSMesa and the LLVM it uses are exempted.

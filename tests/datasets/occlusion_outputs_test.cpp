@@ -110,7 +110,8 @@ TEST_F(OcclusionOutputsTest, MasksAmodalLabelsColumnsAndMeta) {
   block.target.kind = OcclusionTarget::Kind::kUniform;
   block.target.low = 0.2;
   block.target.high = 0.4;
-  block.parts = {Part(BodyPart::kLeftUpperLeg), Part(BodyPart::kLeftLowerLeg)};
+  block.parts = {static_cast<uint8_t>(BodyPart::kLeftUpperLeg),
+                 static_cast<uint8_t>(BodyPart::kLeftLowerLeg)};
   block.part_names = {"left_leg"};
   block.kinds = {OccluderKind::kBox, OccluderKind::kWall};
   info.occlusion = block;

@@ -103,7 +103,7 @@ set_tests_properties(plugin.cli_info_refuses PROPERTIES WILL_FAIL ON)
 add_test(NAME plugin.install_and_find_package COMMAND ${CMAKE_COMMAND}
   -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/external
   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DGENERATOR=${CMAKE_GENERATOR}
-  -DSANITIZE=${POSECAST_SANITIZE}
+  -DSANITIZE=${POSECAST_SANITIZE} -DC_COMPILER=${CMAKE_C_COMPILER}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(plugin.install_and_find_package PROPERTIES TIMEOUT 300)
 

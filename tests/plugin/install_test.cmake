@@ -22,10 +22,11 @@ foreach(f include/posecast/plugin/posecast_plugin.h include/posecast/plugin/load
   endif()
 endforeach()
 
-# a sanitizer build installs instrumented libraries: the host must be built the same way
+# a sanitizer build installs instrumented libraries: the host must be built the same way, by
+# the same compiler (whose sanitizer runtimes the plug-in was built against)
 set(host_flags)
 if(SANITIZE)
-  set(host_flags "-DCMAKE_C_FLAGS=-fsanitize=address,undefined"
+  set(host_flags "-DCMAKE_C_COMPILER=${C_COMPILER}" "-DCMAKE_C_FLAGS=-fsanitize=address,undefined"
     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
 endif()
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
