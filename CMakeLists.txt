@@ -22,6 +22,20 @@ if(POSECAST_SANITIZE)
   # malloc, so freeing them here read the bytes before the block. Keep the same scheme as PCL.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
+option(POSECAST_FUZZ "Build the libFuzzer targets of tests/fuzz (clang, with POSECAST_SANITIZE)" OFF)
+if(POSECAST_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POSECAST_FUZZ needs clang (libFuzzer), but the compilers are "
+      "${CMAKE_C_COMPILER_ID} / ${CMAKE_CXX_COMPILER_ID}: configure a fresh build tree with "
+      "-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  if(NOT POSECAST_SANITIZE)
+    message(FATAL_ERROR "POSECAST_FUZZ needs POSECAST_SANITIZE=ON: the fuzzers look for what "
+      "ASan and UBSan report")
+  endif()
+  # coverage feedback from every library the fuzzers reach; only tests/fuzz links libFuzzer
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 include(GNUInstallDirs)

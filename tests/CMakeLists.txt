@@ -10,6 +10,10 @@ add_subdirectory(viewpoint)
 add_subdirectory(experiments)
 add_subdirectory(plugin)
 add_subdirectory(cli)
+if(POSECAST_FUZZ)
+  # libFuzzer targets, one per reader; CTest replays each one's corpus
+  add_subdirectory(fuzz)
+endif()
 
 # module boundaries: includes follow each CMakeLists.txt's links, no cycle, the README's layout
 # table agrees, no source file over 600 lines
