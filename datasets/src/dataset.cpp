@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "posecast/core/file_read.h"
 #include "posecast/datasets/csv.h"
 #include "posecast/renderer/png_io.h"
 #include "posecast/scenarios/simulation.h"
@@ -211,12 +212,11 @@ StatusOr<CameraPose> ParsePose(const std::string& where, const json& fr) {
   return pose;
 }
 
-StatusOr<SequenceCameras> ReadCameras(const std::string& file) {
-  std::ifstream f(file);
-  if (!f) return NotFoundError(file + ": cannot open");
-  const json j = json::parse(f, nullptr, /*allow_exceptions=*/false);
+StatusOr<SequenceCameras> ParseCameras(const std::string& file, const std::string& text) {
+  const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return InvalidArgumentError(file + ": not JSON");
-  if (j.value("format", "") != "posecast-camera")
+  if (!j.contains("format") || !j.at("format").is_string() ||
+      j.at("format").get<std::string>() != "posecast-camera")
     return InvalidArgumentError(file + ": 'format' must be \"posecast-camera\"");
   SequenceCameras out;
   POSECAST_ASSIGN_OR_RETURN(out.intrinsics, ParseIntrinsics(file, j));
@@ -225,12 +225,28 @@ StatusOr<SequenceCameras> ReadCameras(const std::string& file) {
   for (const json& fr : j.at("frames")) {
     if (!fr.is_object() || !fr.contains("frame") || !fr.at("frame").is_number_integer())
       return InvalidArgumentError(file + ": every entry of 'frames' needs an integer 'frame'");
-    const int frame = fr.at("frame").get<int>();
+    const int64_t frame = fr.at("frame").get<int64_t>();
+    if (frame < 0 || frame > std::numeric_limits<int>::max())
+      return InvalidArgumentError(file + ": 'frame' " + std::to_string(frame) +
+                                  " is outside [0, 2147483647]");
     POSECAST_ASSIGN_OR_RETURN(CameraPose pose,
                               ParsePose(file + ": frame " + std::to_string(frame), fr));
-    out.poses[frame] = pose;
+    out.poses[static_cast<int>(frame)] = pose;
   }
   return out;
+}
+
+StatusOr<SequenceCameras> ReadCameras(const std::string& file) {
+  // camera.json holds a few hundred bytes per frame: 256 MiB is a million frames
+  POSECAST_ASSIGN_OR_RETURN(std::string text,
+                            ReadInputFile(file, uint64_t{256} << 20, "camera record"));
+  try {
+    return ParseCameras(file, text);
+  } catch (const json::exception& e) {
+    // every access above is type-checked; a JSON value of a shape none of them foresaw is
+    // still an error, not a crash
+    return InvalidArgumentError(file + ": malformed camera record (" + std::string(e.what()) + ")");
+  }
 }
 
 StatusOr<Camera> CameraOf(const std::string& file, const SequenceCameras& cams, int frame) {

@@ -116,6 +116,21 @@ TEST_F(DatasetTest, ErrorsNameTheFileAndWhatIsWrong) {
     EXPECT_NE(bad.status().message().find("camera.json: 'intrinsics' missing"), std::string::npos)
         << bad.status().message();
   }
+  // a 'format' given twice, the second a list (found by the camera_json fuzzer: it threw out
+  // of the reader), and a frame number beyond int
+  for (const char* text :
+       {"{\"format\": \"posecast-camera\", \"format\": []}",
+        "{\"format\": \"posecast-camera\", \"intrinsics\": {\"width\": 2, \"height\": 3, "
+        "\"fx\": 2.0, \"fy\": 2.0, \"cx\": 1.5, \"cy\": 1.0, \"skew\": 0.0}, "
+        "\"frames\": [{\"frame\": 4294967296}]}"}) {
+    { std::ofstream(dir_ / "s" / "camera.json") << text; }
+    auto odd = Dataset::Open(dir_.string());
+    ASSERT_TRUE(odd.ok());
+    auto bad = odd->ReadFrame(0, 0);
+    ASSERT_FALSE(bad.ok()) << text;
+    EXPECT_NE(bad.status().message().find("camera.json: '"), std::string::npos)
+        << bad.status().message();
+  }
   // a joints.csv row with a bad number names the line and the column
   {
     std::ofstream(dir_ / "s" / "joints.csv")
