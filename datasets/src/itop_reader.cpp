@@ -45,6 +45,21 @@ class H5File {
     if (dcpl < 0) return InvalidArgumentError(path_ + ": cannot read the layout of '" + name + "'");
     const H5D_layout_t layout = H5Pget_layout(dcpl);
     const int external = H5Pget_external_count(dcpl);
+    // HDF5 allocates a whole chunk to read any part of it, and a chunk's shape may exceed the
+    // dataset's: a 5 KB file with a 3.9 GB chunk (found by the itop_hdf5 fuzzer) must be refused
+    // before the read, by the same inflation bound as the values (CheckStorage)
+    uint64_t chunk_bytes = 0;
+    if (layout == H5D_CHUNKED) {
+      hsize_t dims[H5S_MAX_RANK];
+      const int rank = H5Pget_chunk(dcpl, H5S_MAX_RANK, dims);
+      const hid_t type = H5Dget_type(ds);
+      chunk_bytes = type >= 0 ? H5Tget_size(type) : 0;
+      if (type >= 0) H5Tclose(type);
+      for (int d = 0; d < rank && chunk_bytes > 0; ++d)
+        chunk_bytes = dims[d] > (uint64_t{1} << 62) / chunk_bytes ? (uint64_t{1} << 62)
+                                                                  : chunk_bytes * dims[d];
+      if (rank <= 0) chunk_bytes = uint64_t{1} << 62;
+    }
     H5Pclose(dcpl);
     if (layout == H5D_VIRTUAL)
       return UnsupportedError(path_ + ": '" + name +
@@ -54,6 +69,13 @@ class H5File {
                               "' is stored in external files; expected its values in this file");
     if (layout != H5D_CONTIGUOUS && layout != H5D_CHUNKED && layout != H5D_COMPACT)
       return InvalidArgumentError(path_ + ": '" + name + "' has an unknown storage layout");
+    if (layout == H5D_CHUNKED) {
+      const uint64_t allowed = H5Dget_storage_size(ds) * kMaxInflation + kStorageSlackBytes;
+      if (chunk_bytes > allowed)
+        return InvalidArgumentError(
+            path_ + ": '" + name + "' has chunks of " + std::to_string(chunk_bytes) +
+            " bytes, more than the file can hold for it (at most " + std::to_string(allowed) + ")");
+    }
     return Status::Ok();
   }
 
