@@ -20,6 +20,8 @@ constexpr hsize_t kMaxElements = hsize_t{1} << 31;
 constexpr uint64_t kMaxHdf5FileBytes = uint64_t{1} << 40;
 constexpr uint64_t kMaxInflation = 1100;
 constexpr uint64_t kStorageSlackBytes = uint64_t{1} << 16;
+// the largest element a dataset may have in the file: numbers, and ids of a few characters
+constexpr size_t kMaxElementBytes = 256;
 
 // one open HDF5 file, closed on scope exit
 class H5File {
@@ -69,6 +71,16 @@ class H5File {
                               "' is stored in external files; expected its values in this file");
     if (layout != H5D_CONTIGUOUS && layout != H5D_CHUNKED && layout != H5D_COMPACT)
       return InvalidArgumentError(path_ + ": '" + name + "' has an unknown storage layout");
+    // HDF5 converts through a buffer of at least one file element: an integer type of 3.9 GB
+    // (found by the itop_hdf5 fuzzer) would be allocated whole. ITOP's values are numbers and
+    // short ids.
+    const hid_t file_type = H5Dget_type(ds);
+    const size_t element_bytes = file_type >= 0 ? H5Tget_size(file_type) : 0;
+    if (file_type >= 0) H5Tclose(file_type);
+    if (element_bytes == 0 || element_bytes > kMaxElementBytes)
+      return InvalidArgumentError(path_ + ": '" + name + "' has elements of " +
+                                  std::to_string(element_bytes) + " bytes; expected 1 to " +
+                                  std::to_string(kMaxElementBytes));
     if (layout == H5D_CHUNKED) {
       const uint64_t allowed = H5Dget_storage_size(ds) * kMaxInflation + kStorageSlackBytes;
       if (chunk_bytes > allowed)
