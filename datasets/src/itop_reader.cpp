@@ -81,6 +81,19 @@ class H5File {
       return InvalidArgumentError(path_ + ": '" + name + "' has elements of " +
                                   std::to_string(element_bytes) + " bytes; expected 1 to " +
                                   std::to_string(kMaxElementBytes));
+    // a compact dataset's values live in its header; HDF5 1.10 copies the dataspace's size out
+    // of a header that holds fewer bytes (found by the itop_hdf5 fuzzer: 120 bytes read from 68)
+    if (layout == H5D_COMPACT) {
+      const hid_t space = H5Dget_space(ds);
+      const hssize_t points = space >= 0 ? H5Sget_simple_extent_npoints(space) : -1;
+      if (space >= 0) H5Sclose(space);
+      const uint64_t stored = H5Dget_storage_size(ds);
+      if (points < 0 || stored != static_cast<uint64_t>(points) * element_bytes)
+        return InvalidArgumentError(path_ + ": '" + name + "' is compact with " +
+                                    std::to_string(stored) + " bytes stored for " +
+                                    std::to_string(points) + " values of " +
+                                    std::to_string(element_bytes) + " bytes");
+    }
     if (layout == H5D_CHUNKED) {
       const uint64_t allowed = H5Dget_storage_size(ds) * kMaxInflation + kStorageSlackBytes;
       if (chunk_bytes > allowed)

@@ -16,6 +16,13 @@
 // reader's unit tests open and close every handle on their paths).
 extern "C" const char* __lsan_default_suppressions() { return "leak:libhdf5\n"; }
 
+// HDF5's metadata cache (H5C_protect) asks malloc for what a damaged header says, e.g. 5e18
+// bytes; glibc then returns NULL and HDF5 fails the open with an error, which is what a user
+// gets. ASan aborts on a request above its 1 TiB maximum instead, unless told to return NULL as
+// glibc does. Requests from 2 GiB up to that maximum still fail the fuzzer (libFuzzer's
+// -malloc_limit_mb), so posecast's own sizing stays checked.
+extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1"; }
+
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   // no free lists: HDF5 then returns what it frees to malloc, so that libFuzzer's per-input
   // malloc/free balance (its cheap leak test) holds and it need not run LeakSanitizer each time
