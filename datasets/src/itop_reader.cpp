@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "posecast/core/file_read.h"
+#include "hdf5_chunks.h"
 #include "quiet_hdf5.h"
 
 namespace posecast {
@@ -177,6 +178,9 @@ class H5File {
         mem_space = H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr);
       }
       status = CheckStorage(ds, name, count * sizeof(T));
+      if (status.ok())
+        status = CheckStoredChunks(ds, path_ + ": '" + name + "'", dims, rows ? rows->first : 0,
+                                   rows ? rows->second : *n);
       if (status.ok()) out->resize(count);
       if (status.ok() && count > 0 &&
           H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, out->data()) < 0)
@@ -214,6 +218,7 @@ class H5File {
     const hid_t ds = H5Dopen2(id_, name, H5P_DEFAULT);
     Status checked = CheckKind(ds, name);
     if (checked.ok()) checked = CheckStorage(ds, name, *n * 8);
+    if (checked.ok()) checked = CheckStoredChunks(ds, path_ + ": '" + name + "'", dims, 0, *n);
     if (!checked.ok()) {
       H5Dclose(ds);
       return checked;

@@ -1,6 +1,8 @@
 #include "libsvm_header.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <string>
@@ -36,6 +38,18 @@ bool OneOf(const std::string& s, std::initializer_list<const char*> names) {
 }  // namespace
 
 Status CheckLibsvmHeader(std::string_view text) {
+  // libsvm reads its lines with fgets() and strlen(): a NUL byte ends a line early and makes its
+  // reader see fewer values than posecast's checks saw (it then passes NULL to strtod)
+  for (size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') {
+      const size_t line = 1 + static_cast<size_t>(std::count(text.begin(), text.begin() + i, '\n'));
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      return InvalidArgumentError("SVM model: libsvm text line " + std::to_string(line) +
+                                  ": holds the control byte " + hex + ", expected plain text");
+    }
+  }
   std::istringstream lines{std::string(text)};
   std::string line;
   long nr_class = -1;

@@ -14,7 +14,9 @@ namespace posecast {
 /// (svm_type, kernel_type, degree, gamma, coef0, nr_class, total_sv, rho, label, probA, probB,
 /// nr_sv), svm_type and kernel_type one of libsvm's names, every value a number, nr_class
 /// before the lists that depend on it and each list as long as nr_class makes it, and an "SV"
-/// line. The error names the line and the key. The support vectors are not looked at.
+/// line. The whole text must be plain: a control byte other than tab, CR and LF (a NUL would end
+/// libsvm's line early) is refused. The error names the line and the key. The support vectors
+/// are not looked at otherwise.
 Status CheckLibsvmHeader(std::string_view text);
 
 }  // namespace posecast

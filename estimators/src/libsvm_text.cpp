@@ -172,7 +172,13 @@ Status CheckLibsvmModelText(const std::string& text, int dimension, size_t max_c
   std::getline(in, line);
   int64_t sv = 0;
   while (std::getline(in, line)) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    // libsvm takes the next total_sv lines as they come, an empty one too: only the lines after
+    // the last support vector may be empty
+    if (line.find_first_not_of(" \t\r") == std::string::npos) {
+      if (sv < h.total_sv)
+        return Bad("support vector " + std::to_string(sv + 1) + ": the line is empty");
+      continue;
+    }
     if (sv == h.total_sv)
       return Bad("more support vector lines than the " + std::to_string(h.total_sv) +
                  " 'total_sv' announces");

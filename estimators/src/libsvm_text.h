@@ -16,7 +16,7 @@ namespace posecast {
 /// Checks that `text` is a C-SVC model with an RBF kernel whose header counts agree with each
 /// other and with its support vectors: 1 <= nr_class <= `max_classes`, total_sv >= 1, nr_class
 /// labels, nr_class * (nr_class - 1) / 2 rho values, nr_class non-negative nr_sv counts summing
-/// to total_sv, then exactly total_sv lines of nr_class - 1 finite coefficients and
+/// to total_sv, then exactly total_sv lines, none empty, of nr_class - 1 finite coefficients and
 /// "index:value" pairs with 1 <= index <= `dimension`, increasing. Errors
 /// and name the key or the support vector line, e.g. "SVM model: libsvm text: 'nr_sv' sums to 5,
 /// 'total_sv' is 7".

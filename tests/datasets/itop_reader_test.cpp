@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -100,6 +102,101 @@ TEST_F(ItopReaderTest, SmallWrittenDatasetIsRead) {
   ASSERT_TRUE(rows.ok()) << rows.status().ToString();
   ASSERT_EQ(rows->size(), 2u);
   EXPECT_EQ((*rows)[1][14][2], 0.5f * 89);
+}
+
+// real_world_coordinates of 2 frames in chunks of one frame, through `filters` (HDF5's
+// earliest file format, its default: no checksum over the object header); with `enlarge`, the
+// layout message's chunk shape (1, 15, 3, element 4) becomes (256, 15, 3, 4) while the chunks
+// stay as they were written
+void WriteChunkedJoints(const std::string& path, const std::vector<H5Z_filter_t>& filters,
+                        bool enlarge) {
+  {
+    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t dims[3] = {2, 15, 3}, chunk[3] = {1, 15, 3};
+    const hid_t space = H5Screate_simple(3, dims, nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, 3, chunk);
+    for (H5Z_filter_t filter : filters) {
+      if (filter == H5Z_FILTER_DEFLATE) H5Pset_deflate(dcpl, 6);
+      if (filter == H5Z_FILTER_SHUFFLE) H5Pset_shuffle(dcpl);
+      if (filter == H5Z_FILTER_FLETCHER32) H5Pset_fletcher32(dcpl);
+      if (filter == H5Z_FILTER_NBIT) H5Pset_nbit(dcpl);
+    }
+    const hid_t ds = H5Dcreate2(f, "real_world_coordinates", H5T_IEEE_F32LE, space, H5P_DEFAULT,
+                                dcpl, H5P_DEFAULT);
+    std::vector<float> values(2 * 15 * 3);
+    for (size_t i = 0; i < values.size(); ++i) values[i] = 0.25f * static_cast<float>(i);
+    H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+    H5Dclose(ds);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    H5Fclose(f);
+  }
+  if (!enlarge) return;
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string shape("\x01\0\0\0\x0f\0\0\0\x03\0\0\0\x04\0\0\0", 16);
+  const size_t at = bytes.find(shape);
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(bytes.find(shape, at + 1), std::string::npos);
+  bytes[at] = 0;
+  bytes[at + 1] = 1;
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+// found by the itop_hdf5 fuzzer (tests/fuzz/corpus/itop_hdf5/regression-chunk-shape-enlarged.h5):
+// a chunk shape enlarged in the layout message while the chunks stay stored at their old size.
+// HDF5 1.10 then copies a whole chunk out of a buffer of the stored bytes.
+TEST_F(ItopReaderTest, ChunkShapeLargerThanItsStoredChunksIsRefused) {
+  const std::string path = Path("enlarged_chunks.h5");
+  WriteChunkedJoints(path, {}, true);
+  auto rows = ReadItopJointRows(path);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_EQ(rows.status().message(),
+            path +
+                ": 'real_world_coordinates' stores its chunk at (0, 0, 0) as 180 bytes; a chunk "
+                "takes 46080");
+}
+
+// the same through deflate: HDF5 1.10 does not compare the inflated size with the chunk's either
+TEST_F(ItopReaderTest, DeflatedChunkSmallerThanItsShapeIsRefused) {
+  const std::string path = Path("enlarged_deflated_chunks.h5");
+  WriteChunkedJoints(path, {H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32}, true);
+  auto rows = ReadItopJointRows(path);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_EQ(rows.status().message(),
+            path +
+                ": 'real_world_coordinates' stores its chunk at (0, 0, 0) as 180 bytes once "
+                "inflated; a chunk takes 46080");
+}
+
+TEST_F(ItopReaderTest, ShuffledDeflatedAndChecksummedChunksAreRead) {
+  for (const std::vector<H5Z_filter_t>& filters :
+       {std::vector<H5Z_filter_t>{H5Z_FILTER_DEFLATE},
+        {H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE},
+        {H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32},
+        {H5Z_FILTER_FLETCHER32}}) {
+    const std::string path = Path("filtered.h5");
+    WriteChunkedJoints(path, filters, false);
+    auto rows = ReadItopJointRows(path);
+    ASSERT_TRUE(rows.ok()) << filters.size() << ": " << rows.status().ToString();
+    ASSERT_EQ(rows->size(), 2u);
+    EXPECT_EQ((*rows)[1][14][2], 0.25f * 89);
+  }
+}
+
+TEST_F(ItopReaderTest, FilterPosecastCannotFollowIsRefusedByName) {
+  const std::string path = Path("nbit.h5");
+  WriteChunkedJoints(path, {H5Z_FILTER_NBIT}, false);
+  auto rows = ReadItopJointRows(path);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_EQ(rows.status().message(),
+            path +
+                ": 'real_world_coordinates' is stored through the HDF5 filter 5 ('nbit'); "
+                "expected none, or shuffle, deflate and fletcher32");
 }
 
 TEST_F(ItopReaderTest, CsvThatIsDevZeroIsRefusedByName) {

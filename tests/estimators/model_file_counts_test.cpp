@@ -125,6 +125,27 @@ TEST(ModelFileCounts, SupportVectorIndexOutsideTheFeaturesIsRefused) {
       << parsed.status().message();
 }
 
+// found by the model fuzzer: libsvm reads its lines with fgets() and strlen(), so a NUL byte
+// inside a support vector's line hid its second coefficient and libsvm passed NULL to strtod
+TEST(ModelFileCounts, NulByteInTheTextIsRefused) {
+  const PoseModel m = SvmModel();
+  auto parsed = ParseModel(Altered(m, "SV\n", std::string("SV\n0\0", 5)), "svm.pcmodel");
+  ASSERT_FALSE(parsed.ok());
+  EXPECT_TRUE(std::regex_match(parsed.status().message(),
+                               std::regex("svm\\.pcmodel: SVM model: libsvm text line [0-9]+: "
+                                          "holds the control byte 0x00, expected plain text")))
+      << parsed.status().message();
+}
+
+// libsvm takes an empty line for a support vector: the lines after it would be read one late
+TEST(ModelFileCounts, EmptyLineAmongTheSupportVectorsIsRefused) {
+  const PoseModel m = SvmModel();
+  auto parsed = ParseModel(Altered(m, "SV\n", "SV\n\n"), "svm.pcmodel");
+  ASSERT_FALSE(parsed.ok());
+  EXPECT_EQ(parsed.status().message(),
+            "svm.pcmodel: SVM model: libsvm text: support vector 1: the line is empty");
+}
+
 TEST(ModelFileCounts, SymlinkToDevZeroIsRefusedByName) {
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("posecast_zero_model_" + std::to_string(::getpid()) + ".pcmodel"))

@@ -117,7 +117,7 @@ TEST(Svm, AMalformedLibsvmTextIsRefusedWithoutLibsvmPrinting) {
       {good.substr(0, good.find("\nSV\n") + 1), "no 'SV' line"},
       {with("\nSV\n", "\n"), "is not a key of a libsvm model"},
       {"svm_type c_svc\nrho 1\nSV\n", "'rho' comes before 'nr_class'"},
-      {with("svm_type", "svm_\x1btype"), "'svm_\\x1btype' is not a key"}};
+      {with("svm_type", "svm_\x1btype"), "line 1: holds the control byte 0x1b"}};
   for (const auto& [text, message] : cases) {
     ::testing::internal::CaptureStderr();
     auto loaded = SvmPoseEstimator::FromParts(svm->prototypes(), svm->offset(), svm->scale(), text);
