@@ -55,9 +55,8 @@ Status CheckStoredChunks(hid_t ds, const std::string& what, const std::vector<hs
     unsigned flags = 0, config = 0;
     size_t values = 0;
     char name[64] = {};
-    const H5Z_filter_t id =
-        H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &values, nullptr, sizeof name, name,
-                       &config);
+    const H5Z_filter_t id = H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &values, nullptr,
+                                           sizeof name, name, &config);
     filters.push_back({id, name});
   }
   H5Pclose(dcpl);
@@ -69,9 +68,10 @@ Status CheckStoredChunks(hid_t ds, const std::string& what, const std::vector<hs
   // shuffle* deflate? fletcher32?: a pipeline whose sizes this check can follow
   int stage = 0;
   for (const Filter& f : filters) {
-    const int at = f.id == H5Z_FILTER_SHUFFLE ? 0 : f.id == H5Z_FILTER_DEFLATE ? 1
-                                                : f.id == H5Z_FILTER_FLETCHER32 ? 2
-                                                                                : -1;
+    const int at = f.id == H5Z_FILTER_SHUFFLE      ? 0
+                   : f.id == H5Z_FILTER_DEFLATE    ? 1
+                   : f.id == H5Z_FILTER_FLETCHER32 ? 2
+                                                   : -1;
     if (at < 0)
       return UnsupportedError(what + " is stored through the HDF5 filter " + std::to_string(f.id) +
                               " ('" + f.name +
@@ -93,7 +93,7 @@ Status CheckStoredChunks(hid_t ds, const std::string& what, const std::vector<hs
     lo[d] = begin / chunk[d];
     count[d] = end == 0 ? 0 : (end - 1) / chunk[d] - lo[d] + 1;
     chunks = count[d] != 0 && chunks > kMaxChunksPerRead / count[d] ? kMaxChunksPerRead + 1
-                                                                     : chunks * count[d];
+                                                                    : chunks * count[d];
   }
   if (chunks > kMaxChunksPerRead)
     return InvalidArgumentError(what + " is read from more than " +
@@ -134,12 +134,12 @@ Status CheckStoredChunks(hid_t ds, const std::string& what, const std::vector<hs
       }
     }
     if (bytes != static_cast<int64_t>(chunk_bytes))
-      return InvalidArgumentError(
-          what + " stores its chunk at " + Offset(offset) + " as " +
-          (bytes > static_cast<int64_t>(chunk_bytes) ? "more than " + std::to_string(chunk_bytes)
-                                                     : std::to_string(std::max<int64_t>(bytes, 0))) +
-          " bytes" + (read ? " once inflated" : "") + "; a chunk takes " +
-          std::to_string(chunk_bytes));
+      return InvalidArgumentError(what + " stores its chunk at " + Offset(offset) + " as " +
+                                  (bytes > static_cast<int64_t>(chunk_bytes)
+                                       ? "more than " + std::to_string(chunk_bytes)
+                                       : std::to_string(std::max<int64_t>(bytes, 0))) +
+                                  " bytes" + (read ? " once inflated" : "") + "; a chunk takes " +
+                                  std::to_string(chunk_bytes));
   }
   return Status::Ok();
 }

@@ -7,8 +7,8 @@
 #include <optional>
 #include <utility>
 
-#include "posecast/core/file_read.h"
 #include "hdf5_chunks.h"
+#include "posecast/core/file_read.h"
 #include "quiet_hdf5.h"
 
 namespace posecast {
@@ -83,7 +83,8 @@ class H5File {
                                   std::to_string(element_bytes) + " bytes; expected 1 to " +
                                   std::to_string(kMaxElementBytes));
     // a compact dataset's values live in its header; HDF5 1.10 copies the dataspace's size out
-    // of a header that holds fewer bytes (found by the itop_hdf5 fuzzer: 120 bytes read from 68)
+    // of it without comparing (a dataspace of 4 x 15 x 3 over 2 x 15 x 3 stored values is read
+    // 360 bytes past them)
     if (layout == H5D_COMPACT) {
       const hid_t space = H5Dget_space(ds);
       const hssize_t points = space >= 0 ? H5Sget_simple_extent_npoints(space) : -1;

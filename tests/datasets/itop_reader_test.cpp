@@ -199,6 +199,47 @@ TEST_F(ItopReaderTest, FilterPosecastCannotFollowIsRefusedByName) {
                 "expected none, or shuffle, deflate and fletcher32");
 }
 
+// a compact dataset whose dataspace was enlarged over its stored values: HDF5 1.10 copies the
+// dataspace's size out of the header without comparing
+TEST_F(ItopReaderTest, CompactDatasetHoldingFewerValuesThanItsShapeIsRefused) {
+  const std::string path = Path("enlarged_compact.h5");
+  {
+    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t dims[3] = {2, 15, 3};
+    const hid_t space = H5Screate_simple(3, dims, nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_layout(dcpl, H5D_COMPACT);
+    const hid_t ds = H5Dcreate2(f, "real_world_coordinates", H5T_IEEE_F32LE, space, H5P_DEFAULT,
+                                dcpl, H5P_DEFAULT);
+    const std::vector<float> values(2 * 15 * 3, 1.0f);
+    H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+    H5Dclose(ds);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    H5Fclose(f);
+  }
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // the dataspace's first dimension (2, 15, 3 as 8-byte integers) becomes 4
+  std::string dims(24, '\0');
+  dims[0] = 2;
+  dims[8] = 15;
+  dims[16] = 3;
+  const size_t at = bytes.find(dims);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at] = 4;
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  auto rows = ReadItopJointRows(path);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_EQ(rows.status().message(),
+            path +
+                ": 'real_world_coordinates' is compact with 360 bytes stored for 180 values of 4 "
+                "bytes");
+}
+
 TEST_F(ItopReaderTest, CsvThatIsDevZeroIsRefusedByName) {
   const std::string path = Path("zero.csv");
   fs::create_symlink("/dev/zero", path);
