@@ -19,6 +19,6 @@ posecast_test(datasets shards LIBS posecast::datasets)
 # a full disk (a small tmpfs, when the test may mount one) while the pair is written
 posecast_test(datasets itop_writer_full_disk LIBS posecast::datasets)
 # HDF5 files that are no ITOP files: virtual datasets, shapes the file does not store
-posecast_test(datasets itop_reader LIBS posecast::datasets)
+posecast_test(datasets itop_reader LIBS posecast::datasets posecast::testing)
 target_include_directories(datasets_itop_reader_test PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(datasets_itop_reader_test PRIVATE ${HDF5_C_LIBRARIES})

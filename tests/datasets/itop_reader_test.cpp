@@ -1,6 +1,8 @@
 // HDF5 files that are valid HDF5 but no ITOP file: a virtual dataset that maps onto itself (HDF5
-// recursed until it crashed), a shape of 2e7 rows in a 1.4 KB file (3.6 GB allocated), and a
-// CSV that is /dev/zero. Each is a one-line error naming the file and the dataset.
+// recursed until it crashed), a shape of 2e7 rows in a 1.4 KB file (3.6 GB allocated), chunks
+// and compact values stored smaller than their shape says (HDF5 1.10 read past them), a filter
+// the reader cannot follow, and a CSV that is /dev/zero. Each is a one-line error naming the
+// file and the dataset.
 #include "posecast/datasets/itop_reader.h"
 
 #include <hdf5.h>
@@ -8,13 +10,13 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "posecast/datasets/csv.h"
+#include "posecast/testing/cli_files.h"
 
 namespace posecast {
 namespace {
@@ -104,18 +106,37 @@ TEST_F(ItopReaderTest, SmallWrittenDatasetIsRead) {
   EXPECT_EQ((*rows)[1][14][2], 0.5f * 89);
 }
 
-// real_world_coordinates of 2 frames in chunks of one frame, through `filters` (HDF5's
+// rewrites the file at `path` with the first `from` in it replaced by `to` (as long); `from`
+// must be there, and only once with `once`
+void Replace(const std::string& path, const std::string& from, const std::string& to, bool once) {
+  std::string bytes = testing::ReadAll(path);
+  const size_t at = bytes.find(from);
+  ASSERT_NE(at, std::string::npos);
+  if (once) ASSERT_EQ(bytes.find(from, at + 1), std::string::npos);
+  ASSERT_EQ(from.size(), to.size());
+  bytes.replace(at, from.size(), to);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+void ReplaceOnce(const std::string& path, const std::string& from, const std::string& to) {
+  Replace(path, from, to, true);
+}
+void ReplaceFirst(const std::string& path, const std::string& from, const std::string& to) {
+  Replace(path, from, to, false);
+}
+
+// real_world_coordinates of 2 frames, compact or in chunks of one frame through `filters` (HDF5's
 // earliest file format, its default: no checksum over the object header); with `enlarge`, the
 // layout message's chunk shape (1, 15, 3, element 4) becomes (256, 15, 3, 4) while the chunks
 // stay as they were written
-void WriteChunkedJoints(const std::string& path, const std::vector<H5Z_filter_t>& filters,
-                        bool enlarge) {
+void WriteJoints(const std::string& path, H5D_layout_t layout,
+                 const std::vector<H5Z_filter_t>& filters, bool enlarge) {
   {
     const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     const hsize_t dims[3] = {2, 15, 3}, chunk[3] = {1, 15, 3};
     const hid_t space = H5Screate_simple(3, dims, nullptr);
     const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-    H5Pset_chunk(dcpl, 3, chunk);
+    if (layout == H5D_CHUNKED) H5Pset_chunk(dcpl, 3, chunk);
+    if (layout == H5D_COMPACT) H5Pset_layout(dcpl, H5D_COMPACT);
     for (H5Z_filter_t filter : filters) {
       if (filter == H5Z_FILTER_DEFLATE) H5Pset_deflate(dcpl, 6);
       if (filter == H5Z_FILTER_SHUFFLE) H5Pset_shuffle(dcpl);
@@ -133,18 +154,11 @@ void WriteChunkedJoints(const std::string& path, const std::vector<H5Z_filter_t>
     H5Fclose(f);
   }
   if (!enlarge) return;
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
   const std::string shape("\x01\0\0\0\x0f\0\0\0\x03\0\0\0\x04\0\0\0", 16);
-  const size_t at = bytes.find(shape);
-  ASSERT_NE(at, std::string::npos);
-  ASSERT_EQ(bytes.find(shape, at + 1), std::string::npos);
-  bytes[at] = 0;
-  bytes[at + 1] = 1;
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  std::string enlarged = shape;
+  enlarged[0] = 0;
+  enlarged[1] = 1;
+  ReplaceOnce(path, shape, enlarged);
 }
 
 // found by the itop_hdf5 fuzzer (tests/fuzz/corpus/itop_hdf5/regression-chunk-shape-enlarged.h5):
@@ -152,7 +166,7 @@ void WriteChunkedJoints(const std::string& path, const std::vector<H5Z_filter_t>
 // HDF5 1.10 then copies a whole chunk out of a buffer of the stored bytes.
 TEST_F(ItopReaderTest, ChunkShapeLargerThanItsStoredChunksIsRefused) {
   const std::string path = Path("enlarged_chunks.h5");
-  WriteChunkedJoints(path, {}, true);
+  WriteJoints(path, H5D_CHUNKED, {}, true);
   auto rows = ReadItopJointRows(path);
   ASSERT_FALSE(rows.ok());
   EXPECT_EQ(rows.status().message(),
@@ -164,7 +178,8 @@ TEST_F(ItopReaderTest, ChunkShapeLargerThanItsStoredChunksIsRefused) {
 // the same through deflate: HDF5 1.10 does not compare the inflated size with the chunk's either
 TEST_F(ItopReaderTest, DeflatedChunkSmallerThanItsShapeIsRefused) {
   const std::string path = Path("enlarged_deflated_chunks.h5");
-  WriteChunkedJoints(path, {H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32}, true);
+  WriteJoints(path, H5D_CHUNKED, {H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32},
+              true);
   auto rows = ReadItopJointRows(path);
   ASSERT_FALSE(rows.ok());
   EXPECT_EQ(rows.status().message(),
@@ -180,7 +195,7 @@ TEST_F(ItopReaderTest, ShuffledDeflatedAndChecksummedChunksAreRead) {
         {H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32},
         {H5Z_FILTER_FLETCHER32}}) {
     const std::string path = Path("filtered.h5");
-    WriteChunkedJoints(path, filters, false);
+    WriteJoints(path, H5D_CHUNKED, filters, false);
     auto rows = ReadItopJointRows(path);
     ASSERT_TRUE(rows.ok()) << filters.size() << ": " << rows.status().ToString();
     ASSERT_EQ(rows->size(), 2u);
@@ -190,7 +205,7 @@ TEST_F(ItopReaderTest, ShuffledDeflatedAndChecksummedChunksAreRead) {
 
 TEST_F(ItopReaderTest, FilterPosecastCannotFollowIsRefusedByName) {
   const std::string path = Path("nbit.h5");
-  WriteChunkedJoints(path, {H5Z_FILTER_NBIT}, false);
+  WriteJoints(path, H5D_CHUNKED, {H5Z_FILTER_NBIT}, false);
   auto rows = ReadItopJointRows(path);
   ASSERT_FALSE(rows.ok());
   EXPECT_EQ(rows.status().message(),
@@ -203,35 +218,16 @@ TEST_F(ItopReaderTest, FilterPosecastCannotFollowIsRefusedByName) {
 // dataspace's size out of the header without comparing
 TEST_F(ItopReaderTest, CompactDatasetHoldingFewerValuesThanItsShapeIsRefused) {
   const std::string path = Path("enlarged_compact.h5");
-  {
-    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    const hsize_t dims[3] = {2, 15, 3};
-    const hid_t space = H5Screate_simple(3, dims, nullptr);
-    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-    H5Pset_layout(dcpl, H5D_COMPACT);
-    const hid_t ds = H5Dcreate2(f, "real_world_coordinates", H5T_IEEE_F32LE, space, H5P_DEFAULT,
-                                dcpl, H5P_DEFAULT);
-    const std::vector<float> values(2 * 15 * 3, 1.0f);
-    H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
-    H5Dclose(ds);
-    H5Pclose(dcpl);
-    H5Sclose(space);
-    H5Fclose(f);
-  }
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
-  // the dataspace's first dimension (2, 15, 3 as 8-byte integers) becomes 4
+  WriteJoints(path, H5D_COMPACT, {}, false);
+  // the dataspace's first dimension (2, 15, 3 as 8-byte integers; the maximum shape follows with
+  // the same bytes) becomes 4
   std::string dims(24, '\0');
   dims[0] = 2;
   dims[8] = 15;
   dims[16] = 3;
-  const size_t at = bytes.find(dims);
-  ASSERT_NE(at, std::string::npos);
-  bytes[at] = 4;
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  std::string enlarged = dims;
+  enlarged[0] = 4;
+  ReplaceFirst(path, dims, enlarged);
   auto rows = ReadItopJointRows(path);
   ASSERT_FALSE(rows.ok());
   EXPECT_EQ(rows.status().message(),
