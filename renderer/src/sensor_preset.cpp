@@ -1,5 +1,6 @@
 #include "posecast/renderer/sensor_preset.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <fstream>
@@ -67,6 +68,17 @@ Field Switch(const char* key, const char* description, bool ToFNoiseParameters::
   return {std::move(k), [member](SensorPreset* p, double v) { p->noise.*member = v != 0; }};
 }
 
+// one of `choices`; the setter gets the index of the text
+Field Choice(const char* key, std::vector<std::string> choices, const char* description,
+             Setter set) {
+  SensorPresetKey k;
+  k.key = key;
+  k.type = SensorKeyType::kChoice;
+  k.choices = std::move(choices);
+  k.description = description;
+  return {std::move(k), std::move(set)};
+}
+
 double FocalFromFov(int size, double fov_deg) {
   return 0.5 * size / std::tan(0.5 * fov_deg * kPi / 180.0);
 }
@@ -97,8 +109,16 @@ const std::vector<Field>& Fields() {
              [](P* p, double v) { p->intrinsics.cy = v; }),
       Number("frame_rate_hz", 0, 10000, true, "Hz", "frames per second",
              [](P* p, double v) { p->frame_rate_hz = v; }),
+      // the sensor's range before the time set in it
+      Number("integration_time_min_s", 0, 10, false, "s",
+             "shortest integration time the sensor allows; 0 = no limit",
+             [](P* p, double v) { p->integration_time_min_s = v; }),
+      Number("integration_time_max_s", 0, 10, false, "s",
+             "longest integration time the sensor allows; 0 = no limit",
+             [](P* p, double v) { p->integration_time_max_s = v; }),
       Number("integration_time_s", 0, 10, false, "s",
-             "exposure per frame for motion blur; 0 = 1 / frame rate",
+             "exposure per frame (shot noise, motion blur); 0 = 1 / frame rate, capped at the "
+             "longest allowed",
              [](P* p, double v) { p->integration_time_s = v; }),
       Number("min_range_m", 0, 1000, false, "m", "closest valid radial range",
              [](P* p, double v) { p->min_range_m = v; }),
@@ -122,9 +142,35 @@ const std::vector<Field>& Fields() {
       Number("noise.reflectivity_occluder", 0, 1, false, "", "reflectivity of occluders",
              [](P* p, double v) { p->noise.reflectivity_occluder = v; }),
       Switch("noise.vignetting", "cos^4 amplitude fall-off", &N::vignetting),
+      Integer("noise.illumination_falloff_power", 0, 16, "",
+              "n of the illumination's cos^n fall-off away from the optical axis",
+              [](P* p, double v) { p->noise.illumination_falloff_power = static_cast<int>(v); }),
       Switch("noise.axial", "axial range noise", &N::axial),
-      Number("noise.sigma_ref_m", 0, 1, false, "m", "1-sigma range noise of the reference target",
+      Choice("noise.axial_model", {"inverse_amplitude", "shot"},
+             "how the axial noise follows the amplitude: sigma_ref_m / A, or shot noise of "
+             "signal and background (Lange) anchored at one measurement",
+             [](P* p, double v) { p->noise.axial_model = static_cast<N::AxialModel>(v); }),
+      Number("noise.sigma_ref_m", 0, 1, false, "m",
+             "inverse_amplitude: 1-sigma range noise of the reference target",
              [](P* p, double v) { p->noise.sigma_ref_m = v; }),
+      Number("noise.anchor_sigma_m", 0, 1, true, "m",
+             "shot: measured 1-sigma range noise of the reference target at the anchor",
+             [](P* p, double v) { p->noise.anchor_sigma_m = v; }),
+      Number("noise.anchor_range_m", 0, 100, true, "m", "shot: distance of the anchor measurement",
+             [](P* p, double v) { p->noise.anchor_range_m = v; }),
+      Number("noise.anchor_integration_time_s", 0, 10, true, "s",
+             "shot: integration time of the anchor measurement",
+             [](P* p, double v) { p->noise.anchor_integration_time_s = v; }),
+      Number("noise.demodulation_contrast", 0, 1, true, "",
+             "shot: amplitude over the offset of the active light",
+             [](P* p, double v) { p->noise.demodulation_contrast = v; }),
+      Number("noise.ambient_electrons_per_s", 0, 1e12, false, "electrons/s",
+             "shot: background light and dark current accumulated per pixel",
+             [](P* p, double v) { p->noise.ambient_electrons_per_s = v; }),
+      Number("noise.full_well_electrons", 0, 1e12, false, "electrons",
+             "shot: offset above which a pixel saturates; 0 = never",
+             [](P* p, double v) { p->noise.full_well_electrons = v; }),
+      Switch("noise.saturation", "shot: saturated pixels are invalid", &N::saturation),
       Switch("noise.mixed_pixels", "phasor sum of sub-pixel returns", &N::mixed_pixels),
       Switch("noise.dropout", "low-amplitude dropout", &N::dropout),
       Number("noise.dropout_amplitude", 0, 10, false, "",
@@ -293,7 +339,9 @@ double SensorPreset::UnambiguousRange() const {
 }
 
 double SensorPreset::IntegrationTime() const {
-  return integration_time_s > 0 ? integration_time_s : 1.0 / frame_rate_hz;
+  if (integration_time_s > 0) return integration_time_s;
+  const double frame = 1.0 / frame_rate_hz;
+  return integration_time_max_s > 0 ? std::min(frame, integration_time_max_s) : frame;
 }
 
 std::string SensorPresetKey::Expected() const {
@@ -331,6 +379,20 @@ Status ValidateSensorPreset(const SensorPreset& p) {
                                 FormatNumber(p.max_range_m) + ")");
   if (!(p.modulation_frequency_hz > 0))
     return InvalidArgumentError("'modulation_frequency_hz' must be positive");
+  const double lo = p.integration_time_min_s, hi = p.integration_time_max_s;
+  if (lo > 0 && hi > 0 && !(lo <= hi))
+    return InvalidArgumentError("'integration_time_min_s' (" + FormatNumber(lo) +
+                                ") must not exceed 'integration_time_max_s' (" + FormatNumber(hi) +
+                                ")");
+  const double t = p.IntegrationTime();
+  if ((lo > 0 && t < lo) || (hi > 0 && t > hi))
+    return InvalidArgumentError("'integration_time_s' is " + FormatNumber(t) +
+                                " s, outside the sensor's range [" + FormatNumber(lo) + ", " +
+                                (hi > 0 ? FormatNumber(hi) : std::string("inf")) + "] s");
+  if (p.integration_time_s > 1.0 / p.frame_rate_hz * (1 + 1e-9))
+    return InvalidArgumentError("'integration_time_s' (" + FormatNumber(p.integration_time_s) +
+                                " s) is longer than a frame at " + FormatNumber(p.frame_rate_hz) +
+                                " Hz");
   return Status::Ok();
 }
 
@@ -369,6 +431,13 @@ Status ApplySensorOverride(const std::string& key, const std::string& value, Sen
   }
   const Field* f = FindField(key);
   if (!f) return InvalidArgumentError("unknown sensor key '" + key + "' (see SensorPresetKeys())");
+  // a key the preset's axial model does not read would be taken and do nothing
+  if (key == "noise.sigma_ref_m" &&
+      preset->noise.axial_model == ToFNoiseParameters::AxialModel::kShot)
+    return InvalidArgumentError(
+        "'noise.sigma_ref_m' is read by axial_model inverse_amplitude; this preset's axial noise "
+        "is shot noise anchored at 'noise.anchor_sigma_m' (set that, or set "
+        "'noise.axial_model' to inverse_amplitude first)");
   double v = 0;
   POSECAST_RETURN_IF_ERROR(ParseValue(f->spec, value, &v));
   SensorPreset changed = *preset;

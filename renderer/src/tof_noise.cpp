@@ -70,6 +70,7 @@ void PackSubframes(const SubframeList& subframes, int s, bool mixed_pixels, Expo
 struct PixelReading {
   double range_m = 0;             // radial range, metres
   double amplitude = 0;           // |Z| of the phasor sum, relative
+  double offset = 0;              // the mean of the returns' amplitudes (B's active part)
   double measured_amplitude = 0;  // the amplitude as the sensor reads it (dropout's noise)
   bool valid = true;
 };
@@ -95,6 +96,7 @@ class PixelStages {
     if (!SumPhasors(s, n, amp, &px)) return;
     TakeLabels(s, n, px.range_m, i, out);
     AddWiggling(&px);
+    ApplySaturation(&px);
     AddAxialNoise(rng, &px);
     ApplyDropout(rng, &px);
     ApplyOutliers(rng, &px);
@@ -121,6 +123,7 @@ class PixelStages {
       px->amplitude = model_.ReturnAmplitude(kind, r, s->incidence_cos, s->depth_m / r);
       if (!(px->amplitude > 0)) return false;
       px->range_m = r;
+      px->offset = px->amplitude;
       px->measured_amplitude = px->amplitude;
       return true;
     }
@@ -147,6 +150,7 @@ class PixelStages {
     px->amplitude = std::abs(z);
     if (!(px->amplitude > 0)) return false;
     px->range_m = r_ref + std::arg(z) / wave_;
+    px->offset = a_sum / static_cast<double>(n);
     px->measured_amplitude = px->amplitude;
     return true;
   }
@@ -168,8 +172,15 @@ class PixelStages {
     if (p_.wiggling) px->range_m += model_.WigglingError(px->range_m);
   }
 
+  // a saturated pixel reads nothing useful: the SR4000 flags it and reports no distance
+  void ApplySaturation(PixelReading* px) const {
+    if (p_.saturation && p_.full_well_electrons > 0 &&
+        model_.OffsetElectrons(px->offset) > p_.full_well_electrons)
+      px->valid = false;
+  }
+
   void AddAxialNoise(Rng* rng, PixelReading* px) const {
-    if (p_.axial) px->range_m += rng->Normal(0.0, model_.AxialSigma(px->amplitude));
+    if (p_.axial) px->range_m += rng->Normal(0.0, model_.AxialSigma(px->amplitude, px->offset));
   }
 
   void ApplyDropout(Rng* rng, PixelReading* px) const {
@@ -219,6 +230,18 @@ class PixelStages {
 }  // namespace
 
 ToFSensorModel::ToFSensorModel(const SensorPreset& preset) : preset_(preset) {
+  const ToFNoiseParameters& p = preset_.noise;
+  if (p.axial_model == ToFNoiseParameters::AxialModel::kShot) {
+    // the electrons x of the reference target's amplitude at the anchor, from
+    // sigma = K sqrt(x / c + beta) / x: sigma^2 x^2 - (K^2 / c) x - K^2 beta = 0
+    const double k = ShotNoiseConstant(), sigma = p.anchor_sigma_m, c = p.demodulation_contrast;
+    const double beta = p.ambient_electrons_per_s * p.anchor_integration_time_s;
+    const double k2 = k * k;
+    const double x = (k2 / c + std::sqrt(k2 * k2 / (c * c) + 4 * sigma * sigma * k2 * beta)) /
+                     (2 * sigma * sigma);
+    const double q = p.reference_range_m / p.anchor_range_m;
+    gain_ = x / (q * q * p.anchor_integration_time_s);
+  }
   const CameraIntrinsics& k = preset_.intrinsics;
   ray_length_.resize(static_cast<size_t>(k.width) * k.height);
   for (int y = 0; y < k.height; ++y)
@@ -243,15 +266,30 @@ double ToFSensorModel::ReturnAmplitude(HitKind kind, double range_m, double inci
   if (!(range_m > 0)) return 0.0;
   const double q = p.reference_range_m / range_m;
   double a = rho / p.reference_reflectivity * std::max(0.0, incidence_cos) * q * q;
-  if (p.vignetting) {
-    const double c2 = std::clamp(axis_cos, 0.0, 1.0) * std::clamp(axis_cos, 0.0, 1.0);
-    a *= c2 * c2;
-  }
+  const double c = std::clamp(axis_cos, 0.0, 1.0);
+  if (p.vignetting) a *= (c * c) * (c * c);
+  for (int i = 0; i < p.illumination_falloff_power; ++i) a *= c;
   return a;
 }
 
-double ToFSensorModel::AxialSigma(double amplitude) const {
-  return preset_.noise.sigma_ref_m / std::max(amplitude, 1e-9);
+double ToFSensorModel::ShotNoiseConstant() const {
+  return preset_.UnambiguousRange() / std::sqrt(8.0) / 2.0;
+}
+
+double ToFSensorModel::OffsetElectrons(double offset) const {
+  const ToFNoiseParameters& p = preset_.noise;
+  if (p.axial_model != ToFNoiseParameters::AxialModel::kShot) return 0.0;
+  const double t = preset_.IntegrationTime();
+  return gain_ * std::max(offset, 0.0) * t / p.demodulation_contrast +
+         p.ambient_electrons_per_s * t;
+}
+
+double ToFSensorModel::AxialSigma(double amplitude, double offset) const {
+  const ToFNoiseParameters& p = preset_.noise;
+  if (p.axial_model != ToFNoiseParameters::AxialModel::kShot)
+    return p.sigma_ref_m / std::max(amplitude, 1e-9);
+  const double a = gain_ * std::max(amplitude, 1e-12) * preset_.IntegrationTime();
+  return ShotNoiseConstant() * std::sqrt(OffsetElectrons(offset)) / a;
 }
 
 double ToFSensorModel::WigglingError(double range_m) const {

@@ -62,8 +62,12 @@ Status ApplyNoiseEntry(const NoiseEffect& e, const std::string& key, const std::
   if (IsTrue(value) || IsFalse(value))
     return ApplySensorOverride(e.switch_key, IsTrue(value) ? "true" : "false", preset);
   if (!e.number_key) return InvalidArgumentError("expected true or false, got '" + value + "'");
-  // a number turns the effect on at that strength
+  // a number turns the effect on at that strength; the axial noise's strength is the anchor's
+  // sigma of a shot-noise preset
   POSECAST_RETURN_IF_ERROR(ApplySensorOverride(e.switch_key, "true", preset));
+  const bool shot = preset->noise.axial_model == ToFNoiseParameters::AxialModel::kShot;
+  if (std::string(e.effect) == "axial" && shot)
+    return ApplySensorOverride("noise.anchor_sigma_m", value, preset);
   return ApplySensorOverride(e.number_key, value, preset);
 }
 

@@ -23,7 +23,13 @@ TEST(SensorPreset, Sr4000FromDataSheet) {
   EXPECT_DOUBLE_EQ(p->frame_rate_hz, 25);
   EXPECT_DOUBLE_EQ(p->modulation_frequency_hz, 30e6);
   EXPECT_NEAR(p->UnambiguousRange(), 4.9965, 1e-4);
-  EXPECT_DOUBLE_EQ(p->noise.sigma_ref_m, 0.004);
+  // shot noise anchored at Chiabrando et al.'s wall, within the camera's integration times
+  EXPECT_EQ(p->noise.axial_model, ToFNoiseParameters::AxialModel::kShot);
+  EXPECT_DOUBLE_EQ(p->noise.anchor_sigma_m, 0.004);
+  EXPECT_DOUBLE_EQ(p->noise.anchor_range_m, 1.30);
+  EXPECT_DOUBLE_EQ(p->IntegrationTime(), 0.0085);
+  EXPECT_DOUBLE_EQ(p->integration_time_min_s, 0.0003);
+  EXPECT_DOUBLE_EQ(p->integration_time_max_s, 0.0258);
   EXPECT_DOUBLE_EQ(p->noise.reference_range_m, 2.0);
   EXPECT_TRUE(p->noise.phase_wrapping);
 }
@@ -65,14 +71,41 @@ TEST(SensorPreset, UnknownNameIsNotFound) {
   EXPECT_TRUE(Contains(p.status().message(), "no-such-camera")) << p.status().message();
 }
 
+TEST(SensorPreset, IntegrationTimeStaysInTheSensorsRangeAndInAFrame) {
+  auto p = LoadSensorPreset("sr4000");
+  ASSERT_TRUE(p.ok());
+  SensorPreset s = *p;
+  Status st = ApplySensorOverride("integration_time_s", "0.03", &s);
+  EXPECT_EQ(st.message(),
+            "override 'integration_time_s': 'integration_time_s' is 0.03 s, outside the "
+            "sensor's range [0.0003, 0.0258] s");
+  EXPECT_DOUBLE_EQ(s.IntegrationTime(), 0.0085);  // unchanged
+  // 0 means a frame's time, capped at the longest the sensor allows
+  ASSERT_TRUE(ApplySensorOverride("integration_time_s", "0", &s).ok());
+  EXPECT_DOUBLE_EQ(s.IntegrationTime(), 0.0258);
+  ASSERT_TRUE(ApplySensorOverride("frame_rate_hz", "50", &s).ok());
+  EXPECT_DOUBLE_EQ(s.IntegrationTime(), 0.02);
+  // longer than a frame, with no sensor range to say so
+  ASSERT_TRUE(ApplySensorOverride("integration_time_max_s", "0", &s).ok());
+  st = ApplySensorOverride("integration_time_s", "0.025", &s);
+  EXPECT_EQ(st.message(),
+            "override 'integration_time_s': 'integration_time_s' (0.025 s) is longer than a "
+            "frame at 50 Hz");
+  // the inverse-amplitude key on a shot-noise preset would be taken and do nothing
+  st = ApplySensorOverride("noise.sigma_ref_m", "0.006", &s);
+  EXPECT_TRUE(Contains(st.message(), "is read by axial_model inverse_amplitude")) << st.message();
+}
+
 TEST(SensorPreset, OverridesChangeFieldsAndCheckRanges) {
   auto p = LoadSensorPreset("sr4000");
   ASSERT_TRUE(p.ok());
   SensorPreset s = *p;
   ASSERT_TRUE(
-      ApplySensorOverrides(
-          {"noise.sigma_ref_m=0.006", "fov_x_deg=50", "noise.wiggling=false", "max_range_m=7"}, &s)
+      ApplySensorOverrides({"noise.axial_model=inverse_amplitude", "noise.sigma_ref_m=0.006",
+                            "fov_x_deg=50", "noise.wiggling=false", "max_range_m=7"},
+                           &s)
           .ok());
+  EXPECT_EQ(s.noise.axial_model, ToFNoiseParameters::AxialModel::kInverseAmplitude);
   EXPECT_DOUBLE_EQ(s.noise.sigma_ref_m, 0.006);
   EXPECT_NEAR(s.intrinsics.fov_x_deg(), 50, 1e-9);
   EXPECT_FALSE(s.noise.wiggling);

@@ -90,10 +90,21 @@ void RangeStats(const ToFSensorModel& m, const std::vector<GeometryFrame>& g, in
   }
 }
 
-TEST(ToFNoise, Sr4000CentralPixelsGiveDataSheetSigmaAt2m) {
-  // the data sheet's target: reference reflectivity, 2 m, normal incidence, central pixels
+// The data sheet's 4 mm at 2 m (no integration time stated) and the wall measurement's 4.0 mm at
+// 1.30 m and 8.5 ms (the preset's anchor, Sr4000Wall) cannot hold at one integration time: the
+// shot-noise law meets the data sheet's figure at a longer one, which the SR4000 allows.
+TEST(ToFNoise, Sr4000DataSheetSigmaAt2mHoldsAtALongerIntegrationTime) {
   SensorPreset p = Only(Sr4000(), {"axial", "vignetting"});
   ASSERT_TRUE(ApplySensorOverride("noise.reflectivity_occluder", "0.99", &p).ok());
+  // sigma falls as 1 / sqrt(t): the time at which the reference target at 2 m reads 4 mm
+  const ToFSensorModel at_anchor = Model(p);
+  const double a = at_anchor.ReturnAmplitude(HitKind::kOccluder, 2.0, 1.0, 1.0);
+  const double sigma = at_anchor.AxialSigma(a);
+  EXPECT_GT(sigma, 0.0055);  // 8.5 ms: 6.2 mm at 2 m
+  const double t = 0.0085 * (sigma / 0.004) * (sigma / 0.004);
+  EXPECT_GT(t, p.integration_time_min_s);
+  EXPECT_LT(t, p.integration_time_max_s);
+  ASSERT_TRUE(ApplySensorOverride("integration_time_s", std::to_string(t), &p).ok());
   const ToFSensorModel m = Model(p);
   const auto g = Render(p, {CameraRect(TestPose(), -20, 20, -20, 20, 2.0)}, 1);
   std::vector<double> mean, sd;
@@ -111,7 +122,7 @@ TEST(ToFNoise, Sr4000CentralPixelsGiveDataSheetSigmaAt2m) {
 TEST(ToFNoise, AxialSigmaMatchesModelOverThePlane) {
   // body reflectivity, vignetting: sigma varies across the image as 1 / A
   SensorPreset p = Only(Sr4000(), {"axial", "vignetting"});
-  ASSERT_TRUE(ApplySensorOverride("noise.sigma_ref_m", "0.01", &p).ok());
+  ASSERT_TRUE(ApplySensorOverride("noise.anchor_sigma_m", "0.01", &p).ok());
   const ToFSensorModel m = Model(p);
   const TriangleMesh plane = CameraRect(TestPose(), -20, 20, -20, 20, 2.0);
   const auto g = Render(p, {}, 1, &plane);
@@ -269,8 +280,9 @@ TEST(ToFNoise, MotionBlurAveragesSubframes) {
   }
   const auto t = m.SubframeTimes(4);
   ASSERT_EQ(t.size(), 4u);
-  EXPECT_DOUBLE_EQ(t[0], 0.125 / 25);
-  EXPECT_DOUBLE_EQ(t[3], 0.875 / 25);
+  // over the preset's integration time, 8.5 ms (not the 40 ms of a frame at 25 Hz)
+  EXPECT_DOUBLE_EQ(t[0], 0.125 * 0.0085);
+  EXPECT_DOUBLE_EQ(t[3], 0.875 * 0.0085);
 }
 
 TEST(ToFNoise, SeedsAndThreadsDecideTheBytes) {

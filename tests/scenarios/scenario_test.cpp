@@ -368,7 +368,7 @@ TEST(ScenarioTest, ResolvesPresetOverridesAndFps) {
 
 TEST(ScenarioTest, ResolvesNoiseEffectsIntoPresetKeys) {
   std::string text = kMinimal;
-  text += R"(    overrides: {noise.sigma_ref_m: 0.01, noise.wiggling_amplitude_m: 0.002}
+  text += R"(    overrides: {noise.anchor_sigma_m: 0.01, noise.wiggling_amplitude_m: 0.002}
 noise:
   axial: 0.006
   dropouts: {dropout_amplitude: 0.05}
@@ -382,9 +382,10 @@ noise:
   ASSERT_TRUE(plain.ok());
   auto p = ResolveSensorPreset(*s, s->sensors[0]);
   ASSERT_TRUE(p.ok()) << p.status().ToString();
-  // the noise map comes after the overrides: its number sets the same key last
+  // the noise map comes after the overrides: its number sets the same key last (the SR4000's
+  // shot-noise anchor)
   EXPECT_TRUE(p->noise.axial);
-  EXPECT_DOUBLE_EQ(p->noise.sigma_ref_m, 0.006);
+  EXPECT_DOUBLE_EQ(p->noise.anchor_sigma_m, 0.006);
   EXPECT_DOUBLE_EQ(p->noise.wiggling_amplitude_m, 0.002);
   EXPECT_FALSE(p->noise.wiggling);
   // a parameter names noise.<name>, or a top-level key when there is no such noise key
@@ -400,14 +401,23 @@ noise:
   EXPECT_EQ(*none, 1);
 
   // a bad value names the noise entry where it was written and the preset key it sets
-  std::string bad = std::string(kMinimal) + "noise:\n  axial: {sigma_ref_m: 5}\n";
+  std::string bad = std::string(kMinimal) + "noise:\n  axial: {anchor_sigma_m: 5}\n";
   auto b = Parse(bad);
   ASSERT_TRUE(b.ok()) << b.status().ToString();
   auto q = ResolveSensorPreset(*b, b->sensors[0]);
   ASSERT_FALSE(q.ok());
   EXPECT_EQ(q.status().message(),
-            "test.yaml:15:11: 'noise.axial.sigma_ref_m': 'noise.sigma_ref_m' must be a number in "
-            "[0, 1] m, got '5'");
+            "test.yaml:15:11: 'noise.axial.anchor_sigma_m': 'noise.anchor_sigma_m' must be a "
+            "number in (0, 1] m, got '5'");
+  // the inverse-amplitude model's key on a shot-noise preset would do nothing: refused
+  auto unread = Parse(std::string(kMinimal) + "noise:\n  axial: {sigma_ref_m: 0.005}\n");
+  ASSERT_TRUE(unread.ok());
+  auto u = ResolveSensorPreset(*unread, unread->sensors[0]);
+  ASSERT_FALSE(u.ok());
+  EXPECT_NE(u.status().message().find("'noise.sigma_ref_m' is read by axial_model "
+                                      "inverse_amplitude"),
+            std::string::npos)
+      << u.status().message();
   std::string blur = std::string(kMinimal) + "noise:\n  motion_blur: 40\n";
   auto m = ScenarioMotionBlurSubframes(*Parse(blur));
   ASSERT_FALSE(m.ok());

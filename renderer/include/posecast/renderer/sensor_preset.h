@@ -30,9 +30,34 @@ struct ToFNoiseParameters {
   double reflectivity_occluder = 0.7;    ///< furniture, walls (assumed)
   bool vignetting = true;                ///< the cos^4 fall-off away from the optical axis
 
-  // axial noise: sigma = sigma_ref * (A_ref / A), A_ref = 1
+  /// Extra fall-off of the active illumination away from the optical axis: A *= cos^n(off-axis)
+  /// (an LED array's beam profile), on top of the lens's cos^4 vignetting. 0 = uniform.
+  int illumination_falloff_power = 0;
+
+  /// How the axial noise follows the amplitude.
+  enum class AxialModel {
+    /// sigma = sigma_ref * (A_ref / A), A_ref = 1: the data sheet's figure scaled by amplitude.
+    kInverseAmplitude,
+    /// Photon shot noise of the signal and the background (Lange's model): with A and B the
+    /// accumulated amplitude and offset in electrons, sigma = R_amb / sqrt(8) * sqrt(B) / (2 A),
+    /// B = A_dc / demodulation_contrast + ambient * t, both growing with the integration time t.
+    /// The electrons per unit of relative amplitude follow from one measured anchor
+    /// (anchor_sigma_m of the reference target at anchor_range_m, normal incidence, image
+    /// centre, anchor_integration_time_s).
+    kShot,
+  };
   bool axial = true;
-  double sigma_ref_m = 0.004;  ///< 1-sigma range noise of the reference target, metres
+  AxialModel axial_model = AxialModel::kInverseAmplitude;
+  double sigma_ref_m = 0.004;  ///< inverse_amplitude: 1-sigma range noise of the reference target
+  double anchor_sigma_m = 0.004;              ///< shot: the measured 1-sigma range noise, metres
+  double anchor_range_m = 1.3;                ///< shot: the anchor's distance, metres
+  double anchor_integration_time_s = 0.0085;  ///< shot: the anchor's integration time
+  double demodulation_contrast = 0.4;         ///< shot: amplitude over the active light's offset
+  double ambient_electrons_per_s = 0.0;       ///< shot: background light and dark current per pixel
+  /// shot: a pixel whose offset (active light and background) exceeds this many electrons is
+  /// saturated and invalid; 0 = never
+  double full_well_electrons = 0.0;
+  bool saturation = true;  ///< shot: invalidate saturated pixels
 
   /// Sums the sub-pixel returns as phasors (mixed / flying pixels); off takes the centre-most
   /// sub-pixel sample alone.
@@ -70,10 +95,14 @@ struct ToFNoiseParameters {
 
 /// A depth camera: what LoadSensorPreset returns.
 struct SensorPreset {
-  std::string name;                       ///< e.g. "sr4000"
-  CameraIntrinsics intrinsics;            ///< pixels, Eq. (2.8)
-  double frame_rate_hz = 30.0;            ///< frames per second
-  double integration_time_s = 0.0;        ///< exposure per frame (motion blur); 0 = 1 / frame rate
+  std::string name;             ///< e.g. "sr4000"
+  CameraIntrinsics intrinsics;  ///< pixels, Eq. (2.8)
+  double frame_rate_hz = 30.0;  ///< frames per second
+  /// Exposure per frame (the shot-noise model's signal and the motion-blur span); 0 = 1 / frame
+  /// rate, capped at integration_time_max_s.
+  double integration_time_s = 0.0;
+  double integration_time_min_s = 0.0;    ///< the shortest the sensor allows; 0 = no limit
+  double integration_time_max_s = 0.0;    ///< the longest the sensor allows; 0 = no limit
   double min_range_m = 0.0;               ///< closest valid radial range, metres
   double max_range_m = 10.0;              ///< farthest valid radial range, metres
   double modulation_frequency_hz = 30e6;  ///< of the phasor model (mixed pixels, wiggling)
@@ -84,7 +113,8 @@ struct SensorPreset {
 
   /// The wrap distance in metres: unambiguous_range_m or c / (2 f).
   double UnambiguousRange() const;
-  /// The exposure per frame in seconds.
+  /// The exposure per frame in seconds: integration_time_s, or 1 / frame rate capped at
+  /// integration_time_max_s.
   double IntegrationTime() const;
 };
 

@@ -2,14 +2,23 @@
 //
 // Per pixel, for each of its returns s (its sub-pixel and motion-blur samples: one where the
 // renderer's adaptive sampling found no edge and no motion, DepthRenderer::RenderExposure):
-//   A_s = (rho_kind / rho_ref) * cos(incidence) * (r_ref / r_s)^2 * cos^4(theta_s)
-// where theta_s is the ray's angle to the optical axis (vignetting). The returns are summed as
+//   A_s = (rho_kind / rho_ref) * cos(incidence) * (r_ref / r_s)^2 * cos^(4 + n)(theta_s)
+// where theta_s is the ray's angle to the optical axis (the lens's cos^4 vignetting and the
+// illumination's cos^n fall-off). The returns are summed as
 // phasors, Z = (1/N) sum_s A_s exp(i 4 pi f r_s / c) over the pixel's N returns (misses add
 // nothing), so the measured amplitude is A = |Z| and the range is the phase of Z: a pixel
 // straddling a depth edge reads a range between the two surfaces (a mixed or "flying" pixel), not a
 // blur. Then, in order, each switchable in ToFNoiseParameters:
 //   wiggling      r += a sin(2 pi r / (R_amb / 4) + phase)  (odd harmonics of 4-tap sampling)
-//   axial noise   r += N(0, sigma),  sigma = sigma_ref * (A_ref / A), A_ref = 1
+//   saturation    (shot model) invalid when the offset B exceeds the full well
+//   axial noise   r += N(0, sigma), by the preset's axial model:
+//                   inverse_amplitude  sigma = sigma_ref * (A_ref / A), A_ref = 1
+//                   shot               sigma = R_amb / sqrt(8) * sqrt(B) / (2 A_e)  (Lange)
+//                 with A_e = g * A * t the amplitude in electrons, B = g * D * t / c + b * t
+//                 the offset (D the mean of the returns' amplitudes, c the demodulation
+//                 contrast, b the ambient electrons per second, t the integration time), and
+//                 the gain g (electrons per second per unit of relative amplitude) set so that
+//                 the reference target at the anchor reads the anchor's sigma
 //   dropout       invalid when A + N(0, amplitude_sigma) < dropout_amplitude
 //   outliers      with probability p, r = U(min_range, max_range)
 //   wrapping      r = r mod R_amb
@@ -47,8 +56,18 @@ class ToFSensorModel {
   /// `axis_cos` = dir_z / |dir| the cosine of the ray's angle to the optical axis. 0 for
   /// HitKind::kNothing.
   double ReturnAmplitude(HitKind kind, double range_m, double incidence_cos, double axis_cos) const;
-  /// Axial 1-sigma range noise in metres for an amplitude: sigma_ref / A (A_ref = 1).
-  double AxialSigma(double amplitude) const;
+  /// Axial 1-sigma range noise in metres of a pixel of relative amplitude `amplitude` whose
+  /// returns' mean amplitude (the offset's active part) is `offset`, at the preset's
+  /// integration time: sigma_ref / A, or the shot-noise law (see above).
+  double AxialSigma(double amplitude, double offset) const;
+  /// AxialSigma() of a single return (offset = amplitude).
+  double AxialSigma(double amplitude) const { return AxialSigma(amplitude, amplitude); }
+  /// Shot model: the offset in electrons (active light and background) of a pixel whose
+  /// returns' mean relative amplitude is `offset`; 0 for the inverse-amplitude model.
+  double OffsetElectrons(double offset) const;
+  /// Shot model: electrons of amplitude per second of integration for relative amplitude 1
+  /// (derived from the anchor); 0 for the inverse-amplitude model.
+  double GainElectronsPerSecond() const { return gain_; }
   /// The systematic wiggling error in metres at a range.
   double WigglingError(double range_m) const;
   /// |Unproject(x, y)| of a pixel of the preset: the pixel-centre ray's range per metre of depth.
@@ -82,9 +101,12 @@ class ToFSensorModel {
 
  private:
   explicit ToFSensorModel(const SensorPreset& preset);
+  /// K of sigma = K sqrt(B) / A: R_amb / sqrt(8) / 2 (Lange's four-sample demodulation).
+  double ShotNoiseConstant() const;
   Status ApplyFrames(const std::vector<const std::vector<GeometryFrame>*>& subframes, uint64_t seed,
                      uint64_t frame_index, int threads, DepthFrame* out) const;
   SensorPreset preset_;
+  double gain_ = 0;  ///< shot model: electrons per second per unit of relative amplitude
   /// |Unproject(x, y)| of each pixel (row-major): range over depth of the pixel-centre ray.
   std::vector<double> ray_length_;
 };

@@ -164,10 +164,11 @@ struct ScenarioNoise {
 
 /// The ToF effects a noise map may name (besides "enabled"). Each but motion_blur is a preset
 /// switch: true / false sets it ("dropouts" sets noise.dropout), a number turns it on and sets
-/// its strength (axial: noise.sigma_ref_m, mixed_pixels: noise.subsamples, dropouts:
-/// noise.dropout_amplitude, quantisation: depth_step_m, wiggling: noise.wiggling_amplitude_m,
-/// outliers: noise.outlier_probability), and "effect.parameter" sets the preset key
-/// noise.parameter, or parameter when there is no such noise key.
+/// its strength (axial: noise.anchor_sigma_m of a shot-noise preset, else noise.sigma_ref_m,
+/// mixed_pixels: noise.subsamples, dropouts: noise.dropout_amplitude, quantisation: depth_step_m,
+/// wiggling: noise.wiggling_amplitude_m, outliers: noise.outlier_probability), and
+/// "effect.parameter" sets the preset key noise.parameter, or parameter when there is no such noise
+/// key.
 const std::vector<std::string>& ScenarioNoiseEffects();
 
 enum class OccluderType { kBox, kPlane, kMesh };
