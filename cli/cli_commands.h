@@ -38,6 +38,8 @@ void AddScoreCommands(CLI::App& app, CommandRegistry& registry);
 void AddPluginCommands(CLI::App& app, CommandRegistry& registry);
 /// `posecast train`, `estimate` and `evaluate`: the chapter-2 experiment (evaluate_command.cpp).
 void AddExperimentCommands(CLI::App& app, CommandRegistry& registry);
+/// `posecast sensor [PRESET]`: a preset and its wall noise against distance (sensor_command.cpp).
+void AddSensorCommands(CLI::App& app, CommandRegistry& registry);
 /// `posecast viewpoint train` and `viewpoint evaluate` (viewpoint_command.cpp).
 void AddViewpointCommands(CLI::App& app, CommandRegistry& registry);
 

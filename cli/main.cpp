@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   posecast::cli::AddPluginCommands(app, registry);
   posecast::cli::AddExperimentCommands(app, registry);
   posecast::cli::AddViewpointCommands(app, registry);
+  posecast::cli::AddSensorCommands(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

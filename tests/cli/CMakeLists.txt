@@ -32,3 +32,7 @@ add_dependencies(cli_plugin_info_test posecast posecast_plugin fake_caps)
 posecast_test(cli out_of_memory LIBS posecast::testing)
 target_compile_definitions(cli_out_of_memory_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>")
 add_dependencies(cli_out_of_memory_test posecast posecast_plugin)
+# `posecast sensor`: a preset's wall noise against distance
+posecast_test(cli sensor LIBS posecast::testing)
+target_compile_definitions(cli_sensor_test PRIVATE POSECAST_CLI="$<TARGET_FILE:posecast>")
+add_dependencies(cli_sensor_test posecast)
