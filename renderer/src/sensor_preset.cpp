@@ -442,6 +442,20 @@ Status ApplySensorOverride(const std::string& key, const std::string& value, Sen
   POSECAST_RETURN_IF_ERROR(ParseValue(f->spec, value, &v));
   SensorPreset changed = *preset;
   f->set(&changed, v);
+  // a new image size keeps the field of view and where the principal point lies in the image
+  // (a binned or scaled sensor): fx and cx (fy and cy) scale with it
+  CameraIntrinsics& k = changed.intrinsics;
+  const CameraIntrinsics& was = preset->intrinsics;
+  if (key == "width" && k.width != was.width && was.width > 0) {
+    const double s = static_cast<double>(k.width) / was.width;
+    k.fx = was.fx * s;
+    k.cx = (was.cx + 0.5) * s - 0.5;
+  }
+  if (key == "height" && k.height != was.height && was.height > 0) {
+    const double s = static_cast<double>(k.height) / was.height;
+    k.fy = was.fy * s;
+    k.cy = (was.cy + 0.5) * s - 0.5;
+  }
   POSECAST_RETURN_IF_ERROR(ValidateSensorPreset(changed).WithContext("override '" + key + "'"));
   *preset = changed;
   return Status::Ok();

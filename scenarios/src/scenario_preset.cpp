@@ -96,7 +96,15 @@ StatusOr<SensorPreset> ResolveSensorPreset(const Scenario& scenario, const Scena
                                               ": sensor '" + sensor.name +
                                               "': " + preset.status().message());
   }
-  for (const auto& [key, v] : sensor.overrides) {
+  // the image size first: it scales the intrinsics, which a later key may then set
+  std::vector<std::pair<std::string, const ScenarioValue*>> ordered;
+  for (const char* size : {"width", "height"})
+    if (auto it = sensor.overrides.find(size); it != sensor.overrides.end())
+      ordered.emplace_back(it->first, &it->second);
+  for (const auto& [key, v] : sensor.overrides)
+    if (key != "width" && key != "height") ordered.emplace_back(key, &v);
+  for (const auto& [key, value] : ordered) {
+    const ScenarioValue& v = *value;
     const Status s = ApplySensorOverride(key, v.value, &*preset);
     if (s.ok()) continue;
     if (!v.origin.empty()) return InvalidArgumentError(v.origin + ": " + s.message());

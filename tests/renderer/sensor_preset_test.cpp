@@ -96,6 +96,23 @@ TEST(SensorPreset, IntegrationTimeStaysInTheSensorsRangeAndInAFrame) {
   EXPECT_TRUE(Contains(st.message(), "is read by axial_model inverse_amplitude")) << st.message();
 }
 
+// a binned SR4000 (88 x 72): the same field of view, the principal point still at the centre
+TEST(SensorPreset, NewImageSizeScalesTheIntrinsics) {
+  auto p = LoadSensorPreset("sr4000");
+  ASSERT_TRUE(p.ok());
+  SensorPreset s = *p;
+  ASSERT_TRUE(ApplySensorOverrides({"width=88", "height=72"}, &s).ok());
+  EXPECT_NEAR(s.intrinsics.fx, p->intrinsics.fx / 2, 1e-9);
+  EXPECT_NEAR(s.intrinsics.fy, p->intrinsics.fy / 2, 1e-9);
+  EXPECT_NEAR(s.intrinsics.cx, 43.5, 1e-12);
+  EXPECT_NEAR(s.intrinsics.cy, 35.5, 1e-12);
+  EXPECT_NEAR(s.intrinsics.fov_x_deg(), 43.6, 1e-9);
+  EXPECT_NEAR(s.intrinsics.fov_y_deg(), 34.6, 1e-9);
+  // an off-centre principal point keeps its place in the image
+  ASSERT_TRUE(ApplySensorOverrides({"cx=21.5", "width=176"}, &s).ok());
+  EXPECT_NEAR(s.intrinsics.cx, 43.5, 1e-12);
+}
+
 TEST(SensorPreset, OverridesChangeFieldsAndCheckRanges) {
   auto p = LoadSensorPreset("sr4000");
   ASSERT_TRUE(p.ok());

@@ -366,6 +366,23 @@ TEST(ScenarioTest, ResolvesPresetOverridesAndFps) {
   EXPECT_FALSE(ResolveSensorPreset(*b, b->sensors[0]).ok());
 }
 
+// the overrides' map is in key order (cx before width): the size goes first, so that a focal
+// length or principal point written beside it is the one the sensor gets
+TEST(ScenarioTest, ImageSizeOverridesApplyBeforeTheIntrinsics) {
+  std::string text = kMinimal;
+  text += "    overrides: {width: 88, height: 72, cx: 40.0}\n";
+  auto s = Parse(text);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  auto plain = LoadSensorPreset("sr4000");
+  ASSERT_TRUE(plain.ok());
+  auto p = ResolveSensorPreset(*s, s->sensors[0]);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->intrinsics.width, 88);
+  EXPECT_NEAR(p->intrinsics.fx, plain->intrinsics.fx / 2, 1e-9);
+  EXPECT_NEAR(p->intrinsics.cx, 40.0, 1e-12);  // as written, not rescaled afterwards
+  EXPECT_NEAR(p->intrinsics.cy, 35.5, 1e-12);  // scaled with the height
+}
+
 TEST(ScenarioTest, ResolvesNoiseEffectsIntoPresetKeys) {
   std::string text = kMinimal;
   text += R"(    overrides: {noise.anchor_sigma_m: 0.01, noise.wiggling_amplitude_m: 0.002}

@@ -155,7 +155,9 @@ StatusOr<SensorPreset> ParseSensorPreset(const std::string& yaml_text, const std
 /// Sets one key (a SensorPresetKeys() name) from its text value; unknown keys and values out of
 /// range are errors naming the key and the expected range, and a change that leaves the preset
 /// inconsistent (ValidateSensorPreset) is refused, leaving `preset` unchanged. Setting
-/// fov_x_deg / fov_y_deg recomputes fx / fy from the current width / height. Every route that
+/// fov_x_deg / fov_y_deg recomputes fx / fy from the current width / height; setting width /
+/// height scales fx and cx / fy and cy with the image (the field of view and the principal
+/// point's place in the image stay), so set the size before any intrinsic. Every route that
 /// changes a loaded preset (a scenario's overrides and noise map, the plug-in's sensor.* keys)
 /// sets its keys through this function.
 Status ApplySensorOverride(const std::string& key, const std::string& value, SensorPreset* preset);

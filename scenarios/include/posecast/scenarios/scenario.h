@@ -310,8 +310,9 @@ const char* DefaultScenarioYaml();
 /// DefaultScenarioYaml() parsed, with paths resolved against the shipped data folder.
 StatusOr<Scenario> DefaultScenario();
 
-/// The preset a sensor renders with: LoadSensorPreset, then the sensor's overrides in key order,
-/// then the noise map's effects (ScenarioNoiseEffects()) in key order, each value set and checked
+/// The preset a sensor renders with: LoadSensorPreset, then the sensor's overrides (width and
+/// height first, which scale the intrinsics, then the rest in key order), then the noise map's
+/// effects (ScenarioNoiseEffects()) in key order, each value set and checked
 /// by ApplySensorOverride. An override error names the scenario file, the override's line and
 /// column, and its key (or the override's origin); a noise error names the file, line, column and
 /// 'noise.<effect>'.
