@@ -58,6 +58,16 @@ noise:
   wiggling_amplitude_m: 0.003   # assumed: keeps the systematic error inside the data
                                 # sheet's +/-10 mm absolute accuracy
   wiggling_phase_rad: 0.0
+  wiggling8_amplitude_m: 0.001  # assumed: the next aliased harmonics (R_amb / 8), smaller
+  wiggling8_phase_rad: 0.0
+  # assumed: dark surfaces read farther; a black target (reflectivity 0.05) reads about 1.2 cm
+  # farther than a white one at the same distance
+  intensity_bias: true
+  intensity_bias_m: 0.004
+  # assumed: the residual per-pixel offset after the camera's own fixed-pattern correction
+  fixed_pattern: true
+  fixed_pattern_m: 0.001
+  fixed_pattern_seed: 4000
   outliers: true
   outlier_probability: 2.0e-4   # assumed: a few isolated pixels per frame
   subsamples: 3

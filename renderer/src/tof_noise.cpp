@@ -96,6 +96,7 @@ class PixelStages {
     if (!SumPhasors(s, n, amp, &px)) return;
     TakeLabels(s, n, px.range_m, i, out);
     AddWiggling(&px);
+    AddSystematicErrors(i, &px);
     ApplySaturation(&px);
     AddAxialNoise(rng, &px);
     ApplyDropout(rng, &px);
@@ -172,6 +173,11 @@ class PixelStages {
     if (p_.wiggling) px->range_m += model_.WigglingError(px->range_m);
   }
 
+  void AddSystematicErrors(size_t i, PixelReading* px) const {
+    if (p_.intensity_bias) px->range_m += model_.IntensityBias(px->amplitude);
+    if (p_.fixed_pattern) px->range_m += model_.FixedPatternOffset(i);
+  }
+
   // a saturated pixel reads nothing useful: the SR4000 flags it and reports no distance
   void ApplySaturation(PixelReading* px) const {
     if (p_.saturation && p_.full_well_electrons > 0 &&
@@ -243,6 +249,12 @@ ToFSensorModel::ToFSensorModel(const SensorPreset& preset) : preset_(preset) {
     gain_ = x / (q * q * p.anchor_integration_time_s);
   }
   const CameraIntrinsics& k = preset_.intrinsics;
+  if (p.fixed_pattern && p.fixed_pattern_m > 0) {
+    // one camera's pattern: its own stream, whatever the run's seed
+    Rng rng = Rng::Stream(static_cast<uint64_t>(p.fixed_pattern_seed), 0x46504e /* "FPN" */);
+    fixed_pattern_.resize(static_cast<size_t>(k.width) * k.height);
+    for (float& o : fixed_pattern_) o = static_cast<float>(rng.Normal(0.0, p.fixed_pattern_m));
+  }
   ray_length_.resize(static_cast<size_t>(k.width) * k.height);
   for (int y = 0; y < k.height; ++y)
     for (int x = 0; x < k.width; ++x)
@@ -295,7 +307,17 @@ double ToFSensorModel::AxialSigma(double amplitude, double offset) const {
 double ToFSensorModel::WigglingError(double range_m) const {
   const ToFNoiseParameters& p = preset_.noise;
   const double period = preset_.UnambiguousRange() / 4.0;
-  return p.wiggling_amplitude_m * std::sin(2 * kPi * range_m / period + p.wiggling_phase_rad);
+  double e = p.wiggling_amplitude_m * std::sin(2 * kPi * range_m / period + p.wiggling_phase_rad);
+  if (p.wiggling8_amplitude_m > 0)
+    e += p.wiggling8_amplitude_m *
+         std::sin(2 * kPi * range_m / (period / 2) + p.wiggling8_phase_rad);
+  return e;
+}
+
+double ToFSensorModel::IntensityBias(double amplitude) const {
+  const ToFNoiseParameters& p = preset_.noise;
+  if (!p.intensity_bias || !(amplitude > 0)) return 0.0;
+  return p.intensity_bias_m * std::log(1.0 / amplitude);
 }
 
 std::vector<double> ToFSensorModel::SubframeTimes(int count) const {

@@ -24,7 +24,8 @@ SensorPreset Sr4000() {
 SensorPreset Only(SensorPreset p, const std::vector<std::string>& on) {
   ToFNoiseParameters& n = p.noise;
   n.vignetting = n.axial = n.mixed_pixels = n.dropout = n.phase_wrapping = n.range_limits =
-      n.quantisation = n.wiggling = n.outliers = false;
+      n.quantisation = n.wiggling = n.outliers = n.intensity_bias = n.fixed_pattern = n.saturation =
+          false;
   for (const std::string& key : on) {
     Status s = ApplySensorOverride("noise." + key, "true", &p);
     EXPECT_TRUE(s.ok()) << s.ToString();
@@ -241,8 +242,11 @@ TEST(ToFNoise, WigglingQuantisationAndOutliers) {
   const double r = g[0].range_m[centre];
   EXPECT_NEAR(w->range_m[centre] - r, wiggle.WigglingError(r), 1e-6);
   EXPECT_NEAR(wiggle.WigglingError(r + base.UnambiguousRange() / 4), wiggle.WigglingError(r), 1e-9);
+  // its two terms (R_amb / 4 and R_amb / 8) bound it
+  const double bound = base.noise.wiggling_amplitude_m + base.noise.wiggling8_amplitude_m;
+  EXPECT_GT(base.noise.wiggling8_amplitude_m, 0.0);
   for (size_t i = 0; i < w->pixel_count(); ++i)
-    EXPECT_LE(std::abs(w->range_m[i] - g[0].range_m[i]), 0.003 + 1e-6);
+    EXPECT_LE(std::abs(w->range_m[i] - g[0].range_m[i]), bound + 1e-6);
 
   const SensorPreset qp = Only(base, {"quantisation", "axial"});
   auto q = Model(qp).Apply(g, 1, 0);
@@ -283,6 +287,43 @@ TEST(ToFNoise, MotionBlurAveragesSubframes) {
   // over the preset's integration time, 8.5 ms (not the 40 ms of a frame at 25 Hz)
   EXPECT_DOUBLE_EQ(t[0], 0.125 * 0.0085);
   EXPECT_DOUBLE_EQ(t[3], 0.875 * 0.0085);
+}
+
+// dark surfaces read farther: b ln(A_ref / A) between a white and a dark wall at 2 m
+TEST(ToFNoise, DarkSurfaceReadsFartherByTheIntensityBias) {
+  SensorPreset white = Only(Sr4000(), {"intensity_bias"});
+  ASSERT_TRUE(ApplySensorOverride("noise.reflectivity_occluder", "0.99", &white).ok());
+  SensorPreset dark = white;
+  ASSERT_TRUE(ApplySensorOverride("noise.reflectivity_occluder", "0.1", &dark).ok());
+  const auto g = Render(white, {CameraRect(TestPose(), -20, 20, -20, 20, 2.0)}, 1);
+  auto w = Model(white).Apply(g, 1, 0);
+  auto d = Model(dark).Apply(g, 1, 0);
+  ASSERT_TRUE(w.ok() && d.ok());
+  const size_t centre = 72 * 176 + 88;
+  // A = 1 for the white wall at the reference range: no error; the dark one reads farther
+  EXPECT_NEAR(w->range_m[centre], g[0].range_m[centre], 1e-5);
+  EXPECT_NEAR(d->range_m[centre] - w->range_m[centre], 0.004 * std::log(0.99 / 0.1), 1e-4);
+  EXPECT_GT(d->range_m[centre] - w->range_m[centre], 0.009);  // 9.2 mm
+}
+
+// one camera's pattern: the same offsets in every frame and every run, another camera's differ
+TEST(ToFNoise, FixedPatternIsTheCamerasNotTheRunsOrTheFrames) {
+  const SensorPreset p = Only(Sr4000(), {"fixed_pattern"});
+  const auto g = Render(p, {CameraRect(TestPose(), -20, 20, -20, 20, 2.0)}, 1);
+  auto a = Model(p).Apply(g, 1, 0);
+  auto b = Model(p).Apply(g, 99, 7);
+  SensorPreset other = p;
+  ASSERT_TRUE(ApplySensorOverride("noise.fixed_pattern_seed", "4001", &other).ok());
+  auto c = Model(other).Apply(g, 1, 0);
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  EXPECT_EQ(a->range_m, b->range_m);
+  EXPECT_NE(a->range_m, c->range_m);
+  double s2 = 0;
+  for (size_t i = 0; i < g[0].pixel_count(); ++i) {
+    const double o = a->range_m[i] - g[0].range_m[i];
+    s2 += o * o;
+  }
+  EXPECT_NEAR(std::sqrt(s2 / g[0].pixel_count()), 0.001, 0.00005);  // the preset's 1 mm
 }
 
 TEST(ToFNoise, SeedsAndThreadsDecideTheBytes) {

@@ -73,9 +73,26 @@ struct ToFNoiseParameters {
   bool quantisation = true;    ///< round depth z to depth_step_m
 
   // systematic "wiggling": e = a * sin(2 pi r / (R_amb / 4) + phase)
+  //                          + a8 * sin(2 pi r / (R_amb / 8) + phase8)
+  // (the modulation's odd harmonics 3 and 5, then 7 and 9, aliased by four-tap sampling)
   bool wiggling = true;
   double wiggling_amplitude_m = 0.003;
   double wiggling_phase_rad = 0.0;
+  double wiggling8_amplitude_m = 0.0;  ///< of the R_amb / 8 term
+  double wiggling8_phase_rad = 0.0;
+
+  /// Intensity-related distance error: r += b * ln(A_ref / A), A_ref = 1 (the reference target
+  /// at the reference range): a dark or far surface (A < 1) reads farther, a bright near one
+  /// nearer.
+  bool intensity_bias = false;
+  double intensity_bias_m = 0.0;  ///< b, metres per e-fold of amplitude
+
+  /// Fixed-pattern noise: a per-pixel range offset N(0, fixed_pattern_m), the same in every
+  /// frame and every run of the sensor: it is drawn from fixed_pattern_seed (one physical
+  /// camera), not from the run's seed.
+  bool fixed_pattern = false;
+  double fixed_pattern_m = 0.0;
+  int fixed_pattern_seed = 0;
 
   // sparse outliers: a valid pixel is replaced by a uniform range in [min, max] with this
   // probability (the isolated pixels removed by the seed's Sec. 2.2.1 outlier removal)

@@ -9,7 +9,10 @@
 // nothing), so the measured amplitude is A = |Z| and the range is the phase of Z: a pixel
 // straddling a depth edge reads a range between the two surfaces (a mixed or "flying" pixel), not a
 // blur. Then, in order, each switchable in ToFNoiseParameters:
-//   wiggling      r += a sin(2 pi r / (R_amb / 4) + phase)  (odd harmonics of 4-tap sampling)
+//   wiggling      r += a sin(2 pi r / (R_amb / 4) + phase) + a8 sin(2 pi r / (R_amb / 8) + phase8)
+//                 (odd harmonics of the modulation aliased by 4-tap sampling)
+//   intensity     r += b ln(A_ref / A)  (dark surfaces read farther)
+//   fixed pattern r += o_i, the pixel's offset, drawn once per camera (fixed_pattern_seed)
 //   saturation    (shot model) invalid when the offset B exceeds the full well
 //   axial noise   r += N(0, sigma), by the preset's axial model:
 //                   inverse_amplitude  sigma = sigma_ref * (A_ref / A), A_ref = 1
@@ -70,6 +73,13 @@ class ToFSensorModel {
   double GainElectronsPerSecond() const { return gain_; }
   /// The systematic wiggling error in metres at a range.
   double WigglingError(double range_m) const;
+  /// The intensity-related range error in metres of a pixel of relative amplitude `amplitude`
+  /// (0 when the effect is off).
+  double IntensityBias(double amplitude) const;
+  /// The fixed-pattern range offset of pixel i (row-major), metres; 0 when the effect is off.
+  double FixedPatternOffset(size_t i) const {
+    return fixed_pattern_.empty() ? 0.0 : fixed_pattern_[i];
+  }
   /// |Unproject(x, y)| of a pixel of the preset: the pixel-centre ray's range per metre of depth.
   double RayLength(int x, int y) const {
     return ray_length_[static_cast<size_t>(y) * preset_.intrinsics.width + x];
@@ -107,6 +117,7 @@ class ToFSensorModel {
                      uint64_t frame_index, int threads, DepthFrame* out) const;
   SensorPreset preset_;
   double gain_ = 0;  ///< shot model: electrons per second per unit of relative amplitude
+  std::vector<float> fixed_pattern_;  ///< per-pixel offsets, metres (empty when off)
   /// |Unproject(x, y)| of each pixel (row-major): range over depth of the pixel-centre ray.
   std::vector<double> ray_length_;
 };
