@@ -125,8 +125,10 @@ std::string FormatReport(const PoseErrorReport& r, bool curve) {
   out += line;
   out += "per-joint mean error (m):\n";
   for (int j = 0; j < kJointCount; ++j) {
-    std::snprintf(line, sizeof line, "  %-15s %.4f  (%d frames)\n",
-                  std::string(kJointNames[j]).c_str(), o.joint_error_m[j], o.joint_frames[j]);
+    const std::string name =
+        r.joint_labels[j].empty() ? std::string(kJointNames[j]) : r.joint_labels[j];
+    std::snprintf(line, sizeof line, "  %-15s %.4f  (%d frames)\n", name.c_str(),
+                  o.joint_error_m[j], o.joint_frames[j]);
     out += line;
   }
   if (r.sequences.size() > 1) {

@@ -181,7 +181,10 @@ StatusOr<PoseErrorReport> ScorePredictions(const std::string& truth_dir,
   POSECAST_ASSIGN_OR_RETURN(Dataset truth, Dataset::Open(truth_dir));
   POSECAST_ASSIGN_OR_RETURN(Predictions pred, LoadPredictions(predictions_path));
   POSECAST_ASSIGN_OR_RETURN(auto frames, MatchPredictions(truth, pred));
-  return EvaluatePoses(frames);
+  POSECAST_ASSIGN_OR_RETURN(PoseErrorReport report, EvaluatePoses(frames));
+  // ITOP predictions are compared at ITOP's torso, not posecast's hip centre
+  if (pred.itop) report.joint_labels[kItopTorsoIndex] = "torso (ITOP)";
+  return report;
 }
 
 }  // namespace posecast

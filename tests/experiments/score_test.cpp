@@ -177,6 +177,10 @@ TEST_F(ScoreTest, ItopHdf5ComparesInTheCameraFrameWithYUp) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_NEAR(r->overall.zeta1_m, 0.03, 1e-6);
   EXPECT_NEAR(r->overall.joint_error_m[8], 0.03, 1e-6);
+  // and the report's table says which point joint 8 was
+  const std::string table = FormatReport(*r);
+  EXPECT_NE(table.find("  torso (ITOP)    0.0300"), std::string::npos) << table;
+  EXPECT_EQ(table.find("hip_centre"), std::string::npos) << table;
   // an ITOP file holding the hip centre at 8 is 0.35 m off the torso there
   WriteItop(h5, rows_with_joint8_x(0.8), 3);
   auto hip = ScorePredictions((root_ / "seq").string(), h5);

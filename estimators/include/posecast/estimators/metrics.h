@@ -64,6 +64,9 @@ struct ErrorSummary {
 struct PoseErrorReport {
   std::vector<ErrorSummary> sequences;
   ErrorSummary overall;
+  /// What FormatReport calls each joint; empty = kJointNames (a scorer that compared another
+  /// point, e.g. ITOP's torso for joint 8, names it here).
+  std::array<std::string, kJointCount> joint_labels;
 };
 
 /// Scores frames. Fails, naming the sequence, frame and joint, when an estimate of a joint with
