@@ -496,10 +496,25 @@ int main(int argc, char** argv) {
         (void)(*raster)->SetBody(moved);
         (void)(*raster)->RenderInto(cam, opt, &rasterised);
       });
+      // the price of multipath (one bounce, 8 x 8 pixel emitters): the adaptive blurred exposure
+      // with and without it, measured alternately
+      SensorPreset with_mp = *preset;
+      with_mp.noise.multipath = true;
+      auto mp_model = ToFSensorModel::Create(with_mp);
+      if (!mp_model.ok()) return 1;
+      const double blur_mp = MedianSeconds(reps, [&] {
+        ExposureRequest r = WalkExposure(cam, body, ++frame, true, s, threads, &walk);
+        r.adaptive = true;
+        r.edge_threshold_m = preset->noise.edge_threshold_m;
+        (void)(*renderer)->RenderExposure(r, &exposure);
+        (void)mp_model->ApplyExposure(exposure, 1, frame, &depth, threads);
+      });
       std::printf("%-18s %3d %9.2f %9.2f %9.1f %9.2f %10.1f %9.1f %9.1f %9.1f %9.1f %8.1f %9.2f\n",
                   name, threads, rays / t1 * 1e-6, rays / t8 * 1e-6, 1 / ideal, t8 / ideal,
                   1 / ideal_frame, 1 / tof_full, 1 / tof_adaptive, 1 / blur_full, 1 / blur_adaptive,
                   1 / gl, gl / ideal_frame);
+      std::printf("%-18s %3d multipath on: blur adaptive %.1f fps (%.2f x the time without it)\n",
+                  name, threads, 1 / blur_mp, blur_mp / blur_adaptive);
       // e.g. "sr4000_2thr_ideal_fps"
       std::string key = std::string(name) + "_" + std::to_string(threads) + "thr_";
       for (char& c : key)
@@ -513,6 +528,8 @@ int main(int argc, char** argv) {
           .Add(key + "tof_adaptive_fps", 1 / tof_adaptive)
           .Add(key + "tof_blur_full_fps", 1 / blur_full)
           .Add(key + "tof_blur_adaptive_fps", 1 / blur_adaptive)
+          .Add(key + "tof_blur_adaptive_multipath_fps", 1 / blur_mp)
+          .Add(key + "multipath_time_ratio", blur_mp / blur_adaptive)
           .Add(key + "osmesa_fps", 1 / gl);
     }
     if (std::string(name) != "sr4000") continue;

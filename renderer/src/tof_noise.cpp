@@ -5,6 +5,7 @@
 #include <complex>
 #include <string>
 
+#include "multipath.h"
 #include "posecast/core/parallel.h"
 #include "posecast/core/rng.h"
 
@@ -44,7 +45,8 @@ StatusOr<int> SubsamplesPerAxis(const SubframeList& subframes, const CameraIntri
 
 // the returns each pixel sums, packed as an exposure: every subsample of every sub-frame, or with
 // mixed pixels off only the centre-most subsample of each sub-frame
-void PackSubframes(const SubframeList& subframes, int s, bool mixed_pixels, ExposureFrame* out) {
+void PackSubframes(const SubframeList& subframes, int s, bool mixed_pixels, bool with_centre,
+                   ExposureFrame* out) {
   std::vector<const GeometryFrame*> frames;
   for (const std::vector<GeometryFrame>* sub_ptr : subframes) {
     const std::vector<GeometryFrame>& sub = *sub_ptr;
@@ -57,6 +59,8 @@ void PackSubframes(const SubframeList& subframes, int s, bool mixed_pixels, Expo
   const GeometryFrame& g0 = *frames[0];
   out->centre.width = g0.width;
   out->centre.height = g0.height;
+  // the centre ray of the middle sub-frame, for what needs the whole frame's geometry
+  if (with_centre) out->centre = (*subframes[subframes.size() / 2])[(s / 2) * s + s / 2];
   const size_t pixels = g0.pixel_count(), n = frames.size();
   out->first.resize(pixels + 1);
   out->samples.resize(pixels * n);
@@ -79,8 +83,10 @@ struct PixelReading {
 // random numbers draws them from the pixel's row-block stream in that order
 class PixelStages {
  public:
-  PixelStages(const ToFSensorModel& model, const ExposureFrame& exposure)
+  PixelStages(const ToFSensorModel& model, const ExposureFrame& exposure,
+              const std::vector<MultipathReturn>* multipath)
       : model_(model),
+        multipath_(multipath),
         preset_(model.preset()),
         p_(preset_.noise),
         exposure_(exposure),
@@ -95,6 +101,7 @@ class PixelStages {
     PixelReading px;
     if (!SumPhasors(s, n, amp, &px)) return;
     TakeLabels(s, n, px.range_m, i, out);
+    AddMultipath(i, &px);
     AddWiggling(&px);
     AddSystematicErrors(i, &px);
     ApplySaturation(&px);
@@ -173,6 +180,20 @@ class PixelStages {
     if (p_.wiggling) px->range_m += model_.WigglingError(px->range_m);
   }
 
+  // the one-bounce return joins the pixel's phasor sum: a longer path, so a range too far
+  void AddMultipath(size_t i, PixelReading* px) const {
+    if (!multipath_) return;
+    const MultipathReturn& m = (*multipath_)[i];
+    if (!(m.amplitude > 0)) return;
+    const std::complex<double> z =
+        px->amplitude +
+        static_cast<double>(m.amplitude) * std::polar(1.0, wave_ * (m.range_m - px->range_m));
+    px->range_m += std::arg(z) / wave_;
+    px->amplitude = std::abs(z);
+    px->offset += m.amplitude;
+    px->measured_amplitude = px->amplitude;
+  }
+
   void AddSystematicErrors(size_t i, PixelReading* px) const {
     if (p_.intensity_bias) px->range_m += model_.IntensityBias(px->amplitude);
     if (p_.fixed_pattern) px->range_m += model_.FixedPatternOffset(i);
@@ -226,6 +247,7 @@ class PixelStages {
   }
 
   const ToFSensorModel& model_;
+  const std::vector<MultipathReturn>* multipath_;  // nullptr when the effect is off
   const SensorPreset& preset_;
   const ToFNoiseParameters& p_;
   const ExposureFrame& exposure_;
@@ -355,7 +377,7 @@ Status ToFSensorModel::ApplyFrames(const std::vector<const std::vector<GeometryF
                                    DepthFrame* out) const {
   POSECAST_ASSIGN_OR_RETURN(const int s, SubsamplesPerAxis(subframes, preset_.intrinsics));
   ExposureFrame exposure;
-  PackSubframes(subframes, s, preset_.noise.mixed_pixels, &exposure);
+  PackSubframes(subframes, s, preset_.noise.mixed_pixels, preset_.noise.multipath, &exposure);
   return ApplyExposure(exposure, seed, frame_index, out, threads);
 }
 
@@ -370,7 +392,12 @@ Status ToFSensorModel::ApplyExposure(const ExposureFrame& exposure, uint64_t see
         "ToF model: an exposure of " + std::to_string(exposure.centre.width) + "x" +
         std::to_string(exposure.centre.height) + " pixels does not match the preset's " +
         std::to_string(k.width) + "x" + std::to_string(k.height) + " pixels");
-  const PixelStages stages(*this, exposure);
+  // the multipath returns of the frame, in a buffer the calling thread keeps
+  thread_local std::vector<MultipathReturn> multipath;
+  if (preset_.noise.multipath)
+    ComputeMultipath(exposure.centre, k, preset_.noise, preset_.noise.multipath_block_px, threads,
+                     &multipath);
+  const PixelStages stages(*this, exposure, preset_.noise.multipath ? &multipath : nullptr);
   out->Resize(k.width, k.height);
   // one random stream per block of rows: the frame does not depend on the thread count
   auto process_block = [&](int block) {

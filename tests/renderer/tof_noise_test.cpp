@@ -326,6 +326,52 @@ TEST(ToFNoise, FixedPatternIsTheCamerasNotTheRunsOrTheFrames) {
   EXPECT_NEAR(std::sqrt(s2 / g[0].pixel_count()), 0.001, 0.00005);  // the preset's 1 mm
 }
 
+// a concave corner: two walls meeting at 90 degrees along a vertical edge 2.5 m in front of the
+// camera. Each wall lights the other, and the longer path of that light makes the walls read
+// farther (real ToF cameras overestimate range in a corner). Beside the edge the walls light each
+// other most, but over short paths; a metre out the bounce light is weaker against a weaker
+// direct return (the illumination's fall-off) and travels farther: there the error is larger.
+TEST(ToFNoise, ConcaveCornerReadsFarther) {
+  const double edge_z = 2.5;
+  // the walls: x = +-(edge_z - z) for z in [edge_z - 3, edge_z], 6 m tall
+  const Eigen::Vector3d a(-3, -3, edge_z - 3), b(0, -3, edge_z), c(-3, 3, edge_z - 3),
+      d(0, 3, edge_z), e(3, -3, edge_z - 3), f(3, 3, edge_z - 3);
+  const TriangleMesh left = testing::MeshInCamera(TestPose(), {a, b, c, d}, {{0, 2, 1}, {1, 2, 3}});
+  const TriangleMesh right =
+      testing::MeshInCamera(TestPose(), {b, e, d, f}, {{0, 2, 1}, {1, 2, 3}});
+  SensorPreset p = Only(Sr4000(), {"multipath"});
+  const auto g = Render(p, {left, right}, 1);
+  const ToFSensorModel with = Model(p);
+  p.noise.multipath = false;
+  const ToFSensorModel without = Model(p);
+  auto m = with.Apply(g, 1, 0);
+  auto plain = without.Apply(g, 1, 0);
+  ASSERT_TRUE(m.ok() && plain.ok());
+  const int row = 72;
+  auto error_at = [&](int x) {
+    const size_t i = static_cast<size_t>(row) * 176 + x;
+    EXPECT_NEAR(plain->range_m[i], g[0].range_m[i], 1e-5);
+    return m->range_m[i] - g[0].range_m[i];
+  };
+  // the edge projects onto column 87.5; the image's sides look at the walls 1.5 m nearer
+  const double near_edge = error_at(84), side = error_at(10), other_side = error_at(165);
+  std::printf("multipath range error: %.1f mm beside the edge, %.1f / %.1f mm at the sides\n",
+              near_edge * 1e3, side * 1e3, other_side * 1e3);
+  // farther everywhere along the row, by millimetres to centimetres, symmetric about the edge
+  for (int x = 2; x < 174; x += 4) {
+    EXPECT_GT(error_at(x), 0.005) << x;
+    EXPECT_LT(error_at(x), 0.06) << x;
+  }
+  EXPECT_GT(near_edge, 0.01);
+  EXPECT_GT(side, near_edge);
+  EXPECT_NEAR(side, other_side, 0.05 * side);
+  // a flat wall sees nothing of itself: no multipath error
+  const auto flat = Render(p, {CameraRect(TestPose(), -20, 20, -20, 20, 2.0)}, 1);
+  auto wall = with.Apply(flat, 1, 0);
+  ASSERT_TRUE(wall.ok());
+  EXPECT_NEAR(wall->range_m[72 * 176 + 88], flat[0].range_m[72 * 176 + 88], 1e-5);
+}
+
 TEST(ToFNoise, SeedsAndThreadsDecideTheBytes) {
   const SensorPreset p = Sr4000();  // every effect on
   const ToFSensorModel m = Model(p);

@@ -87,6 +87,13 @@ struct ToFNoiseParameters {
   bool intensity_bias = false;
   double intensity_bias_m = 0.0;  ///< b, metres per e-fold of amplitude
 
+  /// Multipath: one extra bounce of the sensor's light between the surfaces in view (each block
+  /// of multipath_block_px x multipath_block_px pixels an emitter, wider blocks when there would
+  /// be more than 400; renderer/src/multipath.h). The walls of a concave corner read farther.
+  /// Its time grows with the pixels: 2.4 x an SR4000 frame's (posecast_bench_render).
+  bool multipath = false;
+  int multipath_block_px = 8;
+
   /// Fixed-pattern noise: a per-pixel range offset N(0, fixed_pattern_m), the same in every
   /// frame and every run of the sensor: it is drawn from fixed_pattern_seed (one physical
   /// camera), not from the run's seed.
