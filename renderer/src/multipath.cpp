@@ -43,8 +43,8 @@ void ComputeMultipath(const GeometryFrame& g, const CameraIntrinsics& k,
   // blocks at least block_px wide, and no more than kMaxEmitters of them: the cost is pixels x
   // emitters
   const int w = g.width, h = g.height;
-  const int b = std::max({1, block_px,
-                          static_cast<int>(std::ceil(std::sqrt(double(w) * h / kMaxEmitters)))});
+  const int b =
+      std::max({1, block_px, static_cast<int>(std::ceil(std::sqrt(double(w) * h / kMaxEmitters)))});
   out->assign(g.pixel_count(), MultipathReturn{});
   // the point, unit normal and solid angle of pixel i
   auto point = [&](size_t i) {
@@ -63,8 +63,8 @@ void ComputeMultipath(const GeometryFrame& g, const CameraIntrinsics& k,
           const Eigen::Vector3d ray = k.Unproject(x, y);
           const double axis_cos = 1.0 / ray.norm();
           const double omega = axis_cos * axis_cos * axis_cos / (k.fx * k.fy);
-          const double phi =
-              Reflectivity(p, g.hit_kind[i]) * omega * Power(axis_cos, p.illumination_falloff_power) / kPi;
+          const double phi = Reflectivity(p, g.hit_kind[i]) * omega *
+                             Power(axis_cos, p.illumination_falloff_power) / kPi;
           e.x += point(i) * static_cast<float>(phi);
           e.n += Eigen::Vector3f(g.normal_camera[3 * i], g.normal_camera[3 * i + 1],
                                  g.normal_camera[3 * i + 2]) *

@@ -26,7 +26,8 @@ struct MultipathReturn {
 };
 
 /// The one-bounce return of every pixel of `centre` (rendered with `intrinsics`), blocks of
-/// `block_px` pixels as emitters (wider when that would make more than 400 of them), the reflectivities and fall-offs of `noise`. Uses `threads`.
+/// `block_px` pixels as emitters (wider when that would make more than 400 of them), the
+/// reflectivities and fall-offs of `noise`. Uses `threads`.
 void ComputeMultipath(const GeometryFrame& centre, const CameraIntrinsics& intrinsics,
                       const ToFNoiseParameters& noise, int block_px, int threads,
                       std::vector<MultipathReturn>* out);

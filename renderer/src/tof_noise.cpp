@@ -394,6 +394,11 @@ Status ToFSensorModel::ApplyExposure(const ExposureFrame& exposure, uint64_t see
         std::to_string(k.width) + "x" + std::to_string(k.height) + " pixels");
   // the multipath returns of the frame, in a buffer the calling thread keeps
   thread_local std::vector<MultipathReturn> multipath;
+  const GeometryFrame& c = exposure.centre;
+  if (preset_.noise.multipath && (c.depth_m.size() != pixels || c.hit_kind.size() != pixels ||
+                                  c.normal_camera.size() != 3 * pixels))
+    return InvalidArgumentError(
+        "ToF model: multipath needs the exposure's centre frame with its depth, hits and normals");
   if (preset_.noise.multipath)
     ComputeMultipath(exposure.centre, k, preset_.noise, preset_.noise.multipath_block_px, threads,
                      &multipath);
