@@ -39,7 +39,7 @@ noise:
   full_well_electrons: 1.5e6
   saturation: true
   # (the data sheet's 4 mm repeatability at 2 m, whose integration time it does not state, holds
-  # at about 20 ms under this law)
+  # at about 21 ms under this law)
   reflectivity_body: 0.5    # assumed: skin and clothing near 850 nm
   reflectivity_occluder: 0.7  # assumed
   vignetting: true          # cos^4 natural vignetting of a simple lens (radiometry)
