@@ -98,6 +98,14 @@ Status CheckStoredChunks(hid_t ds, const std::string& what, const std::vector<hs
   if (chunks > kMaxChunksPerRead)
     return InvalidArgumentError(what + " is read from more than " +
                                 std::to_string(kMaxChunksPerRead) + " chunks");
+  // a chunk lies in the file, and deflate adds at most a few bytes per kilobyte to what it stores
+  hsize_t file_bytes = 0;
+  const hid_t file = H5Iget_file_id(ds);
+  if (file >= 0) {
+    if (H5Fget_filesize(file, &file_bytes) < 0) file_bytes = 0;
+    H5Fclose(file);
+  }
+  const uint64_t most_stored = chunk_bytes + chunk_bytes / 100 + 4096;
   std::vector<hsize_t> at(rank, 0), offset(rank, 0);
   std::vector<unsigned char> raw;
   for (uint64_t c = 0; c < chunks; ++c) {
@@ -111,6 +119,11 @@ Status CheckStoredChunks(hid_t ds, const std::string& what, const std::vector<hs
     if (H5Dget_chunk_info_by_coord(ds, offset.data(), &mask, &address, &stored) < 0 ||
         address == HADDR_UNDEF || stored == 0)
       continue;  // never written, or an index HDF5's read refuses itself
+    if (stored > most_stored || (file_bytes > 0 && stored > file_bytes))
+      return InvalidArgumentError(what + " stores its chunk at " + Offset(offset) + " in " +
+                                  std::to_string(stored) + " bytes, more than the file (" +
+                                  std::to_string(file_bytes) + " bytes) or a chunk of " +
+                                  std::to_string(chunk_bytes) + " bytes can take");
     // the filters undone, last first, following the size (a filter whose bit is set in the
     // chunk's mask was skipped when it was written)
     int64_t bytes = static_cast<int64_t>(stored);
