@@ -37,6 +37,13 @@ class H5File {
   Status Check() const {
     POSECAST_RETURN_IF_ERROR(CheckInputFile(path_, kMaxHdf5FileBytes, "HDF5").status());
     if (id_ < 0) return InvalidArgumentError(path_ + ": HDF5 cannot open the file");
+    // the root group's index read whole before any lookup by name: HDF5 1.10 dereferences NULL
+    // inside H5Dopen2 on some damaged symbol tables (found by the itop_hdf5 fuzzer) whose
+    // B-tree this walk already finds damaged
+    H5G_info_t info;
+    if (H5Gget_info(id_, &info) < 0)
+      return InvalidArgumentError(path_ +
+                                  ": the file's root group is damaged (HDF5 cannot list it)");
     return Status::Ok();
   }
 
