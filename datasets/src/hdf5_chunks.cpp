@@ -116,9 +116,12 @@ Status CheckStoredChunks(hid_t ds, const std::string& what, const std::vector<hs
     unsigned mask = 0;
     haddr_t address = HADDR_UNDEF;
     hsize_t stored = 0;
-    if (H5Dget_chunk_info_by_coord(ds, offset.data(), &mask, &address, &stored) < 0 ||
-        address == HADDR_UNDEF || stored == 0)
-      continue;  // never written, or an index HDF5's read refuses itself
+    // a damaged index is refused here: HDF5's read of such a chunk went past its buffer (found
+    // by the itop_hdf5 fuzzer)
+    if (H5Dget_chunk_info_by_coord(ds, offset.data(), &mask, &address, &stored) < 0)
+      return InvalidArgumentError(what + ": its chunk index cannot be read at " + Offset(offset) +
+                                  " (the file is damaged)");
+    if (address == HADDR_UNDEF || stored == 0) continue;  // never written: the fill value
     if (stored > most_stored || (file_bytes > 0 && stored > file_bytes))
       return InvalidArgumentError(what + " stores its chunk at " + Offset(offset) + " in " +
                                   std::to_string(stored) + " bytes, more than the file (" +
