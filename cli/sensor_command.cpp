@@ -68,6 +68,10 @@ Status ShowSensor(const SensorArgs& args) {
                 static_cast<unsigned long long>(args.seed));
   std::printf(":\n%10s %12s %14s %14s %8s\n", "distance_m", "model_sd_mm", "centre_sd_mm",
               "border/centre", "valid");
+  // the model with the wall's reflectivity, for the closed form without simulated frames
+  SensorPreset wall = p;
+  wall.noise.reflectivity_occluder = args.reflectivity;
+  POSECAST_ASSIGN_OR_RETURN(ToFSensorModel m, ToFSensorModel::Create(wall));
   for (double d : distances) {
     if (args.frames > 0) {
       POSECAST_ASSIGN_OR_RETURN(WallNoise w,
@@ -76,9 +80,6 @@ Status ShowSensor(const SensorArgs& args) {
                   w.centre_sd_m * 1e3, w.centre_sd_m > 0 ? w.border_sd_m / w.centre_sd_m : 0.0,
                   w.centre_valid * 100);
     } else {
-      SensorPreset wall = p;
-      wall.noise.reflectivity_occluder = args.reflectivity;
-      POSECAST_ASSIGN_OR_RETURN(ToFSensorModel m, ToFSensorModel::Create(wall));
       const double a = m.ReturnAmplitude(HitKind::kOccluder, d, 1.0, 1.0);
       const bool saturated =
           n.saturation && n.full_well_electrons > 0 && m.OffsetElectrons(a) > n.full_well_electrons;
